@@ -1,0 +1,113 @@
+#!/usr/bin/env bash
+# The one entry point of the PD-RAC reproduction artifact.
+#
+#   ./run_all.sh                 set up .venv, then run the main job (all stages, in paper order)
+#   ./run_all.sh test            set up .venv, then run the test suite
+#   ./run_all.sh STAGE [STAGE..] run only these stages
+#   ./run_all.sh --profile P ... choose the training profile (default: quick)
+#   ./run_all.sh --help          list stages and profiles
+#
+# This script only sets up the environment and orders the stages; every stage lives in src/.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+cd "$ROOT"
+
+MAIN_STAGES=(derivations fig1 train)
+ALL_STAGES=(derivations fig1 train test)
+PROFILES=(smoke quick)
+PROFILE=quick
+
+usage() {
+  cat <<EOF
+Usage: ./run_all.sh [--profile PROFILE] [STAGE ...]
+
+With no stage, runs the main job: ${MAIN_STAGES[*]} (in paper order).
+
+Stages:
+  derivations  Sec. III-A/B: numerical checks of Eqs. 8-19 (src/derivations.py)
+  fig1         Sec. III-B: the Fig. 1 bias illustration (src/fig1_bias.py)
+  train        Sec. V-C: short training runs of PD-RAC and RAC on InvertedPendulum
+               (src/train_inverted_pendulum.py) on the chosen profile
+  test         the test suite (pytest tests/)
+
+Profiles (for the train stage; defined in src/profiles.py):
+  smoke   2,000 samples per run, seed 0: seconds, a plumbing check only
+  quick   100,000 samples per run, seed 0 (default)
+
+The environment: .venv is created from environment.txt with plain pip when it is missing,
+and rebuilt when environment.txt changes. Set PYTHON to choose the interpreter (Python 3.11).
+EOF
+}
+
+fail() { echo "run_all.sh: $*" >&2; exit 1; }
+
+# ---------------------------------------------------------------- arguments
+STAGES=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -h|--help) usage; exit 0 ;;
+    --profile)
+      [ $# -ge 2 ] || fail "--profile needs a value: one of ${PROFILES[*]}"
+      PROFILE="$2"; shift 2 ;;
+    --profile=*) PROFILE="${1#--profile=}"; shift ;;
+    -*) fail "unknown option '$1' (see ./run_all.sh --help)" ;;
+    *)
+      valid=0
+      for s in "${ALL_STAGES[@]}"; do [ "$1" = "$s" ] && valid=1; done
+      [ "$valid" = 1 ] || fail "unknown stage '$1'; valid stages: ${ALL_STAGES[*]}"
+      STAGES+=("$1"); shift ;;
+  esac
+done
+valid=0
+for p in "${PROFILES[@]}"; do [ "$PROFILE" = "$p" ] && valid=1; done
+[ "$valid" = 1 ] || fail "unknown profile '$PROFILE'; valid profiles: ${PROFILES[*]}"
+[ ${#STAGES[@]} -gt 0 ] || STAGES=("${MAIN_STAGES[@]}")
+
+# ---------------------------------------------------------------- environment
+PYTHON="${PYTHON:-python3}"
+VENV="$ROOT/.venv"
+STAMP="$VENV/.environment.txt"
+
+ensure_venv() {
+  if [ -x "$VENV/bin/python" ] && cmp -s environment.txt "$STAMP"; then
+    return 0
+  fi
+  command -v "$PYTHON" >/dev/null || fail "no '$PYTHON' on PATH; set PYTHON to a Python 3.11 interpreter"
+  version="$("$PYTHON" -c 'import sys; print("%d.%d" % sys.version_info[:2])')"
+  [ "$version" = "3.11" ] || echo "run_all.sh: warning: environment.txt is pinned for Python 3.11, '$PYTHON' is $version" >&2
+  echo "== setting up .venv from environment.txt (first run or environment.txt changed) =="
+  rm -rf "$VENV"
+  "$PYTHON" -m venv "$VENV" || fail "could not create $VENV"
+  "$VENV/bin/python" -m pip install --disable-pip-version-check -q -r environment.txt \
+    || { rm -rf "$VENV"; fail "pip install -r environment.txt failed"; }
+  cp environment.txt "$STAMP"
+}
+ensure_venv
+PY="$VENV/bin/python"
+
+# Small matrices: BLAS threads only add overhead and make timings noisy.
+export OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 OMP_NUM_THREADS=1
+export MPLBACKEND=Agg PYTHONHASHSEED=0
+
+# ---------------------------------------------------------------- stages
+run_stage() {
+  case "$1" in
+    derivations) "$PY" src/derivations.py ;;
+    fig1)        "$PY" src/fig1_bias.py ;;
+    train)
+      for algo in pdrac rac; do
+        "$PY" src/train_inverted_pendulum.py --algo "$algo" --profile "$PROFILE" || return 1
+      done ;;
+    test)        "$PY" -m pytest tests/ ;;
+  esac
+}
+
+for stage in "${STAGES[@]}"; do
+  echo "== stage: $stage (profile: $PROFILE) =="
+  start=$SECONDS
+  if ! run_stage "$stage"; then
+    fail "stage '$stage' failed; stopping (later stages not run)"
+  fi
+  echo "== stage $stage done in $((SECONDS - start)) s =="
+done

@@ -1,0 +1,71 @@
+"""Fig. 2 and Eqs. 3-4: the neural state-value critic and its TD(0) error.
+
+V(z) = w3 . h2 + b3,  h2 = tanh(W2^T h1 + b2),  h1 = tanh(W1^T z + b1)   (64-64 tanh, Fig. 2)
+
+All parameters live in one flat float64 vector ``params`` (W1 (obs, 64), b1, W2 (64, 64), b2,
+w3 (64,), b3 (1,)); the layer matrices are views into it, so an optimiser updates one array.
+Forward and backward passes are hand-written numpy (a test checks them against torch autograd):
+a per-step torch critic costs ~13x more than this on a 2-core machine.
+
+TD(0) error (Eq. 3), with the time limit handled explicitly:
+    delta = r + gamma * (1 - terminated) * V(s') - V(s)
+A true termination has no future; a truncation at the time limit does, so it bootstraps.
+Eq. 4's update v <- v + alpha * delta * dV(s)/dv is the semi-gradient of 0.5 * (y - V(s))^2 with
+the target y = r + gamma * (1 - terminated) * V(s') held fixed.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from policy import normc
+
+
+class MLPCritic:
+    """64-64 tanh value network with a hand-written backward pass (Fig. 2)."""
+
+    def __init__(self, obs_dim: int, rng: np.random.Generator, hidden: tuple[int, int] = (64, 64),
+                 output_init_std: float = 0.1) -> None:
+        h1, h2 = hidden
+        shapes = [(obs_dim, h1), (h1,), (h1, h2), (h2,), (h2,), (1,)]
+        sizes = [int(np.prod(s)) for s in shapes]
+        self.params = np.zeros(sum(sizes))
+        self.grad = np.zeros_like(self.params)
+        offsets = np.cumsum([0] + sizes)
+        self.W1, self.b1, self.W2, self.b2, self.w3, self.b3 = (
+            self.params[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, shapes))
+        (self._gW1, self._gb1, self._gW2, self._gb2, self._gw3, self._gb3) = (
+            self.grad[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, shapes))
+        # Baselines' normc initialisation (reference-implementation Sec. 1.2), biases at 0.
+        self.W1[...] = normc(rng, h1, obs_dim, 1.0).T
+        self.W2[...] = normc(rng, h2, h1, 1.0).T
+        self.w3[...] = normc(rng, 1, h2, output_init_std)[0]
+
+    def values(self, z: np.ndarray) -> np.ndarray:
+        """V for a batch of normalised states: (n, obs_dim) -> (n,)."""
+        h1 = np.tanh(z @ self.W1 + self.b1)
+        h2 = np.tanh(h1 @ self.W2 + self.b2)
+        return h2 @ self.w3 + self.b3[0]
+
+    def values_and_grad(self, z_pair: np.ndarray) -> np.ndarray:
+        """V(s), V(s') for z_pair = [z(s), z(s')], shape (2, obs_dim) -> (2,).
+
+        One batched forward pass; as a side effect ``self.grad`` holds dV(s)/d params (row 0 only).
+        """
+        h1 = np.tanh(z_pair @ self.W1 + self.b1)
+        h2 = np.tanh(h1 @ self.W2 + self.b2)
+        v = h2 @ self.w3 + self.b3[0]
+        # Backward pass for V(s) = row 0.
+        self._gw3[...] = h2[0]
+        self._gb3[0] = 1.0
+        d2 = self.w3 * (1.0 - h2[0] * h2[0])
+        np.multiply(h1[0][:, None], d2[None, :], out=self._gW2)
+        self._gb2[...] = d2
+        d1 = (self.W2 @ d2) * (1.0 - h1[0] * h1[0])
+        np.multiply(z_pair[0][:, None], d1[None, :], out=self._gW1)
+        self._gb1[...] = d1
+        return v
+
+
+def td_error(reward: float, v_s: float, v_next: float, gamma: float, terminated: bool) -> float:
+    """Eq. 3 with the termination mask: r + gamma * (1 - terminated) * V(s') - V(s)."""
+    return reward + (0.0 if terminated else gamma * v_next) - v_s

@@ -1,0 +1,370 @@
+"""Sec. V-C: one training run, its periodic deterministic tests, and the run folder it writes.
+
+A run is a pure function of its RunSpec (problem, algorithm, preset, seed, budget, overrides):
+``run(spec)`` trains, tests the deterministic (mean-action) policy every ``eval_every`` samples in a
+separate evaluation env, and returns the curve, the final parameters and a summary. ``write_run``
+stores them atomically (write, then rename; run.json last, so a folder with a run.json is complete).
+
+The per-problem scripts train_<problem>.py are thin wrappers around ``main``.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime as dt
+import hashlib
+import io
+import json
+import os
+import platform
+import socket
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pdrac import PDRACConfig, make_pdrac
+from presets import PRESETS
+from problems import Problem, check_choice, derive_seeds, get_problem, make_env
+from profiles import PROFILES
+from rac import RACConfig, make_rac
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_OUT = REPO_ROOT / "data" / "runs"
+SCHEMA_VERSION = 1
+
+ALGORITHMS = {
+    "pdrac": (PDRACConfig, make_pdrac),
+    "rac": (RACConfig, make_rac),
+}
+"""Algorithm name -> (config dataclass, factory(env, config, rng, env_seed) -> agent)."""
+
+CURVE_COLUMNS = ("samples", "train_episodes", "train_return_mean", "eval_return_mean", "eval_return_std",
+                 "eval_return_min", "eval_return_max", "eval_length_mean", "eval_returns")
+VERSIONED_PACKAGES = ("numpy", "scipy", "gymnasium", "Box2D", "pybullet", "pybullet_envs_gymnasium", "torch")
+
+
+class RunFolderError(RuntimeError):
+    """The output folder cannot be used without losing or mislabelling data."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything that determines one run's results."""
+
+    problem: str
+    """Short problem name (problems.PROBLEMS)."""
+    algo: str
+    """Algorithm name (ALGORITHMS)."""
+    preset: str = "paper"
+    """Hyper-parameter preset (presets.PRESETS)."""
+    seed: int = 0
+    """Run seed; the env and agent seeds are derived from it (problems.derive_seeds)."""
+    steps: int = 100_000
+    """Training samples."""
+    eval_every: int = 10_000
+    """Test the deterministic policy every this many samples (and at 0 and at the end)."""
+    eval_episodes: int = 5
+    """Full test episodes per test."""
+    profile: str = "custom"
+    """Label of the budget (profiles.PROFILES name, or ``custom``)."""
+    overrides: dict = field(default_factory=dict)
+    """Hyper-parameters set on the command line on top of the preset."""
+
+    def __post_init__(self) -> None:
+        get_problem(self.problem)
+        check_choice("algorithm", self.algo, list(ALGORITHMS))
+        check_choice("preset", self.preset, list(PRESETS))
+        for name in ("steps", "eval_every", "eval_episodes"):
+            if not getattr(self, name) >= 1:
+                raise ValueError(f"{name} must be a positive integer, got {getattr(self, name)}")
+        if self.seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed}")
+
+
+def resolve_config(spec: RunSpec):
+    """The algorithm's typed config: the preset's values for the problem's family, then overrides."""
+    config_cls, _ = ALGORITHMS[spec.algo]
+    values = dict(PRESETS[spec.preset][get_problem(spec.problem).family][spec.algo])
+    valid = {f.name for f in dataclasses.fields(config_cls)}
+    unknown = sorted(set(spec.overrides) - valid)
+    if unknown:
+        raise ValueError(f"{', '.join(unknown)} is not a hyper-parameter of {spec.algo}; "
+                         f"valid: {', '.join(sorted(valid))}")
+    values.update(spec.overrides)
+    return config_cls(**values)
+
+
+def config_record(spec: RunSpec) -> dict:
+    """The JSON-ready resolved configuration of a run, and its hash (identifies the run)."""
+    record = {"spec": dataclasses.asdict(spec), "config": dataclasses.asdict(resolve_config(spec)),
+              "env_id": get_problem(spec.problem).env_id}
+    digest = hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()[:16]
+    return {**record, "config_hash": digest}
+
+
+# ----------------------------------------------------------------------------- one run
+def evaluate(agent, env, episodes: int, first_seed: int | None) -> tuple[list[float], list[int]]:
+    """Play ``episodes`` full episodes with the deterministic policy; raw env rewards.
+
+    ``first_seed`` seeds the evaluation env's very first reset only; later tests continue its stream.
+    """
+    returns, lengths = [], []
+    for _ in range(episodes):
+        obs, _ = env.reset(seed=first_seed)
+        first_seed = None
+        total, length, done = 0.0, 0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(agent.deterministic_action(obs))
+            total += reward
+            length += 1
+            done = terminated or truncated
+        returns.append(float(total))
+        lengths.append(length)
+    return returns, lengths
+
+
+@dataclass
+class RunResult:
+    """What one run produced."""
+
+    curve: list[dict]
+    """One row per test, keys CURVE_COLUMNS."""
+    parameters: dict[str, np.ndarray]
+    """Final policy (and critic) parameters."""
+    summary: dict
+    """final_performance and timings."""
+
+
+def run(spec: RunSpec, progress=None) -> RunResult:
+    """Train one run and test it every ``eval_every`` samples. ``progress(samples, row)`` is optional."""
+    problem = get_problem(spec.problem)
+    config = resolve_config(spec)
+    seeds = derive_seeds(spec.seed)
+    train_env, eval_env = make_env(problem), make_env(problem)
+    rng = np.random.default_rng(seeds.agent)
+    agent = ALGORITHMS[spec.algo][1](train_env, config, rng, seeds.train_env)
+
+    curve, eval_returns_all = [], []
+    train_time = eval_time = 0.0
+    train_episodes, eval_seed = 0, seeds.eval_env
+    while True:
+        start = time.perf_counter()
+        returns, lengths = evaluate(agent, eval_env, spec.eval_episodes, eval_seed)
+        eval_time += time.perf_counter() - start
+        eval_seed = None
+        eval_returns_all.extend(returns)
+        finished = agent.finished_episode_returns
+        train_episodes += len(finished)
+        row = {"samples": agent.samples, "train_episodes": train_episodes,
+               "train_return_mean": float(np.mean(finished)) if finished else float("nan"),
+               "eval_return_mean": float(np.mean(returns)), "eval_return_std": float(np.std(returns)),
+               "eval_return_min": float(np.min(returns)), "eval_return_max": float(np.max(returns)),
+               "eval_length_mean": float(np.mean(lengths)), "eval_returns": returns}
+        finished.clear()
+        curve.append(row)
+        if progress is not None:
+            progress(agent.samples, row)
+        if agent.samples >= spec.steps:
+            break
+        chunk = min(spec.eval_every, spec.steps - agent.samples)
+        start = time.perf_counter()
+        agent.train(chunk)
+        train_time += time.perf_counter() - start
+    train_env.close()
+    eval_env.close()
+
+    last = eval_returns_all[-100:]
+    summary = {"final_performance": float(np.mean(last)), "final_performance_episodes": len(last),
+               "train_time_s": train_time, "eval_time_s": eval_time,
+               "samples_per_second": spec.steps / train_time if train_time > 0 else float("nan"),
+               "seeds": dataclasses.asdict(seeds)}
+    return RunResult(curve=curve, parameters=agent.parameters(), summary=summary)
+
+
+# ----------------------------------------------------------------------------- the run folder
+def run_folder(out: Path, spec: RunSpec) -> Path:
+    """out / profile / problem / algo-preset[-overrides] / seed<N>."""
+    tag = "".join(f"-{k}{v}" for k, v in sorted(spec.overrides.items()))
+    return Path(out) / spec.profile / spec.problem / f"{spec.algo}-{spec.preset}{tag}" / f"seed{spec.seed}"
+
+
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def format_curve(curve: list[dict]) -> str:
+    """curve.csv: one row per test, floats in shortest round-trip form (byte-stable across reruns)."""
+    lines = [",".join(CURVE_COLUMNS)]
+    for row in curve:
+        cells = [";".join(repr(x) for x in row[c]) if c == "eval_returns" else repr(row[c])
+                 for c in CURVE_COLUMNS]
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def _git_state() -> tuple[str, bool | None]:
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
+                                text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO_ROOT,
+                               capture_output=True, text=True, check=True).stdout.strip() != ""
+        return commit, dirty
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown", None
+
+
+def package_versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+    versions = {"python": platform.python_version()}
+    for name in VERSIONED_PACKAGES:
+        try:
+            versions[name] = version(name)
+        except PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def existing_run_status(folder: Path, config_hash: str) -> str:
+    """``absent``, ``incomplete`` or ``complete``; raises RunFolderError on a foreign or corrupt run."""
+    meta = folder / "run.json"
+    if not meta.exists():
+        return "incomplete" if folder.exists() else "absent"
+    try:
+        recorded = json.loads(meta.read_text())["config_hash"]
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise RunFolderError(f"{meta} is corrupt or not a run record ({err}); not overwriting it. "
+                             "Move it away or choose another --out.") from None
+    if recorded != config_hash:
+        raise RunFolderError(f"{folder} holds a run with a different config (hash {recorded}, this run "
+                             f"{config_hash}); not overwriting it. Choose another --out or remove it.")
+    return "complete"
+
+
+def check_writable(out: Path) -> None:
+    """Fail early, before any training, if ``out`` cannot be created or written."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write-probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        raise RunFolderError(f"cannot write to output folder {out}: {err.strerror or err}") from None
+
+
+def write_run(folder: Path, spec: RunSpec, result: RunResult, started: dt.datetime, wall_time: float,
+              command: list[str]) -> None:
+    """Write curve.csv, policy.npz and finally run.json, each atomically."""
+    folder.mkdir(parents=True, exist_ok=True)
+    _atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
+    buffer = io.BytesIO()
+    np.savez(buffer, **result.parameters)
+    _atomic_write_bytes(folder / "policy.npz", buffer.getvalue())
+    commit, dirty = _git_state()
+    problem: Problem = get_problem(spec.problem)
+    meta = {"schema_version": SCHEMA_VERSION, **config_record(spec),
+            "problem": dataclasses.asdict(problem), **result.summary,
+            "n_tests": len(result.curve), "versions": package_versions(),
+            "git_commit": commit, "git_dirty": dirty, "host": socket.gethostname(),
+            "cores": os.cpu_count(), "platform": platform.platform(),
+            "started_at": started.isoformat(timespec="seconds"), "wall_time_s": wall_time,
+            "command": command}
+    _atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+
+
+# ----------------------------------------------------------------------------- the CLI
+OVERRIDABLE = ("alpha", "beta", "gamma", "sigma", "rho", "K")
+
+
+def build_parser(problem: Problem) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=f"train_{problem.name}.py",
+        description=f"Train on {problem.paper_name} ({problem.env_id}; the paper used {problem.paper_env_id}) "
+                    "and test the deterministic policy periodically in a separate env (Sec. V-C). "
+                    "Writes curve.csv, run.json and policy.npz into one folder per run.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--algo", choices=list(ALGORITHMS), default="pdrac",
+                        help="algorithm: pdrac = PD-RAC (Sec. III), rac = RAC (Eq. 5)")
+    parser.add_argument("--preset", choices=list(PRESETS), default="paper",
+                        help="hyper-parameter preset (presets.py; paper = Table I)")
+    parser.add_argument("--profile", choices=list(PROFILES), default="quick",
+                        help="budget: " + "; ".join(f"{p.name} = {p.description}" for p in PROFILES.values()))
+    parser.add_argument("--seed", type=int, default=0, help="run seed (env and agent seeds derive from it)")
+    parser.add_argument("--steps", type=int, help="training samples (default: the profile's)")
+    parser.add_argument("--eval-every", type=int, help="test every N samples (default: the profile's)")
+    parser.add_argument("--eval-episodes", type=int, help="episodes per test (default: the profile's)")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                        help="root folder of run folders: OUT/PROFILE/PROBLEM/ALGO-PRESET/seedN")
+    parser.add_argument("--quiet", action="store_true", help="print only the final summary line")
+    group = parser.add_argument_group("hyper-parameter overrides (on top of the preset)")
+    group.add_argument("--alpha", type=float, help="critic step size (Eq. 4)")
+    group.add_argument("--beta", type=float, help="actor step size (Eqs. 5, 17-19)")
+    group.add_argument("--gamma", type=float, help="discount factor")
+    group.add_argument("--sigma", type=float, help="policy standard deviation (Eq. 22)")
+    group.add_argument("--rho", type=float, help="PD-RAC: weight of historical gradients, in (0, 1]")
+    group.add_argument("--K", type=int, help="PD-RAC: period of the periodic update, an integer >= 1")
+    return parser
+
+
+def spec_from_args(problem: Problem, args: argparse.Namespace) -> RunSpec:
+    profile = PROFILES[args.profile]
+    budget = {"steps": args.steps, "eval_every": args.eval_every, "eval_episodes": args.eval_episodes}
+    custom = any(v is not None for v in budget.values())
+    budget = {k: getattr(profile, k) if v is None else v for k, v in budget.items()}
+    overrides = {k: getattr(args, k) for k in OVERRIDABLE if getattr(args, k) is not None}
+    spec = RunSpec(problem=problem.name, algo=args.algo, preset=args.preset, seed=args.seed,
+                   profile="custom" if custom else profile.name, overrides=overrides, **budget)
+    resolve_config(spec)  # validates the overrides (rho, K, step sizes) before anything runs
+    return spec
+
+
+def main(problem_name: str, argv: list[str] | None = None) -> int:
+    """The command line of train_<problem>.py; returns the exit code."""
+    problem = get_problem(problem_name)
+    parser = build_parser(problem)
+    args = parser.parse_args(argv)
+    try:
+        spec = spec_from_args(problem, args)
+    except (ValueError, TypeError) as err:
+        parser.error(str(err))
+    folder = run_folder(args.out, spec)
+    try:
+        check_writable(Path(args.out))
+        status = existing_run_status(folder, config_record(spec)["config_hash"])
+    except RunFolderError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    if status == "complete":
+        print(f"{folder}: complete with the same config, skipped")
+        return 0
+
+    from tqdm import tqdm
+    bar = tqdm(total=spec.steps, unit="sample", unit_scale=True, disable=None, file=sys.stderr,
+               desc=f"{spec.algo} {spec.problem} seed {spec.seed}")
+
+    def progress(samples: int, row: dict) -> None:
+        bar.update(samples - bar.n)
+        bar.set_postfix(test=f"{row['eval_return_mean']:.1f}")
+        if not args.quiet:
+            bar.write(f"  samples {samples:>9d}  test return {row['eval_return_mean']:10.2f}"
+                      f"  (min {row['eval_return_min']:.2f}, max {row['eval_return_max']:.2f})")
+
+    started = dt.datetime.now(dt.timezone.utc)
+    t0 = time.perf_counter()
+    result = run(spec, progress)
+    bar.close()
+    command = [f"train_{problem.name}.py", *(sys.argv[1:] if argv is None else argv)]
+    write_run(folder, spec, result, started, time.perf_counter() - t0, command)
+    print(f"{folder}: final performance {result.summary['final_performance']:.2f} "
+          f"(mean of the last {result.summary['final_performance_episodes']} test episodes; "
+          f"profile {spec.profile}, {spec.steps} samples, seed {spec.seed}), "
+          f"{result.summary['samples_per_second']:.0f} samples/s")
+    return 0

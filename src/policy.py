@@ -1,0 +1,92 @@
+"""Eq. 22: the linear Gaussian policy and its compatible features, on running-normalised states.
+
+    pi_theta(a | s) = N(a; mu(s), sigma^2 I),   mu(s) = W z(s) + b,   z(s) = clip((s - m) / sd, -5, 5)
+
+theta = [vec(W), b] is one flat float64 vector (W row-major, shape (act_dim, obs_dim)); sigma is
+fixed (Sec. V-B). The compatible features of Sec. III-C are the score function
+
+    Phi(s, a) = d ln pi_theta(a | s) / d theta:   dW = u z^T,  db = u,   u = (a - mu(s)) / sigma^2.
+
+Actions are drawn from the run's own numpy Generator, never from a global RNG. The env receives the
+action clipped to its bounds; the unclipped draw is what enters ln pi (as in the authors' code).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def normc(rng: np.random.Generator, n_out: int, n_in: int, std: float) -> np.ndarray:
+    """A Gaussian (n_out, n_in) matrix whose rows (one per output unit) have L2 norm ``std``."""
+    w = rng.standard_normal((n_out, n_in))
+    return w * (std / np.sqrt(np.square(w).sum(axis=1, keepdims=True)))
+
+
+class ObservationNormaliser:
+    """Running mean / std of states, z = clip((s - m) / sd, -clip, clip).
+
+    Same statistics as the authors' code (reference-implementation Sec. 1.2): running sums start
+    at sum = 0, sum of squares = 0.01, count = 0.01, so m = 0 and sd = 1 before any data, and
+    sd = sqrt(max(E[s^2] - m^2, 1e-2)) >= 0.1. It is updated with a whole episode's states at the
+    episode's end, so z(.) is fixed within an episode.
+    """
+
+    def __init__(self, obs_dim: int, clip: float = 5.0) -> None:
+        self.clip = clip
+        self.sum = np.zeros(obs_dim)
+        self.sumsq = np.full(obs_dim, 0.01)
+        self.count = 0.01
+        self.mean = np.zeros(obs_dim)
+        self.std = np.ones(obs_dim)
+
+    def update(self, states: np.ndarray) -> None:
+        """Add a batch of states, shape (n, obs_dim), to the running statistics."""
+        states = np.asarray(states, dtype=np.float64)
+        self.sum += states.sum(axis=0)
+        self.sumsq += np.square(states).sum(axis=0)
+        self.count += states.shape[0]
+        self.mean = self.sum / self.count
+        self.std = np.sqrt(np.maximum(self.sumsq / self.count - np.square(self.mean), 1e-2))
+
+    def __call__(self, state: np.ndarray) -> np.ndarray:
+        """z(s), shape (obs_dim,) -> (obs_dim,) (or batched (n, obs_dim) -> (n, obs_dim))."""
+        return np.clip((state - self.mean) / self.std, -self.clip, self.clip)
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        return {"obs_sum": self.sum, "obs_sumsq": self.sumsq, "obs_count": np.array(self.count)}
+
+
+class LinearGaussianPolicy:
+    """Eq. 22 with a bias: mu(z) = W z + b, fixed sigma; theta is one flat parameter vector."""
+
+    def __init__(self, obs_dim: int, act_dim: int, sigma: float, rng: np.random.Generator,
+                 init_std: float = 0.01) -> None:
+        if sigma <= 0:
+            raise ValueError(f"sigma must be > 0, got {sigma}")
+        self.obs_dim, self.act_dim, self.sigma = obs_dim, act_dim, sigma
+        self.theta = np.zeros(act_dim * obs_dim + act_dim)
+        self.W = self.theta[: act_dim * obs_dim].reshape(act_dim, obs_dim)  # view into theta
+        self.b = self.theta[act_dim * obs_dim:]                              # view into theta
+        self.W[...] = normc(rng, act_dim, obs_dim, init_std)
+        self._phi = np.zeros_like(self.theta)
+        self._phi_W = self._phi[: act_dim * obs_dim].reshape(act_dim, obs_dim)
+        self._phi_b = self._phi[act_dim * obs_dim:]
+
+    def mean(self, z: np.ndarray) -> np.ndarray:
+        """mu(z) = W z + b, shape (act_dim,)."""
+        return self.W @ z + self.b
+
+    def sample(self, z: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """a = mu(z) + sigma * eps, eps ~ N(0, I) from the run's Generator; shape (act_dim,)."""
+        return self.mean(z) + self.sigma * rng.standard_normal(self.act_dim)
+
+    def log_prob(self, z: np.ndarray, a: np.ndarray) -> float:
+        """ln pi_theta(a | z) of Eq. 22 for a diagonal Gaussian."""
+        u = (a - self.mean(z)) / self.sigma
+        return float(-0.5 * u @ u - self.act_dim * np.log(self.sigma * np.sqrt(2.0 * np.pi)))
+
+    def compatible_features(self, z: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Phi(s, a) = d ln pi / d theta, shape (len(theta),). Returns an internal buffer."""
+        u = (a - self.mean(z)) / self.sigma**2
+        np.multiply(u[:, None], z[None, :], out=self._phi_W)
+        self._phi_b[...] = u
+        return self._phi

@@ -1,0 +1,147 @@
+"""Sec. V-A: the six benchmark problems, their seeding, and the training-time reward layer.
+
+Each paper problem has a short name mapped to today's environment id. The paper used gym-0.10-era
+ids (BipedalWalker-v2, LunarLanderContinuous-v2); gymnasium 1.x only ships the v3 versions, a gap
+recorded in paper/errata.md. The three pendulums come from pybullet-envs-gymnasium.
+
+Seeding (the only place it happens): a run's integer seed is expanded by numpy's SeedSequence into
+independent streams, one for the training env, one for the evaluation env and one for the agent.
+An env is seeded once, through ``reset(seed=...)`` on its first reset; later resets continue the
+env's own stream.
+
+Reward processing is a separate, switchable layer used by training only (the authors'
+MountainCar shaping and running reward normaliser, reference-implementation Sec. 1.3). It is off
+in the ``paper`` preset; evaluation always sees the env's raw reward.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One benchmark problem of Sec. V-A."""
+
+    name: str
+    """Short name used on the command line and in data/ (e.g. ``inverted_pendulum``)."""
+    paper_name: str
+    """The problem's name in the paper."""
+    env_id: str
+    """The gymnasium id we train on today."""
+    paper_env_id: str
+    """The id the paper's code used (2018)."""
+    family: str
+    """``gym`` (Box2D / classic control) or ``bullet`` (pybullet); the authors' hyper-parameters differ."""
+
+
+PROBLEMS: dict[str, Problem] = {
+    p.name: p
+    for p in (
+        Problem("bipedal_walker", "Bipedal Walker", "BipedalWalker-v3", "BipedalWalker-v2", "gym"),
+        Problem("lunar_lander", "Lunar Lander Continuous", "LunarLanderContinuous-v3",
+                "LunarLanderContinuous-v2", "gym"),
+        Problem("mountain_car", "Mountain Car Continuous", "MountainCarContinuous-v0",
+                "MountainCarContinuous-v0", "gym"),
+        Problem("inverted_pendulum", "Inverted Pendulum", "InvertedPendulumBulletEnv-v0",
+                "InvertedPendulumBulletEnv-v0", "bullet"),
+        Problem("inverted_double_pendulum", "Inverted Double Pendulum",
+                "InvertedDoublePendulumBulletEnv-v0", "InvertedDoublePendulumBulletEnv-v0", "bullet"),
+        Problem("inverted_pendulum_swingup", "Inverted Pendulum Swingup",
+                "InvertedPendulumSwingupBulletEnv-v0", "InvertedPendulumSwingupBulletEnv-v0", "bullet"),
+    )
+}
+
+
+class ChoiceError(ValueError):
+    """A name that is not one of the valid choices; the message lists them."""
+
+
+def check_choice(kind: str, value: str, valid) -> str:
+    """Return ``value`` if it is in ``valid``, else raise ChoiceError naming every valid choice."""
+    if value not in valid:
+        raise ChoiceError(f"unknown {kind} {value!r}; valid {kind}s: {', '.join(valid)}")
+    return value
+
+
+def get_problem(name: str) -> Problem:
+    """The Problem called ``name``; an unknown name raises ChoiceError listing the valid names."""
+    return PROBLEMS[check_choice("problem", name, list(PROBLEMS))]
+
+
+def make_env(problem: Problem) -> gym.Env:
+    """A fresh, unseeded env for ``problem`` (with gymnasium's TimeLimit at the official limit)."""
+    if problem.family == "bullet":
+        import pybullet_envs_gymnasium  # noqa: F401  (registers the *BulletEnv-v0 ids)
+    return gym.make(problem.env_id)
+
+
+@dataclass(frozen=True)
+class RunSeeds:
+    """The independent seeds of one run, all derived from the run's integer seed."""
+
+    train_env: int
+    """Seed of the training env's first ``reset(seed=...)``."""
+    eval_env: int
+    """Seed of the separate evaluation env's first reset (different from the training env's)."""
+    agent: int
+    """Seed of the agent's numpy Generator (parameter initialisation and action noise)."""
+
+
+def derive_seeds(seed: int) -> RunSeeds:
+    """Expand a run seed into three independent streams with numpy's SeedSequence."""
+    if seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed}")
+    children = np.random.SeedSequence(seed).spawn(3)
+    train_env, eval_env, agent = (int(c.generate_state(1)[0]) for c in children)
+    return RunSeeds(train_env=train_env, eval_env=eval_env, agent=agent)
+
+
+class RunningRewardNormaliser:
+    """The authors' per-step Welford reward normaliser (reference-implementation Sec. 1.3).
+
+    Updated with each reward *before* it is normalised, so the first reward maps to 0;
+    var = max(M2 / n, 1e-2); r <- (r - mean) / sqrt(var). It centres as well as scales.
+    """
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.mean = 0.0
+        self.m2 = 0.0
+
+    def __call__(self, reward: float) -> float:
+        self.count += 1
+        delta = reward - self.mean
+        self.mean += delta / self.count
+        self.m2 += delta * (reward - self.mean)
+        var = max(self.m2 / self.count, 1e-2)
+        return (reward - self.mean) / var**0.5
+
+
+class TrainingRewardProcessor:
+    """Training-time reward processing; the identity unless a switch is on.
+
+    Switches (both off in the ``paper`` preset):
+      * ``mountain_car_shaping``: r <- r - |x' - 0.45|, x' the next observation's position
+        (the authors' training-only shaping; 0.45 is MountainCarContinuous' goal position).
+      * ``normalise``: the running normaliser above, applied after shaping.
+    """
+
+    MOUNTAIN_CAR_GOAL = 0.45
+
+    def __init__(self, mountain_car_shaping: bool = False, normalise: bool = False) -> None:
+        self.mountain_car_shaping = mountain_car_shaping
+        self.normaliser = RunningRewardNormaliser() if normalise else None
+
+    @property
+    def is_identity(self) -> bool:
+        return not self.mountain_car_shaping and self.normaliser is None
+
+    def __call__(self, reward: float, next_obs: np.ndarray) -> float:
+        if self.mountain_car_shaping:
+            reward = reward - abs(float(next_obs[0]) - self.MOUNTAIN_CAR_GOAL)
+        if self.normaliser is not None:
+            reward = self.normaliser(reward)
+        return reward

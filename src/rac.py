@@ -1,0 +1,152 @@
+"""Sec. II-B, Eqs. 3-5: RAC, the step-wise Regular-gradient Actor-Critic (Bhatnagar et al. 2009).
+
+Every env step, in this order (Algorithm 1 lines 5-8 and Eq. 5):
+  1. a_t ~ pi_theta(. | s_t)                                        (Eq. 22, policy.py)
+  2. step the env: r_{t+1}, s_{t+1}, terminated, truncated
+  3. delta_t = r_{t+1} + gamma (1 - terminated) V(s_{t+1}) - V(s_t)  (Eq. 3, critic.py)
+  4. critic:  v <- v + alpha delta_t dV(s_t)/dv                      (Eq. 4)
+  5. actor:   g_t = delta_t Phi(s_t, a_t), then the actor rule        (RAC: Eq. 5; PD-RAC: pdrac.py)
+Both updates use the delta_t computed from the critic before its update. At an episode end
+(termination or truncation) the state normaliser takes the episode's states, the actor rule is
+told (PD-RAC re-anchors, Alg. 1 line 19) and the env is reset.
+
+PD-RAC (pdrac.py) is this same loop with another actor rule: that is how "with rho = 1 PD-RAC is
+RAC" becomes a statement the tests can check on real trajectories.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from critic import MLPCritic, td_error
+from policy import LinearGaussianPolicy, ObservationNormaliser
+from problems import TrainingRewardProcessor
+
+
+@dataclass(frozen=True)
+class RACConfig:
+    """Hyper-parameters of RAC (Table I); PD-RAC extends them with rho and K."""
+
+    alpha: float = 3e-4
+    """Critic step size alpha of Eq. 4 (Table I: 3e-4), a plain stochastic-approximation step."""
+    beta: float = 3e-5
+    """Actor step size beta of Eq. 5 (Table I: 3e-5)."""
+    gamma: float = 0.99
+    """Discount factor gamma of Eqs. 1 and 3 (Table I: 0.99)."""
+    sigma: float = 1.0
+    """Fixed standard deviation of the Gaussian policy, Eq. 22 (Sec. V-B: 1.0)."""
+    hidden: tuple[int, int] = (64, 64)
+    """Hidden widths of the tanh critic (Fig. 2)."""
+    obs_clip: float = 5.0
+    """Normalised states are clipped to [-obs_clip, obs_clip] (authors' code; paper silent)."""
+    policy_init_std: float = 0.01
+    """Row norm of the initial policy matrix W (normc, authors' code); b starts at 0."""
+    critic_output_init_std: float = 0.1
+    """Norm of the critic's initial output weights (normc, authors' code); hidden layers use 1.0."""
+    terminal_mask: bool = True
+    """Drop gamma V(s') at a true termination (Eq. 3 read correctly); the authors' code does not."""
+    mountain_car_shaping: bool = False
+    """Authors' training-only MountainCar shaping r - |x' - 0.45| (off in the paper preset)."""
+    reward_normalisation: bool = False
+    """Authors' running reward normaliser during training (off in the paper preset)."""
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
+
+
+class RegularGradientStep:
+    """Eq. 5: theta <- theta + beta g_t after every step; nothing happens at an episode end."""
+
+    def __init__(self, beta: float) -> None:
+        self.beta = beta
+
+    def step(self, theta: np.ndarray, g: np.ndarray) -> None:
+        theta += self.beta * g
+
+    def end_episode(self, theta: np.ndarray) -> None:
+        pass
+
+
+class StepwiseActorCritic:
+    """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring).
+
+    ``train(n)`` advances exactly n env steps (samples) and can be called repeatedly: the env's
+    state, the episode in progress and all learner state carry over, so an evaluation can sit
+    between two calls without disturbing training.
+    """
+
+    def __init__(self, env: gym.Env, config: RACConfig, make_actor_rule, rng: np.random.Generator,
+                 env_seed: int) -> None:
+        """``make_actor_rule(theta)`` builds the actor rule for the initial policy parameters."""
+        obs_dim = env.observation_space.shape[0]
+        act_dim = env.action_space.shape[0]
+        self.env, self.config, self.rng = env, config, rng
+        self.policy = LinearGaussianPolicy(obs_dim, act_dim, config.sigma, rng, config.policy_init_std)
+        self.actor_rule = make_actor_rule(self.policy.theta)
+        self.critic = MLPCritic(obs_dim, rng, config.hidden, config.critic_output_init_std)
+        self.obs_norm = ObservationNormaliser(obs_dim, config.obs_clip)
+        self.reward_processor = TrainingRewardProcessor(config.mountain_car_shaping,
+                                                        config.reward_normalisation)
+        self.action_low = env.action_space.low.astype(np.float64)
+        self.action_high = env.action_space.high.astype(np.float64)
+        self.samples = 0
+        self.finished_episode_returns: list[float] = []
+        """Raw-reward returns of training episodes finished since the caller last cleared it."""
+        self._g = np.zeros_like(self.policy.theta)
+        self._z_pair = np.zeros((2, obs_dim))
+        self._obs, _ = env.reset(seed=env_seed)  # the env's only seeded reset
+        self._start_episode()
+
+    def _start_episode(self) -> None:
+        self._episode_states = [self._obs]
+        self._episode_return = 0.0
+        self._z_pair[0] = self.obs_norm(self._obs)
+
+    def train(self, n_samples: int) -> None:
+        """Run n_samples env steps, each followed by one critic and one actor update."""
+        cfg, policy, critic, z_pair, g = self.config, self.policy, self.critic, self._z_pair, self._g
+        for _ in range(n_samples):
+            a = policy.sample(z_pair[0], self.rng)
+            next_obs, reward, terminated, truncated, _ = self.env.step(
+                np.clip(a, self.action_low, self.action_high))
+            self._episode_return += reward
+            r = reward if self.reward_processor.is_identity else self.reward_processor(reward, next_obs)
+            z_pair[1] = self.obs_norm(next_obs)
+            v_s, v_next = critic.values_and_grad(z_pair)
+            delta = td_error(r, v_s, v_next, cfg.gamma, terminated and cfg.terminal_mask)  # Eq. 3
+            critic.params += (cfg.alpha * delta) * critic.grad                          # Eq. 4
+            np.multiply(policy.compatible_features(z_pair[0], a), delta, out=g)           # g_t
+            self.actor_rule.step(policy.theta, g)                                        # Eq. 5 / 17-19
+            self.samples += 1
+            if terminated or truncated:
+                self.finished_episode_returns.append(float(self._episode_return))
+                self.obs_norm.update(np.asarray(self._episode_states))
+                self.actor_rule.end_episode(policy.theta)                                # Alg. 1 l. 19
+                self._obs, _ = self.env.reset()
+                self._start_episode()
+            else:
+                self._obs = next_obs
+                self._episode_states.append(next_obs)
+                z_pair[0] = z_pair[1]
+
+    def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
+        """The test-time action: the policy mean, clipped to the action bounds."""
+        return np.clip(self.policy.mean(self.obs_norm(obs)), self.action_low, self.action_high)
+
+    def parameters(self) -> dict[str, np.ndarray]:
+        """Everything needed to rebuild the final policy (and critic), for policy.npz."""
+        return {"theta": self.policy.theta.copy(), "W": self.policy.W.copy(), "b": self.policy.b.copy(),
+                "sigma": np.array(self.policy.sigma), "obs_mean": self.obs_norm.mean.copy(),
+                "obs_std": self.obs_norm.std.copy(), "obs_clip": np.array(self.obs_norm.clip),
+                **self.obs_norm.state_dict(), "critic_params": self.critic.params.copy()}
+
+
+def make_rac(env: gym.Env, config: RACConfig, rng: np.random.Generator, env_seed: int) -> StepwiseActorCritic:
+    """RAC: the step-wise loop with the Eq. 5 actor rule."""
+    return StepwiseActorCritic(env, config, lambda theta: RegularGradientStep(config.beta), rng, env_seed)

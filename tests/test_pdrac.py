@@ -1,0 +1,92 @@
+"""Sec. III: the PD-RAC actor rule (Eqs. 17-19, Algorithm 1), its configs, and rho = 1 => RAC."""
+import numpy as np
+import pytest
+
+from derivations import (check_eq9_lines, check_eq15_as_printed, check_eq17_is_eq11_maximiser,
+                         check_pdrac_is_rac_on_trajectories, check_periodic_rule_accumulator,
+                         check_periodic_rule_reduces_to_rac, check_rho1_is_arithmetic_average, train_theta)
+from pdrac import PDRACConfig, PeriodicPrimalDualRule, closed_form_update, dual_mu, exponential_weights
+from rac import RACConfig, RegularGradientStep
+
+
+def test_exponential_weights_and_mu_hand_computed():
+    np.testing.assert_allclose(exponential_weights(3, 0.5), [0.25, 0.5, 1.0])
+    assert dual_mu(2, 0.5, 0.1) == pytest.approx(1.75 / (2 * 0.1 * 3))
+
+
+def test_closed_form_hand_computed():
+    # theta0 = 0, g = [1, 2], rho = 0.5, beta = 0.1: 0.1 * (2 / 1.5) * (0.5 * 1 + 2) = 1/3
+    assert closed_form_update(np.zeros(1), np.array([[1.0], [2.0]]), 0.5, 0.1)[0] == pytest.approx(1.0 / 3.0)
+
+
+def test_periodic_rule_hand_computed():
+    theta = np.zeros(1)
+    rule = PeriodicPrimalDualRule(beta=0.1, rho=0.5, K=2, theta=theta)
+    rule.step(theta, np.array([1.0]))
+    assert theta[0] == pytest.approx(0.1)                 # Eq. 19 inside the period
+    rule.step(theta, np.array([2.0]))
+    assert theta[0] == pytest.approx(1.0 / 3.0)           # Eq. 18 at k = K (step-wise would give 0.3)
+    assert rule.k == 0 and np.all(rule.anchor == theta)   # re-anchored
+
+
+def test_episode_end_re_anchors_mid_period():
+    """Algorithm 1 line 19: a partial period keeps its step-wise result and a new period starts."""
+    theta = np.zeros(1)
+    rule = PeriodicPrimalDualRule(beta=0.1, rho=0.5, K=2, theta=theta)
+    rule.step(theta, np.array([1.0]))
+    rule.end_episode(theta)
+    assert theta[0] == pytest.approx(0.1) and rule.k == 0 and rule.anchor[0] == pytest.approx(0.1)
+    rule.step(theta, np.array([0.0]))
+    rule.step(theta, np.array([3.0]))
+    assert theta[0] == pytest.approx(0.1 + 0.1 * (2 / 1.5) * 3.0)   # 0.5, not the step-wise 0.4
+
+
+def test_rac_rule_is_eq5():
+    theta = np.array([1.0, -1.0])
+    RegularGradientStep(0.5).step(theta, np.array([2.0, 4.0]))
+    np.testing.assert_allclose(theta, [2.0, 1.0])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"rho": 0.0}, "rho must lie in (0, 1]"), ({"rho": 1.5}, "rho must lie in (0, 1]"),
+    ({"rho": -0.1}, "rho must lie in (0, 1]"), ({"K": 0}, "K must be an integer >= 1"),
+    ({"K": 2.5}, "K must be an integer >= 1"), ({"alpha": 0.0}, "alpha must be > 0"),
+    ({"beta": -1e-5}, "beta must be > 0"), ({"gamma": 1.5}, "gamma must lie in [0, 1]"),
+    ({"sigma": 0.0}, "sigma must be > 0"),
+])
+def test_bad_hyper_parameters_are_rejected_with_the_valid_range(kwargs, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")
+                       .replace("[", r"\[").replace("]", r"\]")):
+        PDRACConfig(**kwargs)
+
+
+def test_table1_defaults():
+    assert (RACConfig().alpha, RACConfig().beta, RACConfig().gamma, RACConfig().sigma) == (3e-4, 3e-5, 0.99, 1.0)
+    assert (PDRACConfig().rho, PDRACConfig().K) == (0.95, 5)
+
+
+@pytest.mark.parametrize("check", [check_eq17_is_eq11_maximiser, check_rho1_is_arithmetic_average,
+                                   check_eq15_as_printed, check_periodic_rule_accumulator,
+                                   check_periodic_rule_reduces_to_rac])
+def test_derivation_check(check):
+    result = check()
+    assert result.passed, result.line()
+
+
+def test_eq9_lines_as_printed_disagree_with_eq8():
+    for result in check_eq9_lines():
+        assert result.passed, result.line()
+
+
+def test_pdrac_with_rho1_or_K1_is_rac_on_real_trajectories():
+    equal, differs = check_pdrac_is_rac_on_trajectories(steps=4_000)
+    assert equal.passed, equal.line()
+    assert differs.passed, differs.line()
+
+
+def test_same_seed_same_parameters_different_seed_different():
+    a = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=3)
+    b = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=3)
+    c = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)

@@ -1,0 +1,79 @@
+"""Sec. V-A: problem names and ids, seeding, and the training-only reward layer."""
+import numpy as np
+import pytest
+
+from problems import (PROBLEMS, ChoiceError, RunningRewardNormaliser, TrainingRewardProcessor, derive_seeds,
+                      get_problem, make_env)
+
+EXPECTED_IDS = {
+    "bipedal_walker": ("BipedalWalker-v3", 24, 4),
+    "lunar_lander": ("LunarLanderContinuous-v3", 8, 2),
+    "mountain_car": ("MountainCarContinuous-v0", 2, 1),
+    "inverted_pendulum": ("InvertedPendulumBulletEnv-v0", 5, 1),
+    "inverted_double_pendulum": ("InvertedDoublePendulumBulletEnv-v0", 9, 1),
+    "inverted_pendulum_swingup": ("InvertedPendulumSwingupBulletEnv-v0", 5, 1),
+}
+
+
+def test_six_problems_map_to_todays_ids():
+    assert set(PROBLEMS) == set(EXPECTED_IDS)
+    for name, (env_id, _, _) in EXPECTED_IDS.items():
+        assert get_problem(name).env_id == env_id
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_IDS))
+def test_env_builds_with_expected_spaces(name):
+    env_id, obs_dim, act_dim = EXPECTED_IDS[name]
+    env = make_env(get_problem(name))
+    assert env.observation_space.shape == (obs_dim,)
+    assert env.action_space.shape == (act_dim,)
+    env.close()
+
+
+def test_unknown_problem_lists_valid_names():
+    with pytest.raises(ChoiceError) as err:
+        get_problem("cartpole")
+    for name in EXPECTED_IDS:
+        assert name in str(err.value)
+
+
+def test_seeds_are_derived_distinct_and_stable():
+    a, b = derive_seeds(0), derive_seeds(0)
+    assert a == b
+    assert len({a.train_env, a.eval_env, a.agent}) == 3
+    assert derive_seeds(1) != a
+    with pytest.raises(ValueError):
+        derive_seeds(-1)
+
+
+def test_reset_seed_reproduces_and_continues_stream():
+    problem = get_problem("lunar_lander")
+    e1, e2 = make_env(problem), make_env(problem)
+    o1, _ = e1.reset(seed=5)
+    o2, _ = e2.reset(seed=5)
+    np.testing.assert_array_equal(o1, o2)
+    n1, _ = e1.reset()
+    n2, _ = e2.reset()
+    np.testing.assert_array_equal(n1, n2)
+    assert not np.array_equal(o1, n1)
+
+
+def test_reward_normaliser_hand_computed():
+    norm = RunningRewardNormaliser()
+    assert norm(3.0) == 0.0                       # updated before normalising: the first reward maps to 0
+    # after 3 and 5: mean 4, M2 = 2, var = max(2/2, 1e-2) = 1 -> (5 - 4) / 1
+    assert norm(5.0) == pytest.approx(1.0)
+    # after 3, 5, 10: mean 6, var = ((9 + 1 + 16) / 3) -> (10 - 6) / sqrt(26/3)
+    assert norm(10.0) == pytest.approx(4.0 / np.sqrt(26.0 / 3.0))
+    tiny = RunningRewardNormaliser()
+    tiny(1.0)
+    assert tiny(1.001) == pytest.approx((1.001 - 1.0005) / 0.1)  # var floored at 1e-2
+
+
+def test_reward_processor_switches():
+    assert TrainingRewardProcessor().is_identity
+    assert TrainingRewardProcessor()(2.5, np.array([0.0, 0.0])) == 2.5
+    shaped = TrainingRewardProcessor(mountain_car_shaping=True)
+    assert shaped(1.0, np.array([-0.55, 0.0])) == pytest.approx(1.0 - 1.0)
+    both = TrainingRewardProcessor(mountain_car_shaping=True, normalise=True)
+    assert both(1.0, np.array([0.45, 0.0])) == 0.0
