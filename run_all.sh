@@ -13,8 +13,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
-MAIN_STAGES=(derivations fig1 train)
-ALL_STAGES=(derivations fig1 train test)
+MAIN_STAGES=(derivations fig1 notebook train)
+ALL_STAGES=(derivations fig1 notebook train test)
 PROFILES=(smoke quick)
 PROFILE=quick
 
@@ -27,6 +27,8 @@ With no stage, runs the main job: ${MAIN_STAGES[*]} (in paper order).
 Stages:
   derivations  Sec. III-A/B: numerical checks of Eqs. 8-19 (src/derivations.py)
   fig1         Sec. III-B: the Fig. 1 bias illustration (src/fig1_bias.py)
+  notebook     Sec. III: execute the derivation walkthrough notebook in place
+               (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
   train        Sec. V-C: short training runs of PD-RAC and RAC on InvertedPendulum
                (src/train_inverted_pendulum.py) on the chosen profile
   test         the test suite (pytest tests/)
@@ -95,6 +97,7 @@ run_stage() {
   case "$1" in
     derivations) "$PY" src/derivations.py ;;
     fig1)        "$PY" src/fig1_bias.py ;;
+    notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)
       for algo in pdrac rac; do
         "$PY" src/train_inverted_pendulum.py --algo "$algo" --profile "$PROFILE" || return 1

@@ -70,6 +70,66 @@ def improvement_share(point: np.ndarray, rac_end: np.ndarray) -> float:
     return float((objective(point) - objective(THETA0)) / (objective(rac_end) - objective(THETA0)))
 
 
+def bias_values(rho: float = 0.95, t: int = 90, K: int = 5, beta: float = 0.02) -> dict[str, float]:
+    """J at theta_0, at RAC's end, at Eq. 17's point and at the periodic rule's end, and the shares kept."""
+    rac_end = rac_trajectory(THETA0, beta, t)[0][-1]
+    biased = eq17_point(THETA0, beta, rho, t)
+    periodic_end = periodic_trajectory(THETA0, beta, rho, K, t)[-1]
+    return {"J(theta_0)": float(objective(THETA0)), "J(RAC end, Eq. 5)": float(objective(rac_end)),
+            f"J(Eq. 17 from theta_0, rho={rho}, t={t})": float(objective(biased)),
+            f"J(periodic rule, Eqs. 18-19, K={K})": float(objective(periodic_end)),
+            "share kept by Eq. 17": improvement_share(biased, rac_end),
+            "share kept by the periodic rule": improvement_share(periodic_end, rac_end)}
+
+
+def make_figure(rho: float = 0.95, t: int = 90, K: int = 5, beta: float = 0.02):
+    """The two-panel Fig. 1: the contour picture, and the share of RAC's improvement kept against t."""
+    import matplotlib.pyplot as plt
+
+    rac_path, _ = rac_trajectory(THETA0, beta, t)
+    biased = eq17_point(THETA0, beta, rho, t)
+    periodic = periodic_trajectory(THETA0, beta, rho, K, t)
+    fig, (ax, ax_t) = plt.subplots(1, 2, figsize=(11, 4.8), gridspec_kw={"width_ratios": [1.25, 1]})
+    grid = np.linspace(-1.6, 1.6, 241)
+    X, Y = np.meshgrid(grid, grid)
+    J = objective(np.stack([X, Y], axis=-1))
+    ax.contour(X, Y, J, levels=np.sort(-np.geomspace(0.02, 25, 14)), colors="0.75", linewidths=0.8,
+               linestyles="solid")
+    ax.contour(X, Y, J, levels=[objective(THETA0)], colors="0.3", linewidths=1.4, linestyles="dotted")
+    ax.plot(*rac_path.T, "r--", lw=1.3, label="RAC, Eq. 5 (step-wise)")
+    ax.plot(*rac_path[::6].T, "k.", ms=4)
+    ax.plot(*periodic.T, color="tab:green", lw=1.0, alpha=0.8, label=f"periodic rule, Eqs. 18-19 (K={K})")
+    ax.annotate("", xy=biased, xytext=THETA0,
+                arrowprops={"arrowstyle": "-|>", "color": "tab:blue", "lw": 2.0})
+    ax.plot(*biased, "o", color="tab:blue", label=f"Eq. 17 from $\\theta_0$ (rho={rho}, t={t})")
+    ax.plot(*THETA0, "ks")
+    ax.annotate(r"$\theta_0$", THETA0, xytext=(6, 4), textcoords="offset points")
+    ax.plot(*periodic[-1], "*", color="tab:green", ms=11)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$\theta^{(1)}$")
+    ax.set_ylabel(r"$\theta^{(2)}$")
+    ax.set_title(r"Fig. 1: dotted = $\theta_0$'s contour line")
+    ax.legend(loc="lower left", fontsize=8)
+
+    horizons = np.arange(1, 3 * t + 1)
+    for r, style, width in [(1.0, "-", 4.0), (rho, "--", 1.5), (0.8, ":", 1.5)]:
+        shares = [improvement_share(eq17_point(THETA0, beta, r, h), rac_trajectory(THETA0, beta, h)[0][-1])
+                  for h in horizons]
+        ax_t.plot(horizons, shares, style, lw=width, color="tab:blue", alpha=0.5 if r == 1.0 else 1.0,
+                  label=f"Eq. 17 once from $\\theta_0$, rho={r}")
+    shares = [improvement_share(periodic_trajectory(THETA0, beta, rho, K, h)[-1],
+                                rac_trajectory(THETA0, beta, h)[0][-1]) for h in horizons]
+    ax_t.plot(horizons, shares, color="tab:green", label=f"periodic rule, rho={rho}, K={K}")
+    ax_t.axvline(t, color="0.6", lw=0.8)
+    ax_t.set_xlabel("t (steps of history)")
+    ax_t.set_ylabel(r"$(J - J(\theta_0)) \,/\, (J_{RAC} - J(\theta_0))$")
+    ax_t.set_title("share of RAC's improvement kept")
+    ax_t.set_ylim(-0.05, 1.1)
+    ax_t.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    return fig
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
@@ -85,63 +145,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.K < 1 or args.t < 1 or args.beta <= 0:
         parser.error("--K and --t must be integers >= 1 and --beta > 0")
 
-    rac_path, _ = rac_trajectory(THETA0, args.beta, args.t)
-    biased = eq17_point(THETA0, args.beta, args.rho, args.t)
-    periodic = periodic_trajectory(THETA0, args.beta, args.rho, args.K, args.t)
-    values = {"J(theta_0)": objective(THETA0), "J(RAC end, Eq. 5)": objective(rac_path[-1]),
-              f"J(Eq. 17 from theta_0, rho={args.rho}, t={args.t})": objective(biased),
-              f"J(periodic rule, Eqs. 18-19, K={args.K})": objective(periodic[-1])}
-    for name, value in values.items():
+    for name, value in bias_values(args.rho, args.t, args.K, args.beta).items():
         print(f"{name:<45s} {value:10.4f}")
-    print(f"share of RAC's improvement kept: Eq. 17 {improvement_share(biased, rac_path[-1]):.3f}, "
-          f"periodic rule {improvement_share(periodic[-1], rac_path[-1]):.3f}")
-
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax, ax_t) = plt.subplots(1, 2, figsize=(11, 4.8), gridspec_kw={"width_ratios": [1.25, 1]})
-    grid = np.linspace(-1.6, 1.6, 241)
-    X, Y = np.meshgrid(grid, grid)
-    J = objective(np.stack([X, Y], axis=-1))
-    ax.contour(X, Y, J, levels=np.sort(-np.geomspace(0.02, 25, 14)), colors="0.75", linewidths=0.8,
-               linestyles="solid")
-    ax.contour(X, Y, J, levels=[objective(THETA0)], colors="0.3", linewidths=1.4, linestyles="dotted")
-    ax.plot(*rac_path.T, "r--", lw=1.3, label="RAC, Eq. 5 (step-wise)")
-    ax.plot(*rac_path[::6].T, "k.", ms=4)
-    ax.plot(*periodic.T, color="tab:green", lw=1.0, alpha=0.8, label=f"periodic rule, Eqs. 18-19 (K={args.K})")
-    ax.annotate("", xy=biased, xytext=THETA0,
-                arrowprops={"arrowstyle": "-|>", "color": "tab:blue", "lw": 2.0})
-    ax.plot(*biased, "o", color="tab:blue", label=f"Eq. 17 from $\\theta_0$ (rho={args.rho}, t={args.t})")
-    ax.plot(*THETA0, "ks")
-    ax.annotate(r"$\theta_0$", THETA0, xytext=(6, 4), textcoords="offset points")
-    ax.plot(*periodic[-1], "*", color="tab:green", ms=11)
-    ax.set_aspect("equal")
-    ax.set_xlabel(r"$\theta^{(1)}$")
-    ax.set_ylabel(r"$\theta^{(2)}$")
-    ax.set_title(r"Fig. 1: dotted = $\theta_0$'s contour line")
-    ax.legend(loc="lower left", fontsize=8)
-
-    horizons = np.arange(1, 3 * args.t + 1)
-    for rho, style, width in [(1.0, "-", 4.0), (args.rho, "--", 1.5), (0.8, ":", 1.5)]:
-        shares = [improvement_share(eq17_point(THETA0, args.beta, rho, t), rac_trajectory(THETA0, args.beta, t)[0][-1])
-                  for t in horizons]
-        ax_t.plot(horizons, shares, style, lw=width, color="tab:blue", alpha=0.5 if rho == 1.0 else 1.0,
-                  label=f"Eq. 17 once from $\\theta_0$, rho={rho}")
-    shares = [improvement_share(periodic_trajectory(THETA0, args.beta, args.rho, args.K, t)[-1],
-                                rac_trajectory(THETA0, args.beta, t)[0][-1]) for t in horizons]
-    ax_t.plot(horizons, shares, color="tab:green", label=f"periodic rule, rho={args.rho}, K={args.K}")
-    ax_t.axvline(args.t, color="0.6", lw=0.8)
-    ax_t.set_xlabel("t (steps of history)")
-    ax_t.set_ylabel(r"$(J - J(\theta_0)) \,/\, (J_{RAC} - J(\theta_0))$")
-    ax_t.set_title("share of RAC's improvement kept")
-    ax_t.set_ylim(-0.05, 1.1)
-    ax_t.legend(fontsize=8, loc="lower left")
-    fig.tight_layout()
+    fig = make_figure(args.rho, args.t, args.K, args.beta)
     try:
         args.out_dir.mkdir(parents=True, exist_ok=True)
         for ext in ("png", "pdf"):
-            fig.savefig(args.out_dir / f"fig1_bias.{ext}", dpi=150)
+            fig.savefig(args.out_dir / f"fig1_bias.{ext}", dpi=150,
+                        metadata={"CreationDate": None} if ext == "pdf" else None)
     except OSError as err:
         print(f"error: cannot write to {args.out_dir}: {err.strerror or err}", file=sys.stderr)
         return 1

@@ -15,6 +15,10 @@ in the ``paper`` preset; evaluation always sees the env's raw reward.
 """
 from __future__ import annotations
 
+import ctypes
+import os
+import sys
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -71,10 +75,51 @@ def get_problem(name: str) -> Problem:
     return PROBLEMS[check_choice("problem", name, list(PROBLEMS))]
 
 
+_LIBC = ctypes.CDLL(None)
+
+
+@contextmanager
+def c_output_silenced():
+    """Send C-level stdout and stderr to /dev/null: pybullet prints its build time and ``argv[0]=``
+    lines there on import and on connecting. Python exceptions still propagate."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        _LIBC.fflush(None)  # C stdio buffers what it printed; flush it while it still goes nowhere
+        for fd, copy in zip((1, 2), saved):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+class _QuietFirstReset(gym.Wrapper):
+    """A pybullet env connects to its physics server, and prints noise, on its first reset."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self._connected = False
+
+    def reset(self, **kwargs):
+        if self._connected:
+            return self.env.reset(**kwargs)
+        with c_output_silenced():
+            result = self.env.reset(**kwargs)
+        self._connected = True
+        return result
+
+
 def make_env(problem: Problem) -> gym.Env:
     """A fresh, unseeded env for ``problem`` (with gymnasium's TimeLimit at the official limit)."""
     if problem.family == "bullet":
-        import pybullet_envs_gymnasium  # noqa: F401  (registers the *BulletEnv-v0 ids)
+        with c_output_silenced():
+            import pybullet_envs_gymnasium  # noqa: F401  (registers the *BulletEnv-v0 ids)
+            return _QuietFirstReset(gym.make(problem.env_id))
     return gym.make(problem.env_id)
 
 

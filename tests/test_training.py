@@ -1,0 +1,175 @@
+"""Sec. V-C: one run end to end through the per-problem CLI, its files, determinism and bad input."""
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import REPO_ROOT
+from experiment import CURVE_COLUMNS, RunSpec, format_curve, main, run, run_folder
+from problems import PROBLEMS
+
+SMALL = ["--steps", "1200", "--eval-every", "600", "--eval-episodes", "2", "--quiet"]
+
+
+def _train(tmp_path, *extra, problem="inverted_pendulum"):
+    return main(problem, ["--out", str(tmp_path), *SMALL, *extra])
+
+
+def _folder(tmp_path, algo="pdrac", seed=0, tag=""):
+    return tmp_path / "custom" / "inverted_pendulum" / f"{algo}-paper{tag}" / f"seed{seed}"
+
+
+@pytest.mark.parametrize("algo", ["pdrac", "rac"])
+def test_run_folder_contents(tmp_path, algo):
+    assert _train(tmp_path, "--algo", algo) == 0
+    folder = _folder(tmp_path, algo)
+    rows = list(csv.DictReader(open(folder / "curve.csv")))
+    assert list(rows[0]) == list(CURVE_COLUMNS)
+    assert [int(r["samples"]) for r in rows] == [0, 600, 1200]          # a test at 0 and every 600 samples
+    assert all(len(r["eval_returns"].split(";")) == 2 for r in rows)
+    meta = json.loads((folder / "run.json").read_text())
+    assert meta["spec"]["algo"] == algo and meta["spec"]["seed"] == 0 and meta["spec"]["steps"] == 1200
+    assert meta["env_id"] == "InvertedPendulumBulletEnv-v0"
+    assert meta["config"]["alpha"] == 3e-4 and meta["config"]["beta"] == 3e-5
+    if algo == "pdrac":
+        assert meta["config"]["rho"] == 0.95 and meta["config"]["K"] == 5
+    returns = [float(x) for r in rows for x in r["eval_returns"].split(";")]
+    assert meta["final_performance"] == pytest.approx(np.mean(returns[-100:]))
+    for key in ("versions", "git_commit", "wall_time_s", "samples_per_second", "host", "cores", "config_hash"):
+        assert key in meta
+    assert meta["versions"]["gymnasium"] == "1.4.0"
+    policy = np.load(folder / "policy.npz")
+    assert policy["W"].shape == (1, 5) and policy["b"].shape == (1,)
+    assert not any(p.name.startswith(".") for p in folder.iterdir())    # no temporary files left
+
+
+def test_same_seed_gives_byte_identical_curve_and_policy(tmp_path):
+    assert _train(tmp_path / "a", "--seed", "2") == 0
+    assert _train(tmp_path / "b", "--seed", "2") == 0
+    a, b = _folder(tmp_path / "a", seed=2), _folder(tmp_path / "b", seed=2)
+    assert (a / "curve.csv").read_bytes() == (b / "curve.csv").read_bytes()
+    pa, pb = np.load(a / "policy.npz"), np.load(b / "policy.npz")
+    for key in pa.files:
+        np.testing.assert_array_equal(pa[key], pb[key])
+    assert _train(tmp_path / "c", "--seed", "3") == 0
+    assert (_folder(tmp_path / "c", seed=3) / "curve.csv").read_bytes() != (a / "curve.csv").read_bytes()
+
+
+def test_overrides_land_in_config_and_folder_name(tmp_path):
+    assert _train(tmp_path, "--rho", "1.0", "--K", "3") == 0
+    meta = json.loads((_folder(tmp_path, tag="-K3-rho1.0") / "run.json").read_text())
+    assert meta["config"]["rho"] == 1.0 and meta["config"]["K"] == 3
+    assert meta["spec"]["overrides"] == {"rho": 1.0, "K": 3}
+
+
+def test_complete_run_is_skipped_and_a_different_config_is_refused(tmp_path, capsys):
+    assert _train(tmp_path) == 0
+    folder = _folder(tmp_path)
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert _train(tmp_path) == 0
+    assert "skipped" in capsys.readouterr().out
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    # Same folder, another evaluation schedule (part of the config, not of the folder name): refused.
+    assert main("inverted_pendulum", ["--out", str(tmp_path), "--steps", "1200", "--eval-every", "400",
+                                      "--eval-episodes", "2", "--quiet"]) == 1
+    assert "different config" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_foreign_config_hash_is_refused(tmp_path, capsys):
+    assert _train(tmp_path) == 0
+    folder = _folder(tmp_path)
+    meta = json.loads((folder / "run.json").read_text())
+    meta["config_hash"] = "0123456789abcdef"
+    (folder / "run.json").write_text(json.dumps(meta))
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert _train(tmp_path) == 1
+    assert "different config" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_corrupt_run_json_is_named_and_kept(tmp_path, capsys):
+    assert _train(tmp_path) == 0
+    meta_path = _folder(tmp_path) / "run.json"
+    meta_path.write_text("{ not json")
+    assert _train(tmp_path) == 1
+    err = capsys.readouterr().err
+    assert str(meta_path) in err and "corrupt" in err
+    assert meta_path.read_text() == "{ not json"
+
+
+def test_incomplete_folder_is_rerun(tmp_path):
+    folder = _folder(tmp_path)
+    folder.mkdir(parents=True)
+    (folder / "curve.csv").write_text("half a file")
+    assert _train(tmp_path) == 0
+    assert (folder / "run.json").exists()
+    assert (folder / "curve.csv").read_text().startswith("samples,")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--algo", "ppo"], "invalid choice: 'ppo' (choose from pdrac, rac)"),
+    (["--preset", "magic"], "invalid choice: 'magic' (choose from paper)"),
+    (["--profile", "huge"], "invalid choice: 'huge'"),
+    (["--rho", "1.5"], "rho must lie in (0, 1]"),
+    (["--rho", "0"], "rho must lie in (0, 1]"),
+    (["--K", "0"], "K must be an integer >= 1"),
+    (["--alpha=-1e-4"], "alpha must be > 0"),
+    (["--steps", "0"], "steps must be a positive integer"),
+    (["--seed=-3"], "seed must be a non-negative integer"),
+    (["--algo", "rac", "--rho", "0.9"], "rho is not a hyper-parameter of rac"),
+])
+def test_bad_input_exits_non_zero_naming_valid_choices(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as exit_info:
+        main("inverted_pendulum", ["--out", str(tmp_path), "--quiet", *args])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.replace("'pdrac'", "pdrac").replace("'rac'", "rac").replace("'paper'", "paper")
+    assert message in err
+    assert not any(tmp_path.iterdir())                                   # nothing written
+
+
+def test_unwritable_output_folder_fails_before_training(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    assert main("inverted_pendulum", ["--out", str(blocker / "runs"), *SMALL]) == 1
+    assert "cannot write to output folder" in capsys.readouterr().err
+    assert blocker.read_text() == "not a folder"
+
+
+@pytest.mark.parametrize("problem", sorted(PROBLEMS))
+def test_every_problem_trains_both_algorithms(problem):
+    for algo in ("pdrac", "rac"):
+        result = run(RunSpec(problem=problem, algo=algo, steps=300, eval_every=300, eval_episodes=1))
+        assert [row["samples"] for row in result.curve] == [0, 300]
+        assert np.all(np.isfinite(result.parameters["theta"]))
+        assert np.isfinite(result.summary["final_performance"])
+
+
+def test_curve_format_is_stable():
+    row = {c: 0 for c in CURVE_COLUMNS}
+    row.update(samples=10, eval_return_mean=0.1, eval_returns=[0.1, 1e-17])
+    assert format_curve([row]).splitlines()[1] == "10,0,0,0.1,0,0,0,0,0.1;1e-17"
+
+
+def test_run_folder_layout():
+    spec = RunSpec(problem="mountain_car", algo="rac", seed=4, profile="quick", overrides={"beta": 1e-4})
+    assert run_folder(REPO_ROOT, spec).relative_to(REPO_ROOT).as_posix() == "quick/mountain_car/rac-paper-beta0.0001/seed4"
+
+
+def test_script_help_and_end_to_end(tmp_path):
+    script = REPO_ROOT / "src" / "train_inverted_pendulum.py"
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    help_text = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True,
+                               check=True, env=env).stdout
+    for flag in ("--algo", "--preset", "--profile", "--seed", "--steps", "--eval-every", "--eval-episodes",
+                 "--out", "--rho", "--K"):
+        assert flag in help_text
+    done = subprocess.run([sys.executable, str(script), "--algo", "rac", "--out", str(tmp_path), *SMALL],
+                          capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr
+    assert "final performance" in done.stdout
+    assert (_folder(tmp_path, "rac") / "run.json").exists()
