@@ -81,8 +81,13 @@ ensure_venv() {
   echo "== setting up .venv from environment.txt (first run or environment.txt changed) =="
   rm -rf "$VENV"
   "$PYTHON" -m venv "$VENV" || fail "could not create $VENV"
-  "$VENV/bin/python" -m pip install --disable-pip-version-check -q -r environment.txt \
-    || { rm -rf "$VENV"; fail "pip install -r environment.txt failed"; }
+  log="$ROOT/.venv-install.log"
+  if ! "$VENV/bin/python" -m pip install --disable-pip-version-check -r environment.txt >"$log" 2>&1; then
+    tail -n 30 "$log" >&2
+    rm -rf "$VENV"
+    fail "pip install -r environment.txt failed (full log: $log)"
+  fi
+  mv "$log" "$VENV/pip-install.log"
   cp environment.txt "$STAMP"
 }
 ensure_venv
