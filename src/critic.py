@@ -42,9 +42,7 @@ class MLPCritic:
 
     def values(self, z: np.ndarray) -> np.ndarray:
         """V for a batch of normalised states: (n, obs_dim) -> (n,)."""
-        h1 = np.tanh(z @ self.W1 + self.b1)
-        h2 = np.tanh(h1 @ self.W2 + self.b2)
-        return h2 @ self.w3 + self.b3[0]
+        return self.forward(z)[0]
 
     def values_and_grad(self, z_pair: np.ndarray) -> np.ndarray:
         """V(s), V(s') for z_pair = [z(s), z(s')], shape (2, obs_dim) -> (2,).
@@ -64,6 +62,26 @@ class MLPCritic:
         np.multiply(z_pair[0][:, None], d1[None, :], out=self._gW1)
         self._gb1[...] = d1
         return v
+
+
+    def forward(self, z: np.ndarray) -> tuple[np.ndarray, tuple]:
+        """V for a batch (n, obs_dim) -> (n,), and the activations ``backward`` needs."""
+        h1 = np.tanh(z @ self.W1 + self.b1)
+        h2 = np.tanh(h1 @ self.W2 + self.b2)
+        return h2 @ self.w3 + self.b3[0], (z, h1, h2)
+
+    def backward(self, cache: tuple, dv: np.ndarray) -> np.ndarray:
+        """``self.grad`` <- sum_n dv_n dV(z_n)/d params, for the batch of ``forward``; shapes (n,) -> (P,)."""
+        z, h1, h2 = cache
+        self._gw3[...] = dv @ h2
+        self._gb3[0] = dv.sum()
+        d2 = (dv[:, None] * self.w3[None, :]) * (1.0 - h2 * h2)
+        np.matmul(h1.T, d2, out=self._gW2)
+        self._gb2[...] = d2.sum(axis=0)
+        d1 = (d2 @ self.W2.T) * (1.0 - h1 * h1)
+        np.matmul(z.T, d1, out=self._gW1)
+        self._gb1[...] = d1.sum(axis=0)
+        return self.grad
 
 
 def td_error(reward: float, v_s: float, v_next: float, gamma: float, terminated: bool) -> float:

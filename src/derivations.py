@@ -151,11 +151,11 @@ def check_periodic_rule_accumulator(seed: int = 4) -> Check:
     for rho in RHOS:
         for K in (1, 2, 5, 7):
             theta = rng.standard_normal(6)
-            rule = PeriodicPrimalDualRule(beta, rho, K, theta)
+            rule = PeriodicPrimalDualRule(rho, K, theta)
             for _ in range(3):                               # three periods
                 anchor, grads = theta.copy(), rng.standard_normal((K, 6))
                 for g in grads:
-                    rule.step(theta, g)
+                    rule.step(theta, g, beta)
                 err = max(err, _relative_error(theta, closed_form_update(anchor, grads, rho, beta)))
     return Check("eq18-accumulator", "Alg. 1 l. 9-16 = Eq. 18", err, 1e-12, "match",
                  "recursive acc <- rho*acc + g equals the direct weighted sum")
@@ -179,7 +179,7 @@ def train_theta(algo: str, config, problem: str = "inverted_pendulum", seed: int
     factory = {"rac": make_rac, "pdrac": make_pdrac}[algo]
     seeds = derive_seeds(seed)
     env = make_env(get_problem(problem))
-    agent = factory(env, config, np.random.default_rng(seeds.agent), seeds.train_env)
+    agent = factory(env, config, np.random.default_rng(seeds.agent), seeds.train_env, steps)
     agent.train(steps)
     env.close()
     return agent.policy.theta.copy()

@@ -40,7 +40,7 @@ ALGORITHMS = {
     "pdrac": (PDRACConfig, make_pdrac),
     "rac": (RACConfig, make_rac),
 }
-"""Algorithm name -> (config dataclass, factory(env, config, rng, env_seed) -> agent)."""
+"""Algorithm name -> (config dataclass, factory(env, config, rng, env_seed, total_steps) -> agent)."""
 
 CURVE_COLUMNS = ("samples", "train_episodes", "train_return_mean", "eval_return_mean", "eval_return_std",
                  "eval_return_min", "eval_return_max", "eval_length_mean", "eval_returns")
@@ -146,7 +146,7 @@ def run(spec: RunSpec, progress=None) -> RunResult:
     seeds = derive_seeds(spec.seed)
     train_env, eval_env = make_env(problem), make_env(problem)
     rng = np.random.default_rng(seeds.agent)
-    agent = ALGORITHMS[spec.algo][1](train_env, config, rng, seeds.train_env)
+    agent = ALGORITHMS[spec.algo][1](train_env, config, rng, seeds.train_env, spec.steps)
 
     curve, eval_returns_all = [], []
     train_time = eval_time = 0.0

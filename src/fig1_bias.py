@@ -51,10 +51,10 @@ def rac_trajectory(theta0: np.ndarray, beta: float, steps: int) -> tuple[np.ndar
 def periodic_trajectory(theta0: np.ndarray, beta: float, rho: float, K: int, steps: int) -> np.ndarray:
     """Eqs. 18-19 (pdrac.PeriodicPrimalDualRule) with exact gradients: theta after every step."""
     theta = theta0.copy()
-    rule = PeriodicPrimalDualRule(beta, rho, K, theta)
+    rule = PeriodicPrimalDualRule(rho, K, theta)
     path = [theta.copy()]
     for _ in range(steps):
-        rule.step(theta, gradient(theta))
+        rule.step(theta, gradient(theta), beta)
         path.append(theta.copy())
     return np.array(path)
 

@@ -20,6 +20,11 @@ step-wise updates did, i.e. PD-RAC is RAC.
 
 At an episode end (Algorithm 1 line 19) the period is abandoned: the anchor becomes the current
 theta, the accumulator and the step counter are cleared. The critic is not reset (see errata).
+
+The authors' code runs another rule (``actor_rule="windowed"``, reference-implementation Sec. 3):
+no step inside a window; every K steps one optimiser (Adam) step on K times the rho-weighted mean of
+the window's gradients; the remainder flushed at an episode end; with ``window_off_by_one`` the
+gradient of step K of each episode's first window is dropped, as in their code.
 """
 from __future__ import annotations
 
@@ -28,7 +33,10 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from problems import check_choice
 from rac import RACConfig, StepwiseActorCritic
+
+ACTOR_RULES = ("periodic", "windowed")
 
 
 @dataclass(frozen=True)
@@ -39,6 +47,10 @@ class PDRACConfig(RACConfig):
     """Exponential weight of historical gradients in Eqs. 11 and 17-18, in (0, 1] (Table I: 0.95)."""
     K: int = 5
     """Period of the periodic update, Eq. 18: a positive integer (Table I: 5)."""
+    actor_rule: str = "periodic"
+    """``periodic`` = Eqs. 18-19 (paper); ``windowed`` = the authors' one step per K samples."""
+    window_off_by_one: bool = False
+    """Windowed rule only: drop the gradient of step K of each episode's first window (authors' code)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -46,6 +58,10 @@ class PDRACConfig(RACConfig):
             raise ValueError(f"rho must lie in (0, 1], got {self.rho}")
         if isinstance(self.K, bool) or not isinstance(self.K, (int, np.integer)) or self.K < 1:
             raise ValueError(f"K must be an integer >= 1, got {self.K!r}")
+        check_choice("actor_rule", self.actor_rule, ACTOR_RULES)
+        if self.actor_rule == "periodic" and self.optimizer != "sgd":
+            raise ValueError("the periodic rule (Eqs. 18-19) re-anchors theta with plain steps and needs "
+                             "optimizer='sgd'; the authors' Adam goes with actor_rule='windowed'")
 
 
 # ----------------------------------------------------------------------------- the dual problem
@@ -85,25 +101,25 @@ class PeriodicPrimalDualRule:
     acc = sum_j rho^(k-1-j) g_j and S = sum_j rho^(k-1-j). Memory and time per step are O(d).
     """
 
-    def __init__(self, beta: float, rho: float, K: int, theta: np.ndarray) -> None:
-        self.beta, self.rho, self.K = beta, rho, K
+    def __init__(self, rho: float, K: int, theta: np.ndarray) -> None:
+        self.rho, self.K = rho, K
         self.anchor = theta.copy()            # theta_nK, the period's start
         self.acc = np.zeros_like(theta)       # sum_j rho^(k-1-j) g_(nK+j)
         self.weight_sum = 0.0                 # S
         self.k = 0                            # steps taken in this period
 
-    def step(self, theta: np.ndarray, g: np.ndarray) -> None:
-        theta += self.beta * g                                        # Eq. 19 (Alg. 1 line 12)
+    def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
+        theta += beta * g                                             # Eq. 19 (Alg. 1 line 12)
         self.acc *= self.rho
         self.acc += g                                                 # Alg. 1 line 9
         self.weight_sum = self.rho * self.weight_sum + 1.0
         self.k += 1
         if self.k == self.K:                                          # Eq. 18 (Alg. 1 lines 13-16)
-            np.multiply(self.acc, self.beta * (self.K / self.weight_sum), out=theta)
+            np.multiply(self.acc, beta * (self.K / self.weight_sum), out=theta)
             theta += self.anchor
             self._restart(theta)
 
-    def end_episode(self, theta: np.ndarray) -> None:
+    def end_episode(self, theta: np.ndarray, beta: float) -> None:
         self._restart(theta)                                          # Alg. 1 line 19
 
     def _restart(self, theta: np.ndarray) -> None:
@@ -113,9 +129,54 @@ class PeriodicPrimalDualRule:
         self.k = 0
 
 
-def make_pdrac(env: gym.Env, config: PDRACConfig, rng: np.random.Generator,
-               env_seed: int) -> StepwiseActorCritic:
-    """PD-RAC: RAC's step-wise loop with the periodic primal-dual actor rule."""
-    return StepwiseActorCritic(
-        env, config, lambda theta: PeriodicPrimalDualRule(config.beta, config.rho, config.K, theta),
-        rng, env_seed)
+class WindowedMeanRule:
+    """The authors' PD-RAC actor rule (reference-implementation Sec. 3); not Eqs. 18-19.
+
+    Gradients of a window are stored, theta does not move inside it. When the episode's step index t
+    is a positive multiple of K, one optimiser step is taken on
+        G = n * sum_j w_j g_j / sum_j w_j,   w = (rho^n, ..., rho^1) oldest to newest,  n = t - t0,
+    over the first n stored gradients, and the window restarts at t0 = t. At an episode end the rest is
+    flushed the same way with n = t_last - t0 (skipped when n = 0, where the authors' code divides 0/0).
+    In an episode's first window the buffer holds n + 1 gradients (steps 0..K), so with
+    ``off_by_one`` step K's gradient is dropped exactly as in their code; without it every window holds
+    exactly K gradients and none is lost.
+    """
+
+    def __init__(self, rho: float, K: int, theta: np.ndarray, optimizer, off_by_one: bool) -> None:
+        self.rho, self.K, self.optimizer, self.off_by_one = rho, K, optimizer, off_by_one
+        self.buffer = np.zeros((K + 1, theta.size))
+        self.stored = 0       # gradients in the buffer
+        self.t = 0            # step index within the episode
+        self.t0 = 0           # step index at which the window opened
+
+    def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
+        self.buffer[self.stored] = g
+        self.stored += 1
+        if self.off_by_one:
+            if self.t > 0 and self.t % self.K == 0:
+                self._apply(theta, self.t - self.t0, beta)
+                self.t0 = self.t
+        elif self.stored == self.K:
+            self._apply(theta, self.K, beta)
+        self.t += 1
+
+    def end_episode(self, theta: np.ndarray, beta: float) -> None:
+        n = (self.t - 1 - self.t0) if self.off_by_one else self.stored
+        if self.stored and n > 0:
+            self._apply(theta, n, beta)
+        self.stored = self.t = self.t0 = 0
+
+    def _apply(self, theta: np.ndarray, n: int, beta: float) -> None:
+        w = self.rho ** np.arange(n, 0, -1, dtype=np.float64)
+        self.optimizer.step(theta, n * (w @ self.buffer[:n]) / w.sum(), beta)
+        self.stored = 0
+
+
+def make_pdrac(env: gym.Env, config: PDRACConfig, rng: np.random.Generator, env_seed: int,
+               total_steps: int) -> StepwiseActorCritic:
+    """PD-RAC: RAC's step-wise loop with the periodic primal-dual actor rule (or the authors' windowed one)."""
+    def make_rule(theta: np.ndarray, optimizer):
+        if config.actor_rule == "windowed":
+            return WindowedMeanRule(config.rho, config.K, theta, optimizer, config.window_off_by_one)
+        return PeriodicPrimalDualRule(config.rho, config.K, theta)
+    return StepwiseActorCritic(env, config, make_rule, rng, env_seed, total_steps)

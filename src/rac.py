@@ -10,6 +10,11 @@ Both updates use the delta_t computed from the critic before its update. At an e
 (termination or truncation) the state normaliser takes the episode's states, the actor rule is
 told (PD-RAC re-anchors, Alg. 1 line 19) and the env is reset.
 
+The ``paper`` preset runs exactly that with plain steps. The authors' code differs in named switches
+(reference-implementation Sec. 2): ``optimizer="adam"``, ``lr_schedule="linear"`` (step sizes times
+max(1 - samples/total, 0), fixed at each episode start), ``terminal_mask=False``, the reward layer
+(``reward_normalisation``, ``mountain_car_shaping``) and ``critic_loss_scale``.
+
 PD-RAC (pdrac.py) is this same loop with another actor rule: that is how "with rho = 1 PD-RAC is
 RAC" becomes a statement the tests can check on real trajectories.
 """
@@ -21,8 +26,11 @@ import gymnasium as gym
 import numpy as np
 
 from critic import MLPCritic, td_error
+from optim import OPTIMIZERS, linear_decay, make_optimizer
 from policy import LinearGaussianPolicy, ObservationNormaliser
-from problems import TrainingRewardProcessor
+from problems import TrainingRewardProcessor, check_choice
+
+LR_SCHEDULES = ("constant", "linear")
 
 
 @dataclass(frozen=True)
@@ -51,25 +59,36 @@ class RACConfig:
     """Authors' training-only MountainCar shaping r - |x' - 0.45| (off in the paper preset)."""
     reward_normalisation: bool = False
     """Authors' running reward normaliser during training (off in the paper preset)."""
+    optimizer: str = "sgd"
+    """Step rule of critic and actor: ``sgd`` = the paper's plain steps, ``adam`` = the authors' Adam."""
+    adam_eps: float = 1e-5
+    """Adam's epsilon (Baselines' default as passed by the authors' ``learn``)."""
+    lr_schedule: str = "constant"
+    """``constant`` (paper) or ``linear``: the authors' decay to 0 over the run, set at each episode start."""
+    critic_loss_scale: float = 1.0
+    """Critic step on scale * delta * dV/dv: 1 = Eq. 4 (loss 0.5 (y - V)^2); the authors' PD-RAC uses (y - V)^2 = 2."""
 
     def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std"):
+        for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std",
+                     "adam_eps", "critic_loss_scale"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
+        check_choice("optimizer", self.optimizer, OPTIMIZERS)
+        check_choice("lr_schedule", self.lr_schedule, LR_SCHEDULES)
 
 
 class RegularGradientStep:
-    """Eq. 5: theta <- theta + beta g_t after every step; nothing happens at an episode end."""
+    """Eq. 5: one optimiser step theta <- theta + beta g_t after every step (plain, or Adam)."""
 
-    def __init__(self, beta: float) -> None:
-        self.beta = beta
+    def __init__(self, optimizer) -> None:
+        self.optimizer = optimizer
 
-    def step(self, theta: np.ndarray, g: np.ndarray) -> None:
-        theta += self.beta * g
+    def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
+        self.optimizer.step(theta, g, beta)
 
-    def end_episode(self, theta: np.ndarray) -> None:
+    def end_episode(self, theta: np.ndarray, beta: float) -> None:
         pass
 
 
@@ -82,14 +101,18 @@ class StepwiseActorCritic:
     """
 
     def __init__(self, env: gym.Env, config: RACConfig, make_actor_rule, rng: np.random.Generator,
-                 env_seed: int) -> None:
-        """``make_actor_rule(theta)`` builds the actor rule for the initial policy parameters."""
+                 env_seed: int, total_steps: int) -> None:
+        """``make_actor_rule(theta, optimizer)`` builds the actor rule for the initial policy parameters;
+        ``total_steps`` is the run's budget (the horizon of a linear step-size schedule)."""
         obs_dim = env.observation_space.shape[0]
         act_dim = env.action_space.shape[0]
-        self.env, self.config, self.rng = env, config, rng
+        self.env, self.config, self.rng, self.total_steps = env, config, rng, total_steps
         self.policy = LinearGaussianPolicy(obs_dim, act_dim, config.sigma, rng, config.policy_init_std)
-        self.actor_rule = make_actor_rule(self.policy.theta)
+        self.actor_rule = make_actor_rule(
+            self.policy.theta, make_optimizer(config.optimizer, self.policy.theta.size, config.adam_eps))
         self.critic = MLPCritic(obs_dim, rng, config.hidden, config.critic_output_init_std)
+        self.critic_optimizer = make_optimizer(config.optimizer, self.critic.params.size, config.adam_eps)
+        self._critic_step = np.zeros_like(self.critic.params)
         self.obs_norm = ObservationNormaliser(obs_dim, config.obs_clip)
         self.reward_processor = TrainingRewardProcessor(config.mountain_car_shaping,
                                                         config.reward_normalisation)
@@ -107,6 +130,8 @@ class StepwiseActorCritic:
         self._episode_states = [self._obs]
         self._episode_return = 0.0
         self._z_pair[0] = self.obs_norm(self._obs)
+        decay = linear_decay(self.samples, self.total_steps) if self.config.lr_schedule == "linear" else 1.0
+        self._alpha, self._beta = self.config.alpha * decay, self.config.beta * decay
 
     def train(self, n_samples: int) -> None:
         """Run n_samples env steps, each followed by one critic and one actor update."""
@@ -120,14 +145,15 @@ class StepwiseActorCritic:
             z_pair[1] = self.obs_norm(next_obs)
             v_s, v_next = critic.values_and_grad(z_pair)
             delta = td_error(r, v_s, v_next, cfg.gamma, terminated and cfg.terminal_mask)  # Eq. 3
-            critic.params += (cfg.alpha * delta) * critic.grad                          # Eq. 4
+            np.multiply(critic.grad, cfg.critic_loss_scale * delta, out=self._critic_step)
+            self.critic_optimizer.step(critic.params, self._critic_step, self._alpha)     # Eq. 4
             np.multiply(policy.compatible_features(z_pair[0], a), delta, out=g)           # g_t
-            self.actor_rule.step(policy.theta, g)                                        # Eq. 5 / 17-19
+            self.actor_rule.step(policy.theta, g, self._beta)                            # Eq. 5 / 17-19
             self.samples += 1
             if terminated or truncated:
                 self.finished_episode_returns.append(float(self._episode_return))
                 self.obs_norm.update(np.asarray(self._episode_states))
-                self.actor_rule.end_episode(policy.theta)                                # Alg. 1 l. 19
+                self.actor_rule.end_episode(policy.theta, self._beta)                    # Alg. 1 l. 19
                 self._obs, _ = self.env.reset()
                 self._start_episode()
             else:
@@ -147,6 +173,8 @@ class StepwiseActorCritic:
                 **self.obs_norm.state_dict(), "critic_params": self.critic.params.copy()}
 
 
-def make_rac(env: gym.Env, config: RACConfig, rng: np.random.Generator, env_seed: int) -> StepwiseActorCritic:
+def make_rac(env: gym.Env, config: RACConfig, rng: np.random.Generator, env_seed: int,
+             total_steps: int) -> StepwiseActorCritic:
     """RAC: the step-wise loop with the Eq. 5 actor rule."""
-    return StepwiseActorCritic(env, config, lambda theta: RegularGradientStep(config.beta), rng, env_seed)
+    return StepwiseActorCritic(env, config, lambda theta, optimizer: RegularGradientStep(optimizer), rng,
+                               env_seed, total_steps)

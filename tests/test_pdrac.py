@@ -6,6 +6,7 @@ from derivations import (check_eq9_lines, check_eq15_as_printed, check_eq17_is_e
                          check_pdrac_is_rac_on_trajectories, check_periodic_rule_accumulator,
                          check_periodic_rule_reduces_to_rac, check_rho1_is_arithmetic_average, train_theta)
 from pdrac import PDRACConfig, PeriodicPrimalDualRule, closed_form_update, dual_mu, exponential_weights
+from optim import PlainStep
 from rac import RACConfig, RegularGradientStep
 
 
@@ -21,10 +22,10 @@ def test_closed_form_hand_computed():
 
 def test_periodic_rule_hand_computed():
     theta = np.zeros(1)
-    rule = PeriodicPrimalDualRule(beta=0.1, rho=0.5, K=2, theta=theta)
-    rule.step(theta, np.array([1.0]))
+    rule = PeriodicPrimalDualRule(rho=0.5, K=2, theta=theta)
+    rule.step(theta, np.array([1.0]), beta=0.1)
     assert theta[0] == pytest.approx(0.1)                 # Eq. 19 inside the period
-    rule.step(theta, np.array([2.0]))
+    rule.step(theta, np.array([2.0]), beta=0.1)
     assert theta[0] == pytest.approx(1.0 / 3.0)           # Eq. 18 at k = K (step-wise would give 0.3)
     assert rule.k == 0 and np.all(rule.anchor == theta)   # re-anchored
 
@@ -32,18 +33,18 @@ def test_periodic_rule_hand_computed():
 def test_episode_end_re_anchors_mid_period():
     """Algorithm 1 line 19: a partial period keeps its step-wise result and a new period starts."""
     theta = np.zeros(1)
-    rule = PeriodicPrimalDualRule(beta=0.1, rho=0.5, K=2, theta=theta)
-    rule.step(theta, np.array([1.0]))
-    rule.end_episode(theta)
+    rule = PeriodicPrimalDualRule(rho=0.5, K=2, theta=theta)
+    rule.step(theta, np.array([1.0]), beta=0.1)
+    rule.end_episode(theta, beta=0.1)
     assert theta[0] == pytest.approx(0.1) and rule.k == 0 and rule.anchor[0] == pytest.approx(0.1)
-    rule.step(theta, np.array([0.0]))
-    rule.step(theta, np.array([3.0]))
+    rule.step(theta, np.array([0.0]), beta=0.1)
+    rule.step(theta, np.array([3.0]), beta=0.1)
     assert theta[0] == pytest.approx(0.1 + 0.1 * (2 / 1.5) * 3.0)   # 0.5, not the step-wise 0.4
 
 
 def test_rac_rule_is_eq5():
     theta = np.array([1.0, -1.0])
-    RegularGradientStep(0.5).step(theta, np.array([2.0, 4.0]))
+    RegularGradientStep(PlainStep(2)).step(theta, np.array([2.0, 4.0]), beta=0.5)
     np.testing.assert_allclose(theta, [2.0, 1.0])
 
 

@@ -1,0 +1,66 @@
+"""Step rules shared by the algorithms: the paper's plain steps, and the authors' Adam.
+
+Every optimiser works in place on a flat float64 parameter vector and takes an *ascent* direction
+(the gradient of the objective to maximise) and the step size of this call, so that a schedule is
+the caller's business:   params <- params + lr * direction(grad).
+
+``PlainStep``: direction = grad, the stochastic-approximation steps of Eqs. 4, 5 and 17-19.
+``Adam``: the bias-corrected Adam of OpenAI Baselines' mpi_adam (reference-implementation Sec. 1.4),
+    m <- b1 m + (1 - b1) g,   v <- b2 v + (1 - b2) g^2,
+    params <- params + lr * sqrt(1 - b2^t) / (1 - b1^t) * m / (sqrt(v) + eps)
+(eps is added to sqrt(v), not to the bias-corrected sqrt(v_hat) as in torch.optim.Adam; with
+eps = 0 the two agree exactly, which is what the test checks against torch).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+OPTIMIZERS = ("sgd", "adam")
+
+
+class PlainStep:
+    """params <- params + lr * grad."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+
+    def step(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
+        params += lr * grad
+
+
+class Adam:
+    """Baselines-style Adam on an ascent direction (see the module docstring)."""
+
+    def __init__(self, size: int, beta1: float = 0.9, beta2: float = 0.999, eps: float = 1e-5) -> None:
+        self.beta1, self.beta2, self.eps = beta1, beta2, eps
+        self.m = np.zeros(size)
+        self.v = np.zeros(size)
+        self.t = 0
+        self._buf = np.zeros(size)
+
+    def step(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
+        self.t += 1
+        self.m *= self.beta1
+        self.m += (1.0 - self.beta1) * grad
+        self.v *= self.beta2
+        self.v += (1.0 - self.beta2) * grad * grad
+        scale = lr * np.sqrt(1.0 - self.beta2**self.t) / (1.0 - self.beta1**self.t)
+        np.sqrt(self.v, out=self._buf)
+        self._buf += self.eps
+        np.divide(self.m, self._buf, out=self._buf)
+        self._buf *= scale
+        params += self._buf
+
+
+def make_optimizer(name: str, size: int, eps: float = 1e-5):
+    """``sgd`` (plain steps) or ``adam``."""
+    if name == "sgd":
+        return PlainStep(size)
+    if name == "adam":
+        return Adam(size, eps=eps)
+    raise ValueError(f"unknown optimizer {name!r}; valid optimizers: {', '.join(OPTIMIZERS)}")
+
+
+def linear_decay(samples: int, total: int) -> float:
+    """The authors' schedule multiplier m = max(1 - samples / total, 0)."""
+    return max(1.0 - samples / total, 0.0)
