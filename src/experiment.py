@@ -21,13 +21,16 @@ import socket
 import subprocess
 import sys
 import time
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ars import ARSConfig, make_ars
 from pdrac import PDRACConfig, make_pdrac
-from presets import PRESETS
+from ppo_linear import PPOConfig, make_ppo_linear
+from presets import PRESETS, preset_values
 from problems import Problem, check_choice, derive_seeds, get_problem, make_env
 from profiles import PROFILES
 from rac import RACConfig, make_rac
@@ -39,6 +42,8 @@ SCHEMA_VERSION = 1
 ALGORITHMS = {
     "pdrac": (PDRACConfig, make_pdrac),
     "rac": (RACConfig, make_rac),
+    "ars": (ARSConfig, make_ars),
+    "ppo_linear": (PPOConfig, make_ppo_linear),
 }
 """Algorithm name -> (config dataclass, factory(env, config, rng, env_seed, total_steps) -> agent)."""
 
@@ -88,7 +93,7 @@ class RunSpec:
 def resolve_config(spec: RunSpec):
     """The algorithm's typed config: the preset's values for the problem's family, then overrides."""
     config_cls, _ = ALGORITHMS[spec.algo]
-    values = dict(PRESETS[spec.preset][get_problem(spec.problem).family][spec.algo])
+    values = preset_values(spec.preset, spec.problem, get_problem(spec.problem).family, spec.algo)
     valid = {f.name for f in dataclasses.fields(config_cls)}
     unknown = sorted(set(spec.overrides) - valid)
     if unknown:
@@ -282,6 +287,30 @@ def write_run(folder: Path, spec: RunSpec, result: RunResult, started: dt.dateti
 
 # ----------------------------------------------------------------------------- the CLI
 OVERRIDABLE = ("alpha", "beta", "gamma", "sigma", "rho", "K")
+"""Hyper-parameters with a flag of their own; every other config field is set with --set FIELD=VALUE."""
+
+
+def parse_override(algo: str, text: str) -> tuple[str, object]:
+    """``FIELD=VALUE`` -> (field, value typed like the field of the algorithm's config)."""
+    config_cls, _ = ALGORITHMS[algo]
+    name, sep, raw = text.partition("=")
+    types = typing.get_type_hints(config_cls)
+    if not sep or name not in types:
+        raise ValueError(f"--set takes FIELD=VALUE with FIELD one of {algo}'s hyper-parameters: "
+                         f"{', '.join(f.name for f in dataclasses.fields(config_cls))}; got {text!r}")
+    kind = types[name]
+    try:
+        if kind is bool:
+            if raw.lower() not in ("true", "false", "1", "0"):
+                raise ValueError("expected true or false")
+            return name, raw.lower() in ("true", "1")
+        if kind == (int | None):
+            return name, None if raw.lower() == "none" else int(raw)
+        if kind == tuple[int, int]:
+            return name, tuple(int(x) for x in raw.split(","))
+        return name, kind(raw)
+    except ValueError as err:
+        raise ValueError(f"--set {name}: cannot read {raw!r} as {getattr(kind, '__name__', kind)} ({err})") from None
 
 
 def build_parser(problem: Problem) -> argparse.ArgumentParser:
@@ -292,9 +321,11 @@ def build_parser(problem: Problem) -> argparse.ArgumentParser:
                     "Writes curve.csv, run.json and policy.npz into one folder per run.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--algo", choices=list(ALGORITHMS), default="pdrac",
-                        help="algorithm: pdrac = PD-RAC (Sec. III), rac = RAC (Eq. 5)")
+                        help="algorithm: pdrac = PD-RAC (Sec. III), rac = RAC (Eq. 5), ars = ARS V2-t, "
+                             "ppo_linear = PPO with a linear policy (Sec. V-B)")
     parser.add_argument("--preset", choices=list(PRESETS), default="paper",
-                        help="hyper-parameter preset (presets.py; paper = Table I)")
+                        help="hyper-parameter preset (presets.py): paper = Table I as printed, "
+                             "authors = what the authors' released code runs")
     parser.add_argument("--profile", choices=list(PROFILES), default="quick",
                         help="budget: " + "; ".join(f"{p.name} = {p.description}" for p in PROFILES.values()))
     parser.add_argument("--seed", type=int, default=0, help="run seed (env and agent seeds derive from it)")
@@ -311,6 +342,9 @@ def build_parser(problem: Problem) -> argparse.ArgumentParser:
     group.add_argument("--sigma", type=float, help="policy standard deviation (Eq. 22)")
     group.add_argument("--rho", type=float, help="PD-RAC: weight of historical gradients, in (0, 1]")
     group.add_argument("--K", type=int, help="PD-RAC: period of the periodic update, an integer >= 1")
+    group.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                       help="set any other field of the algorithm's config, e.g. --set optimizer=adam "
+                            "--set terminal_mask=false (repeatable; the fields are listed in README)")
     return parser
 
 
@@ -320,6 +354,7 @@ def spec_from_args(problem: Problem, args: argparse.Namespace) -> RunSpec:
     custom = any(v is not None for v in budget.values())
     budget = {k: getattr(profile, k) if v is None else v for k, v in budget.items()}
     overrides = {k: getattr(args, k) for k in OVERRIDABLE if getattr(args, k) is not None}
+    overrides.update(parse_override(args.algo, text) for text in args.set)
     spec = RunSpec(problem=problem.name, algo=args.algo, preset=args.preset, seed=args.seed,
                    profile="custom" if custom else profile.name, overrides=overrides, **budget)
     resolve_config(spec)  # validates the overrides (rho, K, step sizes) before anything runs

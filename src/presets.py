@@ -1,20 +1,73 @@
-"""Table I: hyper-parameter presets, kept apart from the algorithm code as plain data.
+"""Table I and the authors' code: hyper-parameter presets, kept apart from the algorithm code as data.
 
-A preset maps an algorithm to its hyper-parameters for each problem family (``gym`` for the Box2D /
-classic-control problems, ``bullet`` for the pendulums); experiment.py turns them into the
-algorithm's typed config and applies command-line overrides on top.
+``preset_values(preset, problem, algo)`` merges, in this order: the preset's values for the problem's
+family (``gym`` = Box2D / classic control, ``bullet`` = the pendulums), then the preset's exceptions
+for that one problem. experiment.py turns the result into the algorithm's typed config (whose
+defaults fill every field not named here) and applies command-line overrides on top.
 
-``paper``: Table I as printed (plain step sizes, gamma 0.99, sigma 1.0 from Sec. V-B, raw rewards),
-identical for both families. The ``authors`` preset (what the released code runs) is issue 3.
+``paper``: Table I as printed, identical for both families: plain step sizes, gamma 0.99, sigma 1.0
+(Sec. V-B), raw rewards, the algorithms as the paper's equations state them. Where Table I is silent
+(ARS's N and b, PPO's batch, epochs, minibatch, clip, lambda) the paper refers to its code, so
+those come from the authors' code in both presets (they are the config classes' defaults).
+
+``authors``: what the released code runs (reference-implementation Secs. 1-5), each departure from
+the paper a named config field so that it can be switched back one at a time (see paper/errata.md).
 """
 from __future__ import annotations
+
+import math
+
+AUTHORS_SIGMA = math.exp(0.05)
+"""The authors' fixed log-std 0.05: sigma = e^0.05 ~ 1.051 (reference-implementation Sec. 1.2)."""
 
 _TABLE_I = {
     "rac": {"alpha": 3e-4, "beta": 3e-5, "gamma": 0.99, "sigma": 1.0},
     "pdrac": {"alpha": 3e-4, "beta": 3e-5, "gamma": 0.99, "sigma": 1.0, "rho": 0.95, "K": 5},
+    "ars": {"step_size": 0.025, "noise": 0.1, "gamma": 0.99},
+    "ppo_linear": {"alpha": 3e-4, "beta": 3e-4, "gamma": 0.99, "sigma": 1.0},
 }
+
+# The authors' switches shared by their RAC and PD-RAC (reference-implementation Secs. 1-3).
+_AUTHORS_STEPWISE = {"sigma": AUTHORS_SIGMA, "optimizer": "adam", "lr_schedule": "linear",
+                     "terminal_mask": False, "reward_normalisation": True}
+_AUTHORS_PDRAC = {**_AUTHORS_STEPWISE, "rho": 0.95, "actor_rule": "windowed", "window_off_by_one": True,
+                  "critic_loss_scale": 2.0}
+_AUTHORS_PPO = {"sigma": AUTHORS_SIGMA, "lr_schedule": "linear", "clip_schedule": "linear", "vf_coef": 1.0,
+                "reward_normalisation": True}
+_AUTHORS_ARS = {"noise": 0.03, "gamma": 1.0, "rollout_horizon": 1000, "reward_std_over": "all",
+                "state_stats_update": "every_state", "reward_normalisation": True}
 
 PRESETS: dict[str, dict[str, dict[str, dict]]] = {
     "paper": {"gym": _TABLE_I, "bullet": _TABLE_I},
+    "authors": {
+        "gym": {
+            "rac": {**_AUTHORS_STEPWISE, "alpha": 2e-4, "beta": 2e-5},
+            "pdrac": {**_AUTHORS_PDRAC, "alpha": 4e-4, "beta": 4e-5, "K": 3},
+            "ars": {**_AUTHORS_ARS, "step_size": 0.03},
+            "ppo_linear": {**_AUTHORS_PPO, "alpha": 1e-4, "beta": 1e-4},
+        },
+        "bullet": {
+            "rac": {**_AUTHORS_STEPWISE, "alpha": 5e-5, "beta": 5e-6},
+            "pdrac": {**_AUTHORS_PDRAC, "alpha": 3e-4, "beta": 3e-5, "K": 5},
+            "ars": {**_AUTHORS_ARS, "step_size": 0.005},
+            "ppo_linear": {**_AUTHORS_PPO, "alpha": 1e-5, "beta": 1e-5},
+        },
+    },
 }
 """PRESETS[preset][family][algorithm] -> hyper-parameter values."""
+
+PROBLEM_EXCEPTIONS: dict[str, dict[str, dict[str, dict]]] = {
+    "paper": {},
+    "authors": {
+        # The normaliser would map InvertedPendulum's constant +1 reward to 0, so the authors skip it there.
+        "inverted_pendulum": {algo: {"reward_normalisation": False} for algo in ("rac", "pdrac", "ars", "ppo_linear")},
+        # Training-only distance-to-goal shaping, in RAC, PD-RAC and PPO-Linear but not in ARS.
+        "mountain_car": {algo: {"mountain_car_shaping": True} for algo in ("rac", "pdrac", "ppo_linear")},
+    },
+}
+"""PROBLEM_EXCEPTIONS[preset][problem][algorithm] -> values that replace the family's."""
+
+
+def preset_values(preset: str, problem: str, family: str, algo: str) -> dict:
+    """The preset's hyper-parameters of ``algo`` on ``problem`` (of ``family``)."""
+    return {**PRESETS[preset][family][algo], **PROBLEM_EXCEPTIONS[preset].get(problem, {}).get(algo, {})}

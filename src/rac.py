@@ -25,58 +25,28 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from critic import MLPCritic, td_error
-from optim import OPTIMIZERS, linear_decay, make_optimizer
-from policy import LinearGaussianPolicy, ObservationNormaliser
-from problems import TrainingRewardProcessor, check_choice
-
-LR_SCHEDULES = ("constant", "linear")
+from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
+from critic import td_error
+from optim import OPTIMIZERS, make_optimizer
+from problems import check_choice
 
 
 @dataclass(frozen=True)
-class RACConfig:
-    """Hyper-parameters of RAC (Table I); PD-RAC extends them with rho and K."""
+class RACConfig(LinearActorCriticConfig):
+    """Hyper-parameters of RAC (Table I): the shared ones plus RAC's step rule; PD-RAC adds rho and K."""
 
-    alpha: float = 3e-4
-    """Critic step size alpha of Eq. 4 (Table I: 3e-4), a plain stochastic-approximation step."""
-    beta: float = 3e-5
-    """Actor step size beta of Eq. 5 (Table I: 3e-5)."""
-    gamma: float = 0.99
-    """Discount factor gamma of Eqs. 1 and 3 (Table I: 0.99)."""
-    sigma: float = 1.0
-    """Fixed standard deviation of the Gaussian policy, Eq. 22 (Sec. V-B: 1.0)."""
-    hidden: tuple[int, int] = (64, 64)
-    """Hidden widths of the tanh critic (Fig. 2)."""
-    obs_clip: float = 5.0
-    """Normalised states are clipped to [-obs_clip, obs_clip] (authors' code; paper silent)."""
-    policy_init_std: float = 0.01
-    """Row norm of the initial policy matrix W (normc, authors' code); b starts at 0."""
-    critic_output_init_std: float = 0.1
-    """Norm of the critic's initial output weights (normc, authors' code); hidden layers use 1.0."""
     terminal_mask: bool = True
     """Drop gamma V(s') at a true termination (Eq. 3 read correctly); the authors' code does not."""
-    mountain_car_shaping: bool = False
-    """Authors' training-only MountainCar shaping r - |x' - 0.45| (off in the paper preset)."""
-    reward_normalisation: bool = False
-    """Authors' running reward normaliser during training (off in the paper preset)."""
     optimizer: str = "sgd"
     """Step rule of critic and actor: ``sgd`` = the paper's plain steps, ``adam`` = the authors' Adam."""
-    adam_eps: float = 1e-5
-    """Adam's epsilon (Baselines' default as passed by the authors' ``learn``)."""
-    lr_schedule: str = "constant"
-    """``constant`` (paper) or ``linear``: the authors' decay to 0 over the run, set at each episode start."""
     critic_loss_scale: float = 1.0
     """Critic step on scale * delta * dV/dv: 1 = Eq. 4 (loss 0.5 (y - V)^2); the authors' PD-RAC uses (y - V)^2 = 2."""
 
     def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std",
-                     "adam_eps", "critic_loss_scale"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if not 0.0 <= self.gamma <= 1.0:
-            raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
+        super().__post_init__()
+        if not self.critic_loss_scale > 0:
+            raise ValueError(f"critic_loss_scale must be > 0, got {self.critic_loss_scale}")
         check_choice("optimizer", self.optimizer, OPTIMIZERS)
-        check_choice("lr_schedule", self.lr_schedule, LR_SCHEDULES)
 
 
 class RegularGradientStep:
@@ -92,45 +62,27 @@ class RegularGradientStep:
         pass
 
 
-class StepwiseActorCritic:
-    """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring).
-
-    ``train(n)`` advances exactly n env steps (samples) and can be called repeatedly: the env's
-    state, the episode in progress and all learner state carry over, so an evaluation can sit
-    between two calls without disturbing training.
-    """
+class StepwiseActorCritic(LinearActorCriticAgent):
+    """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring)."""
 
     def __init__(self, env: gym.Env, config: RACConfig, make_actor_rule, rng: np.random.Generator,
                  env_seed: int, total_steps: int) -> None:
         """``make_actor_rule(theta, optimizer)`` builds the actor rule for the initial policy parameters;
         ``total_steps`` is the run's budget (the horizon of a linear step-size schedule)."""
-        obs_dim = env.observation_space.shape[0]
-        act_dim = env.action_space.shape[0]
-        self.env, self.config, self.rng, self.total_steps = env, config, rng, total_steps
-        self.policy = LinearGaussianPolicy(obs_dim, act_dim, config.sigma, rng, config.policy_init_std)
+        super().__init__(env, config, rng, env_seed, total_steps)
         self.actor_rule = make_actor_rule(
             self.policy.theta, make_optimizer(config.optimizer, self.policy.theta.size, config.adam_eps))
-        self.critic = MLPCritic(obs_dim, rng, config.hidden, config.critic_output_init_std)
         self.critic_optimizer = make_optimizer(config.optimizer, self.critic.params.size, config.adam_eps)
         self._critic_step = np.zeros_like(self.critic.params)
-        self.obs_norm = ObservationNormaliser(obs_dim, config.obs_clip)
-        self.reward_processor = TrainingRewardProcessor(config.mountain_car_shaping,
-                                                        config.reward_normalisation)
-        self.action_low = env.action_space.low.astype(np.float64)
-        self.action_high = env.action_space.high.astype(np.float64)
-        self.samples = 0
-        self.finished_episode_returns: list[float] = []
-        """Raw-reward returns of training episodes finished since the caller last cleared it."""
         self._g = np.zeros_like(self.policy.theta)
-        self._z_pair = np.zeros((2, obs_dim))
-        self._obs, _ = env.reset(seed=env_seed)  # the env's only seeded reset
+        self._z_pair = np.zeros((2, self.policy.obs_dim))
         self._start_episode()
 
     def _start_episode(self) -> None:
         self._episode_states = [self._obs]
         self._episode_return = 0.0
         self._z_pair[0] = self.obs_norm(self._obs)
-        decay = linear_decay(self.samples, self.total_steps) if self.config.lr_schedule == "linear" else 1.0
+        decay = self.lr_multiplier()                    # the authors fix it for a whole episode
         self._alpha, self._beta = self.config.alpha * decay, self.config.beta * decay
 
     def train(self, n_samples: int) -> None:
@@ -138,8 +90,7 @@ class StepwiseActorCritic:
         cfg, policy, critic, z_pair, g = self.config, self.policy, self.critic, self._z_pair, self._g
         for _ in range(n_samples):
             a = policy.sample(z_pair[0], self.rng)
-            next_obs, reward, terminated, truncated, _ = self.env.step(
-                np.clip(a, self.action_low, self.action_high))
+            next_obs, reward, terminated, truncated, _ = self.env.step(self.clip_action(a))
             self._episode_return += reward
             r = reward if self.reward_processor.is_identity else self.reward_processor(reward, next_obs)
             z_pair[1] = self.obs_norm(next_obs)
@@ -160,17 +111,6 @@ class StepwiseActorCritic:
                 self._obs = next_obs
                 self._episode_states.append(next_obs)
                 z_pair[0] = z_pair[1]
-
-    def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
-        """The test-time action: the policy mean, clipped to the action bounds."""
-        return np.clip(self.policy.mean(self.obs_norm(obs)), self.action_low, self.action_high)
-
-    def parameters(self) -> dict[str, np.ndarray]:
-        """Everything needed to rebuild the final policy (and critic), for policy.npz."""
-        return {"theta": self.policy.theta.copy(), "W": self.policy.W.copy(), "b": self.policy.b.copy(),
-                "sigma": np.array(self.policy.sigma), "obs_mean": self.obs_norm.mean.copy(),
-                "obs_std": self.obs_norm.std.copy(), "obs_clip": np.array(self.obs_norm.clip),
-                **self.obs_norm.state_dict(), "critic_params": self.critic.params.copy()}
 
 
 def make_rac(env: gym.Env, config: RACConfig, rng: np.random.Generator, env_seed: int,

@@ -5,7 +5,8 @@ import pytest
 from derivations import (check_eq9_lines, check_eq15_as_printed, check_eq17_is_eq11_maximiser,
                          check_pdrac_is_rac_on_trajectories, check_periodic_rule_accumulator,
                          check_periodic_rule_reduces_to_rac, check_rho1_is_arithmetic_average, train_theta)
-from pdrac import PDRACConfig, PeriodicPrimalDualRule, closed_form_update, dual_mu, exponential_weights
+from pdrac import (PDRACConfig, PeriodicPrimalDualRule, WindowedMeanRule, closed_form_update, dual_mu,
+                   exponential_weights)
 from optim import PlainStep
 from rac import RACConfig, RegularGradientStep
 
@@ -91,3 +92,37 @@ def test_same_seed_same_parameters_different_seed_different():
     c = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=4)
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c)
+
+
+@pytest.mark.parametrize("off_by_one, expected", [
+    # steps at t = 2 and t = 4 (t % K == 0): windows (0, 1) [step 2's gradient dropped], (3, 4);
+    # the episode-end flush takes step 5: 10/3, then + 80/3 = 30, then + 32
+    (True, [0.0, 0.0, 0.0, 10 / 3, 10 / 3, 30.0, 62.0]),
+    # windows (0, 1), (2, 3), (4, 5): nothing dropped, nothing left to flush
+    (False, [0.0, 0.0, 10 / 3, 10 / 3, 10 / 3 + 40 / 3, 10 / 3 + 40 / 3, 70.0]),
+])
+def test_authors_windowed_rule_hand_computed(off_by_one, expected):
+    """rho = 0.5, K = 2, plain steps with beta = 1; gradients 1, 2, 4, 8, 16, 32, then the episode ends."""
+    theta = np.zeros(1)
+    rule = WindowedMeanRule(rho=0.5, K=2, theta=theta, optimizer=PlainStep(1), off_by_one=off_by_one)
+    seen = [theta[0]]
+    for g in (1.0, 2.0, 4.0, 8.0, 16.0, 32.0):
+        rule.step(theta, np.array([g]), beta=1.0)
+        seen.append(theta[0])
+    rule.end_episode(theta, beta=1.0)
+    seen[-1] = theta[0]
+    np.testing.assert_allclose(seen, expected)
+
+
+def test_windowed_rule_skips_the_empty_flush_of_a_one_step_episode():
+    theta = np.zeros(1)
+    rule = WindowedMeanRule(rho=0.95, K=3, theta=theta, optimizer=PlainStep(1), off_by_one=True)
+    rule.step(theta, np.array([1.0]), beta=1.0)
+    rule.end_episode(theta, beta=1.0)               # the authors' code divides 0/0 here
+    assert theta[0] == 0.0 and np.isfinite(theta[0])
+
+
+def test_periodic_rule_needs_plain_steps():
+    with pytest.raises(ValueError, match="needs optimizer='sgd'"):
+        PDRACConfig(optimizer="adam")
+    PDRACConfig(optimizer="adam", actor_rule="windowed")

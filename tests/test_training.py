@@ -112,9 +112,9 @@ def test_incomplete_folder_is_rerun(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--algo", "ppo"], "invalid choice: 'ppo' (choose from pdrac, rac)"),
-    (["--preset", "magic"], "invalid choice: 'magic' (choose from paper)"),
-    (["--profile", "huge"], "invalid choice: 'huge'"),
+    (["--algo", "ppo"], "invalid choice: ppo (choose from pdrac, rac, ars, ppo_linear)"),
+    (["--preset", "magic"], "invalid choice: magic (choose from paper, authors)"),
+    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, paper)"),
     (["--rho", "1.5"], "rho must lie in (0, 1]"),
     (["--rho", "0"], "rho must lie in (0, 1]"),
     (["--K", "0"], "K must be an integer >= 1"),
@@ -122,12 +122,19 @@ def test_incomplete_folder_is_rerun(tmp_path):
     (["--steps", "0"], "steps must be a positive integer"),
     (["--seed=-3"], "seed must be a non-negative integer"),
     (["--algo", "rac", "--rho", "0.9"], "rho is not a hyper-parameter of rac"),
+    (["--algo", "ars", "--alpha", "0.1"], "alpha is not a hyper-parameter of ars"),
+    (["--set", "nonsense=1"], "--set takes FIELD=VALUE with FIELD one of pdracs hyper-parameters"),
+    (["--set", "terminal_mask=maybe"], "--set terminal_mask: cannot read maybe as bool"),
+    (["--set", "actor_rule=magic"], "unknown actor_rule magic; valid actor_rules: periodic, windowed"),
+    (["--set", "optimizer=adam"], "the periodic rule (Eqs. 18-19) re-anchors theta with plain steps"),
+    (["--algo", "ars", "--set", "top_directions=99"], "top_directions (99) must not exceed n_directions (60)"),
+    (["--algo", "ppo_linear", "--set", "clip=1.5"], "clip must lie in (0, 1)"),
 ])
 def test_bad_input_exits_non_zero_naming_valid_choices(tmp_path, capsys, args, message):
     with pytest.raises(SystemExit) as exit_info:
         main("inverted_pendulum", ["--out", str(tmp_path), "--quiet", *args])
     assert exit_info.value.code == 2
-    err = capsys.readouterr().err.replace("'pdrac'", "pdrac").replace("'rac'", "rac").replace("'paper'", "paper")
+    err = " ".join(capsys.readouterr().err.replace("'", "").split())
     assert message in err
     assert not any(tmp_path.iterdir())                                   # nothing written
 
@@ -140,13 +147,24 @@ def test_unwritable_output_folder_fails_before_training(tmp_path, capsys):
     assert blocker.read_text() == "not a folder"
 
 
+SMOKE_OVERRIDES = {  # small enough that 400 samples include learning steps of every algorithm
+    "pdrac": {}, "rac": {},
+    "ars": {"n_directions": 2, "top_directions": 1, "rollout_horizon": 50},
+    "ppo_linear": {"horizon": 128, "minibatch_size": 32, "epochs": 2},
+}
+
+
 @pytest.mark.parametrize("problem", sorted(PROBLEMS))
-def test_every_problem_trains_both_algorithms(problem):
-    for algo in ("pdrac", "rac"):
-        result = run(RunSpec(problem=problem, algo=algo, steps=300, eval_every=300, eval_episodes=1))
-        assert [row["samples"] for row in result.curve] == [0, 300]
-        assert np.all(np.isfinite(result.parameters["theta"]))
+@pytest.mark.parametrize("preset", ["paper", "authors"])
+def test_every_problem_trains_every_algorithm_under_both_presets(problem, preset):
+    for algo, overrides in SMOKE_OVERRIDES.items():
+        result = run(RunSpec(problem=problem, algo=algo, preset=preset, steps=400, eval_every=400,
+                             eval_episodes=1, overrides=overrides))
+        assert [row["samples"] for row in result.curve] == [0, 400]
+        assert all(np.all(np.isfinite(v)) for v in result.parameters.values())
         assert np.isfinite(result.summary["final_performance"])
+        if algo == "ars":
+            assert result.parameters["iterations"] >= 1
 
 
 def test_curve_format_is_stable():

@@ -1,0 +1,104 @@
+"""Sec. II-B and V-B: the parts RAC, PD-RAC and PPO-Linear share.
+
+All three use the same actor, the linear Gaussian policy of Eq. 22 on running-normalised states
+(policy.py), and the same critic, the 64-64 tanh value network of Fig. 2 (critic.py); Sec. V-B:
+"we consistently use the same network architecture for the value function across all competing
+algorithms except for ARS". This module holds their common hyper-parameters and the agent state
+built from them: policy, critic, state normaliser, training-time reward layer, the env's one seeded
+reset, and the test-time (deterministic) action.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from critic import MLPCritic
+from optim import linear_decay
+from policy import LinearGaussianPolicy, ObservationNormaliser
+from problems import TrainingRewardProcessor, check_choice
+
+LR_SCHEDULES = ("constant", "linear")
+
+
+@dataclass(frozen=True)
+class LinearActorCriticConfig:
+    """Hyper-parameters shared by RAC, PD-RAC and PPO-Linear (Table I, Sec. V-B)."""
+
+    alpha: float = 3e-4
+    """Critic step size alpha (Table I: 3e-4 for every algorithm)."""
+    beta: float = 3e-5
+    """Actor step size beta (Table I: 3e-5 for RAC and PD-RAC, 3e-4 for PPO-Linear)."""
+    gamma: float = 0.99
+    """Discount factor gamma of Eqs. 1 and 3 (Table I: 0.99)."""
+    sigma: float = 1.0
+    """Fixed standard deviation of the Gaussian policy, Eq. 22 (Sec. V-B: 1.0; authors' code: e^0.05)."""
+    hidden: tuple[int, int] = (64, 64)
+    """Hidden widths of the tanh critic (Fig. 2)."""
+    obs_clip: float = 5.0
+    """Normalised states are clipped to [-obs_clip, obs_clip] (authors' code; paper silent)."""
+    policy_init_std: float = 0.01
+    """Row norm of the initial policy matrix W (normc, authors' code); b starts at 0."""
+    critic_output_init_std: float = 0.1
+    """Norm of the critic's initial output weights (normc, authors' code); hidden layers use 1.0."""
+    mountain_car_shaping: bool = False
+    """Authors' training-only MountainCar shaping r - |x' - 0.45| (off in the paper preset)."""
+    reward_normalisation: bool = False
+    """Authors' running reward normaliser during training (off in the paper preset)."""
+    adam_eps: float = 1e-5
+    """Adam's epsilon where Adam is used (Baselines' value as passed by the authors)."""
+    lr_schedule: str = "constant"
+    """``constant`` (paper) or ``linear``: the authors' decay of every step size to 0 over the run."""
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std",
+                     "adam_eps"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
+        check_choice("lr_schedule", self.lr_schedule, LR_SCHEDULES)
+
+
+class LinearActorCriticAgent:
+    """Policy, critic, normalisers and the training env of one run; subclasses add the learning loop.
+
+    ``train(n)`` (in the subclasses) advances exactly n env steps and can be called repeatedly, so
+    an evaluation can sit between two calls without disturbing training.
+    """
+
+    def __init__(self, env: gym.Env, config: LinearActorCriticConfig, rng: np.random.Generator,
+                 env_seed: int, total_steps: int) -> None:
+        obs_dim = env.observation_space.shape[0]
+        act_dim = env.action_space.shape[0]
+        self.env, self.config, self.rng, self.total_steps = env, config, rng, total_steps
+        self.policy = LinearGaussianPolicy(obs_dim, act_dim, config.sigma, rng, config.policy_init_std)
+        self.critic = MLPCritic(obs_dim, rng, config.hidden, config.critic_output_init_std)
+        self.obs_norm = ObservationNormaliser(obs_dim, config.obs_clip)
+        self.reward_processor = TrainingRewardProcessor(config.mountain_car_shaping,
+                                                        config.reward_normalisation)
+        self.action_low = env.action_space.low.astype(np.float64)
+        self.action_high = env.action_space.high.astype(np.float64)
+        self.samples = 0
+        self.finished_episode_returns: list[float] = []
+        """Raw-reward returns of training episodes finished since the caller last cleared it."""
+        self._obs, _ = env.reset(seed=env_seed)  # the env's only seeded reset
+
+    def lr_multiplier(self) -> float:
+        """1, or the authors' linear decay max(1 - samples / total, 0)."""
+        return linear_decay(self.samples, self.total_steps) if self.config.lr_schedule == "linear" else 1.0
+
+    def clip_action(self, a: np.ndarray) -> np.ndarray:
+        return np.clip(a, self.action_low, self.action_high)
+
+    def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
+        """The test-time action: the policy mean, clipped to the action bounds."""
+        return self.clip_action(self.policy.mean(self.obs_norm(obs)))
+
+    def parameters(self) -> dict[str, np.ndarray]:
+        """Everything needed to rebuild the final policy (and critic), for policy.npz."""
+        return {"theta": self.policy.theta.copy(), "W": self.policy.W.copy(), "b": self.policy.b.copy(),
+                "sigma": np.array(self.policy.sigma), "obs_mean": self.obs_norm.mean.copy(),
+                "obs_std": self.obs_norm.std.copy(), "obs_clip": np.array(self.obs_norm.clip),
+                **self.obs_norm.state_dict(), "critic_params": self.critic.params.copy()}

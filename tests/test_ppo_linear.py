@@ -1,0 +1,79 @@
+"""PPO-Linear: the clipped-surrogate and value-loss gradients against torch, GAE by hand."""
+import numpy as np
+import pytest
+import torch
+
+from critic import MLPCritic
+from ppo_linear import PPOConfig, clipped_surrogate, gae, log_prob_batch
+
+
+def test_clipped_surrogate_gradient_matches_autograd():
+    rng = np.random.default_rng(0)
+    n, obs_dim, act_dim, sigma, clip = 200, 5, 2, 0.8, 0.2
+    W, b = rng.standard_normal((act_dim, obs_dim)) * 0.3, rng.standard_normal(act_dim) * 0.3
+    z, a, adv = rng.standard_normal((n, obs_dim)), rng.standard_normal((n, act_dim)), rng.standard_normal(n)
+    logp_old = log_prob_batch(W, b, sigma, z, a) + rng.normal(0, 0.3, n)   # ratios spread over the clip range
+    objective, dW, db = clipped_surrogate(W, b, sigma, z, a, logp_old, adv, clip)
+
+    Wt, bt = torch.tensor(W, requires_grad=True), torch.tensor(b, requires_grad=True)
+    mean = torch.tensor(z) @ Wt.T + bt
+    logp = torch.distributions.Normal(mean, sigma).log_prob(torch.tensor(a)).sum(dim=1)
+    ratio = torch.exp(logp - torch.tensor(logp_old))
+    advt = torch.tensor(adv)
+    surrogate = torch.min(ratio * advt, torch.clamp(ratio, 1 - clip, 1 + clip) * advt).mean()
+    surrogate.backward()
+    clipped_share = float(((ratio < 1 - clip) | (ratio > 1 + clip)).double().mean())
+    assert 0.2 < clipped_share < 0.8                                        # both branches are exercised
+    assert objective == pytest.approx(surrogate.item(), abs=1e-12)
+    np.testing.assert_allclose(dW, Wt.grad.numpy(), atol=1e-12)
+    np.testing.assert_allclose(db, bt.grad.numpy(), atol=1e-12)
+
+
+def test_value_loss_gradient_matches_autograd():
+    rng = np.random.default_rng(1)
+    critic = MLPCritic(4, rng)
+    critic.params[...] += 0.1 * rng.standard_normal(critic.params.shape)
+    z, returns, coef = rng.standard_normal((64, 4)), rng.standard_normal(64), 0.7
+    v, cache = critic.forward(z)
+    grad = critic.backward(cache, -2.0 * coef * (v - returns) / len(v)).copy()   # as PPOLinear._learn
+    params = [torch.tensor(p, requires_grad=True) for p in (critic.W1, critic.b1, critic.W2, critic.b2,
+                                                            critic.w3, critic.b3)]
+    W1, b1, W2, b2, w3, b3 = params
+    vt = torch.tanh(torch.tanh(torch.tensor(z) @ W1 + b1) @ W2 + b2) @ w3 + b3[0]
+    (coef * ((vt - torch.tensor(returns)) ** 2).mean()).backward()
+    torch_grad = -np.concatenate([p.grad.numpy().ravel() for p in params])  # ascent direction
+    np.testing.assert_allclose(v, vt.detach().numpy(), atol=1e-12)
+    np.testing.assert_allclose(grad, torch_grad, atol=1e-12)
+
+
+def test_gae_hand_computed():
+    """Three steps: a truncation after step 0 (bootstraps, cuts the trace), a termination at step 2."""
+    gamma, lam = 0.9, 0.5
+    rewards = np.array([1.0, 2.0, 3.0])
+    values = np.array([0.5, 1.0, 1.5])
+    next_values = np.array([4.0, 2.0, 7.0])          # V of the true next states
+    terminated = np.array([0.0, 0.0, 1.0])
+    ended = np.array([1.0, 0.0, 1.0])
+    d0 = 1.0 + 0.9 * 4.0 - 0.5                       # truncation: bootstrap on V(s_1^final)
+    d1 = 2.0 + 0.9 * 2.0 - 1.0
+    d2 = 3.0 - 1.5                                   # termination: no future
+    expected = [d0, d1 + gamma * lam * d2, d2]       # step 0 does not see step 1 (a new episode)
+    np.testing.assert_allclose(gae(rewards, values, next_values, terminated, ended, gamma, lam), expected)
+
+
+def test_gae_with_lambda_one_is_the_discounted_return_minus_value():
+    rewards, values = np.array([1.0, 1.0, 1.0, 1.0]), np.zeros(4)
+    next_values, flags = np.zeros(4), np.array([0.0, 0.0, 0.0, 1.0])
+    adv = gae(rewards, values, next_values, flags, flags, 0.5, 1.0)
+    np.testing.assert_allclose(adv, [1.875, 1.75, 1.5, 1.0])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"horizon": 0}, "horizon must be an integer >= 1"), ({"minibatch_size": 4096}, "must not exceed horizon"),
+    ({"clip": 0.0}, "clip must lie in"), ({"gae_lambda": 1.5}, "gae_lambda must lie in"),
+    ({"clip_schedule": "cosine"}, "valid clip_schedules: constant, linear"),
+    ({"lr_schedule": "cosine"}, "valid lr_schedules: constant, linear"),
+])
+def test_bad_ppo_config(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        PPOConfig(**kwargs)
