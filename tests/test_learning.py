@@ -1,0 +1,39 @@
+"""Learning checks (deterministic seeds, so not flaky): InvertedPendulum under the paper preset.
+
+RAC, PD-RAC and PPO-Linear must reach a test return of 900+ within 100k samples; ARS must clearly
+beat a random policy (~25). If one fails because an algorithm is broken, fix the algorithm, not the
+threshold.
+"""
+import numpy as np
+import pytest
+
+from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
+from problems import derive_seeds, get_problem, make_env
+
+
+def best_test_return(algo: str, threshold: float, seed: int = 0, budget: int = 100_000,
+                     eval_every: int = 10_000) -> tuple[float, int]:
+    """Train on InvertedPendulum, test every eval_every samples; stop early once a test reaches threshold."""
+    problem = get_problem("inverted_pendulum")
+    config = resolve_config(RunSpec(problem=problem.name, algo=algo))
+    seeds = derive_seeds(seed)
+    train_env, eval_env = make_env(problem), make_env(problem)
+    agent = ALGORITHMS[algo][1](train_env, config, np.random.default_rng(seeds.agent), seeds.train_env, budget)
+    best, first_seed = -np.inf, seeds.eval_env
+    while agent.samples < budget and best < threshold:
+        agent.train(eval_every)
+        returns, _ = evaluate(agent, eval_env, 5, first_seed)
+        first_seed = None
+        best = max(best, float(np.mean(returns)))
+    return best, agent.samples
+
+
+@pytest.mark.parametrize("algo", ["rac", "pdrac", "ppo_linear"])
+def test_stepwise_and_ppo_solve_inverted_pendulum_within_100k(algo):
+    best, samples = best_test_return(algo, threshold=900.0)
+    assert best >= 900.0, f"{algo}: best test return {best:.1f} after {samples} samples"
+
+
+def test_ars_clearly_beats_a_random_policy_within_100k():
+    best, samples = best_test_return("ars", threshold=200.0)
+    assert best >= 200.0, f"ars: best test return {best:.1f} after {samples} samples (random ~25)"
