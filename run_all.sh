@@ -29,8 +29,9 @@ Stages:
   fig1         Sec. III-B: the Fig. 1 bias illustration (src/fig1_bias.py)
   notebook     Sec. III: execute the derivation walkthrough notebook in place
                (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
-  train        Sec. V-C: short training runs of PD-RAC and RAC on InvertedPendulum
-               (src/train_inverted_pendulum.py) on the chosen profile
+  train        Sec. V-C: one training run each of PD-RAC, RAC, PPO-Linear and ARS
+               (paper preset) on InvertedPendulum (src/train_inverted_pendulum.py), on the
+               chosen profile
   test         the test suite (pytest tests/)
 
 Profiles (for the train stage; defined in src/profiles.py):
@@ -104,7 +105,7 @@ run_stage() {
     fig1)        "$PY" src/fig1_bias.py ;;
     notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)
-      for algo in pdrac rac; do
+      for algo in pdrac rac ppo_linear ars; do
         "$PY" src/train_inverted_pendulum.py --algo "$algo" --profile "$PROFILE" || return 1
       done ;;
     test)        "$PY" -m pytest tests/ ;;

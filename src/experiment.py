@@ -93,7 +93,7 @@ class RunSpec:
 def resolve_config(spec: RunSpec):
     """The algorithm's typed config: the preset's values for the problem's family, then overrides."""
     config_cls, _ = ALGORITHMS[spec.algo]
-    values = preset_values(spec.preset, spec.problem, get_problem(spec.problem).family, spec.algo)
+    values = preset_values(spec.preset, spec.problem, spec.algo)
     valid = {f.name for f in dataclasses.fields(config_cls)}
     unknown = sorted(set(spec.overrides) - valid)
     if unknown:

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import math
 
+from problems import get_problem
+
 AUTHORS_SIGMA = math.exp(0.05)
 """The authors' fixed log-std 0.05: sigma = e^0.05 ~ 1.051 (reference-implementation Sec. 1.2)."""
 
@@ -68,6 +70,7 @@ PROBLEM_EXCEPTIONS: dict[str, dict[str, dict[str, dict]]] = {
 """PROBLEM_EXCEPTIONS[preset][problem][algorithm] -> values that replace the family's."""
 
 
-def preset_values(preset: str, problem: str, family: str, algo: str) -> dict:
-    """The preset's hyper-parameters of ``algo`` on ``problem`` (of ``family``)."""
+def preset_values(preset: str, problem: str, algo: str) -> dict:
+    """The preset's hyper-parameters of ``algo`` on ``problem``: its family's, then the problem's exceptions."""
+    family = get_problem(problem).family
     return {**PRESETS[preset][family][algo], **PROBLEM_EXCEPTIONS[preset].get(problem, {}).get(algo, {})}

@@ -64,7 +64,7 @@ def test_authors_stepwise_switches():
 def test_every_preset_resolves_for_every_problem_and_algorithm(preset):
     for problem in PROBLEMS:
         for algo, (config_cls, _) in ALGORITHMS.items():
-            values = preset_values(preset, problem, PROBLEMS[problem].family, algo)
+            values = preset_values(preset, problem, algo)
             assert isinstance(resolve_config(RunSpec(problem=problem, algo=algo, preset=preset)), config_cls)
             assert values                                   # every algorithm is in every preset
 
