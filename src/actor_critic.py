@@ -65,7 +65,8 @@ class LinearActorCriticAgent:
     """Policy, critic, normalisers and the training env of one run; subclasses add the learning loop.
 
     ``train(n)`` (in the subclasses) advances exactly n env steps and can be called repeatedly, so
-    an evaluation can sit between two calls without disturbing training.
+    an evaluation can sit between two calls without disturbing training. An episode starts lazily,
+    at the first step that needs it; the env's first reset is its only seeded one.
     """
 
     def __init__(self, env: gym.Env, config: LinearActorCriticConfig, rng: np.random.Generator,
@@ -83,7 +84,18 @@ class LinearActorCriticAgent:
         self.samples = 0
         self.finished_episode_returns: list[float] = []
         """Raw-reward returns of training episodes finished since the caller last cleared it."""
-        self._obs, _ = env.reset(seed=env_seed)  # the env's only seeded reset
+        self._env_seed: int | None = env_seed
+        self._obs: np.ndarray | None = None     # None between episodes: the next step resets the env
+
+    def _begin_episode(self) -> None:
+        """Reset the env (seeded the first time only) and the per-episode state."""
+        self._obs, _ = self.env.reset(seed=self._env_seed)
+        self._env_seed = None
+        self._episode_return = 0.0
+
+    def _end_episode(self) -> None:
+        self.finished_episode_returns.append(float(self._episode_return))
+        self._obs = None
 
     def lr_multiplier(self) -> float:
         """1, or the authors' linear decay max(1 - samples / total, 0)."""

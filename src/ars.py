@@ -117,12 +117,60 @@ class ARS:
         """Iterations whose update was skipped because sigma_R was 0."""
         self.finished_episode_returns: list[float] = []
         """Raw-reward returns of training rollouts that ended their episode, since last cleared."""
-        self._obs, _ = env.reset(seed=env_seed)  # the env's only seeded reset
-        self._steps = self._interact()
+        self._env_seed: int | None = env_seed   # the env's first reset is its only seeded one
+        self._new_iteration()
+
+    def _new_iteration(self) -> None:
+        cfg = self.config
+        self._deltas = self.rng.standard_normal((cfg.n_directions, *self.M.shape))
+        self._scores = np.zeros((cfg.n_directions, 2))    # columns: R+, R-
+        self._rollout = 0                                  # 0..2N-1: all "+" rollouts, then all "-"
+        self._obs: np.ndarray | None = None                # None: the next step starts a rollout
+
+    def _begin_rollout(self) -> None:
+        k, sign_index = self._rollout % self.config.n_directions, self._rollout // self.config.n_directions
+        self._policy = self.M + (1.0 - 2.0 * sign_index) * self.config.noise * self._deltas[k]
+        self._obs, _ = self.env.reset(seed=self._env_seed)
+        self._env_seed = None
+        self._visited = [self._obs]
+        self._score, self._discount, self._raw_return, self._length = 0.0, 1.0, 0.0, 0
 
     def train(self, n_samples: int) -> None:
+        """Take n_samples env steps of the iteration's rollouts; update M after the 2N-th rollout."""
+        cfg = self.config
+        horizon = cfg.rollout_horizon or np.inf
         for _ in range(n_samples):
-            next(self._steps)
+            if self._obs is None:
+                self._begin_rollout()
+            obs, reward, terminated, truncated, _ = self.env.step(
+                np.clip(self._policy @ self.stats(self._obs), self.action_low, self.action_high))
+            self.samples += 1
+            self._length += 1
+            self._raw_return += reward
+            r = reward if self.reward_processor.is_identity else self.reward_processor(reward, obs)
+            self._score += self._discount * r
+            self._discount *= cfg.gamma
+            if cfg.state_stats_update == "every_state":
+                self.stats.add(obs[None, :])
+                self.stats.apply()
+            else:
+                self._visited.append(obs)
+            self._obs = obs
+            if terminated or truncated:
+                self.finished_episode_returns.append(float(self._raw_return))
+            if terminated or truncated or self._length >= horizon:
+                self._end_rollout()
+
+    def _end_rollout(self) -> None:
+        cfg = self.config
+        self._scores[self._rollout % cfg.n_directions, self._rollout // cfg.n_directions] = self._score
+        if cfg.state_stats_update == "iteration":
+            self.stats.add(np.asarray(self._visited))
+        self._obs = None
+        self._rollout += 1
+        if self._rollout == 2 * cfg.n_directions:
+            self._update(self._deltas, self._scores)
+            self._new_iteration()
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         return np.clip(self.M @ self.stats(obs), self.action_low, self.action_high)
@@ -131,47 +179,6 @@ class ARS:
         return {"M": self.M.copy(), "obs_mean": self.stats.applied_mean.copy(),
                 "obs_std": self.stats.applied_std.copy(), "iterations": np.array(self.iterations),
                 "skipped_updates": np.array(self.skipped_updates)}
-
-    def _rollout(self, M: np.ndarray, first: bool, scores: np.ndarray, slot: tuple[int, int]):
-        """One rollout of the policy M (a generator: one env step per ``next``); its score lands in scores[slot]."""
-        cfg = self.config
-        horizon = cfg.rollout_horizon or np.inf
-        obs = self._obs if first else self.env.reset()[0]
-        visited, score, discount, raw_return, length = [obs], 0.0, 1.0, 0.0, 0
-        while True:
-            obs, reward, terminated, truncated, _ = self.env.step(
-                np.clip(M @ self.stats(obs), self.action_low, self.action_high))
-            self.samples += 1
-            length += 1
-            raw_return += reward
-            r = reward if self.reward_processor.is_identity else self.reward_processor(reward, obs)
-            score += discount * r
-            discount *= cfg.gamma
-            if cfg.state_stats_update == "every_state":
-                self.stats.add(obs[None, :])
-                self.stats.apply()
-            else:
-                visited.append(obs)
-            if terminated or truncated:
-                self.finished_episode_returns.append(float(raw_return))
-            yield
-            if terminated or truncated or length >= horizon:
-                break
-        scores[slot] = score
-        if cfg.state_stats_update == "iteration":
-            self.stats.add(np.asarray(visited))
-
-    def _interact(self):
-        cfg = self.config
-        first = True
-        while True:
-            deltas = self.rng.standard_normal((cfg.n_directions, *self.M.shape))
-            scores = np.zeros((cfg.n_directions, 2))                  # columns: R+, R-
-            for sign_index, sign in enumerate((1.0, -1.0)):
-                for k in range(cfg.n_directions):
-                    yield from self._rollout(self.M + sign * cfg.noise * deltas[k], first, scores, (k, sign_index))
-                    first = False
-            self._update(deltas, scores)
 
     def _update(self, deltas: np.ndarray, scores: np.ndarray) -> None:
         cfg = self.config

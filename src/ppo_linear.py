@@ -118,38 +118,38 @@ class PPOLinear(LinearActorCriticAgent):
         self._actor_grad = np.zeros_like(self.policy.theta)
         self._actor_grad_W = self._actor_grad[: self.policy.W.size].reshape(self.policy.W.shape)
         self._actor_grad_b = self._actor_grad[self.policy.W.size:]
-        self._steps = self._interact()
+        H, obs_dim, act_dim = config.horizon, self.policy.obs_dim, self.policy.act_dim
+        self._states, self._next_states = np.zeros((H, obs_dim)), np.zeros((H, obs_dim))
+        self._actions, self._rewards = np.zeros((H, act_dim)), np.zeros(H)
+        self._terminated, self._ended = np.zeros(H), np.zeros(H)
+        self._t = 0                                   # samples in the current batch
+        self._decay = 1.0                             # the schedule, set at the batch's start as PPO1
 
     def train(self, n_samples: int) -> None:
+        """Take n_samples env steps; after every ``horizon``-th step of a batch, learn from it."""
         for _ in range(n_samples):
-            next(self._steps)
-
-    def _interact(self):
-        """A generator that takes one env step per ``next`` and learns after every ``horizon`` steps."""
-        H = self.config.horizon
-        obs_dim, act_dim = self.policy.obs_dim, self.policy.act_dim
-        states, next_states = np.zeros((H, obs_dim)), np.zeros((H, obs_dim))
-        actions, rewards = np.zeros((H, act_dim)), np.zeros(H)
-        terminated, ended = np.zeros(H), np.zeros(H)
-        episode_return = 0.0
-        while True:
-            decay = self.lr_multiplier()                  # set at the iteration's start, as PPO1
-            for t in range(H):
-                a = self.policy.sample(self.obs_norm(self._obs), self.rng)
-                next_obs, reward, term, trunc, _ = self.env.step(self.clip_action(a))
-                episode_return += reward
-                states[t], actions[t], next_states[t] = self._obs, a, next_obs
-                rewards[t] = reward if self.reward_processor.is_identity else self.reward_processor(reward, next_obs)
-                terminated[t], ended[t] = float(term), float(term or trunc)
-                self.samples += 1
-                if term or trunc:
-                    self.finished_episode_returns.append(float(episode_return))
-                    episode_return = 0.0
-                    self._obs, _ = self.env.reset()
-                else:
-                    self._obs = next_obs
-                yield
-            self._learn(states, actions, rewards, next_states, terminated, ended, decay)
+            if self._obs is None:
+                self._begin_episode()
+            t = self._t
+            if t == 0:
+                self._decay = self.lr_multiplier()
+            a = self.policy.sample(self.obs_norm(self._obs), self.rng)
+            next_obs, reward, term, trunc, _ = self.env.step(self.clip_action(a))
+            self._episode_return += reward
+            self._states[t], self._actions[t], self._next_states[t] = self._obs, a, next_obs
+            self._rewards[t] = (reward if self.reward_processor.is_identity
+                                else self.reward_processor(reward, next_obs))
+            self._terminated[t], self._ended[t] = float(term), float(term or trunc)
+            self.samples += 1
+            if term or trunc:
+                self._end_episode()
+            else:
+                self._obs = next_obs
+            self._t += 1
+            if self._t == self.config.horizon:
+                self._learn(self._states, self._actions, self._rewards, self._next_states, self._terminated,
+                            self._ended, self._decay)
+                self._t = 0
 
     def _learn(self, states, actions, rewards, next_states, terminated, ended, decay: float) -> None:
         cfg, policy, critic = self.config, self.policy, self.critic

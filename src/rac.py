@@ -76,11 +76,10 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         self._critic_step = np.zeros_like(self.critic.params)
         self._g = np.zeros_like(self.policy.theta)
         self._z_pair = np.zeros((2, self.policy.obs_dim))
-        self._start_episode()
 
-    def _start_episode(self) -> None:
+    def _begin_episode(self) -> None:
+        super()._begin_episode()
         self._episode_states = [self._obs]
-        self._episode_return = 0.0
         self._z_pair[0] = self.obs_norm(self._obs)
         decay = self.lr_multiplier()                    # the authors fix it for a whole episode
         self._alpha, self._beta = self.config.alpha * decay, self.config.beta * decay
@@ -89,6 +88,8 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         """Run n_samples env steps, each followed by one critic and one actor update."""
         cfg, policy, critic, z_pair, g = self.config, self.policy, self.critic, self._z_pair, self._g
         for _ in range(n_samples):
+            if self._obs is None:
+                self._begin_episode()
             a = policy.sample(z_pair[0], self.rng)
             next_obs, reward, terminated, truncated, _ = self.env.step(self.clip_action(a))
             self._episode_return += reward
@@ -102,11 +103,9 @@ class StepwiseActorCritic(LinearActorCriticAgent):
             self.actor_rule.step(policy.theta, g, self._beta)                            # Eq. 5 / 17-19
             self.samples += 1
             if terminated or truncated:
-                self.finished_episode_returns.append(float(self._episode_return))
                 self.obs_norm.update(np.asarray(self._episode_states))
                 self.actor_rule.end_episode(policy.theta, self._beta)                    # Alg. 1 l. 19
-                self._obs, _ = self.env.reset()
-                self._start_episode()
+                self._end_episode()
             else:
                 self._obs = next_obs
                 self._episode_states.append(next_obs)

@@ -34,10 +34,10 @@ def test_every_rollout_step_counts_and_train_stops_mid_rollout():
     agent = _agent(n_directions=3, top_directions=2, rollout_horizon=7)
     agent.train(10)
     assert agent.samples == 10
-    agent.train(31)                               # 6 rollouts of at most 7 steps = 41 steps: not all done
+    agent.train(31)                               # 6 rollouts of at most 7 steps = 42 steps: not all done
     assert agent.samples == 41 and agent.iterations == 0
-    agent.train(2)                                # the update comes before the next iteration's first step
-    assert agent.samples == 43 and agent.iterations == 1
+    agent.train(1)                                # the 2N-th rollout ends: M is updated at once
+    assert agent.samples == 42 and agent.iterations == 1
 
 
 def test_running_state_stats_match_numpy():
