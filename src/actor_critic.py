@@ -87,6 +87,11 @@ class LinearActorCriticAgent:
         self._env_seed: int | None = env_seed
         self._obs: np.ndarray | None = None     # None between episodes: the next step resets the env
 
+    @property
+    def at_episode_boundary(self) -> bool:
+        """True between two episodes: the env holds no episode in progress (a checkpoint can be taken)."""
+        return self._obs is None
+
     def _begin_episode(self) -> None:
         """Reset the env (seeded the first time only) and the per-episode state."""
         self._obs, _ = self.env.reset(seed=self._env_seed)

@@ -127,6 +127,11 @@ class ARS:
         self._rollout = 0                                  # 0..2N-1: all "+" rollouts, then all "-"
         self._obs: np.ndarray | None = None                # None: the next step starts a rollout
 
+    @property
+    def at_episode_boundary(self) -> bool:
+        """True between two rollouts (a checkpoint can be taken)."""
+        return self._obs is None
+
     def _begin_rollout(self) -> None:
         k, sign_index = self._rollout % self.config.n_directions, self._rollout // self.config.n_directions
         self._policy = self.M + (1.0 - 2.0 * sign_index) * self.config.noise * self._deltas[k]

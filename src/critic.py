@@ -26,19 +26,32 @@ class MLPCritic:
     def __init__(self, obs_dim: int, rng: np.random.Generator, hidden: tuple[int, int] = (64, 64),
                  output_init_std: float = 0.1) -> None:
         h1, h2 = hidden
-        shapes = [(obs_dim, h1), (h1,), (h1, h2), (h2,), (h2,), (1,)]
-        sizes = [int(np.prod(s)) for s in shapes]
-        self.params = np.zeros(sum(sizes))
+        self._shapes = [(obs_dim, h1), (h1,), (h1, h2), (h2,), (h2,), (1,)]
+        self.params = np.zeros(sum(int(np.prod(s)) for s in self._shapes))
         self.grad = np.zeros_like(self.params)
-        offsets = np.cumsum([0] + sizes)
-        self.W1, self.b1, self.W2, self.b2, self.w3, self.b3 = (
-            self.params[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, shapes))
-        (self._gW1, self._gb1, self._gW2, self._gb2, self._gw3, self._gb3) = (
-            self.grad[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, shapes))
+        self._bind_views()
         # Baselines' normc initialisation (reference-implementation Sec. 1.2), biases at 0.
         self.W1[...] = normc(rng, h1, obs_dim, 1.0).T
         self.W2[...] = normc(rng, h2, h1, 1.0).T
         self.w3[...] = normc(rng, 1, h2, output_init_std)[0]
+
+    _VIEWS = ("W1", "b1", "W2", "b2", "w3", "b3", "_gW1", "_gb1", "_gW2", "_gb2", "_gw3", "_gb3")
+
+    def _bind_views(self) -> None:
+        """The layer matrices (and their gradients) are views into the flat params (and grad)."""
+        sizes = [int(np.prod(s)) for s in self._shapes]
+        offsets = np.cumsum([0] + sizes)
+        self.W1, self.b1, self.W2, self.b2, self.w3, self.b3 = (
+            self.params[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, self._shapes))
+        (self._gW1, self._gb1, self._gW2, self._gb2, self._gw3, self._gb3) = (
+            self.grad[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, self._shapes))
+
+    def __getstate__(self) -> dict:     # pickling (checkpoints) would turn the views into copies
+        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bind_views()
 
     def values(self, z: np.ndarray) -> np.ndarray:
         """V for a batch of normalised states: (n, obs_dim) -> (n,)."""

@@ -16,6 +16,7 @@ import hashlib
 import io
 import json
 import os
+import pickle
 import platform
 import socket
 import subprocess
@@ -48,7 +49,8 @@ ALGORITHMS = {
 """Algorithm name -> (config dataclass, factory(env, config, rng, env_seed, total_steps) -> agent)."""
 
 CURVE_COLUMNS = ("samples", "train_episodes", "train_return_mean", "eval_return_mean", "eval_return_std",
-                 "eval_return_min", "eval_return_max", "eval_length_mean", "eval_returns")
+                 "eval_return_min", "eval_return_max", "eval_length_mean", "best_return_mean", "best_samples",
+                 "eval_returns")
 VERSIONED_PACKAGES = ("numpy", "scipy", "gymnasium", "Box2D", "pybullet", "pybullet_envs_gymnasium", "torch")
 
 
@@ -139,55 +141,145 @@ class RunResult:
     curve: list[dict]
     """One row per test, keys CURVE_COLUMNS."""
     parameters: dict[str, np.ndarray]
-    """Final policy (and critic) parameters."""
+    """Final policy (and critic) parameters, and the best-so-far policy's under ``best_*`` keys."""
     summary: dict
-    """final_performance and timings."""
+    """final_performance, final_performance_best and timings."""
 
 
-def run(spec: RunSpec, progress=None) -> RunResult:
-    """Train one run and test it every ``eval_every`` samples. ``progress(samples, row)`` is optional."""
+@dataclass
+class _Bookkeeping:
+    """A run's record besides the agent: what a checkpoint saves with it."""
+
+    curve: list = field(default_factory=list)
+    test_returns: list = field(default_factory=list)
+    """Every test episode's return, in order."""
+    best_test_returns: list = field(default_factory=list)
+    """Per test, the episodes of the best-so-far policy's test (the paper tests "the best policy so far")."""
+    best: tuple = field(default_factory=lambda: (-np.inf, 0, []))
+    """(mean, samples, returns) of the best test so far."""
+    best_parameters: dict = field(default_factory=dict)
+    train_episodes: int = 0
+    train_time: float = 0.0
+    eval_time: float = 0.0
+    next_checkpoint: int = 0
+    resumed_at: list = field(default_factory=list)
+    """Samples at which this run was resumed from a checkpoint."""
+
+
+def _test(agent, eval_env, spec: RunSpec, book: _Bookkeeping, first_seed: int | None) -> dict:
+    """One deterministic test of the current policy; updates the best-so-far record; returns the curve row."""
+    start = time.perf_counter()
+    returns, lengths = evaluate(agent, eval_env, spec.eval_episodes, first_seed)
+    book.eval_time += time.perf_counter() - start
+    mean = float(np.mean(returns))
+    if mean > book.best[0]:
+        book.best = (mean, agent.samples, returns)
+        book.best_parameters = agent.parameters()
+    book.test_returns.extend(returns)
+    book.best_test_returns.extend(book.best[2])
+    finished = agent.finished_episode_returns
+    book.train_episodes += len(finished)
+    row = {"samples": agent.samples, "train_episodes": book.train_episodes,
+           "train_return_mean": float(np.mean(finished)) if finished else float("nan"),
+           "eval_return_mean": mean, "eval_return_std": float(np.std(returns)),
+           "eval_return_min": float(np.min(returns)), "eval_return_max": float(np.max(returns)),
+           "eval_length_mean": float(np.mean(lengths)), "best_return_mean": book.best[0],
+           "best_samples": book.best[1], "eval_returns": returns}
+    finished.clear()
+    book.curve.append(row)
+    return row
+
+
+def _env_rng_state(env) -> dict:
+    return env.unwrapped.np_random.bit_generator.state
+
+
+def _restored_env(problem: Problem, seed: int, rng_state: dict):
+    """A new env in the state of a checkpointed one between episodes: initialised, then its RNG restored."""
+    env = make_env(problem)
+    env.reset(seed=seed)
+    env.unwrapped.np_random.bit_generator.state = rng_state
+    return env
+
+
+def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book: _Bookkeeping) -> None:
+    agent.env = None                                  # an env is not picklable; its RNG state is
+    try:
+        payload = pickle.dumps({"config_hash": config_record(spec)["config_hash"], "agent": agent, "book": book,
+                                "train_env_rng": _env_rng_state(train_env),
+                                "eval_env_rng": _env_rng_state(eval_env)}, protocol=pickle.HIGHEST_PROTOCOL)
+    finally:
+        agent.env = train_env
+    _atomic_write_bytes(path, payload)
+
+
+def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
+    """(agent, book, train_env, eval_env) from a checkpoint of this very run; raises RunFolderError otherwise."""
+    try:
+        state = pickle.loads(path.read_bytes())
+        recorded = state["config_hash"]
+    except Exception as err:  # noqa: BLE001 - any unreadable checkpoint is reported the same way
+        raise RunFolderError(f"{path} is corrupt or not a checkpoint ({type(err).__name__}); not using or "
+                             "overwriting it. Move it away to start the run afresh.") from None
+    if recorded != config_record(spec)["config_hash"]:
+        raise RunFolderError(f"{path} belongs to a run with a different config (hash {recorded}); "
+                             "not using or overwriting it.")
+    train_env = _restored_env(problem, seeds.train_env, state["train_env_rng"])
+    eval_env = _restored_env(problem, seeds.eval_env, state["eval_env_rng"])
+    agent = state["agent"]
+    agent.env = train_env
+    return agent, state["book"], train_env, eval_env
+
+
+def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
+        checkpoint_every: int | None = None) -> RunResult:
+    """Train one run and test it every ``eval_every`` samples (and at 0 and at the end).
+
+    ``progress(samples, row)`` is called after every test. With ``checkpoint_path`` the run resumes
+    from that file if it exists (bit-identically: same curve, same parameters) and, with
+    ``checkpoint_every``, writes one there at the first episode boundary after every
+    ``checkpoint_every`` samples (an episode boundary, because an env mid-episode cannot be saved).
+    """
     problem = get_problem(spec.problem)
-    config = resolve_config(spec)
     seeds = derive_seeds(spec.seed)
-    train_env, eval_env = make_env(problem), make_env(problem)
-    rng = np.random.default_rng(seeds.agent)
-    agent = ALGORITHMS[spec.algo][1](train_env, config, rng, seeds.train_env, spec.steps)
-
-    curve, eval_returns_all = [], []
-    train_time = eval_time = 0.0
-    train_episodes, eval_seed = 0, seeds.eval_env
-    while True:
-        start = time.perf_counter()
-        returns, lengths = evaluate(agent, eval_env, spec.eval_episodes, eval_seed)
-        eval_time += time.perf_counter() - start
-        eval_seed = None
-        eval_returns_all.extend(returns)
-        finished = agent.finished_episode_returns
-        train_episodes += len(finished)
-        row = {"samples": agent.samples, "train_episodes": train_episodes,
-               "train_return_mean": float(np.mean(finished)) if finished else float("nan"),
-               "eval_return_mean": float(np.mean(returns)), "eval_return_std": float(np.std(returns)),
-               "eval_return_min": float(np.min(returns)), "eval_return_max": float(np.max(returns)),
-               "eval_length_mean": float(np.mean(lengths)), "eval_returns": returns}
-        finished.clear()
-        curve.append(row)
+    if checkpoint_path is not None and checkpoint_path.exists():
+        agent, book, train_env, eval_env = _load_checkpoint(checkpoint_path, spec, problem, seeds)
+        book.resumed_at.append(agent.samples)
+    else:
+        train_env, eval_env = make_env(problem), make_env(problem)
+        agent = ALGORITHMS[spec.algo][1](train_env, resolve_config(spec), np.random.default_rng(seeds.agent),
+                                         seeds.train_env, spec.steps)
+        book = _Bookkeeping(next_checkpoint=checkpoint_every or 0)
+        row = _test(agent, eval_env, spec, book, seeds.eval_env)
         if progress is not None:
             progress(agent.samples, row)
-        if agent.samples >= spec.steps:
-            break
-        chunk = min(spec.eval_every, spec.steps - agent.samples)
+    while agent.samples < spec.steps:
+        target = min((agent.samples // spec.eval_every + 1) * spec.eval_every, spec.steps)
         start = time.perf_counter()
-        agent.train(chunk)
-        train_time += time.perf_counter() - start
+        if checkpoint_every and checkpoint_path is not None and agent.samples >= book.next_checkpoint:
+            while agent.samples < target and not agent.at_episode_boundary:
+                agent.train(1)
+            if agent.samples < target:
+                book.train_time += time.perf_counter() - start
+                _save_checkpoint(checkpoint_path, spec, agent, train_env, eval_env, book)
+                book.next_checkpoint = agent.samples + checkpoint_every
+                start = time.perf_counter()
+        agent.train(target - agent.samples)
+        book.train_time += time.perf_counter() - start
+        row = _test(agent, eval_env, spec, book, None)
+        if progress is not None:
+            progress(agent.samples, row)
     train_env.close()
     eval_env.close()
 
-    last = eval_returns_all[-100:]
-    summary = {"final_performance": float(np.mean(last)), "final_performance_episodes": len(last),
-               "train_time_s": train_time, "eval_time_s": eval_time,
-               "samples_per_second": spec.steps / train_time if train_time > 0 else float("nan"),
-               "seeds": dataclasses.asdict(seeds)}
-    return RunResult(curve=curve, parameters=agent.parameters(), summary=summary)
+    last, last_best = book.test_returns[-100:], book.best_test_returns[-100:]
+    summary = {"final_performance": float(np.mean(last)), "final_performance_best": float(np.mean(last_best)),
+               "final_performance_episodes": len(last), "train_time_s": book.train_time,
+               "eval_time_s": book.eval_time,
+               "samples_per_second": spec.steps / book.train_time if book.train_time > 0 else float("nan"),
+               "resumed_at_samples": book.resumed_at, "seeds": dataclasses.asdict(seeds)}
+    parameters = {**agent.parameters(), **{f"best_{k}": v for k, v in book.best_parameters.items()}}
+    return RunResult(curve=book.curve, parameters=parameters, summary=summary)
 
 
 # ----------------------------------------------------------------------------- the run folder

@@ -64,12 +64,24 @@ class LinearGaussianPolicy:
             raise ValueError(f"sigma must be > 0, got {sigma}")
         self.obs_dim, self.act_dim, self.sigma = obs_dim, act_dim, sigma
         self.theta = np.zeros(act_dim * obs_dim + act_dim)
-        self.W = self.theta[: act_dim * obs_dim].reshape(act_dim, obs_dim)  # view into theta
-        self.b = self.theta[act_dim * obs_dim:]                              # view into theta
-        self.W[...] = normc(rng, act_dim, obs_dim, init_std)
         self._phi = np.zeros_like(self.theta)
-        self._phi_W = self._phi[: act_dim * obs_dim].reshape(act_dim, obs_dim)
-        self._phi_b = self._phi[act_dim * obs_dim:]
+        self._bind_views()
+        self.W[...] = normc(rng, act_dim, obs_dim, init_std)
+
+    _VIEWS = ("W", "b", "_phi_W", "_phi_b")
+
+    def _bind_views(self) -> None:
+        """W, b (and Phi's parts) are views into the flat vectors theta (and Phi)."""
+        n = self.act_dim * self.obs_dim
+        self.W, self.b = self.theta[:n].reshape(self.act_dim, self.obs_dim), self.theta[n:]
+        self._phi_W, self._phi_b = self._phi[:n].reshape(self.act_dim, self.obs_dim), self._phi[n:]
+
+    def __getstate__(self) -> dict:     # pickling (checkpoints) would turn the views into copies
+        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bind_views()
 
     def mean(self, z: np.ndarray) -> np.ndarray:
         """mu(z) = W z + b, shape (act_dim,)."""

@@ -116,14 +116,24 @@ class PPOLinear(LinearActorCriticAgent):
         self.actor_optimizer = Adam(self.policy.theta.size, eps=config.adam_eps)
         self.critic_optimizer = Adam(self.critic.params.size, eps=config.adam_eps)
         self._actor_grad = np.zeros_like(self.policy.theta)
-        self._actor_grad_W = self._actor_grad[: self.policy.W.size].reshape(self.policy.W.shape)
-        self._actor_grad_b = self._actor_grad[self.policy.W.size:]
+        self._bind_views()
         H, obs_dim, act_dim = config.horizon, self.policy.obs_dim, self.policy.act_dim
         self._states, self._next_states = np.zeros((H, obs_dim)), np.zeros((H, obs_dim))
         self._actions, self._rewards = np.zeros((H, act_dim)), np.zeros(H)
         self._terminated, self._ended = np.zeros(H), np.zeros(H)
         self._t = 0                                   # samples in the current batch
         self._decay = 1.0                             # the schedule, set at the batch's start as PPO1
+
+    def _bind_views(self) -> None:
+        n = self.policy.W.size
+        self._actor_grad_W, self._actor_grad_b = self._actor_grad[:n].reshape(self.policy.W.shape), self._actor_grad[n:]
+
+    def __getstate__(self) -> dict:     # pickling (checkpoints) would turn the views into copies
+        return {k: v for k, v in self.__dict__.items() if k not in ("_actor_grad_W", "_actor_grad_b")}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._bind_views()
 
     def train(self, n_samples: int) -> None:
         """Take n_samples env steps; after every ``horizon``-th step of a batch, learn from it."""

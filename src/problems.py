@@ -114,12 +114,29 @@ class _QuietFirstReset(gym.Wrapper):
         return result
 
 
+class _FreshBox2DWorld(gym.Wrapper):
+    """BipedalWalker keeps one Box2D world for all its episodes, so an episode's floating-point
+    results depend on the allocation history of earlier ones. A fresh world at every reset makes
+    each episode depend only on the env's RNG state, which is what lets a run resume from a
+    checkpoint bit-identically (paper/errata.md, E16). The dynamics are gymnasium's own."""
+
+    def reset(self, **kwargs):
+        import Box2D
+
+        walker = self.env.unwrapped
+        walker._destroy()
+        walker.world = Box2D.b2World()
+        return self.env.reset(**kwargs)
+
+
 def make_env(problem: Problem) -> gym.Env:
     """A fresh, unseeded env for ``problem`` (with gymnasium's TimeLimit at the official limit)."""
     if problem.family == "bullet":
         with c_output_silenced():
             import pybullet_envs_gymnasium  # noqa: F401  (registers the *BulletEnv-v0 ids)
             return _QuietFirstReset(gym.make(problem.env_id))
+    if problem.env_id.startswith("BipedalWalker"):
+        return _FreshBox2DWorld(gym.make(problem.env_id))
     return gym.make(problem.env_id)
 
 
