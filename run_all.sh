@@ -15,7 +15,7 @@ cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train)
 ALL_STAGES=(derivations fig1 notebook train test)
-PROFILES=(smoke quick)
+PROFILES=(smoke quick paper)
 PROFILE=quick
 
 usage() {
@@ -29,14 +29,14 @@ Stages:
   fig1         Sec. III-B: the Fig. 1 bias illustration (src/fig1_bias.py)
   notebook     Sec. III: execute the derivation walkthrough notebook in place
                (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
-  train        Sec. V-C: one training run each of PD-RAC, RAC, PPO-Linear and ARS
-               (paper preset) on InvertedPendulum (src/train_inverted_pendulum.py), on the
-               chosen profile
+  train        Sec. V-C: the profile's sweep (src/sweep.py): all six problems x the four
+               algorithms x the profile's presets and seeds; complete runs are skipped
   test         the test suite (pytest tests/)
 
 Profiles (for the train stage; defined in src/profiles.py):
-  smoke   2,000 samples per run, seed 0: seconds, a plumbing check only
-  quick   100,000 samples per run, seed 0 (default)
+  smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
+  quick   100,000 samples per run, seeds 0-1, paper preset (default)
+  paper   the paper's protocol: 5M samples, seeds 0-29, both presets (a cluster job)
 
 The environment: .venv is created from environment.txt with plain pip when it is missing,
 and rebuilt when environment.txt changes. Set PYTHON to choose the interpreter (Python 3.11).
@@ -104,10 +104,7 @@ run_stage() {
     derivations) "$PY" src/derivations.py ;;
     fig1)        "$PY" src/fig1_bias.py ;;
     notebook)    "$PY" src/notebook_walkthrough.py ;;
-    train)
-      for algo in pdrac rac ppo_linear ars; do
-        "$PY" src/train_inverted_pendulum.py --algo "$algo" --profile "$PROFILE" || return 1
-      done ;;
+    train)       "$PY" src/sweep.py --profile "$PROFILE" ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

@@ -5,11 +5,10 @@ A run is a pure function of its RunSpec (problem, algorithm, preset, seed, budge
 separate evaluation env, and returns the curve, the final parameters and a summary. ``write_run``
 stores them atomically (write, then rename; run.json last, so a folder with a run.json is complete).
 
-The per-problem scripts train_<problem>.py are thin wrappers around ``main``.
+Sweeps of many runs, their command line and their backends are in sweep.py.
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import datetime as dt
 import hashlib
@@ -20,7 +19,6 @@ import pickle
 import platform
 import socket
 import subprocess
-import sys
 import time
 import typing
 from dataclasses import dataclass, field
@@ -33,7 +31,6 @@ from pdrac import PDRACConfig, make_pdrac
 from ppo_linear import PPOConfig, make_ppo_linear
 from presets import PRESETS, preset_values
 from problems import Problem, check_choice, derive_seeds, get_problem, make_env
-from profiles import PROFILES
 from rac import RACConfig, make_rac
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -377,7 +374,7 @@ def write_run(folder: Path, spec: RunSpec, result: RunResult, started: dt.dateti
     _atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
 
 
-# ----------------------------------------------------------------------------- the CLI
+# ----------------------------------------------------------------------------- overrides
 OVERRIDABLE = ("alpha", "beta", "gamma", "sigma", "rho", "K")
 """Hyper-parameters with a flag of their own; every other config field is set with --set FIELD=VALUE."""
 
@@ -403,95 +400,3 @@ def parse_override(algo: str, text: str) -> tuple[str, object]:
         return name, kind(raw)
     except ValueError as err:
         raise ValueError(f"--set {name}: cannot read {raw!r} as {getattr(kind, '__name__', kind)} ({err})") from None
-
-
-def build_parser(problem: Problem) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog=f"train_{problem.name}.py",
-        description=f"Train on {problem.paper_name} ({problem.env_id}; the paper used {problem.paper_env_id}) "
-                    "and test the deterministic policy periodically in a separate env (Sec. V-C). "
-                    "Writes curve.csv, run.json and policy.npz into one folder per run.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--algo", choices=list(ALGORITHMS), default="pdrac",
-                        help="algorithm: pdrac = PD-RAC (Sec. III), rac = RAC (Eq. 5), ars = ARS V2-t, "
-                             "ppo_linear = PPO with a linear policy (Sec. V-B)")
-    parser.add_argument("--preset", choices=list(PRESETS), default="paper",
-                        help="hyper-parameter preset (presets.py): paper = Table I as printed, "
-                             "authors = what the authors' released code runs")
-    parser.add_argument("--profile", choices=list(PROFILES), default="quick",
-                        help="budget: " + "; ".join(f"{p.name} = {p.description}" for p in PROFILES.values()))
-    parser.add_argument("--seed", type=int, default=0, help="run seed (env and agent seeds derive from it)")
-    parser.add_argument("--steps", type=int, help="training samples (default: the profile's)")
-    parser.add_argument("--eval-every", type=int, help="test every N samples (default: the profile's)")
-    parser.add_argument("--eval-episodes", type=int, help="episodes per test (default: the profile's)")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
-                        help="root folder of run folders: OUT/PROFILE/PROBLEM/ALGO-PRESET/seedN")
-    parser.add_argument("--quiet", action="store_true", help="print only the final summary line")
-    group = parser.add_argument_group("hyper-parameter overrides (on top of the preset)")
-    group.add_argument("--alpha", type=float, help="critic step size (Eq. 4)")
-    group.add_argument("--beta", type=float, help="actor step size (Eqs. 5, 17-19)")
-    group.add_argument("--gamma", type=float, help="discount factor")
-    group.add_argument("--sigma", type=float, help="policy standard deviation (Eq. 22)")
-    group.add_argument("--rho", type=float, help="PD-RAC: weight of historical gradients, in (0, 1]")
-    group.add_argument("--K", type=int, help="PD-RAC: period of the periodic update, an integer >= 1")
-    group.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                       help="set any other field of the algorithm's config, e.g. --set optimizer=adam "
-                            "--set terminal_mask=false (repeatable; the fields are listed in README)")
-    return parser
-
-
-def spec_from_args(problem: Problem, args: argparse.Namespace) -> RunSpec:
-    profile = PROFILES[args.profile]
-    budget = {"steps": args.steps, "eval_every": args.eval_every, "eval_episodes": args.eval_episodes}
-    custom = any(v is not None for v in budget.values())
-    budget = {k: getattr(profile, k) if v is None else v for k, v in budget.items()}
-    overrides = {k: getattr(args, k) for k in OVERRIDABLE if getattr(args, k) is not None}
-    overrides.update(parse_override(args.algo, text) for text in args.set)
-    spec = RunSpec(problem=problem.name, algo=args.algo, preset=args.preset, seed=args.seed,
-                   profile="custom" if custom else profile.name, overrides=overrides, **budget)
-    resolve_config(spec)  # validates the overrides (rho, K, step sizes) before anything runs
-    return spec
-
-
-def main(problem_name: str, argv: list[str] | None = None) -> int:
-    """The command line of train_<problem>.py; returns the exit code."""
-    problem = get_problem(problem_name)
-    parser = build_parser(problem)
-    args = parser.parse_args(argv)
-    try:
-        spec = spec_from_args(problem, args)
-    except (ValueError, TypeError) as err:
-        parser.error(str(err))
-    folder = run_folder(args.out, spec)
-    try:
-        check_writable(Path(args.out))
-        status = existing_run_status(folder, config_record(spec)["config_hash"])
-    except RunFolderError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 1
-    if status == "complete":
-        print(f"{folder}: complete with the same config, skipped")
-        return 0
-
-    from tqdm import tqdm
-    bar = tqdm(total=spec.steps, unit="sample", unit_scale=True, disable=None, file=sys.stderr,
-               desc=f"{spec.algo} {spec.problem} seed {spec.seed}")
-
-    def progress(samples: int, row: dict) -> None:
-        bar.update(samples - bar.n)
-        bar.set_postfix(test=f"{row['eval_return_mean']:.1f}")
-        if not args.quiet:
-            bar.write(f"  samples {samples:>9d}  test return {row['eval_return_mean']:10.2f}"
-                      f"  (min {row['eval_return_min']:.2f}, max {row['eval_return_max']:.2f})")
-
-    started = dt.datetime.now(dt.timezone.utc)
-    t0 = time.perf_counter()
-    result = run(spec, progress)
-    bar.close()
-    command = [f"train_{problem.name}.py", *(sys.argv[1:] if argv is None else argv)]
-    write_run(folder, spec, result, started, time.perf_counter() - t0, command)
-    print(f"{folder}: final performance {result.summary['final_performance']:.2f} "
-          f"(mean of the last {result.summary['final_performance_episodes']} test episodes; "
-          f"profile {spec.profile}, {spec.steps} samples, seed {spec.seed}), "
-          f"{result.summary['samples_per_second']:.0f} samples/s")
-    return 0

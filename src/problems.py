@@ -71,8 +71,23 @@ def check_choice(kind: str, value: str, valid) -> str:
 
 
 def get_problem(name: str) -> Problem:
-    """The Problem called ``name``; an unknown name raises ChoiceError listing the valid names."""
-    return PROBLEMS[check_choice("problem", name, list(PROBLEMS))]
+    """The paper's problem called ``name``, or any registered gymnasium id with a continuous action space
+    (family ``gym``, or ``bullet`` for pybullet ids); anything else raises ChoiceError naming the choices."""
+    if name in PROBLEMS:
+        return PROBLEMS[name]
+    if "-v" in name:
+        if name.endswith("BulletEnv-v0"):
+            with c_output_silenced():
+                import pybullet_envs_gymnasium  # noqa: F401
+        try:
+            spec = gym.spec(name)
+        except gym.error.Error:
+            spec = None
+        if spec is not None:
+            bullet = name.endswith("BulletEnv-v0")
+            return Problem(name, name, name, "(not in the paper)", "bullet" if bullet else "gym")
+    raise ChoiceError(f"unknown problem {name!r}; valid problems: {', '.join(PROBLEMS)}, "
+                      "or a registered gymnasium id with a continuous action space (e.g. Pendulum-v1)")
 
 
 _LIBC = ctypes.CDLL(None)

@@ -22,16 +22,36 @@ class Profile:
     """Full episodes per test in the separate evaluation env."""
     seeds: tuple[int, ...]
     """The run seeds of a sweep on this profile."""
+    algorithms: tuple[str, ...]
+    """The algorithms a sweep on this profile runs by default."""
+    presets: tuple[str, ...]
+    """The presets a sweep on this profile runs by default."""
     description: str
     """One line for --help."""
 
 
+ALL_ALGORITHMS = ("pdrac", "rac", "ars", "ppo_linear")
+
 PROFILES: dict[str, Profile] = {
     p.name: p
     for p in (
-        Profile("smoke", 2_000, 1_000, 1, (0,), "2k samples, seconds per run: a plumbing check only"),
-        Profile("quick", 100_000, 10_000, 5, (0,), "100k samples per run, the default of ./run_all.sh"),
-        Profile("paper", 5_000_000, 10_000, 5, tuple(range(30)),
-                "Sec. V-C: 5M samples, a test every 10k samples, 30 seeds"),
+        Profile("smoke", 2_000, 1_000, 1, (0,), ALL_ALGORITHMS, ("paper",),
+                "2k samples, a 1-episode test every 1k, seed 0, paper preset: seconds per run, plumbing only"),
+        Profile("quick", 100_000, 10_000, 5, (0, 1), ALL_ALGORITHMS, ("paper",),
+                "100k samples, a 5-episode test every 10k, seeds 0-1, paper preset: the default of ./run_all.sh"),
+        Profile("paper", 5_000_000, 10_000, 5, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
+                "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
     )
 }
+
+TRAINING_SAMPLES_PER_SECOND = {
+    "bipedal_walker": 2_000, "lunar_lander": 5_000, "mountain_car": 9_000,
+    "inverted_pendulum": 6_000, "inverted_double_pendulum": 5_000, "inverted_pendulum_swingup": 6_000,
+}
+"""Rough training throughput of one worker (tests included), measured with the quick profile on a
+2-core machine; only used to project the cost of a sweep. The benchmark (issue 6) measures it properly."""
+
+
+def projected_core_hours(specs) -> float:
+    """Core-hours a list of RunSpecs should take at TRAINING_SAMPLES_PER_SECOND (5,000/s for other envs)."""
+    return sum(s.steps / TRAINING_SAMPLES_PER_SECOND.get(s.problem, 5_000) for s in specs) / 3600.0

@@ -1,7 +1,7 @@
-"""Sec. V-A / V-C: train one run on InvertedPendulumBulletEnv-v0 (problem 'inverted_pendulum'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on InvertedPendulumBulletEnv-v0 (problem 'inverted_pendulum'). See --help for every flag."""
 import sys
 
-from experiment import main
+from sweep import main
 
 if __name__ == "__main__":
-    sys.exit(main("inverted_pendulum"))
+    sys.exit(main(problem="inverted_pendulum"))

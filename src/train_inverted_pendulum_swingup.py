@@ -1,7 +1,7 @@
-"""Sec. V-A / V-C: train one run on InvertedPendulumSwingupBulletEnv-v0 (problem 'inverted_pendulum_swingup'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on InvertedPendulumSwingupBulletEnv-v0 (problem 'inverted_pendulum_swingup'). See --help for every flag."""
 import sys
 
-from experiment import main
+from sweep import main
 
 if __name__ == "__main__":
-    sys.exit(main("inverted_pendulum_swingup"))
+    sys.exit(main(problem="inverted_pendulum_swingup"))

@@ -1,7 +1,7 @@
-"""Sec. V-A / V-C: train one run on LunarLanderContinuous-v3 (problem 'lunar_lander'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on LunarLanderContinuous-v3 (problem 'lunar_lander'). See --help for every flag."""
 import sys
 
-from experiment import main
+from sweep import main
 
 if __name__ == "__main__":
-    sys.exit(main("lunar_lander"))
+    sys.exit(main(problem="lunar_lander"))

@@ -1,7 +1,7 @@
-"""Sec. V-A / V-C: train one run on MountainCarContinuous-v0 (problem 'mountain_car'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on MountainCarContinuous-v0 (problem 'mountain_car'). See --help for every flag."""
 import sys
 
-from experiment import main
+from sweep import main
 
 if __name__ == "__main__":
-    sys.exit(main("mountain_car"))
+    sys.exit(main(problem="mountain_car"))

@@ -1,4 +1,4 @@
-"""Sec. V-C: one run end to end through the per-problem CLI, its files, determinism and bad input."""
+"""Sec. V-C: runs end to end through the per-problem CLI, their files, determinism and bad input."""
 import csv
 import json
 import os
@@ -9,14 +9,19 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from experiment import CURVE_COLUMNS, RunSpec, format_curve, main, run, run_folder
+from experiment import CURVE_COLUMNS, RunSpec, format_curve, run, run_folder
 from problems import PROBLEMS
+from sweep import main as sweep_main
 
-SMALL = ["--steps", "1200", "--eval-every", "600", "--eval-episodes", "2", "--quiet"]
+SMALL = ["--steps", "1200", "--eval-every", "600", "--eval-episodes", "2", "--quiet", "--workers", "1"]
+
+
+def main(problem, argv):
+    return sweep_main(argv, problem=problem)
 
 
 def _train(tmp_path, *extra, problem="inverted_pendulum"):
-    return main(problem, ["--out", str(tmp_path), *SMALL, *extra])
+    return main(problem, ["--out", str(tmp_path), "--algo", "pdrac", "--seed", "0", *SMALL, *extra])
 
 
 def _folder(tmp_path, algo="pdrac", seed=0, tag=""):
@@ -71,11 +76,11 @@ def test_complete_run_is_skipped_and_a_different_config_is_refused(tmp_path, cap
     folder = _folder(tmp_path)
     before = {p.name: p.read_bytes() for p in folder.iterdir()}
     assert _train(tmp_path) == 0
-    assert "skipped" in capsys.readouterr().out
+    assert "1 were already" in capsys.readouterr().out
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
     # Same folder, another evaluation schedule (part of the config, not of the folder name): refused.
-    assert main("inverted_pendulum", ["--out", str(tmp_path), "--steps", "1200", "--eval-every", "400",
-                                      "--eval-episodes", "2", "--quiet"]) == 1
+    assert main("inverted_pendulum", ["--out", str(tmp_path), "--algo", "pdrac", "--seed", "0", "--steps", "1200",
+                                      "--eval-every", "400", "--eval-episodes", "2", "--quiet"]) == 1
     assert "different config" in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
 
@@ -112,8 +117,15 @@ def test_incomplete_folder_is_rerun(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--algo", "ppo"], "invalid choice: ppo (choose from pdrac, rac, ars, ppo_linear)"),
-    (["--preset", "magic"], "invalid choice: magic (choose from paper, authors)"),
+    (["--algo", "ppo"], "unknown algorithm ppo; valid algorithms: pdrac, rac, ars, ppo_linear (or all)"),
+    (["--algo", "rac,nope"], "unknown algorithm nope; valid algorithms: pdrac, rac, ars, ppo_linear (or all)"),
+    (["--preset", "magic"], "unknown preset magic; valid presets: paper, authors (or all)"),
+    (["--seeds", "3-1"], "malformed --seeds 3-1: use non-negative integers and ranges"),
+    (["--seeds", "a,b"], "malformed --seeds a,b"),
+    (["--seed", "1", "--seeds", "0-2"], "give --seed or --seeds, not both"),
+    (["--workers", "0"], "--workers must be >= 1"),
+    (["--backend", "slurm"], "invalid choice: slurm (choose from local, ray)"),
+    (["--address", "127.0.0.1:6379"], "--address goes with --backend ray"),
     (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, paper)"),
     (["--rho", "1.5"], "rho must lie in (0, 1]"),
     (["--rho", "0"], "rho must lie in (0, 1]"),
@@ -123,6 +135,7 @@ def test_incomplete_folder_is_rerun(tmp_path):
     (["--seed=-3"], "seed must be a non-negative integer"),
     (["--algo", "rac", "--rho", "0.9"], "rho is not a hyper-parameter of rac"),
     (["--algo", "ars", "--alpha", "0.1"], "alpha is not a hyper-parameter of ars"),
+    (["--algo", "pdrac,ars", "--rho", "0.9"], "rho is not a hyper-parameter of ars"),
     (["--set", "nonsense=1"], "--set takes FIELD=VALUE with FIELD one of pdracs hyper-parameters"),
     (["--set", "terminal_mask=maybe"], "--set terminal_mask: cannot read maybe as bool"),
     (["--set", "actor_rule=magic"], "unknown actor_rule magic; valid actor_rules: periodic, windowed"),
@@ -132,7 +145,7 @@ def test_incomplete_folder_is_rerun(tmp_path):
 ])
 def test_bad_input_exits_non_zero_naming_valid_choices(tmp_path, capsys, args, message):
     with pytest.raises(SystemExit) as exit_info:
-        main("inverted_pendulum", ["--out", str(tmp_path), "--quiet", *args])
+        main("inverted_pendulum", ["--out", str(tmp_path), "--quiet", "--algo", "pdrac", *args])
     assert exit_info.value.code == 2
     err = " ".join(capsys.readouterr().err.replace("'", "").split())
     assert message in err
@@ -142,7 +155,7 @@ def test_bad_input_exits_non_zero_naming_valid_choices(tmp_path, capsys, args, m
 def test_unwritable_output_folder_fails_before_training(tmp_path, capsys):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
-    assert main("inverted_pendulum", ["--out", str(blocker / "runs"), *SMALL]) == 1
+    assert main("inverted_pendulum", ["--out", str(blocker / "runs"), "--seed", "0", *SMALL]) == 1
     assert "cannot write to output folder" in capsys.readouterr().err
     assert blocker.read_text() == "not a folder"
 
@@ -170,7 +183,7 @@ def test_every_problem_trains_every_algorithm_under_both_presets(problem, preset
 def test_curve_format_is_stable():
     row = {c: 0 for c in CURVE_COLUMNS}
     row.update(samples=10, eval_return_mean=0.1, eval_returns=[0.1, 1e-17])
-    assert format_curve([row]).splitlines()[1] == "10,0,0,0.1,0,0,0,0,0.1;1e-17"
+    assert format_curve([row]).splitlines()[1] == "10,0,0,0.1,0,0,0,0,0,0,0.1;1e-17"
 
 
 def test_run_folder_layout():
@@ -183,11 +196,12 @@ def test_script_help_and_end_to_end(tmp_path):
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     help_text = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True,
                                check=True, env=env).stdout
-    for flag in ("--algo", "--preset", "--profile", "--seed", "--steps", "--eval-every", "--eval-episodes",
-                 "--out", "--rho", "--K"):
+    for flag in ("--algo", "--preset", "--profile", "--seed", "--seeds", "--steps", "--eval-every",
+                 "--eval-episodes", "--workers", "--backend", "--address", "--checkpoint-every", "--out",
+                 "--rho", "--K", "--set"):
         assert flag in help_text
-    done = subprocess.run([sys.executable, str(script), "--algo", "rac", "--out", str(tmp_path), *SMALL],
+    done = subprocess.run([sys.executable, str(script), "--algo", "rac", "--seed", "0", "--out", str(tmp_path), *SMALL],
                           capture_output=True, text=True, env=env)
     assert done.returncode == 0, done.stderr
-    assert "final performance" in done.stdout
+    assert "1 of 1 runs complete" in done.stdout
     assert (_folder(tmp_path, "rac") / "run.json").exists()

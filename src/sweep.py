@@ -1,0 +1,383 @@
+"""Sec. V-C: sweeps of runs (problems x algorithms x presets x seeds) that lose nothing.
+
+Every run goes through the same three steps, whatever the backend:
+  1. the driver checks the run folder: complete with the same config -> skipped; a foreign or corrupt
+     file -> reported by path and left alone (the run counts as failed); otherwise the run is due;
+  2. a worker computes it (experiment.run), resuming from the folder's checkpoint.pkl if there is one
+     and writing a new one every ``checkpoint_every`` samples;
+  3. the driver writes curve.csv, policy.npz and run.json atomically (run.json last) and removes the
+     checkpoint; a crash is recorded in the folder's error.txt with its traceback instead.
+Backends: ``local`` = a process pool on this machine (default: one worker per core); ``ray`` = Ray
+tasks on a local Ray instance or on the cluster at ``--address``. The per-problem scripts
+train_<problem>.py call ``main`` with their problem fixed; ``python src/sweep.py`` takes ``--problem``
+or ``--env-id`` for any gymnasium environment with a continuous action space.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import multiprocessing
+import os
+import socket
+import sys
+import time
+import traceback
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from experiment import (ALGORITHMS, DEFAULT_OUT, OVERRIDABLE, RunFolderError, RunSpec, _atomic_write_bytes,
+                        check_writable, config_record, existing_run_status, parse_override, resolve_config,
+                        run, run_folder, write_run)
+from presets import PRESETS
+from problems import PROBLEMS, ChoiceError, get_problem
+from profiles import PROFILES, projected_core_hours
+
+BACKENDS = ("local", "ray")
+CHECKPOINT = "checkpoint.pkl"
+ERROR_FILE = "error.txt"
+
+
+# ----------------------------------------------------------------------------- one run, any backend
+@dataclass
+class Outcome:
+    """What became of one run of a sweep."""
+
+    spec: RunSpec
+    status: str
+    """``complete`` (computed now), ``skipped`` (already complete), or ``failed``."""
+    final_performance: float = float("nan")
+    message: str = ""
+
+
+def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress_queue=None):
+    """The worker's part: run (or resume) one spec; returns (result, started, wall) or (None, traceback, 0)."""
+    started = dt.datetime.now(dt.timezone.utc)
+    t0 = time.perf_counter()
+    progress = None
+    if progress_queue is not None:
+        key = (spec.problem, spec.algo, spec.preset, spec.seed)
+        progress = lambda samples, row: progress_queue.put((key, samples))  # noqa: E731
+    try:
+        result = run(spec, progress, Path(checkpoint_path), checkpoint_every)
+    except Exception:  # noqa: BLE001 - any crash of a run is recorded, and the sweep goes on
+        return None, traceback.format_exc(), 0.0
+    return result, started, time.perf_counter() - t0
+
+
+def prepare(spec: RunSpec, out: Path) -> Outcome | None:
+    """The driver's check before a run: an Outcome if nothing is to be computed, else None."""
+    folder = run_folder(out, spec)
+    try:
+        status = existing_run_status(folder, config_record(spec)["config_hash"])
+    except RunFolderError as err:
+        return Outcome(spec, "failed", message=str(err))
+    if status == "complete":
+        meta = json.loads((folder / "run.json").read_text())
+        return Outcome(spec, "skipped", meta.get("final_performance", float("nan")))
+    folder.mkdir(parents=True, exist_ok=True)
+    return None
+
+
+def record(spec: RunSpec, out: Path, computed, command: list[str]) -> Outcome:
+    """The driver's write after a run: the run folder, or error.txt with the traceback."""
+    folder = run_folder(out, spec)
+    result, started, wall = computed
+    if result is None:
+        _atomic_write_bytes(folder / ERROR_FILE, started.encode())
+        last = started.strip().splitlines()[-1] if started.strip() else "unknown error"
+        return Outcome(spec, "failed", message=f"{last} (traceback in {folder / ERROR_FILE})")
+    write_run(folder, spec, result, started, wall, command)
+    for stale in (CHECKPOINT, ERROR_FILE):
+        (folder / stale).unlink(missing_ok=True)
+    return Outcome(spec, "complete", result.summary["final_performance"])
+
+
+# ----------------------------------------------------------------------------- backends
+def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress):
+    context = multiprocessing.get_context("spawn")
+    manager = context.Manager()
+    queue = manager.Queue()
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
+        futures = {pool.submit(compute, spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, queue): spec
+                   for spec in due}
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            while not queue.empty():
+                on_progress(*queue.get())
+            for future in done:
+                spec = futures[future]
+                try:
+                    computed = future.result()
+                except Exception:  # noqa: BLE001 - a worker process that died
+                    computed = (None, traceback.format_exc(), 0.0)
+                on_done(record(spec, out, computed, command))
+    except KeyboardInterrupt:
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+        manager.shutdown()
+
+
+def check_ray_address(address: str) -> None:
+    """Fail fast, with a clear message, if a Ray head is not reachable at host:port."""
+    host, _, port = address.replace("ray://", "").rpartition(":")
+    try:
+        with socket.create_connection((host or "127.0.0.1", int(port)), timeout=3):
+            pass
+    except (OSError, ValueError) as err:
+        raise ConnectionError(f"cannot reach a Ray cluster at {address!r} ({err}); start one with "
+                              "'ray start --head' or omit --address for a local Ray instance") from None
+
+
+def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
+             address: str | None):
+    import ray
+
+    if address:
+        check_ray_address(address)
+        ray.init(address=address, log_to_driver=False)
+    else:
+        temp = Path(out) / ".ray"
+        temp.mkdir(parents=True, exist_ok=True)
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, _temp_dir=str(temp.resolve()),
+                 runtime_env={"env_vars": {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}})
+    try:
+        src = str(Path(__file__).resolve().parent)
+        remote = ray.remote(num_cpus=1, runtime_env={"env_vars": {"PYTHONPATH": src}})(compute)
+        refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every): spec for spec in due}
+        pending = list(refs)
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            spec = refs[done[0]]
+            try:
+                computed = ray.get(done[0])
+            except Exception:  # noqa: BLE001 - a task whose worker died
+                computed = (None, traceback.format_exc(), 0.0)
+            on_progress((spec.problem, spec.algo, spec.preset, spec.seed), spec.steps)
+            on_done(record(spec, out, computed, command))
+    finally:
+        ray.shutdown()
+
+
+def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = "local",
+              checkpoint_every: int = 0, address: str | None = None, command: list[str] | None = None,
+              show_progress: bool = True) -> list[Outcome]:
+    """Run every spec (skipping complete ones) and return their outcomes, in the order of ``specs``."""
+    check_writable(Path(out))
+    command = command or []
+    outcomes: dict[Path, Outcome] = {}                 # keyed by run folder
+    due = []
+    for spec in specs:
+        early = prepare(spec, out)
+        if early is None:
+            due.append(spec)
+        else:
+            outcomes[run_folder(out, spec)] = early
+    from tqdm import tqdm
+    total = sum(s.steps for s in due)
+    bar = tqdm(total=total, unit="sample", unit_scale=True, file=sys.stderr, disable=not show_progress or None,
+               desc=f"{len(due)} runs ({len(specs) - len(due)} done or unusable)")
+    seen: dict[tuple, int] = {}
+
+    def on_progress(key, samples: int) -> None:
+        bar.update(samples - seen.get(key, 0))
+        seen[key] = samples
+
+    def on_done(outcome: Outcome) -> None:
+        outcomes[run_folder(out, outcome.spec)] = outcome
+        bar.set_postfix(finished=sum(o.status != "skipped" for o in outcomes.values()), refresh=False)
+        if outcome.status == "failed":
+            bar.write(f"FAILED {run_folder(out, outcome.spec)}: {outcome.message}")
+
+    try:
+        if due and backend == "local":
+            _run_local(due, out, workers, checkpoint_every, command, on_done, on_progress)
+        elif due:
+            _run_ray(due, out, workers, checkpoint_every, command, on_done, on_progress, address)
+    finally:
+        bar.close()
+    return [outcomes[run_folder(out, s)] for s in specs]
+
+
+# ----------------------------------------------------------------------------- the command line
+def parse_seeds(text: str) -> list[int]:
+    """``0-29``, ``0,3,7`` or ``0-4,10`` -> sorted distinct seeds."""
+    seeds: set[int] = set()
+    try:
+        for part in text.split(","):
+            first, dash, last = part.strip().partition("-")
+            lo, hi = int(first), int(last) if dash else int(first)
+            if lo < 0 or hi < lo:
+                raise ValueError
+            seeds.update(range(lo, hi + 1))
+    except ValueError:
+        raise ValueError(f"malformed --seeds {text!r}: use non-negative integers and ranges, "
+                         "e.g. 0-29, 0,3,7 or 0-4,10") from None
+    return sorted(seeds)
+
+
+def parse_names(kind: str, text: str, valid: list[str]) -> list[str]:
+    """``all``, one name, or a comma-separated list, each checked against ``valid``."""
+    if text == "all":
+        return list(valid)
+    names = [t.strip() for t in text.split(",") if t.strip()]
+    if not names:
+        raise ChoiceError(f"no {kind} given; valid {kind}s: {', '.join(valid)} (or all)")
+    for name in names:
+        if name not in valid:
+            raise ChoiceError(f"unknown {kind} {name!r}; valid {kind}s: {', '.join(valid)} (or all)")
+    return names
+
+
+def build_parser(problem: str | None) -> argparse.ArgumentParser:
+    if problem is None:
+        prog, what = "sweep.py", "the chosen problems (--problem) or any gymnasium id (--env-id)"
+    else:
+        p = get_problem(problem)
+        prog, what = f"train_{problem}.py", f"{p.paper_name} ({p.env_id}; the paper used {p.paper_env_id})"
+    parser = argparse.ArgumentParser(
+        prog=prog, formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=f"Train on {what}, testing the deterministic policy in a separate env every eval-every "
+                    "samples (Sec. V-C). One folder per run under OUT/PROFILE/PROBLEM/ALGO-PRESET/seedN with "
+                    "curve.csv, run.json and policy.npz. Complete runs are skipped, interrupted ones resume "
+                    "from their checkpoint, crashed ones leave error.txt.",
+        epilog="profiles:\n" + "\n".join(f"  {p.name:<7s} {p.description}" for p in PROFILES.values()))
+    if problem is None:
+        group = parser.add_mutually_exclusive_group()
+        group.add_argument("--problem", default="all",
+                           help=f"one of {', '.join(PROBLEMS)}, a comma-separated list, or all (default)")
+        group.add_argument("--env-id", help="any gymnasium id with a continuous action space, e.g. Pendulum-v1")
+    parser.add_argument("--algo", default=None,
+                        help=f"{', '.join(ALGORITHMS)}: one, a comma-separated list, or all "
+                             "(default: the profile's)")
+    parser.add_argument("--preset", default=None,
+                        help=f"{', '.join(PRESETS)}: one, a list, or all (default: the profile's)")
+    parser.add_argument("--profile", choices=list(PROFILES), default="quick", help="budget (see below); default quick")
+    parser.add_argument("--seeds", help="seeds, e.g. 0-29, 0,3,7 (default: the profile's)")
+    parser.add_argument("--seed", type=int, help="one seed (the same as --seeds N)")
+    parser.add_argument("--steps", type=int, help="training samples per run (default: the profile's)")
+    parser.add_argument("--eval-every", type=int, help="test every N samples (default: the profile's)")
+    parser.add_argument("--eval-episodes", type=int, help="episodes per test (default: the profile's)")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel runs (default: cores)")
+    parser.add_argument("--backend", choices=list(BACKENDS), default="local", help="local process pool or Ray")
+    parser.add_argument("--address", help="with --backend ray: a running cluster's address (host:port)")
+    parser.add_argument("--checkpoint-every", type=int, default=100_000,
+                        help="write a resumable checkpoint every N samples (0 = never; default 100000)")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"root of the run folders (default {DEFAULT_OUT})")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    group = parser.add_argument_group("hyper-parameter overrides (on top of the preset)")
+    group.add_argument("--alpha", type=float, help="critic step size (Eq. 4)")
+    group.add_argument("--beta", type=float, help="actor step size (Eqs. 5, 17-19)")
+    group.add_argument("--gamma", type=float, help="discount factor")
+    group.add_argument("--sigma", type=float, help="policy standard deviation (Eq. 22)")
+    group.add_argument("--rho", type=float, help="PD-RAC: weight of historical gradients, in (0, 1]")
+    group.add_argument("--K", type=int, help="PD-RAC: period of the periodic update, an integer >= 1")
+    group.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                       help="any other field of the algorithm's config, e.g. --set terminal_mask=false "
+                            "(repeatable; an unknown field lists the valid ones)")
+    return parser
+
+
+def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSpec]:
+    """Every RunSpec the command line asks for, validated before anything runs."""
+    profile = PROFILES[args.profile]
+    if problem is not None:
+        problems = [problem]
+    elif args.env_id:
+        import gymnasium as gym
+        from problems import make_env
+        env = make_env(get_problem(args.env_id))
+        if not isinstance(env.action_space, gym.spaces.Box):
+            raise ValueError(f"--env-id {args.env_id}: the action space is {env.action_space}, not continuous (Box)")
+        env.close()
+        problems = [args.env_id]
+    else:
+        problems = parse_names("problem", args.problem, list(PROBLEMS))
+    algos = parse_names("algorithm", args.algo, list(ALGORITHMS)) if args.algo else list(profile.algorithms)
+    presets = parse_names("preset", args.preset, list(PRESETS)) if args.preset else list(profile.presets)
+    if args.seed is not None and args.seeds is not None:
+        raise ValueError("give --seed or --seeds, not both")
+    seeds = [args.seed] if args.seed is not None else (parse_seeds(args.seeds) if args.seeds else list(profile.seeds))
+    budget = {"steps": args.steps, "eval_every": args.eval_every, "eval_episodes": args.eval_episodes}
+    custom = any(v is not None for v in budget.values())
+    budget = {k: getattr(profile, k) if v is None else v for k, v in budget.items()}
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.checkpoint_every < 0:
+        raise ValueError(f"--checkpoint-every must be >= 0, got {args.checkpoint_every}")
+    if args.address and args.backend != "ray":
+        raise ValueError("--address goes with --backend ray")
+    specs = []
+    for algo in algos:
+        overrides = {k: getattr(args, k) for k in OVERRIDABLE if getattr(args, k) is not None}
+        overrides.update(parse_override(algo, text) for text in args.set)
+        for prob in problems:
+            for preset in presets:
+                for seed in seeds:
+                    spec = RunSpec(problem=prob, algo=algo, preset=preset, seed=seed,
+                                   profile="custom" if custom else profile.name, overrides=overrides, **budget)
+                    resolve_config(spec)  # rho, K, step sizes, --set values: checked before anything runs
+                    specs.append(spec)
+    return specs
+
+
+def summary_table(outcomes: list[Outcome]) -> str:
+    groups: dict[tuple, list[Outcome]] = {}
+    for o in outcomes:
+        groups.setdefault((o.spec.problem, o.spec.algo, o.spec.preset), []).append(o)
+    lines = [f"{'problem':<27s} {'algorithm':<11s} {'preset':<8s} {'runs ok':>7s}  final performance (mean ± std)"]
+    for (problem, algo, preset), group in groups.items():
+        values = [o.final_performance for o in group if o.status != "failed"]
+        perf = f"{np.mean(values):10.2f} ± {np.std(values):.2f}" if values else "         -"
+        lines.append(f"{problem:<27s} {algo:<11s} {preset:<8s} {len(values):>3d}/{len(group):<3d}  {perf}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None, problem: str | None = None) -> int:
+    """The command line of sweep.py and of every train_<problem>.py; returns the exit code."""
+    parser = build_parser(problem)
+    args = parser.parse_args(argv)
+    try:
+        specs = specs_from_args(args, problem)
+    except (ValueError, TypeError) as err:
+        parser.error(str(err))
+    if args.profile == "paper" and not any(v is not None for v in (args.steps, args.eval_every, args.eval_episodes)):
+        hours = projected_core_hours(specs)
+        print(f"paper profile: {len(specs)} runs x {specs[0].steps:,} samples; projected {hours:,.0f} core-hours "
+              f"({hours / max(args.workers, 1):,.1f} h on {args.workers} workers), from measured per-problem rates")
+    try:
+        if args.backend == "ray" and args.address:
+            check_ray_address(args.address)
+        outcomes = run_sweep(specs, args.out, args.workers, args.backend, args.checkpoint_every, args.address,
+                             [parser.prog, *(sys.argv[1:] if argv is None else argv)], show_progress=not args.quiet)
+    except (RunFolderError, ConnectionError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("\ninterrupted: every completed run is kept; interrupted runs resume from their checkpoints "
+              "when the same command is run again", file=sys.stderr)
+        return 130
+    print(summary_table(outcomes))
+    failed = [o for o in outcomes if o.status == "failed"]
+    skipped = sum(o.status == "skipped" for o in outcomes)
+    print(f"{len(outcomes) - len(failed)} of {len(outcomes)} runs complete ({skipped} were already); "
+          f"results in {args.out}")
+    if failed:
+        print(f"{len(failed)} failed:", file=sys.stderr)
+        for o in failed:
+            print(f"  {run_folder(args.out, o.spec)}: {o.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
