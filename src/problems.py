@@ -16,6 +16,7 @@ in the ``paper`` preset; evaluation always sees the env's raw reward.
 from __future__ import annotations
 
 import ctypes
+import importlib
 import os
 import sys
 from contextlib import contextmanager
@@ -76,12 +77,15 @@ def get_problem(name: str) -> Problem:
     if name in PROBLEMS:
         return PROBLEMS[name]
     if "-v" in name:
-        if name.endswith("BulletEnv-v0"):
-            with c_output_silenced():
-                import pybullet_envs_gymnasium  # noqa: F401
+        module, _, env_name = name.rpartition(":")      # gymnasium's "module:EnvName-v0" form
         try:
-            spec = gym.spec(name)
-        except gym.error.Error:
+            if module:
+                importlib.import_module(module)
+            if name.endswith("BulletEnv-v0"):
+                with c_output_silenced():
+                    import pybullet_envs_gymnasium  # noqa: F401
+            spec = gym.spec(env_name)
+        except (gym.error.Error, ImportError):
             spec = None
         if spec is not None:
             bullet = name.endswith("BulletEnv-v0")

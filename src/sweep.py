@@ -19,8 +19,11 @@ import datetime as dt
 import json
 import multiprocessing
 import os
+import secrets
+import shutil
 import socket
 import sys
+import tempfile
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -118,13 +121,17 @@ def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: in
                     computed = (None, traceback.format_exc(), 0.0)
                 on_done(record(spec, out, computed, command))
     except KeyboardInterrupt:
+        workers_alive = list((pool._processes or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
-        for process in list(getattr(pool, "_processes", {}).values()):
+        for process in workers_alive:
             process.terminate()
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
-        manager.shutdown()
+        try:
+            manager.shutdown()
+        except OSError:      # the manager process may already have taken the same Ctrl-C
+            pass
 
 
 def check_ray_address(address: str) -> None:
@@ -142,17 +149,21 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
              address: str | None):
     import ray
 
+    temp = None
     if address:
         check_ray_address(address)
         ray.init(address=address, log_to_driver=False)
     else:
-        temp = Path(out) / ".ray"
-        temp.mkdir(parents=True, exist_ok=True)
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, _temp_dir=str(temp.resolve()),
-                 runtime_env={"env_vars": {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}})
+        # A local instance: its session files in a short-lived temp dir (Unix socket paths must stay
+        # short), and its auth token in the environment rather than in ~/.ray.
+        temp = tempfile.mkdtemp(prefix="pdrac-ray-")
+        os.environ.setdefault("RAY_AUTH_TOKEN", secrets.token_hex(32))
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, _temp_dir=temp)
     try:
         src = str(Path(__file__).resolve().parent)
-        remote = ray.remote(num_cpus=1, runtime_env={"env_vars": {"PYTHONPATH": src}})(compute)
+        env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), "OPENBLAS_NUM_THREADS": "1",
+                    "OMP_NUM_THREADS": "1"}
+        remote = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(compute)
         refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every): spec for spec in due}
         pending = list(refs)
         while pending:
@@ -166,6 +177,8 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
             on_done(record(spec, out, computed, command))
     finally:
         ray.shutdown()
+        if temp is not None:
+            shutil.rmtree(temp, ignore_errors=True)
 
 
 def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = "local",
@@ -274,6 +287,8 @@ def build_parser(problem: str | None) -> argparse.ArgumentParser:
                         help="write a resumable checkpoint every N samples (0 = never; default 100000)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"root of the run folders (default {DEFAULT_OUT})")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="print the runs and their projected cost, then stop without training")
     group = parser.add_argument_group("hyper-parameter overrides (on top of the preset)")
     group.add_argument("--alpha", type=float, help="critic step size (Eq. 4)")
     group.add_argument("--beta", type=float, help="actor step size (Eqs. 5, 17-19)")
@@ -350,10 +365,15 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
         specs = specs_from_args(args, problem)
     except (ValueError, TypeError) as err:
         parser.error(str(err))
-    if args.profile == "paper" and not any(v is not None for v in (args.steps, args.eval_every, args.eval_episodes)):
+    if args.profile == "paper" or args.dry_run:
         hours = projected_core_hours(specs)
-        print(f"paper profile: {len(specs)} runs x {specs[0].steps:,} samples; projected {hours:,.0f} core-hours "
-              f"({hours / max(args.workers, 1):,.1f} h on {args.workers} workers), from measured per-problem rates")
+        print(f"{specs[0].profile} profile: {len(specs)} runs x {specs[0].steps:,} samples; projected "
+              f"{hours:,.1f} core-hours ({hours / args.workers:,.1f} h on {args.workers} workers), from the rates "
+              "in profiles.TRAINING_SAMPLES_PER_SECOND")
+    if args.dry_run:
+        for spec in specs:
+            print(f"  {run_folder(args.out, spec)}")
+        return 0
     try:
         if args.backend == "ray" and args.address:
             check_ray_address(args.address)

@@ -1,0 +1,156 @@
+"""Sec. V-C sweeps: resume after a kill (bit-identical), Ctrl-C, crash isolation, the Ray backend, profiles."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import REPO_ROOT
+from experiment import RunSpec, run_folder
+from sweep import main, parse_seeds, run_sweep
+
+SWEEP = [sys.executable, str(REPO_ROOT / "src" / "sweep.py")]
+ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYTHONPATH": str(REPO_ROOT / "tests")}
+
+
+def _files(folder):
+    return {name: (folder / name).read_bytes() for name in ("curve.csv",)}
+
+
+def _policies_equal(a, b):
+    pa, pb = np.load(a / "policy.npz"), np.load(b / "policy.npz")
+    return pa.files == pb.files and all(np.array_equal(pa[k], pb[k]) for k in pa.files)
+
+
+def _wait_for(path, process, timeout=120.0):
+    start = time.time()
+    while not path.exists():
+        assert process.poll() is None, "the sweep ended before the file appeared"
+        assert time.time() - start < timeout, f"{path} did not appear"
+        time.sleep(0.05)
+
+
+def test_a_killed_run_resumes_bit_identically(tmp_path):
+    args = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seed", "0", "--steps", "40000",
+            "--eval-every", "2000", "--eval-episodes", "1", "--workers", "1", "--checkpoint-every", "3000",
+            "--quiet"]
+    folder = tmp_path / "killed" / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed0"
+    process = subprocess.Popen([*SWEEP, *args, "--out", str(tmp_path / "killed")], env=ENV,
+                               start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _wait_for(folder / "checkpoint.pkl", process)
+    os.killpg(process.pid, signal.SIGKILL)                  # the driver and its worker, mid-run
+    process.wait()
+    assert not (folder / "run.json").exists()
+    resumed = subprocess.run([*SWEEP, *args, "--out", str(tmp_path / "killed")], env=ENV, capture_output=True,
+                             text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads((folder / "run.json").read_text())["resumed_at_samples"]          # it did resume
+    assert not (folder / "checkpoint.pkl").exists()
+    whole = subprocess.run([*SWEEP, *args, "--out", str(tmp_path / "whole")], env=ENV, capture_output=True,
+                           text=True)
+    assert whole.returncode == 0, whole.stderr
+    uninterrupted = tmp_path / "whole" / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed0"
+    assert (folder / "curve.csv").read_bytes() == (uninterrupted / "curve.csv").read_bytes()
+    assert _policies_equal(folder, uninterrupted)
+
+
+def test_ctrl_c_keeps_completed_runs_and_exits_130(tmp_path):
+    args = ["--problem", "inverted_pendulum", "--algo", "rac", "--seeds", "0-1", "--steps", "60000",
+            "--eval-every", "2000", "--eval-episodes", "1", "--workers", "1", "--checkpoint-every", "3000",
+            "--quiet", "--out", str(tmp_path)]
+    first = tmp_path / "custom" / "inverted_pendulum" / "rac-paper" / "seed0"
+    second = tmp_path / "custom" / "inverted_pendulum" / "rac-paper" / "seed1"
+    process = subprocess.Popen([*SWEEP, *args], env=ENV, start_new_session=True, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    _wait_for(first / "run.json", process)
+    _wait_for(second / "checkpoint.pkl", process)
+    os.killpg(process.pid, signal.SIGINT)                   # what Ctrl-C in a terminal does
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert "interrupted" in err
+    kept = (first / "run.json").read_bytes()
+    assert not (second / "run.json").exists() and (second / "checkpoint.pkl").exists()
+    again = subprocess.run([*SWEEP, *args], env=ENV, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    assert (first / "run.json").read_bytes() == kept        # skipped, untouched
+    assert (second / "run.json").exists()
+
+
+def test_a_crashing_run_is_recorded_and_the_others_complete(tmp_path):
+    specs = [RunSpec(problem="crashing_env:CrashingEnv-v0", algo="rac", steps=1000, eval_every=500, eval_episodes=1),
+             RunSpec(problem="inverted_pendulum", algo="rac", steps=1000, eval_every=500, eval_episodes=1)]
+    outcomes = run_sweep(specs, tmp_path, workers=2, show_progress=False)
+    assert [o.status for o in outcomes] == ["failed", "complete"]
+    error = (run_folder(tmp_path, specs[0]) / "error.txt").read_text()
+    assert "Traceback" in error and "the env broke down" in error
+    assert "the env broke down" in outcomes[0].message
+    assert not (run_folder(tmp_path, specs[0]) / "run.json").exists()
+    assert (run_folder(tmp_path, specs[1]) / "run.json").exists()
+
+
+def test_the_cli_exits_non_zero_and_names_the_failed_runs(tmp_path, capsys):
+    code = main(["--env-id", "crashing_env:CrashingEnv-v0", "--algo", "rac", "--seed", "0", "--steps", "1000",
+                 "--eval-every", "500", "--eval-episodes", "1", "--workers", "1", "--quiet", "--out", str(tmp_path)])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "1 failed" in err and "rac-paper/seed0" in err and "error.txt" in err
+
+
+def test_ray_backend_writes_the_same_files_as_the_local_one(tmp_path):
+    pytest.importorskip("ray")
+    args = ["--problem", "inverted_pendulum,mountain_car", "--algo", "pdrac", "--seed", "0", "--steps", "1500",
+            "--eval-every", "500", "--eval-episodes", "1", "--workers", "2", "--quiet"]
+    assert main([*args, "--out", str(tmp_path / "local")]) == 0
+    assert main([*args, "--out", str(tmp_path / "ray"), "--backend", "ray"]) == 0
+    for problem in ("inverted_pendulum", "mountain_car"):
+        local = tmp_path / "local" / "custom" / problem / "pdrac-paper" / "seed0"
+        ray = tmp_path / "ray" / "custom" / problem / "pdrac-paper" / "seed0"
+        assert (local / "curve.csv").read_bytes() == (ray / "curve.csv").read_bytes()
+        assert _policies_equal(local, ray)
+    assert not (tmp_path / "ray" / ".ray").exists()
+
+
+def test_unreachable_ray_address_is_a_clear_error(tmp_path, capsys):
+    code = main(["--problem", "inverted_pendulum", "--algo", "rac", "--seed", "0", "--backend", "ray",
+                 "--address", "127.0.0.1:1", "--quiet", "--out", str(tmp_path)])
+    assert code == 1
+    assert "cannot reach a Ray cluster at '127.0.0.1:1'" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+
+
+def test_env_id_trains_any_continuous_gymnasium_env(tmp_path):
+    assert main(["--env-id", "Pendulum-v1", "--algo", "pdrac", "--seed", "0", "--steps", "400", "--eval-every",
+                 "200", "--eval-episodes", "1", "--workers", "1", "--quiet", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "custom" / "Pendulum-v1" / "pdrac-paper" / "seed0" / "run.json").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--env-id", "CartPole-v1"], "not continuous"),
+    (["--env-id", "NoSuchEnv-v9"], "unknown problem 'NoSuchEnv-v9'"),
+    (["--problem", "cartpole"], "unknown problem 'cartpole'; valid problems: bipedal_walker"),
+])
+def test_bad_problems(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit) as err:
+        main([*args, "--quiet", "--out", str(tmp_path)])
+    assert err.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_profiles_and_dry_run(capsys, tmp_path):
+    assert main(["--profile", "paper", "--dry-run", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "paper profile: 1440 runs x 5,000,000 samples; projected" in out   # 6 x 4 x 2 presets x 30 seeds
+    assert "core-hours" in out and not any(tmp_path.iterdir())
+    assert main(["--profile", "quick", "--dry-run", "--out", str(tmp_path)]) == 0
+    assert "quick profile: 48 runs x 100,000 samples" in capsys.readouterr().out
+
+
+def test_parse_seeds():
+    assert parse_seeds("0-3,7,2") == [0, 1, 2, 3, 7]
+    assert parse_seeds("5") == [5]
+    with pytest.raises(ValueError, match="malformed --seeds"):
+        parse_seeds("-1")
