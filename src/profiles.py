@@ -37,19 +37,20 @@ PROFILES: dict[str, Profile] = {
     for p in (
         Profile("smoke", 2_000, 1_000, 1, (0,), ALL_ALGORITHMS, ("paper",),
                 "2k samples, a 1-episode test every 1k, seed 0, paper preset: seconds per run, plumbing only"),
-        Profile("quick", 100_000, 10_000, 5, (0, 1), ALL_ALGORITHMS, ("paper",),
-                "100k samples, a 5-episode test every 10k, seeds 0-1, paper preset: the default of ./run_all.sh"),
+        Profile("quick", 150_000, 10_000, 5, (0, 1, 2), ALL_ALGORITHMS, ("paper",),
+                "150k samples, a 5-episode test every 10k, seeds 0-2, paper preset: the default of ./run_all.sh"),
         Profile("paper", 5_000_000, 10_000, 5, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
                 "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
     )
 }
 
 TRAINING_SAMPLES_PER_SECOND = {
-    "bipedal_walker": 2_000, "lunar_lander": 5_000, "mountain_car": 9_000,
-    "inverted_pendulum": 6_000, "inverted_double_pendulum": 5_000, "inverted_pendulum_swingup": 6_000,
+    "bipedal_walker": 1_900, "lunar_lander": 5_000, "mountain_car": 7_700,
+    "inverted_pendulum": 4_500, "inverted_double_pendulum": 4_200, "inverted_pendulum_swingup": 3_800,
 }
-"""Rough training throughput of one worker (tests included), measured with the quick profile on a
-2-core machine; only used to project the cost of a sweep. The benchmark (issue 6) measures it properly."""
+"""Samples per second of one worker, tests included (PD-RAC, paper preset), measured in a 2-worker quick
+sweep on a 2-core machine; only used to project the cost of a sweep. The benchmark (issue 6) measures
+every algorithm properly."""
 
 
 def projected_core_hours(specs) -> float:

@@ -207,9 +207,12 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
 
     def on_done(outcome: Outcome) -> None:
         outcomes[run_folder(out, outcome.spec)] = outcome
-        bar.set_postfix(finished=sum(o.status != "skipped" for o in outcomes.values()), refresh=False)
+        finished = len(outcomes) - (len(specs) - len(due))
         if outcome.status == "failed":
-            bar.write(f"FAILED {run_folder(out, outcome.spec)}: {outcome.message}")
+            bar.write(f"[{finished}/{len(due)}] FAILED {run_folder(out, outcome.spec)}: {outcome.message}")
+        elif show_progress:
+            bar.write(f"[{finished}/{len(due)}] {run_folder(out, outcome.spec)}: final performance "
+                      f"{outcome.final_performance:.2f}")
 
     try:
         if due and backend == "local":

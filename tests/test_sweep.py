@@ -146,7 +146,7 @@ def test_profiles_and_dry_run(capsys, tmp_path):
     assert "paper profile: 1440 runs x 5,000,000 samples; projected" in out   # 6 x 4 x 2 presets x 30 seeds
     assert "core-hours" in out and not any(tmp_path.iterdir())
     assert main(["--profile", "quick", "--dry-run", "--out", str(tmp_path)]) == 0
-    assert "quick profile: 48 runs x 100,000 samples" in capsys.readouterr().out
+    assert "quick profile: 72 runs x 150,000 samples" in capsys.readouterr().out
 
 
 def test_parse_seeds():
