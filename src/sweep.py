@@ -209,10 +209,11 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
         outcomes[run_folder(out, outcome.spec)] = outcome
         finished = len(outcomes) - (len(specs) - len(due))
         if outcome.status == "failed":
-            bar.write(f"[{finished}/{len(due)}] FAILED {run_folder(out, outcome.spec)}: {outcome.message}")
+            bar.write(f"[{finished}/{len(due)}] FAILED {run_folder(out, outcome.spec)}: {outcome.message}",
+                      file=sys.stderr)
         elif show_progress:
             bar.write(f"[{finished}/{len(due)}] {run_folder(out, outcome.spec)}: final performance "
-                      f"{outcome.final_performance:.2f}")
+                      f"{outcome.final_performance:.2f}", file=sys.stderr)
 
     try:
         if due and backend == "local":
