@@ -1,0 +1,99 @@
+"""Sec. VI-A, Fig. 3: learning curves from data/, one panel per problem.
+
+x = training samples, y = test return (5 deterministic episodes per test); for every algorithm (and
+preset) the mean over runs with a shaded 95% t-interval; the best-so-far curve (the score of "the
+best policy learned so far", Sec. V-C) as a thin dotted second variant; the paper's final Table II
+value as a marker at 5M samples when the x-range reaches it. Reads data/ only.
+
+    python src/fig3_curves.py                     # paper/figures/fig3.png and fig3.pdf
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs, load_runs,
+                     read_paper_table2)
+
+COLOURS = {"pdrac": "tab:red", "rac": "tab:blue", "ars": "tab:green", "ppo_linear": "tab:purple"}
+PRESET_STYLES = {"paper": "-", "authors": "--"}
+
+
+def mean_and_ci(curves: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over runs (axis 0) and the 95% t-interval of the mean, per test."""
+    mean = curves.mean(axis=0)
+    if len(curves) < 2:
+        return mean, mean, mean
+    half = stats.t.ppf(0.975, len(curves) - 1) * curves.std(axis=0, ddof=1) / np.sqrt(len(curves))
+    return mean, mean - half, mean + half
+
+
+def make_figure(groups: dict, paper: dict):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
+    for ax, problem in zip(axes.ravel(), PROBLEM_NAMES):
+        reaches_5m = False
+        for (prob, algo, preset, profile, steps), group in groups.items():
+            if prob != problem:
+                continue
+            n_tests = min(len(r.samples) for r in group)
+            x = group[0].samples[:n_tests]
+            current = np.array([r.eval_return_mean[:n_tests] for r in group])
+            best = np.array([r.best_return_mean[:n_tests] for r in group])
+            mean, low, high = mean_and_ci(current)
+            colour, style = COLOURS.get(algo, "k"), PRESET_STYLES.get(preset, ":")
+            label = f"{ALGORITHM_NAMES.get(algo, algo)} ({preset}, {len(group)} runs)"
+            ax.plot(x, mean, style, color=colour, lw=1.5, label=label)
+            ax.fill_between(x, low, high, color=colour, alpha=0.15, lw=0)
+            ax.plot(x, best.mean(axis=0), ":", color=colour, lw=0.9)
+            reaches_5m |= x[-1] >= 5_000_000
+        if reaches_5m:
+            for algo in ALGORITHM_NAMES:
+                if (algo, problem) in paper:
+                    ax.plot(5_000_000, paper[(algo, problem)][0], "D", color=COLOURS[algo], ms=6, mfc="none")
+        ax.set_title(PROBLEM_NAMES[problem])
+        ax.set_xlabel("training samples")
+        ax.set_ylabel("test return")
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=7, loc="best")
+    fig.suptitle("Fig. 3 from our runs: " + describe_groups(groups) + ". Solid/dashed = current policy (mean, "
+                 "95% CI); dotted = best-so-far policy; diamonds = the paper's Table II at 5M samples.",
+                 fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    return fig
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    parser.add_argument("--profile", help="use only runs of this profile")
+    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "figures")
+    args = parser.parse_args(argv)
+    runs, problems = load_runs(args.data)
+    for folder, reason in problems:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    if args.profile:
+        runs = [r for r in runs if r.key[3] == args.profile]
+    groups = group_runs(runs)
+    if not groups:
+        print(f"error: no complete runs under {args.data}; train some first (./run_all.sh train)", file=sys.stderr)
+        return 1
+    import matplotlib
+    matplotlib.use("Agg")
+    fig = make_figure(groups, read_paper_table2())
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    for ext in ("png", "pdf"):
+        fig.savefig(args.out_dir / f"fig3.{ext}", dpi=120, metadata={"CreationDate": None} if ext == "pdf" else None)
+    print(f"wrote {args.out_dir / 'fig3.png'} and .pdf ({len(runs)} runs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+"""Sec. VI: load and validate the run folders in data/ for the tables, figures and report.
+
+The analysis wing reads data/ only: it never trains and never imports an algorithm. A run folder is
+one that holds a run.json; anything unreadable (a corrupt run.json, a curve.csv with missing columns
+or rows that do not parse) is reported by path and skipped, and the rest is still used.
+"""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+DATA = REPO_ROOT / "data"
+PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
+"""Sec. V-C: what a group of runs must have to be labelled the paper's protocol."""
+ALGORITHM_NAMES = {"pdrac": "PD-RAC", "rac": "RAC", "ars": "ARS", "ppo_linear": "PPO-Linear"}
+PROBLEM_NAMES = {"bipedal_walker": "Bipedal Walker", "inverted_double_pendulum": "Inverted Double Pendulum",
+                 "inverted_pendulum": "Inverted Pendulum", "inverted_pendulum_swingup": "Inverted Pendulum Swingup",
+                 "lunar_lander": "Lunar Lander Continuous", "mountain_car": "Mountain Car Continuous"}
+"""Table II's column order and names."""
+REQUIRED_COLUMNS = ("samples", "eval_return_mean", "best_return_mean", "eval_returns")
+
+
+@dataclass
+class Run:
+    """One complete run, as read from its folder."""
+
+    folder: Path
+    meta: dict
+    samples: np.ndarray
+    eval_return_mean: np.ndarray
+    best_return_mean: np.ndarray
+
+    @property
+    def key(self) -> tuple[str, str, str, str, int]:
+        """(problem, algo, preset, profile, samples per run): the runs that form one cell."""
+        spec = self.meta["spec"]
+        return spec["problem"], spec["algo"], spec["preset"], spec["profile"], int(spec["steps"])
+
+    @property
+    def steps(self) -> int:
+        return int(self.meta["spec"]["steps"])
+
+    @property
+    def final_performance(self) -> float:
+        return float(self.meta["final_performance"])
+
+
+def _read_run(folder: Path) -> Run:
+    meta = json.loads((folder / "run.json").read_text())
+    for key in ("spec", "config", "final_performance", "final_performance_best", "versions"):
+        if key not in meta:
+            raise ValueError(f"run.json has no {key!r}")
+    with open(folder / "curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
+        raise ValueError(f"curve.csv lacks one of the columns {', '.join(REQUIRED_COLUMNS)}")
+    columns = {c: np.array([float(r[c]) for r in rows]) for c in ("samples", "eval_return_mean", "best_return_mean")}
+    return Run(folder, meta, columns["samples"], columns["eval_return_mean"], columns["best_return_mean"])
+
+
+def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
+    """Every complete run below ``root``, and (folder, reason) for every folder that could not be read."""
+    runs, problems = [], []
+    for meta in sorted(Path(root).rglob("run.json")):
+        try:
+            runs.append(_read_run(meta.parent))
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            problems.append((meta.parent, f"{type(err).__name__}: {err}"))
+    return runs, problems
+
+
+def group_runs(runs: list[Run]) -> dict[tuple[str, str, str, str, int], list[Run]]:
+    """Runs grouped by (problem, algo, preset, profile, samples per run), seeds sorted."""
+    groups: dict[tuple, list[Run]] = {}
+    for run in runs:
+        groups.setdefault(run.key, []).append(run)
+    return {k: sorted(v, key=lambda r: r.meta["spec"]["seed"]) for k, v in sorted(groups.items())}
+
+
+def is_paper_protocol(group: list[Run]) -> bool:
+    """True only for >= 30 runs of 5M samples tested every 10,000 samples (Sec. V-C)."""
+    return (len(group) >= PAPER_PROTOCOL["runs"]
+            and all(r.steps == PAPER_PROTOCOL["steps"] and r.meta["spec"]["eval_every"] == PAPER_PROTOCOL["eval_every"]
+                    for r in group))
+
+
+def read_paper_table2(path: Path = DATA / "paper" / "table2_final_performance.csv") -> dict[tuple[str, str], tuple]:
+    """The paper's Table II: (algo, problem) -> (mean, std)."""
+    with open(path) as f:
+        rows = csv.DictReader(line for line in f if not line.startswith("#"))
+        return {(r["algorithm"], r["problem"]): (float(r["mean"]), float(r["std"])) for r in rows}
+
+
+def describe_groups(groups: dict) -> str:
+    """A one-line label of what the data is: profiles, seeds and samples per run."""
+    parts = sorted({f"profile {k[3]} ({len(g)} seeds, {g[0].steps:,} samples per run)" for k, g in groups.items()})
+    return "; ".join(parts) if parts else "no runs"

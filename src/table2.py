@@ -1,0 +1,201 @@
+"""Sec. VI-B, Table II: final performance from our runs beside the paper's, with the statistics the paper
+claims but does not show.
+
+Per (problem, algorithm, preset, profile): runs, samples per run, final performance mean ± std over runs
+(the paper's format; std with ddof = 1), a 95% t-interval of the mean, and the interquartile mean with a
+95% percentile-bootstrap interval (scipy.stats.bootstrap, 2,000 resamples, seed 0), next to the paper's
+Table II value. Significance of PD-RAC against each competitor per problem: Welch's t-test (alpha 0.05),
+Holm-corrected over the 18 comparisons of a (preset, profile), and a Mann-Whitney U test as a
+robustness check. Each claim of Sec. VI gets a verdict line. Reads data/ only.
+
+    python src/table2.py                          # paper/tables/table2.md and table2.tex
+    python src/table2.py --data DIR --profile quick
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
+                     is_paper_protocol, load_runs, read_paper_table2)
+
+ALPHA = 0.05
+COMPETITORS = ("rac", "ars", "ppo_linear")
+
+
+def cell_stats(values: np.ndarray) -> dict:
+    """n, mean, std (ddof 1), 95% t-interval, IQM and its 95% bootstrap interval of one cell's runs."""
+    values = np.asarray(values, dtype=float)
+    n, mean = len(values), float(np.mean(values))
+    std = float(np.std(values, ddof=1)) if n > 1 else 0.0
+    half = float(stats.t.ppf(0.975, n - 1) * std / np.sqrt(n)) if n > 1 else float("nan")
+    iqm = float(stats.trim_mean(values, 0.25))
+    if n > 1 and np.ptp(values) > 0:
+        boot = stats.bootstrap((values,), lambda x, axis: stats.trim_mean(x, 0.25, axis=axis), n_resamples=2000,
+                               confidence_level=0.95, method="percentile", rng=np.random.default_rng(0))
+        iqm_ci = (float(boot.confidence_interval.low), float(boot.confidence_interval.high))
+    else:
+        iqm_ci = (iqm, iqm) if n > 1 else (float("nan"), float("nan"))
+    return {"n": n, "mean": mean, "std": std, "ci95": (mean - half, mean + half), "iqm": iqm, "iqm_ci": iqm_ci}
+
+
+def holm(p_values: list[float]) -> list[float]:
+    """Holm-Bonferroni adjusted p-values, in the input order."""
+    m = len(p_values)
+    order = np.argsort(p_values, kind="stable")
+    adjusted, running = np.empty(m), 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p_values[i]))
+        adjusted[i] = running
+    return adjusted.tolist()
+
+
+def compare(a: np.ndarray, b: np.ndarray) -> dict:
+    """Welch's t-test and Mann-Whitney U of two groups; identical constant groups get p = 1."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if np.ptp(a) == 0 and np.ptp(b) == 0:
+        p_welch = 1.0 if a[0] == b[0] else 0.0
+    else:
+        p_welch = float(stats.ttest_ind(a, b, equal_var=False).pvalue)
+    p_mwu = float(stats.mannwhitneyu(a, b, alternative="two-sided").pvalue) if len(a) and len(b) else float("nan")
+    return {"diff": float(np.mean(a) - np.mean(b)), "p_welch": p_welch, "p_mwu": p_mwu}
+
+
+def comparisons(groups: dict, preset: str, profile: str, steps: int) -> list[dict]:
+    """PD-RAC against each competitor on each problem, Holm-corrected over all comparisons made."""
+    rows = []
+    for problem in PROBLEM_NAMES:
+        ours = groups.get((problem, "pdrac", preset, profile, steps))
+        for other in COMPETITORS:
+            theirs = groups.get((problem, other, preset, profile, steps))
+            if ours and theirs and len(ours) > 1 and len(theirs) > 1:
+                result = compare([r.final_performance for r in ours], [r.final_performance for r in theirs])
+                rows.append({"problem": problem, "other": other, **result})
+    for row, adjusted in zip(rows, holm([r["p_welch"] for r in rows])):
+        row["p_holm"] = adjusted
+        row["significant"] = adjusted < ALPHA
+    return rows
+
+
+def claim_verdicts(groups: dict, tests: list[dict], preset: str, profile: str, steps: int) -> list[tuple[str, str]]:
+    """(claim, verdict) for each claim of Sec. VI, from this (preset, profile, steps)'s data."""
+    found = {(t["problem"], t["other"]): t for t in tests}
+    means = {(p, a): np.mean([r.final_performance for r in g]) for (p, a, pr, pf, st), g in groups.items()
+             if (pr, pf, st) == (preset, profile, steps)}
+
+    def better_everywhere(other: str) -> str:
+        cells = [found.get((p, other)) for p in PROBLEM_NAMES]
+        if any(c is None for c in cells):
+            return f"not testable: data for {sum(c is not None for c in cells)} of 6 problems"
+        wins = [p for p, c in zip(PROBLEM_NAMES, cells) if c["diff"] > 0 and c["significant"]]
+        return ("supported: significantly better on all 6" if len(wins) == 6 else
+                f"not supported: significantly better on {len(wins)} of 6 ({', '.join(wins) or 'none'})")
+
+    def leading(problems: list[str]) -> str:
+        missing = [p for p in problems if any((p, a) not in means for a in ALGORITHM_NAMES)]
+        if missing:
+            return f"not testable: missing runs on {', '.join(missing)}"
+        leads = [p for p in problems if max(ALGORITHM_NAMES, key=lambda a: means[(p, a)]) == "pdrac"]
+        return ("supported" if len(leads) == len(problems) else
+                f"not supported: highest mean on {len(leads)} of {len(problems)} ({', '.join(leads) or 'none'})")
+
+    bw = found.get(("bipedal_walker", "ppo_linear"))
+    ll = found.get(("lunar_lander", "ppo_linear"))
+    return [
+        ("Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems", better_everywhere("rac")),
+        ("Sec. VI-A: PD-RAC outperforms ARS on all six problems", better_everywhere("ars")),
+        ("Sec. VI-B: PD-RAC leads on Mountain Car, Inverted Pendulum, Inverted Pendulum Swingup and Inverted "
+         "Double Pendulum", leading(["mountain_car", "inverted_pendulum", "inverted_pendulum_swingup",
+                                     "inverted_double_pendulum"])),
+        ("Sec. VI-B: no significant difference between PD-RAC and PPO-Linear on Bipedal Walker",
+         "not testable: no data" if bw is None else
+         (f"supported: Holm p = {bw['p_holm']:.3g}" if not bw["significant"] else
+          f"not supported: Holm p = {bw['p_holm']:.3g}, difference {bw['diff']:+.1f}")),
+        ("Sec. VI-B: PPO-Linear is ahead of PD-RAC on Lunar Lander (a small gap)",
+         "not testable: no data" if ll is None else
+         (f"supported: difference {-ll['diff']:+.1f}, Holm p = {ll['p_holm']:.3g}" if ll["diff"] < 0 else
+          f"not supported: PD-RAC ahead by {ll['diff']:.1f}, Holm p = {ll['p_holm']:.3g}")),
+    ]
+
+
+def _fmt(x: float, digits: int = 2) -> str:
+    return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def caption(groups: dict) -> str:
+    if groups and all(is_paper_protocol(g) for g in groups.values()):
+        return "The paper's protocol (Sec. V-C): 30 runs x 5M samples per cell; " + describe_groups(groups) + "."
+    return ("NOT the paper's 5M-sample, 30-run protocol: " + describe_groups(groups)
+            + ". The paper's column is its Table II at 5M samples, for orientation only.")
+
+
+def build(groups: dict, paper: dict) -> tuple[str, str]:
+    """(markdown, latex) of Table II for the given groups."""
+    md = ["# Table II: final performance (mean of the last 100 test episodes)", "", caption(groups), ""]
+    tex = [r"\begin{tabular}{llllrrrr}", r"\hline",
+           r"problem & algorithm & preset & profile & runs & mean $\pm$ std & IQM & paper \\", r"\hline"]
+    md += ["| problem | algorithm | preset | profile | runs | samples/run | mean ± std | 95% CI | IQM [95% CI] | paper (5M) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for (problem, algo, preset, profile, _), group in groups.items():
+        s = cell_stats([r.final_performance for r in group])
+        ref = paper.get((algo, problem))
+        ref_text = f"{ref[0]:.2f} ± {ref[1]:.2f}" if ref else "-"
+        md.append(f"| {PROBLEM_NAMES.get(problem, problem)} | {ALGORITHM_NAMES.get(algo, algo)} | {preset} | {profile} "
+                  f"| {s['n']} | {group[0].steps:,} | {_fmt(s['mean'])} ± {_fmt(s['std'])} | "
+                  f"[{_fmt(s['ci95'][0])}, {_fmt(s['ci95'][1])}] | {_fmt(s['iqm'])} "
+                  f"[{_fmt(s['iqm_ci'][0])}, {_fmt(s['iqm_ci'][1])}] | {ref_text} |")
+        ref_tex = f"${ref[0]:.2f} \\pm {ref[1]:.2f}$" if ref else "-"
+        tex.append(f"{PROBLEM_NAMES.get(problem, problem)} & {ALGORITHM_NAMES.get(algo, algo)} & {preset} & {profile} & "
+                   f"{s['n']} & ${_fmt(s['mean'])} \\pm {_fmt(s['std'])}$ & {_fmt(s['iqm'])} & {ref_tex} \\\\")
+    tex += [r"\hline", r"\end{tabular}"]
+    for preset, profile, steps in sorted({k[2:] for k in groups}):
+        tests = comparisons(groups, preset, profile, steps)
+        md += ["", f"## PD-RAC against each competitor: preset {preset}, profile {profile}, {steps:,} samples", "",
+               f"Welch's t-test, alpha = {ALPHA}, Holm-corrected over the {len(tests)} comparisons made here; "
+               "Mann-Whitney U as a robustness check.", "",
+               "| problem | PD-RAC vs | mean difference | Welch p | Holm p | significant | Mann-Whitney p |",
+               "|---|---|---|---|---|---|---|"]
+        md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]} | {t['diff']:+.2f} | {t['p_welch']:.3g} "
+               f"| {t['p_holm']:.3g} | {'yes' if t['significant'] else 'no'} | {t['p_mwu']:.3g} |" for t in tests]
+        md += ["", "| claim of the paper | verdict on this data |", "|---|---|"]
+        md += [f"| {claim} | {verdict} |" for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps)]
+    return "\n".join(md) + "\n", "\n".join(tex) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    parser.add_argument("--profile", help="use only runs of this profile")
+    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "tables")
+    parser.add_argument("--as-paper-protocol", action="store_true",
+                        help="insist that the table is the paper's 5M-sample protocol: fails if it is not")
+    args = parser.parse_args(argv)
+    runs, problems = load_runs(args.data)
+    for folder, reason in problems:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    if args.profile:
+        runs = [r for r in runs if r.key[3] == args.profile]
+    groups = group_runs(runs)
+    if not groups:
+        print(f"error: no complete runs under {args.data}" + (f" for profile {args.profile}" if args.profile else "")
+              + "; train some first (./run_all.sh train)", file=sys.stderr)
+        return 1
+    if args.as_paper_protocol and not all(is_paper_protocol(g) for g in groups.values()):
+        print("error: refusing to label this table as the paper's protocol: " + describe_groups(groups)
+              + " (the paper's is 30 runs x 5M samples, a test every 10,000)", file=sys.stderr)
+        return 1
+    markdown, latex = build(groups, read_paper_table2())
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    (args.out_dir / "table2.md").write_text(markdown)
+    (args.out_dir / "table2.tex").write_text(latex)
+    print(markdown)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,117 @@
+"""Sec. VI generators (results, Table II, Fig. 3) on synthetic data sets whose statistics are known."""
+import json
+
+import numpy as np
+import pytest
+
+import fig3_curves
+import table2
+from results import PROBLEM_NAMES, group_runs, load_runs
+from table2 import cell_stats, claim_verdicts, compare, comparisons, holm
+
+
+def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000):
+    """A minimal complete run folder with the given final performance and a 3-test curve."""
+    folder = root / profile / problem / f"{algo}-{preset}" / f"seed{seed}"
+    folder.mkdir(parents=True)
+    meta = {"spec": {"problem": problem, "algo": algo, "preset": preset, "profile": profile, "seed": seed,
+                     "steps": steps, "eval_every": steps // 2, "eval_episodes": 1, "overrides": {}},
+            "config": {"alpha": 3e-4}, "final_performance": final, "final_performance_best": final,
+            "versions": {"numpy": np.__version__}, "wall_time_s": 1.0, "train_time_s": 1.0, "cores": 2}
+    (folder / "run.json").write_text(json.dumps(meta))
+    rows = ["samples,eval_return_mean,best_return_mean,eval_returns"]
+    rows += [f"{s},{v},{max(v, final / 2)},{v}" for s, v in [(0, 0.0), (steps // 2, final / 2), (steps, final)]]
+    (folder / "curve.csv").write_text("\n".join(rows) + "\n")
+    return folder
+
+
+def synthetic(root, gaps, n=10, seed=0):
+    """PD-RAC ~ N(100 + gap, 5) and every competitor ~ N(100, 5) on every problem."""
+    rng = np.random.default_rng(seed)
+    for problem in PROBLEM_NAMES:
+        for algo in ("pdrac", "rac", "ars", "ppo_linear"):
+            for s in range(n):
+                shift = gaps.get(algo, 0.0)
+                write_run(root, problem, algo, s, float(100 + shift + rng.normal(0, 5)))
+
+
+def test_a_chosen_mean_gap_is_found_and_identical_groups_are_not():
+    rng = np.random.default_rng(1)
+    a, b = rng.normal(110, 5, 10), rng.normal(100, 5, 10)
+    assert compare(a, b)["p_welch"] < 0.01 and compare(a, b)["p_mwu"] < 0.01
+    same = rng.normal(100, 5, 10)
+    assert compare(same, same.copy())["p_welch"] > 0.99
+    assert compare(np.full(5, 1000.0), np.full(5, 1000.0))["p_welch"] == 1.0   # constant groups: no NaN
+
+
+def test_holm_hand_computed():
+    np.testing.assert_allclose(holm([0.01, 0.04, 0.03, 0.005]), [0.03, 0.06, 0.06, 0.02])
+
+
+def test_cell_stats_hand_checked():
+    s = cell_stats([1.0, 2.0, 3.0, 4.0])
+    assert s["n"] == 4 and s["mean"] == 2.5 and s["std"] == pytest.approx(np.std([1, 2, 3, 4], ddof=1))
+    assert s["iqm"] == pytest.approx(2.5)
+    assert s["iqm_ci"][0] <= 2.5 <= s["iqm_ci"][1]
+
+
+def test_claims_on_data_where_pdrac_wins_everywhere(tmp_path):
+    synthetic(tmp_path, {"pdrac": 30.0})
+    groups = group_runs(load_runs(tmp_path)[0])
+    tests = comparisons(groups, "paper", "synthetic", 20_000)
+    assert len(tests) == 18 and all(t["significant"] and t["diff"] > 0 for t in tests)
+    verdicts = dict(claim_verdicts(groups, tests, "paper", "synthetic", 20_000))
+    assert all(v.startswith("supported") for k, v in verdicts.items() if "Bipedal" not in k and "Lunar" not in k)
+    assert next(v for k, v in verdicts.items() if "Bipedal" in k).startswith("not supported")
+
+
+def test_claims_on_data_without_differences(tmp_path):
+    synthetic(tmp_path, {})
+    groups = group_runs(load_runs(tmp_path)[0])
+    tests = comparisons(groups, "paper", "synthetic", 20_000)
+    assert sum(t["significant"] for t in tests) <= 1         # Holm keeps false positives rare
+    verdicts = dict(claim_verdicts(groups, tests, "paper", "synthetic", 20_000))
+    assert next(v for k, v in verdicts.items() if "than RAC" in k).startswith("not supported")
+
+
+def test_table2_script_writes_both_files_and_labels_the_profile(tmp_path):
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=3)
+    assert table2.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
+    md = (tmp_path / "out" / "table2.md").read_text()
+    assert "NOT the paper's 5M-sample, 30-run protocol: profile synthetic (3 seeds, 20,000 samples per run)" in md
+    assert "145.13 ± 30.54" in md                            # the paper's PD-RAC Bipedal Walker cell
+    assert (tmp_path / "out" / "table2.tex").read_text().startswith(r"\begin{tabular}")
+
+
+def test_table2_refuses_to_call_short_runs_the_paper_protocol(tmp_path, capsys):
+    synthetic(tmp_path / "data", {}, n=2)
+    assert table2.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out"),
+                        "--as-paper-protocol"]) == 1
+    assert "refusing to label this table as the paper's protocol" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_empty_data_is_a_clear_message_not_a_traceback(tmp_path, capsys):
+    assert table2.main(["--data", str(tmp_path), "--out-dir", str(tmp_path / "out")]) == 1
+    assert fig3_curves.main(["--data", str(tmp_path), "--out-dir", str(tmp_path / "out")]) == 1
+    assert "no complete runs under" in capsys.readouterr().err
+
+
+def test_a_corrupt_run_is_named_and_skipped(tmp_path, capsys):
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
+    broken = tmp_path / "data" / "synthetic" / "lunar_lander" / "rac-paper" / "seed1"
+    (broken / "run.json").write_text("{ truncated")
+    bad_curve = tmp_path / "data" / "synthetic" / "mountain_car" / "ars-paper" / "seed0"
+    (bad_curve / "curve.csv").write_text("samples\n0\n")
+    runs, problems = load_runs(tmp_path / "data")
+    assert {p for p, _ in problems} == {broken, bad_curve} and len(runs) == 46
+    assert table2.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert f"skipped {broken}" in err and f"skipped {bad_curve}" in err
+
+
+def test_fig3_writes_png_and_pdf(tmp_path):
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
+    assert fig3_curves.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "fig3.png").stat().st_size > 20_000
+    assert (tmp_path / "out" / "fig3.pdf").exists()
