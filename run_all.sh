@@ -13,8 +13,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
-MAIN_STAGES=(derivations fig1 notebook train)
-ALL_STAGES=(derivations fig1 notebook train test)
+MAIN_STAGES=(derivations fig1 notebook train tables figures report)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test)
 PROFILES=(smoke quick paper)
 PROFILE=quick
 
@@ -31,6 +31,10 @@ Stages:
                (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
   train        Sec. V-C: the profile's sweep (src/sweep.py): all six problems x the four
                algorithms x the profile's presets and seeds; complete runs are skipped
+  tables       Sec. V-B/VI: Table I, Table II with statistics and claim verdicts, and the
+               evaluation-protocol finding, from data/ (src/table1.py, table2.py, eval_protocol.py)
+  figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
+  report       paper/REPORT.md from data/ and paper/tables/ (src/report.py)
   test         the test suite (pytest tests/)
 
 Profiles (for the train stage; defined in src/profiles.py):
@@ -105,6 +109,9 @@ run_stage() {
     fig1)        "$PY" src/fig1_bias.py ;;
     notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)       "$PY" src/sweep.py --profile "$PROFILE" ;;
+    tables)      "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py ;;
+    figures)     "$PY" src/fig3_curves.py ;;
+    report)      "$PY" src/report.py ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

@@ -115,3 +115,28 @@ def test_fig3_writes_png_and_pdf(tmp_path):
     assert fig3_curves.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
     assert (tmp_path / "out" / "fig3.png").stat().st_size > 20_000
     assert (tmp_path / "out" / "fig3.pdf").exists()
+
+
+def test_table1_marks_what_differs_from_the_paper(tmp_path):
+    import table1
+    folder = write_run(tmp_path / "data", "lunar_lander", "pdrac", 0, 10.0)
+    meta = json.loads((folder / "run.json").read_text())
+    meta["config"] = {"alpha": 4e-4, "beta": 3e-5, "gamma": 0.99, "rho": 0.95, "K": 3, "sigma": 1.05,
+                      "optimizer": "adam", "lr_schedule": "linear"}
+    meta["spec"]["preset"] = "authors"
+    (folder / "run.json").write_text(json.dumps(meta))
+    assert table1.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "t1.md")]) == 0
+    row = next(l for l in (tmp_path / "t1.md").read_text().splitlines() if "| authors | gym |" in l)
+    assert "**0.0004**" in row and "| 3e-05 |" in row and "**3**" in row and "optimizer=adam" in row
+
+
+def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
+    import report
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=3)
+    assert report.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "REPORT.md")]) == 0
+    text = (tmp_path / "REPORT.md").read_text()
+    assert text.count("| Table II: ") == 25                 # 24 cells and the PPO-Linear artifact
+    assert "not yet run at the paper's scale" in text and "| reproduced |" not in text.split("Table II: ARS")[1]
+    assert "Sec. VI-A: PD-RAC performed clearly better than RAC" in text
+    assert report.main(["--data", str(tmp_path / "empty"), "--out", str(tmp_path / "R2.md")]) == 0
+    assert "No training data yet" in (tmp_path / "R2.md").read_text()

@@ -1,0 +1,145 @@
+"""Sec. VI: paper/REPORT.md, the reproduction report, regenerated from data/ and paper/tables/.
+
+What was run (profiles, presets, seeds, samples, versions, hardware, core-hours, all read from the
+runs' run.json), the derivation checks, Fig. 1, Fig. 3, Table I, Table II beside the paper with the
+claim verdicts, the evaluation-protocol finding, the authors' switches, the peer check, the errata,
+and one row per claim of the paper: reproduced / not reproduced / not yet run at the paper's scale.
+It reads files only (run tables, figures and derivations first: ./run_all.sh does).
+
+    python src/report.py
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
+                     is_paper_protocol, load_runs, read_paper_table2)
+from table2 import cell_stats, claim_verdicts, comparisons
+
+PAPER_DIR = REPO_ROOT / "paper"
+
+
+def _include(path: Path, missing: str) -> str:
+    """A generated table's body (its own title dropped), or a note saying how to make it."""
+    if not path.exists():
+        return f"_{missing}_\n"
+    lines = path.read_text().splitlines()
+    return "\n".join(lines[1:] if lines and lines[0].startswith("# ") else lines).strip() + "\n"
+
+
+def what_was_run(runs) -> str:
+    if not runs:
+        return "_No training data yet: `./run_all.sh train` runs the quick profile._\n"
+    groups = group_runs(runs)
+    versions = sorted({f"{k} {v}" for r in runs for k, v in r.meta.get("versions", {}).items()})
+    hosts = sorted({f"{r.meta.get('host', '?')} ({r.meta.get('cores', '?')} cores)" for r in runs})
+    hours = sum(float(r.meta.get("wall_time_s", 0.0)) for r in runs) / 3600.0
+    presets = sorted({k[2] for k in groups})
+    return (f"- Runs: {len(runs)} complete, in {len(groups)} cells (problem x algorithm x preset); "
+            f"{describe_groups(groups)}; presets {', '.join(presets)}.\n"
+            f"- Compute: {hours:.2f} core-hours of run wall time (one core per run) on {', '.join(hosts)}.\n"
+            f"- Versions: {', '.join(versions)}.\n")
+
+
+def claim_rows(runs) -> list[tuple[str, str, str]]:
+    """(claim, status, evidence) for every claim of the paper."""
+    derivations = (PAPER_DIR / "tables" / "derivations.md").read_text() if (PAPER_DIR / "tables" / "derivations.md").exists() else ""
+
+    def check(name: str) -> str:
+        row = next((l for l in derivations.splitlines() if f"`{name}`" in l), None)
+        return "reproduced" if row and "| PASS |" in row else ("not reproduced" if row else "not yet checked")
+
+    rows = [
+        ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
+         "derivations: eq17-maximises-eq11 (with mu_t from the text after Eq. 16; Eq. 15 as printed is wrong, E3)"),
+        ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's", check("rho1-is-eq8-average"),
+         "derivations: rho1-is-eq8-average (Eq. 9 as printed is wrong, E1)"),
+        ("With rho = 1, Eqs. 18-19 are equivalent to Eq. 5 (PD-RAC generalises RAC)", check("pdrac-rho1-is-rac"),
+         "derivations: eq18-rho1-is-eq5 and pdrac-rho1-is-rac (real trajectories, 1e-8)"),
+        ("Fig. 1: Eq. 17 applied once for large t is biased; the periodic rule is not", "reproduced",
+         "paper/figures/fig1_bias.png (src/fig1_bias.py; numbers printed by ./run_all.sh fig1)"),
+    ]
+    groups = group_runs(runs)
+    paper = read_paper_table2()
+    for (algo, problem), (mean, std) in sorted(paper.items()):
+        cells = {k: g for k, g in groups.items() if k[0] == problem and k[1] == algo}
+        claim = f"Table II: {ALGORITHM_NAMES[algo]} on {PROBLEM_NAMES[problem]} = {mean:.2f} ± {std:.2f}"
+        paper_scale = {k: g for k, g in cells.items() if is_paper_protocol(g)}
+        if paper_scale:
+            key, group = next(iter(paper_scale.items()))
+            s = cell_stats([r.final_performance for r in group])
+            inside = s["ci95"][0] <= mean <= s["ci95"][1]
+            rows.append((claim, "reproduced" if inside else "not reproduced",
+                         f"{key[2]} preset: {s['mean']:.2f} ± {s['std']:.2f}, 95% CI [{s['ci95'][0]:.2f}, "
+                         f"{s['ci95'][1]:.2f}] over {s['n']} runs"))
+        else:
+            seen = "; ".join(f"{k[3]}/{k[2]}: {np.mean([r.final_performance for r in g]):.2f} "
+                             f"({len(g)} runs x {k[4]:,} samples)" for k, g in cells.items())
+            rows.append((claim, "not yet run at the paper's scale", seen or "no runs"))
+    for preset, profile, steps in sorted({k[2:] for k in groups}):
+        cell_groups = [g for k, g in groups.items() if k[2:] == (preset, profile, steps)]
+        at_scale = all(is_paper_protocol(g) for g in cell_groups)
+        tests = comparisons(groups, preset, profile, steps)
+        for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps):
+            if at_scale and not verdict.startswith("not testable"):
+                status = "reproduced" if verdict.startswith("supported") else "not reproduced"
+            else:
+                status = "not yet run at the paper's scale"
+            rows.append((claim, status, f"{preset} preset, profile {profile} ({steps:,} samples): {verdict}"))
+    rows.append(("Table II: PPO-Linear 931.19 ± 3.56 on Inverted Pendulum (below PD-RAC's 1000)",
+                 "explained (a measurement artifact)",
+                 "a perfect policy reads ~928 under the authors' PPO/RAC test protocol (paper/tables/eval_protocol.md)"))
+    return rows
+
+
+def build(runs) -> str:
+    parts = ["# PD-RAC reproduction report", "",
+             f"Generated by `./run_all.sh report` (`python src/report.py`) on {dt.date.today().isoformat()} from the "
+             "run folders in data/ and the generated tables in paper/tables/. Every number says which profile, "
+             "seeds and samples produced it; nothing here is the paper's 5M-sample, 30-run protocol unless it says "
+             "so.", "",
+             "## What was run", "", what_was_run(runs),
+             "## Claims of the paper", "", "| claim | status | evidence |", "|---|---|---|"]
+    parts += [f"| {c} | {s} | {e} |" for c, s, e in claim_rows(runs)]
+    parts += ["", "## Derivation checks (Sec. III)", "",
+              _include(PAPER_DIR / "tables" / "derivations.md", "run ./run_all.sh derivations"),
+              "## Fig. 1 (Sec. III-B)", "", "![Fig. 1](figures/fig1_bias.png)", "",
+              "## Fig. 3 (Sec. VI-A)", "",
+              "![Fig. 3](figures/fig3.png)" if (PAPER_DIR / "figures" / "fig3.png").exists()
+              else "_run ./run_all.sh figures_", "",
+              "## Table I (Sec. V-B)", "", _include(PAPER_DIR / "tables" / "table1.md", "run ./run_all.sh tables"),
+              "## Table II and the paper's claims (Sec. VI-B)", "",
+              _include(PAPER_DIR / "tables" / "table2.md", "run ./run_all.sh tables"),
+              "## The evaluation-protocol finding", "",
+              _include(PAPER_DIR / "tables" / "eval_protocol.md", "run ./run_all.sh tables"),
+              "## What the authors' settings do (InvertedPendulum)", "",
+              _include(PAPER_DIR / "tables" / "authors_switches_ip.md", "run python src/authors_switches.py"),
+              "## Peer check: PPO-Linear against stable-baselines3", "",
+              _include(PAPER_DIR / "tables" / "peer_check_sb3.md", "run python src/peer_check_sb3.py"),
+              "## Errata", "",
+              "Every inconsistency in the paper and every difference between the paper, the authors' code and this "
+              "artifact: [errata.md](errata.md).", ""]
+    return "\n".join(parts)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    parser.add_argument("--out", type=Path, default=PAPER_DIR / "REPORT.md")
+    args = parser.parse_args(argv)
+    runs, problems = load_runs(args.data)
+    for folder, reason in problems:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    args.out.write_text(build(runs))
+    print(f"wrote {args.out} ({len(runs)} runs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""Sec. V-B, Table I: the hyper-parameters that actually ran (from run.json), beside the paper's Table I.
+
+For every algorithm, preset and problem family found in data/, the resolved config recorded in the
+runs' run.json (not retyped values); a cell that differs from the paper's Table I is in bold. Reads
+data/ only; writes paper/tables/table1.md.
+
+    python src/table1.py
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+from results import ALGORITHM_NAMES, DATA, REPO_ROOT, load_runs
+
+BULLET = {"inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup"}
+COLUMNS = {  # Table I column -> the config field of each algorithm that holds it
+    "alpha": {"rac": "alpha", "pdrac": "alpha", "ppo_linear": "alpha"},
+    "beta": {"rac": "beta", "pdrac": "beta", "ppo_linear": "beta", "ars": "step_size"},
+    "gamma": {"rac": "gamma", "pdrac": "gamma", "ppo_linear": "gamma", "ars": "gamma"},
+    "rho": {"pdrac": "rho"},
+    "K": {"pdrac": "K"},
+    "sigma": {"ars": "noise"},
+}
+EXTRA = {"rac": ("sigma", "optimizer", "lr_schedule", "terminal_mask", "reward_normalisation"),
+         "pdrac": ("sigma", "optimizer", "lr_schedule", "actor_rule", "terminal_mask", "reward_normalisation"),
+         "ppo_linear": ("sigma", "lr_schedule", "clip", "clip_schedule", "horizon", "reward_normalisation"),
+         "ars": ("n_directions", "top_directions", "reward_std_over", "reward_normalisation")}
+"""Fields Table I does not list but that differ between the presets."""
+
+
+def read_paper_table1(path: Path = DATA / "paper" / "table1_hyperparameters.csv") -> dict[str, dict]:
+    with open(path) as f:
+        return {r["algorithm"]: r for r in csv.DictReader(line for line in f if not line.startswith("#"))}
+
+
+def _same(ours, paper: str) -> bool:
+    if paper == "":
+        return ours is None
+    try:
+        return ours is not None and abs(float(ours) - float(paper)) <= 1e-12 * max(1.0, abs(float(paper)))
+    except (TypeError, ValueError):
+        return False
+
+
+def build(runs, paper: dict) -> str:
+    configs: dict[tuple[str, str, str], dict] = {}
+    for run in runs:
+        spec = run.meta["spec"]
+        family = "bullet" if spec["problem"] in BULLET else "gym"
+        configs.setdefault((spec["algo"], spec["preset"], family), run.meta["config"])
+    lines = ["# Table I: hyper-parameters as run, beside the paper's", "",
+             "From the resolved configs in the runs' run.json files; **bold** = differs from the paper's Table I "
+             "(N/A there: the field does not exist for that algorithm). Gym = Box2D and classic control, "
+             "Bullet = the pendulums.", "",
+             "| algorithm | preset | family | " + " | ".join(COLUMNS) + " | other settings |",
+             "|---|---|---|" + "---|" * len(COLUMNS) + "---|"]
+    for algo in ALGORITHM_NAMES:
+        ref = paper.get(algo, {})
+        lines.append(f"| {ALGORITHM_NAMES[algo]} | paper's Table I | all | "
+                     + " | ".join(ref.get(c, "") or "N/A" for c in COLUMNS) + " | |")
+        for (a, preset, family), config in sorted(configs.items()):
+            if a != algo:
+                continue
+            cells = []
+            for column, fields in COLUMNS.items():
+                value = config.get(fields[algo]) if algo in fields else None
+                text = "N/A" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+                cells.append(text if _same(value, ref.get(column, "")) else f"**{text}**")
+            other = ", ".join(f"{k}={config[k]:.4g}" if isinstance(config.get(k), float) else f"{k}={config.get(k)}"
+                              for k in EXTRA[algo] if k in config)
+            lines.append(f"| {ALGORITHM_NAMES[algo]} | {preset} | {family} | " + " | ".join(cells) + f" | {other} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "table1.md")
+    args = parser.parse_args(argv)
+    runs, problems = load_runs(args.data)
+    for folder, reason in problems:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    if not runs:
+        print(f"error: no complete runs under {args.data}; train some first (./run_all.sh train)", file=sys.stderr)
+        return 1
+    table = build(runs, read_paper_table1())
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(table)
+    print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
