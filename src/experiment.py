@@ -305,7 +305,8 @@ def format_curve(curve: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _git_state() -> tuple[str, bool | None]:
+def git_state() -> tuple[str, bool | None]:
+    """(commit, whether tracked files differ from it) of this checkout; ("unknown", None) outside git."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
                                 text=True, check=True).stdout.strip()
@@ -355,14 +356,14 @@ def check_writable(out: Path) -> None:
 
 
 def write_run(folder: Path, spec: RunSpec, result: RunResult, started: dt.datetime, wall_time: float,
-              command: list[str]) -> None:
+              command: list[str], code_state: tuple[str, bool | None] | None = None) -> None:
     """Write curve.csv, policy.npz and finally run.json, each atomically."""
     folder.mkdir(parents=True, exist_ok=True)
     _atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
     buffer = io.BytesIO()
     np.savez(buffer, **result.parameters)
     _atomic_write_bytes(folder / "policy.npz", buffer.getvalue())
-    commit, dirty = _git_state()
+    commit, dirty = code_state or git_state()      # a sweep passes the state it started from
     problem: Problem = get_problem(spec.problem)
     meta = {"schema_version": SCHEMA_VERSION, **config_record(spec),
             "problem": dataclasses.asdict(problem), **result.summary,

@@ -64,13 +64,22 @@ def _read_run(folder: Path) -> Run:
 
 
 def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
-    """Every complete run below ``root``, and (folder, reason) for every folder that could not be read."""
-    runs, problems = [], []
+    """Every complete run below ``root``, and (folder, reason) for every folder that could not be read.
+
+    A run found twice (the same config hash, e.g. committed data and a local rerun of the same profile:
+    same config and seed give the same results) counts once.
+    """
+    runs, problems, seen = [], [], set()
     for meta in sorted(Path(root).rglob("run.json")):
         try:
-            runs.append(_read_run(meta.parent))
+            run = _read_run(meta.parent)
         except (OSError, ValueError, KeyError, TypeError) as err:
             problems.append((meta.parent, f"{type(err).__name__}: {err}"))
+            continue
+        identity = run.meta.get("config_hash", str(meta.parent))
+        if identity not in seen:
+            seen.add(identity)
+            runs.append(run)
     return runs, problems
 
 

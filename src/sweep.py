@@ -33,8 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from experiment import (ALGORITHMS, DEFAULT_OUT, OVERRIDABLE, RunFolderError, RunSpec, _atomic_write_bytes,
-                        check_writable, config_record, existing_run_status, parse_override, resolve_config,
-                        run, run_folder, write_run)
+                        check_writable, config_record, existing_run_status, git_state, parse_override,
+                        resolve_config, run, run_folder, write_run)
 from presets import PRESETS
 from problems import PROBLEMS, ChoiceError, get_problem
 from profiles import PROFILES, projected_core_hours
@@ -85,7 +85,7 @@ def prepare(spec: RunSpec, out: Path) -> Outcome | None:
     return None
 
 
-def record(spec: RunSpec, out: Path, computed, command: list[str]) -> Outcome:
+def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=None) -> Outcome:
     """The driver's write after a run: the run folder, or error.txt with the traceback."""
     folder = run_folder(out, spec)
     result, started, wall = computed
@@ -93,14 +93,15 @@ def record(spec: RunSpec, out: Path, computed, command: list[str]) -> Outcome:
         _atomic_write_bytes(folder / ERROR_FILE, started.encode())
         last = started.strip().splitlines()[-1] if started.strip() else "unknown error"
         return Outcome(spec, "failed", message=f"{last} (traceback in {folder / ERROR_FILE})")
-    write_run(folder, spec, result, started, wall, command)
+    write_run(folder, spec, result, started, wall, command, code_state)
     for stale in (CHECKPOINT, ERROR_FILE):
         (folder / stale).unlink(missing_ok=True)
     return Outcome(spec, "complete", result.summary["final_performance"])
 
 
 # ----------------------------------------------------------------------------- backends
-def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress):
+def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
+               code_state):
     context = multiprocessing.get_context("spawn")
     manager = context.Manager()
     queue = manager.Queue()
@@ -119,7 +120,7 @@ def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: in
                     computed = future.result()
                 except Exception:  # noqa: BLE001 - a worker process that died
                     computed = (None, traceback.format_exc(), 0.0)
-                on_done(record(spec, out, computed, command))
+                on_done(record(spec, out, computed, command, code_state))
     except KeyboardInterrupt:
         workers_alive = list((pool._processes or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
@@ -146,7 +147,7 @@ def check_ray_address(address: str) -> None:
 
 
 def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
-             address: str | None):
+             code_state, address: str | None):
     import ray
 
     temp = None
@@ -174,7 +175,7 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
             except Exception:  # noqa: BLE001 - a task whose worker died
                 computed = (None, traceback.format_exc(), 0.0)
             on_progress((spec.problem, spec.algo, spec.preset, spec.seed), spec.steps)
-            on_done(record(spec, out, computed, command))
+            on_done(record(spec, out, computed, command, code_state))
     finally:
         ray.shutdown()
         if temp is not None:
@@ -187,6 +188,7 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
     """Run every spec (skipping complete ones) and return their outcomes, in the order of ``specs``."""
     check_writable(Path(out))
     command = command or []
+    code_state = git_state()                           # the code this sweep runs, recorded in every run.json
     outcomes: dict[Path, Outcome] = {}                 # keyed by run folder
     due = []
     for spec in specs:
@@ -217,9 +219,9 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
 
     try:
         if due and backend == "local":
-            _run_local(due, out, workers, checkpoint_every, command, on_done, on_progress)
+            _run_local(due, out, workers, checkpoint_every, command, on_done, on_progress, code_state)
         elif due:
-            _run_ray(due, out, workers, checkpoint_every, command, on_done, on_progress, address)
+            _run_ray(due, out, workers, checkpoint_every, command, on_done, on_progress, code_state, address)
     finally:
         bar.close()
     return [outcomes[run_folder(out, s)] for s in specs]

@@ -140,3 +140,13 @@ def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
     assert "Sec. VI-A: PD-RAC performed clearly better than RAC" in text
     assert report.main(["--data", str(tmp_path / "empty"), "--out", str(tmp_path / "R2.md")]) == 0
     assert "No training data yet" in (tmp_path / "R2.md").read_text()
+
+
+def test_a_run_found_twice_counts_once(tmp_path):
+    for copy in ("committed", "local"):
+        folder = write_run(tmp_path / copy, "inverted_pendulum", "rac", 0, 5.0)
+        meta = json.loads((folder / "run.json").read_text())
+        meta["config_hash"] = "same-run"
+        (folder / "run.json").write_text(json.dumps(meta))
+    runs, problems = load_runs(tmp_path)
+    assert len(runs) == 1 and not problems
