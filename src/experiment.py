@@ -47,7 +47,7 @@ ALGORITHMS = {
 
 CURVE_COLUMNS = ("samples", "train_episodes", "train_return_mean", "eval_return_mean", "eval_return_std",
                  "eval_return_min", "eval_return_max", "eval_length_mean", "best_return_mean", "best_samples",
-                 "eval_returns")
+                 "eval_returns", "eval_lengths")
 VERSIONED_PACKAGES = ("numpy", "scipy", "gymnasium", "Box2D", "pybullet", "pybullet_envs_gymnasium", "torch")
 
 
@@ -181,7 +181,7 @@ def _test(agent, eval_env, spec: RunSpec, book: _Bookkeeping, first_seed: int | 
            "eval_return_mean": mean, "eval_return_std": float(np.std(returns)),
            "eval_return_min": float(np.min(returns)), "eval_return_max": float(np.max(returns)),
            "eval_length_mean": float(np.mean(lengths)), "best_return_mean": book.best[0],
-           "best_samples": book.best[1], "eval_returns": returns}
+           "best_samples": book.best[1], "eval_returns": returns, "eval_lengths": lengths}
     finished.clear()
     book.curve.append(row)
     return row
@@ -299,7 +299,7 @@ def format_curve(curve: list[dict]) -> str:
     """curve.csv: one row per test, floats in shortest round-trip form (byte-stable across reruns)."""
     lines = [",".join(CURVE_COLUMNS)]
     for row in curve:
-        cells = [";".join(repr(x) for x in row[c]) if c == "eval_returns" else repr(row[c])
+        cells = [";".join(repr(x) for x in row[c]) if c in ("eval_returns", "eval_lengths") else repr(row[c])
                  for c in CURVE_COLUMNS]
         lines.append(",".join(cells))
     return "\n".join(lines) + "\n"

@@ -35,7 +35,7 @@ def test_run_folder_contents(tmp_path, algo):
     rows = list(csv.DictReader(open(folder / "curve.csv")))
     assert list(rows[0]) == list(CURVE_COLUMNS)
     assert [int(r["samples"]) for r in rows] == [0, 600, 1200]          # a test at 0 and every 600 samples
-    assert all(len(r["eval_returns"].split(";")) == 2 for r in rows)
+    assert all(len(r["eval_returns"].split(";")) == 2 and len(r["eval_lengths"].split(";")) == 2 for r in rows)
     meta = json.loads((folder / "run.json").read_text())
     assert meta["spec"]["algo"] == algo and meta["spec"]["seed"] == 0 and meta["spec"]["steps"] == 1200
     assert meta["env_id"] == "InvertedPendulumBulletEnv-v0"
@@ -182,8 +182,8 @@ def test_every_problem_trains_every_algorithm_under_both_presets(problem, preset
 
 def test_curve_format_is_stable():
     row = {c: 0 for c in CURVE_COLUMNS}
-    row.update(samples=10, eval_return_mean=0.1, eval_returns=[0.1, 1e-17])
-    assert format_curve([row]).splitlines()[1] == "10,0,0,0.1,0,0,0,0,0,0,0.1;1e-17"
+    row.update(samples=10, eval_return_mean=0.1, eval_returns=[0.1, 1e-17], eval_lengths=[3, 1000])
+    assert format_curve([row]).splitlines()[1] == "10,0,0,0.1,0,0,0,0,0,0,0.1;1e-17,3;1000"
 
 
 def test_run_folder_layout():
