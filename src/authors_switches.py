@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from experiment import RunSpec, package_versions, resolve_config, run
+from results import publish
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 PROBLEM = "inverted_pendulum"
@@ -104,10 +105,7 @@ def main(argv: list[str] | None = None) -> int:
             per_seed = ", ".join(f"{b:.0f} / {l:.0f}" for b, l in values)
             lines.append(f"| {algo} | {label} | {np.mean([b for b, _ in values]):.1f} | "
                          f"{np.mean([l for _, l in values]):.1f} | {per_seed} |")
-    table = "\n".join(lines) + "\n"
-    print(table)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(table)
+    publish("\n".join(lines) + "\n", args.out)
     return 0
 
 

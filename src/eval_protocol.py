@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from results import publish
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 EPISODE = 1000          # InvertedPendulumBulletEnv-v0's time limit
 HORIZON = 2048          # the authors' timesteps_per_actorbatch, the test generator's segment length
@@ -100,10 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         half = logged[len(logged) // 2:]
         lines.append(f"| {label} | {logged[-1]:.1f} | {half.mean():.1f} ± {half.std():.1f} | "
                      f"{half.min():.1f} - {half.max():.1f} |")
-    table = "\n".join(lines) + "\n"
-    print(table)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(table)
+    publish("\n".join(lines) + "\n", args.out)
     return 0
 
 

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs, load_runs,
-                     read_paper_table2)
+from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
+                     load_runs_reporting, no_runs_message, read_paper_table2)
 
 COLOURS = {"pdrac": "tab:red", "rac": "tab:blue", "ars": "tab:green", "ppo_linear": "tab:purple"}
 PRESET_STYLES = {"paper": "-", "authors": "--"}
@@ -76,14 +76,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--profile", help="use only runs of this profile")
     parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "figures")
     args = parser.parse_args(argv)
-    runs, problems = load_runs(args.data)
-    for folder, reason in problems:
-        print(f"skipped {folder}: {reason}", file=sys.stderr)
-    if args.profile:
-        runs = [r for r in runs if r.key[3] == args.profile]
+    runs = load_runs_reporting(args.data, args.profile)
     groups = group_runs(runs)
     if not groups:
-        print(f"error: no complete runs under {args.data}; train some first (./run_all.sh train)", file=sys.stderr)
+        print(no_runs_message(args.data, args.profile), file=sys.stderr)
         return 1
     import matplotlib
     matplotlib.use("Agg")

@@ -23,6 +23,7 @@ import numpy as np
 
 from experiment import RunSpec, evaluate, package_versions, run
 from problems import PROBLEMS, derive_seeds, get_problem, make_env
+from results import publish
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
@@ -118,10 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += [f"| {s} | {a:.1f} | {b:.0f} | {c:.1f} | {d:.0f} | {b / d:.1f}x |" for s, a, b, c, d in rows]
     lines.append(f"| mean | {ours_perf.mean():.1f} | {ours_rate.mean():.0f} | {sb3_perf.mean():.1f} | "
                  f"{sb3_rate.mean():.0f} | {ours_rate.mean() / sb3_rate.mean():.1f}x |")
-    table = "\n".join(lines) + "\n"
-    print(table)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(table)
+    publish("\n".join(lines) + "\n", args.out)
     return 0
 
 

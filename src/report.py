@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
-                     is_paper_protocol, load_runs, read_paper_table2)
+                     is_paper_protocol, load_runs_reporting, read_paper_table2)
 from table2 import cell_stats, claim_verdicts, comparisons
 
 PAPER_DIR = REPO_ROOT / "paper"
@@ -133,9 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
     parser.add_argument("--out", type=Path, default=PAPER_DIR / "REPORT.md")
     args = parser.parse_args(argv)
-    runs, problems = load_runs(args.data)
-    for folder, reason in problems:
-        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    runs = load_runs_reporting(args.data)
     args.out.write_text(build(runs))
     print(f"wrote {args.out} ({len(runs)} runs)")
     return 0

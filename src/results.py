@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -81,6 +82,26 @@ def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
             seen.add(identity)
             runs.append(run)
     return runs, problems
+
+
+def load_runs_reporting(root: Path, profile: str | None = None) -> list[Run]:
+    """load_runs, with every unreadable folder named on stderr, optionally only one profile's runs."""
+    runs, problems = load_runs(root)
+    for folder, reason in problems:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    return [r for r in runs if profile is None or r.key[3] == profile]
+
+
+def no_runs_message(root: Path, profile: str | None = None) -> str:
+    return (f"error: no complete runs under {root}" + (f" for profile {profile}" if profile else "")
+            + "; train some first (./run_all.sh train)")
+
+
+def publish(text: str, path: Path) -> None:
+    """Print a generated table and write it to ``path``."""
+    print(text)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
 
 
 def group_runs(runs: list[Run]) -> dict[tuple[str, str, str, str, int], list[Run]]:

@@ -13,7 +13,7 @@ import csv
 import sys
 from pathlib import Path
 
-from results import ALGORITHM_NAMES, DATA, REPO_ROOT, load_runs
+from results import ALGORITHM_NAMES, DATA, REPO_ROOT, load_runs_reporting, no_runs_message, publish
 
 BULLET = {"inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup"}
 COLUMNS = {  # Table I column -> the config field of each algorithm that holds it
@@ -81,16 +81,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "table1.md")
     args = parser.parse_args(argv)
-    runs, problems = load_runs(args.data)
-    for folder, reason in problems:
-        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    runs = load_runs_reporting(args.data)
     if not runs:
-        print(f"error: no complete runs under {args.data}; train some first (./run_all.sh train)", file=sys.stderr)
+        print(no_runs_message(args.data), file=sys.stderr)
         return 1
-    table = build(runs, read_paper_table1())
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(table)
-    print(table)
+    publish(build(runs, read_paper_table1()), args.out)
     return 0
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from scipy import stats
 
 from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
-                     is_paper_protocol, load_runs, read_paper_table2)
+                     is_paper_protocol, load_runs_reporting, no_runs_message, publish, read_paper_table2)
 
 ALPHA = 0.05
 COMPETITORS = ("rac", "ars", "ppo_linear")
@@ -175,25 +175,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--as-paper-protocol", action="store_true",
                         help="insist that the table is the paper's 5M-sample protocol: fails if it is not")
     args = parser.parse_args(argv)
-    runs, problems = load_runs(args.data)
-    for folder, reason in problems:
-        print(f"skipped {folder}: {reason}", file=sys.stderr)
-    if args.profile:
-        runs = [r for r in runs if r.key[3] == args.profile]
-    groups = group_runs(runs)
+    groups = group_runs(load_runs_reporting(args.data, args.profile))
     if not groups:
-        print(f"error: no complete runs under {args.data}" + (f" for profile {args.profile}" if args.profile else "")
-              + "; train some first (./run_all.sh train)", file=sys.stderr)
+        print(no_runs_message(args.data, args.profile), file=sys.stderr)
         return 1
     if args.as_paper_protocol and not all(is_paper_protocol(g) for g in groups.values()):
         print("error: refusing to label this table as the paper's protocol: " + describe_groups(groups)
               + " (the paper's is 30 runs x 5M samples, a test every 10,000)", file=sys.stderr)
         return 1
     markdown, latex = build(groups, read_paper_table2())
-    args.out_dir.mkdir(parents=True, exist_ok=True)
-    (args.out_dir / "table2.md").write_text(markdown)
+    publish(markdown, args.out_dir / "table2.md")
     (args.out_dir / "table2.tex").write_text(latex)
-    print(markdown)
     return 0
 
 

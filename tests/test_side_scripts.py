@@ -1,0 +1,18 @@
+"""The experiment scripts outside the main job still run end to end (tiny budgets; the real runs take minutes)."""
+import authors_switches
+import peer_check_sb3
+
+
+def test_authors_switches_writes_its_table(tmp_path):
+    out = tmp_path / "switches.md"
+    assert authors_switches.main(["--steps", "10000", "--seeds", "0", "--algos", "ars", "--workers", "1",
+                                  "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "| ars | authors preset |" in text and "| ars | paper preset |" in text
+    assert text.count("| ars |") == 2 + len(authors_switches.SWITCHES["ars"])
+
+
+def test_peer_check_runs_both_implementations(tmp_path):
+    out = tmp_path / "peer.md"
+    assert peer_check_sb3.main(["--steps", "2048", "--eval-every", "1024", "--seeds", "0", "--out", str(out)]) == 0
+    assert "| 0 |" in out.read_text() and "speed ratio" in out.read_text()
