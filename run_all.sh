@@ -14,7 +14,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark)
 PROFILES=(smoke quick paper)
 PROFILE=quick
 
@@ -36,6 +36,8 @@ Stages:
   figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
   report       paper/REPORT.md from data/ and paper/tables/ (src/report.py)
   test         the test suite (pytest tests/)
+  benchmark    throughput against raw env stepping and stable-baselines3 (src/benchmark.py;
+               not part of the main job: it takes a while and wants a quiet machine)
 
 Profiles (for the train stage; defined in src/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
@@ -112,6 +114,7 @@ run_stage() {
     tables)      "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py ;;
     figures)     "$PY" src/fig3_curves.py ;;
     report)      "$PY" src/report.py ;;
+    benchmark)   "$PY" src/benchmark.py ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

@@ -39,11 +39,10 @@ class _SB3Policy:
         return action[0]
 
 
-def run_sb3(problem_name: str, seed: int, steps: int, eval_every: int) -> tuple[float, float]:
-    """Final performance and training samples/s of SB3 PPO with a linear actor."""
+def make_sb3_ppo(problem_name: str, seed: int):
+    """SB3 PPO with a linear actor and a 64-64 tanh critic, set up like our PPO-Linear; (model, VecNormalize)."""
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     torch.set_num_threads(1)
@@ -56,6 +55,16 @@ def run_sb3(problem_name: str, seed: int, steps: int, eval_every: int) -> tuple[
                 gamma=0.99, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0, seed=seeds.agent, device="cpu",
                 policy_kwargs={"net_arch": {"pi": [], "vf": [64, 64]}, "activation_fn": torch.nn.Tanh,
                                "log_std_init": 0.0})
+    return model, vec_env
+
+
+def run_sb3(problem_name: str, seed: int, steps: int, eval_every: int) -> tuple[float, float]:
+    """Final performance and training samples/s of SB3 PPO with a linear actor."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    problem = get_problem(problem_name)
+    seeds = derive_seeds(seed)
+    model, vec_env = make_sb3_ppo(problem_name, seed)
     eval_env = make_env(problem)
     returns_all: list[float] = []
     eval_seed = [seeds.eval_env]

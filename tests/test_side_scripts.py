@@ -16,3 +16,12 @@ def test_peer_check_runs_both_implementations(tmp_path):
     out = tmp_path / "peer.md"
     assert peer_check_sb3.main(["--steps", "2048", "--eval-every", "1024", "--seeds", "0", "--out", str(out)]) == 0
     assert "| 0 |" in out.read_text() and "speed ratio" in out.read_text()
+
+
+def test_benchmark_reports_ratios(tmp_path):
+    import benchmark
+    out = tmp_path / "bench.md"
+    assert benchmark.main(["--problems", "mountain_car", "--algos", "rac,ppo_linear", "--steps", "2048",
+                           "--repeats", "1", "--out", str(out)]) == 0
+    rows = [line for line in out.read_text().splitlines() if line.startswith("| mountain_car")]
+    assert len(rows) == 2 and "x |" in rows[1]                    # PPO-Linear's ratio to SB3
