@@ -34,7 +34,7 @@ from problems import Problem, check_choice, derive_seeds, get_problem, make_env
 from rac import RACConfig, make_rac
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-DEFAULT_OUT = REPO_ROOT / "data" / "runs"
+DEFAULT_OUT = REPO_ROOT / "data" / "results"
 SCHEMA_VERSION = 1
 
 ALGORITHMS = {
