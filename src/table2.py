@@ -117,7 +117,7 @@ def claim_verdicts(groups: dict, tests: list[dict], preset: str, profile: str, s
           f"not supported: Holm p = {bw['p_holm']:.3g}, difference {bw['diff']:+.1f}")),
         ("Sec. VI-B: PPO-Linear is ahead of PD-RAC on Lunar Lander (a small gap)",
          "not testable: no data" if ll is None else
-         (f"supported: difference {-ll['diff']:+.1f}, Holm p = {ll['p_holm']:.3g}" if ll["diff"] < 0 else
+         (f"supported: PPO-Linear ahead by {-ll['diff']:.1f}, Holm p = {ll['p_holm']:.3g}" if ll["diff"] < 0 else
           f"not supported: PD-RAC ahead by {ll['diff']:.1f}, Holm p = {ll['p_holm']:.3g}")),
     ]
 
