@@ -258,8 +258,8 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
                 agent.train(1)
             if agent.samples < target:
                 book.train_time += time.perf_counter() - start
-                _save_checkpoint(checkpoint_path, spec, agent, train_env, eval_env, book)
                 book.next_checkpoint = agent.samples + checkpoint_every
+                _save_checkpoint(checkpoint_path, spec, agent, train_env, eval_env, book)
                 start = time.perf_counter()
         agent.train(target - agent.samples)
         book.train_time += time.perf_counter() - start
