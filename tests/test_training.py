@@ -126,7 +126,7 @@ def test_incomplete_folder_is_rerun(tmp_path):
     (["--workers", "0"], "--workers must be >= 1"),
     (["--backend", "slurm"], "invalid choice: slurm (choose from local, ray)"),
     (["--address", "127.0.0.1:6379"], "--address goes with --backend ray"),
-    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, paper)"),
+    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, medium, paper)"),
     (["--rho", "1.5"], "rho must lie in (0, 1]"),
     (["--rho", "0"], "rho must lie in (0, 1]"),
     (["--K", "0"], "K must be an integer >= 1"),
