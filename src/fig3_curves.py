@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
+from results import (ALGORITHM_NAMES, add_data_arguments, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
                      load_runs_reporting, no_runs_message, read_paper_table2)
 
 COLOURS = {"pdrac": "tab:red", "rac": "tab:blue", "ars": "tab:green", "ppo_linear": "tab:purple"}
@@ -72,8 +72,7 @@ def make_figure(groups: dict, paper: dict):
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
-    parser.add_argument("--profile", help="use only runs of this profile")
+    add_data_arguments(parser)
     parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "figures")
     args = parser.parse_args(argv)
     runs = load_runs_reporting(args.data, args.profile)

@@ -55,6 +55,12 @@ class ObservationNormaliser:
         return {"obs_sum": self.sum, "obs_sumsq": self.sumsq, "obs_count": np.array(self.count)}
 
 
+def log_prob_batch(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """ln pi(a_n | z_n) of Eq. 22 for a batch: z (n, obs_dim), a (n, act_dim) -> (n,)."""
+    mu = z @ W.T + b
+    return -0.5 * np.sum(((a - mu) / sigma) ** 2, axis=1) - a.shape[1] * np.log(sigma * np.sqrt(2.0 * np.pi))
+
+
 class LinearGaussianPolicy:
     """Eq. 22 with a bias: mu(z) = W z + b, fixed sigma; theta is one flat parameter vector."""
 
@@ -93,8 +99,7 @@ class LinearGaussianPolicy:
 
     def log_prob(self, z: np.ndarray, a: np.ndarray) -> float:
         """ln pi_theta(a | z) of Eq. 22 for a diagonal Gaussian."""
-        u = (a - self.mean(z)) / self.sigma
-        return float(-0.5 * u @ u - self.act_dim * np.log(self.sigma * np.sqrt(2.0 * np.pi)))
+        return float(log_prob_batch(self.W, self.b, self.sigma, z[None, :], a[None, :])[0])
 
     def compatible_features(self, z: np.ndarray, a: np.ndarray) -> np.ndarray:
         """Phi(s, a) = d ln pi / d theta, shape (len(theta),). Returns an internal buffer."""

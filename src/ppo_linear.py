@@ -22,6 +22,7 @@ import numpy as np
 
 from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from optim import Adam
+from policy import log_prob_batch
 from problems import check_choice
 
 CLIP_SCHEDULES = ("constant", "linear")
@@ -83,12 +84,6 @@ def gae(rewards: np.ndarray, values: np.ndarray, next_values: np.ndarray, termin
         running = deltas[t] + gamma * lam * (1.0 - episode_ended[t]) * running
         advantages[t] = running
     return advantages
-
-
-def log_prob_batch(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """ln pi(a_n | z_n) for a batch, shape (n,)."""
-    mu = z @ W.T + b
-    return -0.5 * np.sum(((a - mu) / sigma) ** 2, axis=1) - a.shape[1] * np.log(sigma * np.sqrt(2.0 * np.pi))
 
 
 def clipped_surrogate(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray, a: np.ndarray,

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
+from results import (ALGORITHM_NAMES, add_data_arguments, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
                      is_paper_protocol, load_runs_reporting, read_paper_table2)
 from table2 import cell_stats, claim_verdicts, comparisons
 
@@ -130,7 +130,7 @@ def build(runs) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    add_data_arguments(parser, profile=False)
     parser.add_argument("--out", type=Path, default=PAPER_DIR / "REPORT.md")
     args = parser.parse_args(argv)
     runs = load_runs_reporting(args.data)

@@ -84,6 +84,13 @@ def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
     return runs, problems
 
 
+def add_data_arguments(parser, profile: bool = True) -> None:
+    """The generators' shared flags: where the run folders are, and optionally one profile only."""
+    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    if profile:
+        parser.add_argument("--profile", help="use only runs of this profile")
+
+
 def load_runs_reporting(root: Path, profile: str | None = None) -> list[Run]:
     """load_runs, with every unreadable folder named on stderr, optionally only one profile's runs."""
     runs, problems = load_runs(root)

@@ -13,7 +13,7 @@ import csv
 import sys
 from pathlib import Path
 
-from results import ALGORITHM_NAMES, DATA, REPO_ROOT, load_runs_reporting, no_runs_message, publish
+from results import ALGORITHM_NAMES, DATA, REPO_ROOT, add_data_arguments, load_runs_reporting, no_runs_message, publish
 
 BULLET = {"inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup"}
 COLUMNS = {  # Table I column -> the config field of each algorithm that holds it
@@ -78,7 +78,7 @@ def build(runs, paper: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    add_data_arguments(parser, profile=False)
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "table1.md")
     args = parser.parse_args(argv)
     runs = load_runs_reporting(args.data)

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from results import (ALGORITHM_NAMES, DATA, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
+from results import (ALGORITHM_NAMES, add_data_arguments, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
                      is_paper_protocol, load_runs_reporting, no_runs_message, publish, read_paper_table2)
 
 ALPHA = 0.05
@@ -169,8 +169,7 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
-    parser.add_argument("--profile", help="use only runs of this profile")
+    add_data_arguments(parser)
     parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "tables")
     parser.add_argument("--as-paper-protocol", action="store_true",
                         help="insist that the table is the paper's 5M-sample protocol: fails if it is not")
