@@ -107,7 +107,8 @@ class LinearActorCriticAgent:
         return linear_decay(self.samples, self.total_steps) if self.config.lr_schedule == "linear" else 1.0
 
     def clip_action(self, a: np.ndarray) -> np.ndarray:
-        return np.clip(a, self.action_low, self.action_high)
+        """a clipped to the action bounds (np.clip's definition, without its per-call overhead)."""
+        return np.minimum(np.maximum(a, self.action_low), self.action_high)
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         """The test-time action: the policy mean, clipped to the action bounds."""

@@ -147,8 +147,7 @@ class ARS:
         for _ in range(n_samples):
             if self._obs is None:
                 self._begin_rollout()
-            obs, reward, terminated, truncated, _ = self.env.step(
-                np.clip(self._policy @ self.stats(self._obs), self.action_low, self.action_high))
+            obs, reward, terminated, truncated, _ = self.env.step(self._action(self._policy, self._obs))
             self.samples += 1
             self._length += 1
             self._raw_return += reward
@@ -177,8 +176,12 @@ class ARS:
             self._update(self._deltas, self._scores)
             self._new_iteration()
 
+    def _action(self, policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """clip(policy z(s)) to the action bounds (np.clip's definition, without its per-call overhead)."""
+        return np.minimum(np.maximum(policy @ self.stats(obs), self.action_low), self.action_high)
+
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
-        return np.clip(self.M @ self.stats(obs), self.action_low, self.action_high)
+        return self._action(self.M, obs)
 
     def parameters(self) -> dict[str, np.ndarray]:
         return {"M": self.M.copy(), "obs_mean": self.stats.applied_mean.copy(),

@@ -53,9 +53,13 @@ def measure_raw(problem_name: str, steps: int) -> tuple[float, float]:
     return steps / (time.perf_counter() - start), _peak_mb()
 
 
-def measure_training(problem_name: str, algo: str, preset: str, steps: int) -> tuple[float, float]:
-    """Our training samples/s (no tests), and the process's peak memory (MB)."""
-    from experiment import ALGORITHMS, RunSpec, resolve_config
+def measure_training(problem_name: str, algo: str, preset: str, steps: int) -> tuple[float, float, float]:
+    """Our training samples/s (no tests), the process's peak memory (MB), and test-time steps/s.
+
+    The test-time rate is measured afterwards, separately: deterministic test episodes of the trained
+    policy in a separate env (experiment.evaluate), at least ``steps // 10`` env steps of them.
+    """
+    from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
     from problems import derive_seeds, get_problem, make_env
 
     spec = RunSpec(problem=problem_name, algo=algo, preset=preset, steps=steps)
@@ -64,7 +68,13 @@ def measure_training(problem_name: str, algo: str, preset: str, steps: int) -> t
                                 np.random.default_rng(seeds.agent), seeds.train_env, steps)
     start = time.perf_counter()
     agent.train(steps)
-    return steps / (time.perf_counter() - start), _peak_mb()
+    train_rate = steps / (time.perf_counter() - start)
+    eval_env, eval_steps, seed = make_env(get_problem(problem_name)), 0, seeds.eval_env
+    start = time.perf_counter()
+    while eval_steps < steps // 10:
+        eval_steps += sum(evaluate(agent, eval_env, 1, seed)[1])
+        seed = None
+    return train_rate, _peak_mb(), eval_steps / (time.perf_counter() - start)
 
 
 def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
@@ -77,25 +87,36 @@ def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
     return steps / (time.perf_counter() - start), _peak_mb()
 
 
-def _in_fresh_process(function, *args) -> tuple[float, float]:
+def _in_fresh_process(function, *args) -> tuple:
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         return pool.submit(function, *args).result()
 
 
-def projected_paper_core_hours(rates: dict, raw: dict) -> float:
-    """1,440 runs x 5M samples at the measured training rates, plus 5 test episodes per 10k samples at raw speed."""
+def test_steps_per_run(problem: str) -> int:
+    """Test steps of one paper-profile run, an upper bound: 500 tests x 5 full-length episodes."""
     from problems import get_problem, make_env
 
-    hours = 0.0
+    env = make_env(get_problem(problem))
+    limit = env.spec.max_episode_steps
+    env.close()
+    return 500 * 5 * limit
+
+
+def projected_core_hours(rates: dict, eval_rates: dict, raw: dict, algos=ALGOS, seeds: int = 30) -> dict:
+    """Core-hours of one preset of the paper profile (the paper's protocol: 4 x 6 x 30 runs of 5M samples).
+
+    ``floor``: 5M env steps per run at the raw env rate, nothing else (reproduction-notes' 45 core-hours
+    is this on the machine they were measured on); ``training``: at our measured training rates;
+    ``tests``: the tests' upper bound at our measured test-time rates.
+    """
+    floor = training = tests = 0.0
     for problem in raw:
-        env = make_env(get_problem(problem))
-        test_steps_per_run = 500 * 5 * env.spec.max_episode_steps      # an upper bound: full-length episodes
-        env.close()
-        for algo in ALGOS:
-            rate = rates.get((problem, algo))
-            if rate:
-                hours += 2 * 30 * (5_000_000 / rate + test_steps_per_run / raw[problem]) / 3600.0
-    return hours
+        n_test = test_steps_per_run(problem)
+        for algo in algos:
+            floor += seeds * 5_000_000 / raw[problem]
+            training += seeds * 5_000_000 / rates[(problem, algo)]
+            tests += seeds * n_test / eval_rates[(problem, algo)]
+    return {"floor": floor / 3600.0, "training": training / 3600.0, "tests": tests / 3600.0}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -104,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--problems", default=",".join(PROBLEMS), help="comma-separated problems")
     parser.add_argument("--algos", default=",".join(ALGOS), help="comma-separated algorithms")
     parser.add_argument("--preset", default="paper", choices=("paper", "authors"))
-    parser.add_argument("--steps", type=int, default=50_000, help="samples per measurement")
+    parser.add_argument("--steps", type=int, default=20_000, help="samples per measurement")
     parser.add_argument("--repeats", type=int, default=3, help="repeats; medians are reported")
     parser.add_argument("--no-sb3", action="store_true", help="skip the stable-baselines3 measurements")
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "benchmark.md")
@@ -112,14 +133,15 @@ def main(argv: list[str] | None = None) -> int:
     problems = [p for p in args.problems.split(",") if p]
     algos = [a for a in args.algos.split(",") if a]
     bad = [p for p in problems if p not in PROBLEMS] + [a for a in algos if a not in ALGOS]
-    if bad or args.steps < 2048 or args.repeats < 1:
-        parser.error(f"unknown {', '.join(bad)} (problems: {', '.join(PROBLEMS)}; algorithms: {', '.join(ALGOS)}), "
-                     "or --steps < 2048, or --repeats < 1" if bad else "--steps must be >= 2048 and --repeats >= 1")
+    if bad:
+        parser.error(f"unknown {', '.join(bad)} (problems: {', '.join(PROBLEMS)}; algorithms: {', '.join(ALGOS)})")
+    if args.steps < 2048 or args.repeats < 1:
+        parser.error("--steps must be >= 2048 and --repeats >= 1")
 
     from tqdm import tqdm
     total = len(problems) * args.repeats * (1 + len(algos) + (0 if args.no_sb3 else 1))
     bar = tqdm(total=total, desc="measurements", file=sys.stderr)
-    raw, rates, memory, sb3 = {}, {}, {}, {}
+    raw, rates, memory, eval_rates, sb3 = {}, {}, {}, {}, {}
     for problem in problems:
         samples = {"raw": [], "sb3": [], **{a: [] for a in algos}}
         for _ in range(args.repeats):        # interleaved, so that a noisy minute hits every measurement alike
@@ -131,39 +153,72 @@ def main(argv: list[str] | None = None) -> int:
             if not args.no_sb3:
                 samples["sb3"].append(_in_fresh_process(measure_sb3, problem, args.steps))
                 bar.update()
-        raw[problem] = float(np.median([r for r, _ in samples["raw"]]))
+        raw[problem] = float(np.median([m[0] for m in samples["raw"]]))
         for algo in algos:
-            rates[(problem, algo)] = float(np.median([r for r, _ in samples[algo]]))
-            memory[(problem, algo)] = float(max(m for _, m in samples[algo]))
+            rates[(problem, algo)] = float(np.median([m[0] for m in samples[algo]]))
+            memory[(problem, algo)] = float(max(m[1] for m in samples[algo]))
+            eval_rates[(problem, algo)] = float(np.median([m[2] for m in samples[algo]]))
         if samples["sb3"]:
-            sb3[problem] = float(np.median([r for r, _ in samples["sb3"]]))
+            sb3[problem] = float(np.median([m[0] for m in samples["sb3"]]))
     bar.close()
+    text = report(args, problems, algos, raw, rates, memory, eval_rates, sb3)
+    print(text)
+    from results import publish
+    publish(text, args.out)
+    return 0
+
+
+TARGETS = {"pdrac": 0.5, "rac": 0.5, "ars": 0.8}
+"""Issue 6's throughput targets as a fraction of raw env stepping (PPO-Linear's is 5x SB3 instead)."""
+
+
+def report(args, problems, algos, raw, rates, memory, eval_rates, sb3) -> str:
+    """The markdown table of paper/tables/benchmark.md."""
+    from importlib.metadata import version
 
     from experiment import package_versions
-    versions = package_versions()
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+
+    versions = {**package_versions(), "stable_baselines3": version("stable_baselines3")}
+    cpu = platform.processor()
+    if Path("/proc/cpuinfo").exists():
+        cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                    if line.startswith("model name")), cpu)
     lines = ["# Benchmark: training throughput against raw env stepping and stable-baselines3", "",
              f"Generated by `python src/benchmark.py --steps {args.steps} --repeats {args.repeats} --preset {args.preset}` "
              f"on {dt.date.today().isoformat()}: {cpu}, {multiprocessing.cpu_count()} cores, {platform.platform()}; "
              f"python {versions['python']}, numpy {versions['numpy']}, gymnasium {versions['gymnasium']}, pybullet "
-             f"{versions['pybullet']}, torch {versions['torch']}. One process per measurement, medians of "
-             f"{args.repeats}; {args.steps:,} samples each.", "",
-             "| problem | algorithm | raw env steps/s | our samples/s | ratio to raw | peak memory (MB) | SB3 PPO samples/s | ours / SB3 |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"{versions['pybullet']}, torch {versions['torch']}, stable-baselines3 {versions['stable_baselines3']}. "
+             f"One fresh process per measurement, medians of {args.repeats} interleaved repeats; {args.steps:,} "
+             "training samples each (tests excluded). *Raw env*: our `make_env` stepped with pre-drawn actions. "
+             "*Learner µs/step*: 1e6/ours − 1e6/raw, the per-step cost of everything that is not the env. "
+             "*Test steps/s*: deterministic test episodes of the trained policy, measured separately. "
+             "Target: ≥ 0.5x raw for RAC and PD-RAC, ≥ 0.8x for ARS, ≥ 5x SB3 for PPO-Linear.", "",
+             "| problem | algorithm | raw env steps/s | our samples/s | ratio to raw | learner µs/step | target | "
+             "test steps/s | peak memory (MB) | SB3 PPO samples/s | ours / SB3 |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for problem in problems:
         for algo in algos:
-            rate = rates[(problem, algo)]
-            versus = (f"{sb3[problem]:,.0f} | {rate / sb3[problem]:.1f}x" if algo == "ppo_linear" and problem in sb3
-                      else " | ")
-            lines.append(f"| {problem} | {algo} | {raw[problem]:,.0f} | {rate:,.0f} | {rate / raw[problem]:.2f} | "
-                         f"{memory[(problem, algo)]:.0f} | {versus} |")
+            rate, ratio = rates[(problem, algo)], rates[(problem, algo)] / raw[problem]
+            learner_us = 1e6 / rate - 1e6 / raw[problem]
+            if algo == "ppo_linear":
+                versus = f"{sb3[problem]:,.0f} | {rate / sb3[problem]:.1f}x" if problem in sb3 else " | "
+                met = ("met" if rate / sb3[problem] >= 5 else "**not met**") if problem in sb3 else ""
+            else:
+                versus, met = " | ", "met" if ratio >= TARGETS[algo] else "**not met**"
+            lines.append(f"| {problem} | {algo} | {raw[problem]:,.0f} | {rate:,.0f} | {ratio:.2f} | {learner_us:,.0f} | "
+                         f"{met} | {eval_rates[(problem, algo)]:,.0f} | {memory[(problem, algo)]:.0f} | {versus} |")
     if set(problems) == set(PROBLEMS) and set(algos) == set(ALGOS):
-        lines += ["", f"Projected cost of the paper profile (1,440 runs of 5M samples and their tests) at these rates: "
-                      f"{projected_paper_core_hours(rates, raw):,.0f} core-hours (an upper bound on the tests)."]
-    from results import publish
-    publish("\n".join(lines) + "\n", args.out)
-    return 0
+        cost = projected_core_hours(rates, eval_rates, raw)
+        total = cost["training"] + cost["tests"]
+        lines += ["", "Projected cost of one preset of the paper profile (the paper's protocol: 720 runs of 5M samples, "
+                      "a 5-episode test every 10k) at these rates, in core-hours:", "",
+                  "| env-stepping floor (5M raw steps per run) | training | tests (upper bound: full-length episodes) "
+                  "| total | total / floor | target (2x floor) |", "|---|---|---|---|---|---|",
+                  f"| {cost['floor']:,.0f} | {cost['training']:,.0f} | {cost['tests']:,.0f} | {total:,.0f} | "
+                  f"{total / cost['floor']:.1f}x | {'met' if total <= 2 * cost['floor'] else '**not met**'} |", "",
+                  f"Our `paper` profile runs both presets: about {2 * total:,.0f} core-hours "
+                  f"({2 * total / 32:,.0f} h on a 32-core machine)."]
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

@@ -23,9 +23,11 @@ class PlainStep:
 
     def __init__(self, size: int) -> None:
         self.size = size
+        self._buf = np.zeros(size)
 
     def step(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
-        params += lr * grad
+        np.multiply(grad, lr, out=self._buf)     # lr * grad, without allocating
+        params += self._buf
 
 
 class Adam:

@@ -107,9 +107,11 @@ class PeriodicPrimalDualRule:
         self.acc = np.zeros_like(theta)       # sum_j rho^(k-1-j) g_(nK+j)
         self.weight_sum = 0.0                 # S
         self.k = 0                            # steps taken in this period
+        self._buf = np.zeros_like(theta)
 
     def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
-        theta += beta * g                                             # Eq. 19 (Alg. 1 line 12)
+        np.multiply(g, beta, out=self._buf)
+        theta += self._buf                                            # Eq. 19 (Alg. 1 line 12)
         self.acc *= self.rho
         self.acc += g                                                 # Alg. 1 line 9
         self.weight_sum = self.rho * self.weight_sum + 1.0

@@ -47,9 +47,16 @@ class ObservationNormaliser:
         self.mean = self.sum / self.count
         self.std = np.sqrt(np.maximum(self.sumsq / self.count - np.square(self.mean), 1e-2))
 
-    def __call__(self, state: np.ndarray) -> np.ndarray:
-        """z(s), shape (obs_dim,) -> (obs_dim,) (or batched (n, obs_dim) -> (n, obs_dim))."""
-        return np.clip((state - self.mean) / self.std, -self.clip, self.clip)
+    def __call__(self, state: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """z(s), shape (obs_dim,) -> (obs_dim,) (or batched (n, obs_dim) -> (n, obs_dim)).
+
+        With ``out`` the result is written there (the hot loop's buffers). min(max(.)) is
+        np.clip's definition, without np.clip's per-call Python overhead.
+        """
+        z = np.subtract(state, self.mean, out=out)
+        np.divide(z, self.std, out=z)
+        np.maximum(z, -self.clip, out=z)
+        return np.minimum(z, self.clip, out=z)
 
     def state_dict(self) -> dict[str, np.ndarray]:
         return {"obs_sum": self.sum, "obs_sumsq": self.sumsq, "obs_count": np.array(self.count)}
@@ -95,15 +102,23 @@ class LinearGaussianPolicy:
 
     def sample(self, z: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """a = mu(z) + sigma * eps, eps ~ N(0, I) from the run's Generator; shape (act_dim,)."""
-        return self.mean(z) + self.sigma * rng.standard_normal(self.act_dim)
+        return self.sample_with_mean(z, rng)[0]
+
+    def sample_with_mean(self, z: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """(a, mu(z)): ``sample`` that also returns the mean, for ``compatible_features(z, a, mu)``."""
+        mu = self.mean(z)
+        return mu + self.sigma * rng.standard_normal(self.act_dim), mu
 
     def log_prob(self, z: np.ndarray, a: np.ndarray) -> float:
         """ln pi_theta(a | z) of Eq. 22 for a diagonal Gaussian."""
         return float(log_prob_batch(self.W, self.b, self.sigma, z[None, :], a[None, :])[0])
 
-    def compatible_features(self, z: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """Phi(s, a) = d ln pi / d theta, shape (len(theta),). Returns an internal buffer."""
-        u = (a - self.mean(z)) / self.sigma**2
+    def compatible_features(self, z: np.ndarray, a: np.ndarray, mu: np.ndarray | None = None) -> np.ndarray:
+        """Phi(s, a) = d ln pi / d theta, shape (len(theta),). Returns an internal buffer.
+
+        ``mu`` = mu(z) under the current theta, if the caller has it (saves recomputing it).
+        """
+        u = (a - (self.mean(z) if mu is None else mu)) / self.sigma**2
         np.multiply(u[:, None], z[None, :], out=self._phi_W)
         self._phi_b[...] = u
         return self._phi

@@ -149,14 +149,18 @@ class _FreshBox2DWorld(gym.Wrapper):
 
 
 def make_env(problem: Problem) -> gym.Env:
-    """A fresh, unseeded env for ``problem`` (with gymnasium's TimeLimit at the official limit)."""
+    """A fresh, unseeded env for ``problem`` (with gymnasium's TimeLimit at the official limit).
+
+    gymnasium's PassiveEnvChecker is left out: it only inspects the first calls (the tests check
+    every env's spaces and step results instead) and costs a wrapper call on every step.
+    """
     if problem.family == "bullet":
         with c_output_silenced():
             import pybullet_envs_gymnasium  # noqa: F401  (registers the *BulletEnv-v0 ids)
-            return _QuietFirstReset(gym.make(problem.env_id))
+            return _QuietFirstReset(gym.make(problem.env_id, disable_env_checker=True))
     if problem.env_id.startswith("BipedalWalker"):
-        return _FreshBox2DWorld(gym.make(problem.env_id))
-    return gym.make(problem.env_id)
+        return _FreshBox2DWorld(gym.make(problem.env_id, disable_env_checker=True))
+    return gym.make(problem.env_id, disable_env_checker=True)
 
 
 @dataclass(frozen=True)

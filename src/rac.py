@@ -80,36 +80,39 @@ class StepwiseActorCritic(LinearActorCriticAgent):
     def _begin_episode(self) -> None:
         super()._begin_episode()
         self._episode_states = [self._obs]
-        self._z_pair[0] = self.obs_norm(self._obs)
+        self.obs_norm(self._obs, out=self._z_pair[0])
         decay = self.lr_multiplier()                    # the authors fix it for a whole episode
         self._alpha, self._beta = self.config.alpha * decay, self.config.beta * decay
 
     def train(self, n_samples: int) -> None:
         """Run n_samples env steps, each followed by one critic and one actor update."""
         cfg, policy, critic, z_pair, g = self.config, self.policy, self.critic, self._z_pair, self._g
+        z_s, z_next, critic_step = z_pair[0], z_pair[1], self._critic_step
+        mask_terminal, loss_scale, gamma = cfg.terminal_mask, cfg.critic_loss_scale, cfg.gamma
+        identity_reward = self.reward_processor.is_identity
         for _ in range(n_samples):
             if self._obs is None:
                 self._begin_episode()
-            a = policy.sample(z_pair[0], self.rng)
+            a, mu = policy.sample_with_mean(z_s, self.rng)
             next_obs, reward, terminated, truncated, _ = self.env.step(self.clip_action(a))
             self._episode_return += reward
-            r = reward if self.reward_processor.is_identity else self.reward_processor(reward, next_obs)
-            z_pair[1] = self.obs_norm(next_obs)
+            r = float(reward if identity_reward else self.reward_processor(reward, next_obs))
+            self.obs_norm(next_obs, out=z_next)
             v_s, v_next = critic.values_and_grad(z_pair)
-            delta = td_error(r, v_s, v_next, cfg.gamma, terminated and cfg.terminal_mask)  # Eq. 3
-            np.multiply(critic.grad, cfg.critic_loss_scale * delta, out=self._critic_step)
-            self.critic_optimizer.step(critic.params, self._critic_step, self._alpha)     # Eq. 4
-            np.multiply(policy.compatible_features(z_pair[0], a), delta, out=g)           # g_t
-            self.actor_rule.step(policy.theta, g, self._beta)                            # Eq. 5 / 17-19
+            delta = td_error(r, v_s, v_next, gamma, terminated and mask_terminal)       # Eq. 3
+            np.multiply(critic.grad, loss_scale * delta, out=critic_step)
+            self.critic_optimizer.step(critic.params, critic_step, self._alpha)       # Eq. 4
+            np.multiply(policy.compatible_features(z_s, a, mu), delta, out=g)         # g_t
+            self.actor_rule.step(policy.theta, g, self._beta)                        # Eq. 5 / 17-19
             self.samples += 1
             if terminated or truncated:
                 self.obs_norm.update(np.asarray(self._episode_states))
-                self.actor_rule.end_episode(policy.theta, self._beta)                    # Alg. 1 l. 19
+                self.actor_rule.end_episode(policy.theta, self._beta)                # Alg. 1 l. 19
                 self._end_episode()
             else:
                 self._obs = next_obs
                 self._episode_states.append(next_obs)
-                z_pair[0] = z_pair[1]
+                z_s[...] = z_next
 
 
 def make_rac(env: gym.Env, config: RACConfig, rng: np.random.Generator, env_seed: int,

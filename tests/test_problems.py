@@ -30,6 +30,22 @@ def test_env_builds_with_expected_spaces(name):
     env.close()
 
 
+@pytest.mark.parametrize("name", sorted(EXPECTED_IDS))
+def test_env_passes_gymnasiums_passive_checks(name, recwarn):
+    """make_env leaves gymnasium's PassiveEnvChecker out (a per-step cost); its checks are made here."""
+    from gymnasium.utils.passive_env_checker import (check_action_space, check_observation_space,
+                                                     env_reset_passive_checker, env_step_passive_checker)
+    env = make_env(get_problem(name))
+    check_observation_space(env.observation_space)
+    check_action_space(env.action_space)
+    env_reset_passive_checker(env, seed=0)
+    for _ in range(3):
+        env_step_passive_checker(env, env.action_space.sample())
+    env.close()
+    assert not [w for w in recwarn.list if "passive_env_checker" in str(w.filename)], \
+        [str(w.message) for w in recwarn.list]
+
+
 def test_unknown_problem_lists_valid_names():
     with pytest.raises(ChoiceError) as err:
         get_problem("cartpole")

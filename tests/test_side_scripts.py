@@ -25,3 +25,16 @@ def test_benchmark_reports_ratios(tmp_path):
                            "--repeats", "1", "--out", str(out)]) == 0
     rows = [line for line in out.read_text().splitlines() if line.startswith("| mountain_car")]
     assert len(rows) == 2 and "x |" in rows[1]                    # PPO-Linear's ratio to SB3
+
+
+def test_benchmark_projection_hand_computed(monkeypatch):
+    import benchmark
+    monkeypatch.setattr(benchmark, "test_steps_per_run", lambda problem: 2_500_000)
+    raw = {"p": 10_000.0}
+    rates = {("p", a): 5_000.0 for a in benchmark.ALGOS}
+    eval_rates = {("p", a): 20_000.0 for a in benchmark.ALGOS}
+    cost = benchmark.projected_core_hours(rates, eval_rates, raw)
+    # 4 algorithms x 30 seeds: 5M / 10k s, 5M / 5k s and 2.5M / 20k s per run
+    assert cost["floor"] == pytest.approx(120 * 500 / 3600)
+    assert cost["training"] == pytest.approx(120 * 1000 / 3600)
+    assert cost["tests"] == pytest.approx(120 * 125 / 3600)
