@@ -1,4 +1,6 @@
 """The experiment scripts outside the main job still run end to end (tiny budgets; the real runs take minutes)."""
+import pytest
+
 import authors_switches
 import peer_check_sb3
 
