@@ -39,8 +39,8 @@ PROFILES: dict[str, Profile] = {
                 "2k samples, a 1-episode test every 1k, seed 0, paper preset: seconds per run, plumbing only"),
         Profile("quick", 150_000, 10_000, 5, (0, 1, 2), ALL_ALGORITHMS, ("paper",),
                 "150k samples, a 5-episode test every 10k, seeds 0-2, paper preset: the default of ./run_all.sh"),
-        Profile("medium", 160_000, 10_000, 5, tuple(range(5)), ALL_ALGORITHMS, ("paper", "authors"),
-                "160k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 1.6 h on 2 cores"),
+        Profile("medium", 170_000, 10_000, 5, tuple(range(5)), ALL_ALGORITHMS, ("paper", "authors"),
+                "170k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 1.8 h on 2 cores"),
         Profile("paper", 5_000_000, 10_000, 5, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
                 "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
     )
