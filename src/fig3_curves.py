@@ -6,6 +6,10 @@ best policy learned so far", Sec. V-C) as a thin dotted second variant; the pape
 value as a marker at 5M samples when the x-range reaches it. Reads data/ only.
 
     python src/fig3_curves.py                     # paper/figures/fig3.png and fig3.pdf
+    python src/fig3_curves.py --profile quick     # only one profile's runs
+
+Without --profile each (problem, algorithm, preset) is drawn from its longest runs only (the largest
+profile present), so that one panel does not mix budgets.
 """
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ import numpy as np
 from scipy import stats
 
 from results import (ALGORITHM_NAMES, add_data_arguments, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
-                     load_runs_reporting, no_runs_message, read_paper_table2)
+                     largest_groups, load_runs_reporting, no_runs_message, read_paper_table2)
 
 COLOURS = {"pdrac": "tab:red", "rac": "tab:blue", "ars": "tab:green", "ppo_linear": "tab:purple"}
 PRESET_STYLES = {"paper": "-", "authors": "--"}
@@ -76,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "figures")
     args = parser.parse_args(argv)
     runs = load_runs_reporting(args.data, args.profile)
-    groups = group_runs(runs)
+    groups = largest_groups(group_runs(runs))
     if not groups:
         print(no_runs_message(args.data, args.profile), file=sys.stderr)
         return 1
@@ -86,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     args.out_dir.mkdir(parents=True, exist_ok=True)
     for ext in ("png", "pdf"):
         fig.savefig(args.out_dir / f"fig3.{ext}", dpi=120, metadata={"CreationDate": None} if ext == "pdf" else None)
-    print(f"wrote {args.out_dir / 'fig3.png'} and .pdf ({len(runs)} runs)")
+    print(f"wrote {args.out_dir / 'fig3.png'} and .pdf ({sum(len(g) for g in groups.values())} runs: "
+          f"{describe_groups(groups)})")
     return 0
 
 

@@ -121,6 +121,8 @@ def build(runs) -> str:
               _include(PAPER_DIR / "tables" / "authors_switches_ip.md", "run python src/authors_switches.py"),
               "## Peer check: PPO-Linear against stable-baselines3", "",
               _include(PAPER_DIR / "tables" / "peer_check_sb3.md", "run python src/peer_check_sb3.py"),
+              "## Performance: throughput against the env and stable-baselines3", "",
+              _include(PAPER_DIR / "tables" / "benchmark.md", "run ./run_all.sh benchmark"),
               "## Errata", "",
               "Every inconsistency in the paper and every difference between the paper, the authors' code and this "
               "artifact: [errata.md](errata.md).", ""]

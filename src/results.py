@@ -133,6 +133,16 @@ def read_paper_table2(path: Path = DATA / "paper" / "table2_final_performance.cs
         return {(r["algorithm"], r["problem"]): (float(r["mean"]), float(r["std"])) for r in rows}
 
 
+def largest_groups(groups: dict) -> dict:
+    """Per (problem, algorithm, preset) only the group with the most samples per run (then the most runs)."""
+    best: dict[tuple, tuple] = {}
+    for key, group in groups.items():
+        cell, size = key[:3], (key[4], len(group))
+        if cell not in best or size > best[cell][1]:
+            best[cell] = (key, size)
+    return {key: groups[key] for key, _ in sorted(best.values())}
+
+
 def describe_groups(groups: dict) -> str:
     """A one-line label of what the data is: profiles, seeds and samples per run."""
     parts = sorted({f"profile {k[3]} ({len(g)} seeds, {g[0].steps:,} samples per run)" for k, g in groups.items()})

@@ -133,6 +133,29 @@ def caption(groups: dict) -> str:
             + ". The paper's column is its Table II at 5M samples, for orientation only.")
 
 
+def paper_layout(groups: dict, paper: dict, profile: str, steps: int) -> list[str]:
+    """Table II as the paper prints it (algorithms x problems) for one (profile, samples): per cell the
+    mean ± std over runs of the `paper` preset, of the `authors` preset marked (a), and the paper's value."""
+    lines = [f"### In the paper's layout: profile {profile}, {steps:,} samples per run", "",
+             "Per cell: `paper` preset; `authors` preset (a); the paper's Table II at 5M samples. Mean ± std over "
+             "runs (runs per cell in the table above).", "",
+             "| algorithm | " + " | ".join(PROBLEM_NAMES.values()) + " |", "|---|" + "---|" * len(PROBLEM_NAMES)]
+    for algo, name in ALGORITHM_NAMES.items():
+        cells = []
+        for problem in PROBLEM_NAMES:
+            parts = []
+            for preset, mark in (("paper", ""), ("authors", " (a)")):
+                group = groups.get((problem, algo, preset, profile, steps))
+                if group:
+                    s = cell_stats([r.final_performance for r in group])
+                    parts.append(f"{s['mean']:.1f} ± {_fmt(s['std'], 1)}{mark}")
+            ref = paper.get((algo, problem))
+            parts.append(f"paper {ref[0]:.1f} ± {ref[1]:.1f}" if ref else "paper -")
+            cells.append(" <br>".join(parts))
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def build(groups: dict, paper: dict) -> tuple[str, str]:
     """(markdown, latex) of Table II for the given groups."""
     md = ["# Table II: final performance (mean of the last 100 test episodes)", "", caption(groups), ""]
@@ -152,6 +175,9 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
         tex.append(f"{PROBLEM_NAMES.get(problem, problem)} & {ALGORITHM_NAMES.get(algo, algo)} & {preset} & {profile} & "
                    f"{s['n']} & ${_fmt(s['mean'])} \\pm {_fmt(s['std'])}$ & {_fmt(s['iqm'])} & {ref_tex} \\\\")
     tex += [r"\hline", r"\end{tabular}"]
+    md.append("")
+    for profile, steps in sorted({k[3:] for k in groups}, key=lambda k: (k[1], k[0])):
+        md += paper_layout(groups, paper, profile, steps)
     for preset, profile, steps in sorted({k[2:] for k in groups}):
         tests = comparisons(groups, preset, profile, steps)
         md += ["", f"## PD-RAC against each competitor: preset {preset}, profile {profile}, {steps:,} samples", "",

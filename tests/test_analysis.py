@@ -150,3 +150,19 @@ def test_a_run_found_twice_counts_once(tmp_path):
         (folder / "run.json").write_text(json.dumps(meta))
     runs, problems = load_runs(tmp_path)
     assert len(runs) == 1 and not problems
+
+
+def test_paper_layout_cells_and_largest_groups(tmp_path):
+    data = tmp_path / "data"
+    for seed, final in enumerate((10.0, 20.0)):
+        write_run(data, "mountain_car", "pdrac", seed, final, profile="short", steps=10_000)
+        write_run(data, "mountain_car", "pdrac", seed, 3 * final, preset="authors", profile="short", steps=10_000)
+    write_run(data, "mountain_car", "pdrac", 0, 50.0, profile="long", steps=40_000)
+    groups = group_runs(load_runs(data)[0])
+    layout = "\n".join(table2.paper_layout(groups, {("pdrac", "mountain_car"): (92.79, 0.07)}, "short", 10_000))
+    row = next(line for line in layout.splitlines() if line.startswith("| PD-RAC"))
+    # mean ± std (ddof 1) of 10, 20 and of 30, 60, then the paper's value; the 40k run is another profile
+    assert "15.0 ± 7.1 <br>45.0 ± 21.2 (a) <br>paper 92.8 ± 0.1" in row
+    from results import largest_groups
+    largest = largest_groups(groups)
+    assert {k[2:] for k in largest} == {("paper", "long", 40_000), ("authors", "short", 10_000)}
