@@ -100,8 +100,14 @@ def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=No
 
 
 # ----------------------------------------------------------------------------- backends
+ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+"""One BLAS thread per worker: a run's matrices are small, and one run per core is the parallelism."""
+
+
 def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
                code_state):
+    for name, value in ONE_THREAD.items():       # read by the spawned workers when they import numpy
+        os.environ.setdefault(name, value)
     context = multiprocessing.get_context("spawn")
     manager = context.Manager()
     queue = manager.Queue()
@@ -162,8 +168,7 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
         ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, _temp_dir=temp)
     try:
         src = str(Path(__file__).resolve().parent)
-        env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), "OPENBLAS_NUM_THREADS": "1",
-                    "OMP_NUM_THREADS": "1"}
+        env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), **ONE_THREAD}
         remote = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(compute)
         refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every): spec for spec in due}
         pending = list(refs)
