@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import multiprocessing
+import os
 import platform
 import resource
 import sys
@@ -26,6 +27,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+
+from sweep import ONE_THREAD
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 ALGOS = ("pdrac", "rac", "ars", "ppo_linear")
@@ -87,6 +90,94 @@ def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
     return steps / (time.perf_counter() - start), _peak_mb()
 
 
+def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tuple[str, float]]:
+    """Microseconds of each piece of one RAC / PD-RAC learner step (timeit, best of 5), paper preset.
+
+    The pieces are the calls rac.StepwiseActorCritic.train makes per sample, on random inputs of the
+    problem's dimensions; their sum is the learner's share of a training step (the env excluded).
+    """
+    import timeit
+
+    from critic import MLPCritic
+    from optim import PlainStep
+    from pdrac import PeriodicPrimalDualRule
+    from policy import LinearGaussianPolicy, ObservationNormaliser
+
+    rng = np.random.default_rng(0)
+    policy, critic = LinearGaussianPolicy(obs_dim, act_dim, 1.0, rng), MLPCritic(obs_dim, rng)
+    obs_norm, z_pair, state = ObservationNormaliser(obs_dim), rng.uniform(-1, 1, (2, obs_dim)), rng.standard_normal(obs_dim)
+    low, high = -np.ones(act_dim), np.ones(act_dim)
+    a, mu = policy.sample_with_mean(z_pair[0], rng)
+    critic_step, critic_opt = np.zeros_like(critic.params), PlainStep(critic.params.size)
+    g, rule = np.zeros_like(policy.theta), PeriodicPrimalDualRule(0.95, 5, policy.theta)
+    pieces = [
+        ("a drawn from pi_theta, Eq. 22", lambda: policy.sample_with_mean(z_pair[0], rng)),
+        ("clip a to the action bounds", lambda: np.minimum(np.maximum(a, low), high)),
+        ("z(s') = clip((s' - m) / sd)", lambda: obs_norm(state, out=z_pair[1])),
+        ("critic V(s), V(s') and dV(s)/dv, Fig. 2", lambda: critic.values_and_grad(z_pair)),
+        ("  of which dV/dW2 = h1 d2^T (64 x 64)", lambda: np.multiply(critic._h1_0_col, critic._gb2_row, out=critic._gW2)),
+        ("critic step, Eq. 4 (delta dV, alpha x, +=)",
+         lambda: (np.multiply(critic.grad, 0.1, out=critic_step), critic_opt.step(critic.params, critic_step, 3e-4))),
+        ("g = delta Phi(s, a)", lambda: np.multiply(policy.compatible_features(z_pair[0], a, mu), 0.1, out=g)),
+        ("actor rule, Eqs. 18-19", lambda: rule.step(policy.theta, g, 3e-5)),
+    ]
+    return [(name, min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e6) for name, fn in pieces]
+
+
+def batched_critic_estimate(obs_dim: int, batch: int, number: int = 2000) -> float:
+    """Microseconds per seed-step of the critic's forward, backward and step if ``batch`` seeds ran in
+    lockstep on stacked arrays (an estimate of what batching runs would buy; not used for training)."""
+    import timeit
+
+    rng, hidden = np.random.default_rng(0), 64
+    W1, b1 = rng.standard_normal((batch, obs_dim, hidden)), rng.standard_normal((batch, 1, hidden))
+    W2, b2 = rng.standard_normal((batch, hidden, hidden)), rng.standard_normal((batch, 1, hidden))
+    w3, z_pair = rng.standard_normal((batch, hidden, 1)), rng.standard_normal((batch, 2, obs_dim))
+    h1, h2, v = np.empty((batch, 2, hidden)), np.empty((batch, 2, hidden)), np.empty((batch, 2, 1))
+    gW1, gW2 = np.empty((batch, obs_dim, hidden)), np.empty((batch, hidden, hidden))
+    t, d1, d2, t1 = (np.empty((batch, hidden)) for _ in range(4))
+    n_params = obs_dim * hidden + hidden * hidden + 3 * hidden + 1
+    params, grad, step = (rng.standard_normal((batch, n_params)) for _ in range(3))
+    delta = rng.standard_normal((batch, 1))
+
+    def critic_pass():
+        np.matmul(z_pair, W1, out=h1); np.add(h1, b1, out=h1); np.tanh(h1, out=h1)
+        np.matmul(h1, W2, out=h2); np.add(h2, b2, out=h2); np.tanh(h2, out=h2)
+        np.matmul(h2, w3, out=v)
+        np.multiply(h2[:, 0], h2[:, 0], out=t); np.subtract(1.0, t, out=t); np.multiply(w3[:, :, 0], t, out=d2)
+        np.multiply(h1[:, 0, :, None], d2[:, None, :], out=gW2)
+        np.matmul(W2, d2[:, :, None], out=t1[:, :, None])
+        np.multiply(h1[:, 0], h1[:, 0], out=t); np.subtract(1.0, t, out=t); np.multiply(t1, t, out=d1)
+        np.multiply(z_pair[:, 0, :, None], d1[:, None, :], out=gW1)
+        np.multiply(grad, delta, out=step); np.multiply(step, 3e-4, out=step); params.__iadd__(step)
+
+    return min(timeit.repeat(critic_pass, number=number, repeat=5)) / number * 1e6 / batch
+
+
+def breakdown_section() -> list[str]:
+    """Where the learner's microseconds go, for the smallest and the largest problem."""
+    shapes = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
+    rows = {name: learner_breakdown(*dims) for name, dims in shapes.items()}
+    lines = ["", "## Where a RAC / PD-RAC learner step spends its time", "",
+             "Each call of the per-sample loop (rac.py) timed alone with timeit (best of 5), in µs. The critic's "
+             "forward/backward pass is 20 numpy calls and each other piece 2-4; at these sizes most of a call is "
+             "numpy's fixed per-call cost (about 1 µs here), not arithmetic. Only the 64 x 64 outer product and "
+             "the passes over the 4,500-5,800 critic parameters are arithmetic-bound. Any further gain needs "
+             "fewer calls per sample: several seeds per call (below) or a compiled kernel.", "",
+             "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
+    for i, (piece, _) in enumerate(next(iter(rows.values()))):
+        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.1f}" for n in shapes) + " |")
+    totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in shapes]
+    lines.append("| **sum** | " + " | ".join(f"**{t:.1f}**" for t in totals) + " |")
+    lines += ["", "What running B seeds in lockstep on stacked arrays would cost per seed-step for the critic's "
+                  "forward, backward and step (an estimate from a stand-alone kernel; not implemented):", "",
+              "| B | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
+    for batch in (1, 5, 10):
+        lines.append(f"| {batch} | " + " | ".join(f"{batched_critic_estimate(dims[0], batch):.1f}"
+                                                   for dims in shapes.values()) + " |")
+    return lines
+
+
 def _in_fresh_process(function, *args) -> tuple:
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         return pool.submit(function, *args).result()
@@ -128,6 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=20_000, help="samples per measurement")
     parser.add_argument("--repeats", type=int, default=3, help="repeats; medians are reported")
     parser.add_argument("--no-sb3", action="store_true", help="skip the stable-baselines3 measurements")
+    parser.add_argument("--no-breakdown", action="store_true", help="skip the per-piece timing of the learner step")
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "benchmark.md")
     args = parser.parse_args(argv)
     problems = [p for p in args.problems.split(",") if p]
@@ -138,6 +230,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.steps < 2048 or args.repeats < 1:
         parser.error("--steps must be >= 2048 and --repeats >= 1")
 
+    for name, value in ONE_THREAD.items():      # as in a sweep: one BLAS thread per process, for us and SB3
+        os.environ.setdefault(name, value)
     from tqdm import tqdm
     total = len(problems) * args.repeats * (1 + len(algos) + (0 if args.no_sb3 else 1))
     bar = tqdm(total=total, desc="measurements", file=sys.stderr)
@@ -162,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
             sb3[problem] = float(np.median([m[0] for m in samples["sb3"]]))
     bar.close()
     text = report(args, problems, algos, raw, rates, memory, eval_rates, sb3)
+    if not args.no_breakdown:
+        text += "\n".join(_in_fresh_process(breakdown_section)) + "\n"
     print(text)
     from results import publish
     publish(text, args.out)
