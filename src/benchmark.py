@@ -1,17 +1,18 @@
 """Performance: our training throughput as ratios to raw env stepping and to stable-baselines3, in one run.
 
-For each (problem, algorithm) and repeat, in a fresh process each (so peak memory is that run's):
+For each (problem, algorithm, preset) and repeat, in a fresh process each (so peak memory is that run's),
+with one BLAS thread as in a sweep:
   * raw env steps per second, actions drawn beforehand with numpy (the physical limit);
-  * our training samples per second (tests excluded), and the ratio of the two;
-  * peak resident memory of the process;
+  * our training samples per second (tests excluded), their ratio to raw, the learner's µs per sample;
+  * test-time steps per second (deterministic test episodes, measured separately); peak resident memory;
 and SB3 PPO with a linear actor and a 64-64 critic on the same problem and budget: its samples per
 second and our PPO-Linear's ratio to it. Medians over ``--repeats``. Then the projected core-hours of
-the paper profile (1,440 runs of 5M samples, plus its tests at raw env speed) from the measured
-rates. Prints a table and writes paper/tables/benchmark.md with the machine, versions and date.
-Timings on a shared 2-core machine are noisy: compare the ratios, which are taken in one run.
+the paper profile per preset against the env-stepping floor, and the time of each piece of a RAC /
+PD-RAC learner step. Prints the tables and writes paper/tables/benchmark.md with the machine,
+versions and date. Timings on a shared 2-core machine are noisy: compare the ratios, taken in one run.
 
     python src/benchmark.py                               # ./run_all.sh benchmark
-    python src/benchmark.py --problems inverted_pendulum --algos pdrac,rac --steps 20000 --repeats 1
+    python src/benchmark.py --problems inverted_pendulum --algos pdrac,rac --presets paper --repeats 1
 """
 from __future__ import annotations
 
@@ -32,6 +33,8 @@ from sweep import ONE_THREAD
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 ALGOS = ("pdrac", "rac", "ars", "ppo_linear")
+AUTHORS_MEASURED = ("pdrac", "rac")
+"""Algorithms measured under the authors preset too (issue 6: RAC and PD-RAC under both presets)."""
 PROBLEMS = ("bipedal_walker", "lunar_lander", "mountain_car", "inverted_pendulum", "inverted_double_pendulum",
             "inverted_pendulum_swingup")
 
@@ -215,7 +218,9 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--problems", default=",".join(PROBLEMS), help="comma-separated problems")
     parser.add_argument("--algos", default=",".join(ALGOS), help="comma-separated algorithms")
-    parser.add_argument("--preset", default="paper", choices=("paper", "authors"))
+    parser.add_argument("--presets", default="paper,authors",
+                        help="comma-separated presets; the authors preset is measured for the step-wise methods "
+                             f"({', '.join(AUTHORS_MEASURED)}), whose per-sample work it changes (Adam, windowed rule)")
     parser.add_argument("--steps", type=int, default=20_000, help="samples per measurement")
     parser.add_argument("--repeats", type=int, default=3, help="repeats; medians are reported")
     parser.add_argument("--no-sb3", action="store_true", help="skip the stable-baselines3 measurements")
@@ -224,38 +229,43 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     problems = [p for p in args.problems.split(",") if p]
     algos = [a for a in args.algos.split(",") if a]
-    bad = [p for p in problems if p not in PROBLEMS] + [a for a in algos if a not in ALGOS]
-    if bad:
-        parser.error(f"unknown {', '.join(bad)} (problems: {', '.join(PROBLEMS)}; algorithms: {', '.join(ALGOS)})")
+    presets = [p for p in args.presets.split(",") if p]
+    bad = ([p for p in problems if p not in PROBLEMS] + [a for a in algos if a not in ALGOS]
+           + [p for p in presets if p not in ("paper", "authors")])
+    if bad or not presets:
+        parser.error(f"unknown {', '.join(bad) or 'empty --presets'} (problems: {', '.join(PROBLEMS)}; algorithms: "
+                     f"{', '.join(ALGOS)}; presets: paper, authors)")
+    variants = [(a, p) for p in presets for a in algos if p == "paper" or a in AUTHORS_MEASURED]
     if args.steps < 2048 or args.repeats < 1:
         parser.error("--steps must be >= 2048 and --repeats >= 1")
 
     for name, value in ONE_THREAD.items():      # as in a sweep: one BLAS thread per process, for us and SB3
         os.environ.setdefault(name, value)
     from tqdm import tqdm
-    total = len(problems) * args.repeats * (1 + len(algos) + (0 if args.no_sb3 else 1))
+    total = len(problems) * args.repeats * (1 + len(variants) + (0 if args.no_sb3 else 1))
     bar = tqdm(total=total, desc="measurements", file=sys.stderr)
     raw, rates, memory, eval_rates, sb3 = {}, {}, {}, {}, {}
     for problem in problems:
-        samples = {"raw": [], "sb3": [], **{a: [] for a in algos}}
+        samples = {"raw": [], "sb3": [], **{v: [] for v in variants}}
         for _ in range(args.repeats):        # interleaved, so that a noisy minute hits every measurement alike
             samples["raw"].append(_in_fresh_process(measure_raw, problem, args.steps))
             bar.update()
-            for algo in algos:
-                samples[algo].append(_in_fresh_process(measure_training, problem, algo, args.preset, args.steps))
+            for algo, preset in variants:
+                samples[(algo, preset)].append(_in_fresh_process(measure_training, problem, algo, preset, args.steps))
                 bar.update()
             if not args.no_sb3:
                 samples["sb3"].append(_in_fresh_process(measure_sb3, problem, args.steps))
                 bar.update()
         raw[problem] = float(np.median([m[0] for m in samples["raw"]]))
-        for algo in algos:
-            rates[(problem, algo)] = float(np.median([m[0] for m in samples[algo]]))
-            memory[(problem, algo)] = float(max(m[1] for m in samples[algo]))
-            eval_rates[(problem, algo)] = float(np.median([m[2] for m in samples[algo]]))
+        for algo, preset in variants:
+            key, measured = (problem, algo, preset), samples[(algo, preset)]
+            rates[key] = float(np.median([m[0] for m in measured]))
+            memory[key] = float(max(m[1] for m in measured))
+            eval_rates[key] = float(np.median([m[2] for m in measured]))
         if samples["sb3"]:
             sb3[problem] = float(np.median([m[0] for m in samples["sb3"]]))
     bar.close()
-    text = report(args, problems, algos, raw, rates, memory, eval_rates, sb3)
+    text = report(args, problems, variants, raw, rates, memory, eval_rates, sb3)
     if not args.no_breakdown:
         text += "\n".join(_in_fresh_process(breakdown_section)) + "\n"
     print(text)
@@ -268,8 +278,8 @@ TARGETS = {"pdrac": 0.5, "rac": 0.5, "ars": 0.8}
 """Issue 6's throughput targets as a fraction of raw env stepping (PPO-Linear's is 5x SB3 instead)."""
 
 
-def report(args, problems, algos, raw, rates, memory, eval_rates, sb3) -> str:
-    """The markdown table of paper/tables/benchmark.md."""
+def report(args, problems, variants, raw, rates, memory, eval_rates, sb3) -> str:
+    """The markdown of paper/tables/benchmark.md."""
     from importlib.metadata import version
 
     from experiment import package_versions
@@ -280,40 +290,51 @@ def report(args, problems, algos, raw, rates, memory, eval_rates, sb3) -> str:
         cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                     if line.startswith("model name")), cpu)
     lines = ["# Benchmark: training throughput against raw env stepping and stable-baselines3", "",
-             f"Generated by `python src/benchmark.py --steps {args.steps} --repeats {args.repeats} --preset {args.preset}` "
-             f"on {dt.date.today().isoformat()}: {cpu}, {multiprocessing.cpu_count()} cores, {platform.platform()}; "
-             f"python {versions['python']}, numpy {versions['numpy']}, gymnasium {versions['gymnasium']}, pybullet "
-             f"{versions['pybullet']}, torch {versions['torch']}, stable-baselines3 {versions['stable_baselines3']}. "
-             f"One fresh process per measurement, medians of {args.repeats} interleaved repeats; {args.steps:,} "
-             "training samples each (tests excluded). *Raw env*: our `make_env` stepped with pre-drawn actions. "
-             "*Learner µs/step*: 1e6/ours − 1e6/raw, the per-step cost of everything that is not the env. "
-             "*Test steps/s*: deterministic test episodes of the trained policy, measured separately. "
-             "Target: ≥ 0.5x raw for RAC and PD-RAC, ≥ 0.8x for ARS, ≥ 5x SB3 for PPO-Linear.", "",
-             "| problem | algorithm | raw env steps/s | our samples/s | ratio to raw | learner µs/step | target | "
-             "test steps/s | peak memory (MB) | SB3 PPO samples/s | ours / SB3 |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"Generated by `python src/benchmark.py --steps {args.steps} --repeats {args.repeats} --presets "
+             f"{args.presets}` on {dt.date.today().isoformat()}: {cpu}, {multiprocessing.cpu_count()} cores, "
+             f"{platform.platform()}; python {versions['python']}, numpy {versions['numpy']}, gymnasium "
+             f"{versions['gymnasium']}, pybullet {versions['pybullet']}, torch {versions['torch']}, stable-baselines3 "
+             f"{versions['stable_baselines3']}. One fresh process per measurement with one BLAS thread, medians of "
+             f"{args.repeats} interleaved repeats; {args.steps:,} training samples each (tests excluded). *Raw env*: "
+             "our `make_env` stepped with pre-drawn actions. *Learner µs/step*: 1e6/ours − 1e6/raw, the per-step cost "
+             "of everything that is not the env. *Test steps/s*: deterministic test episodes of the trained policy, "
+             "measured separately. Targets: ≥ 0.5x raw for RAC and PD-RAC, ≥ 0.8x for ARS, ≥ 5x SB3 for PPO-Linear.",
+             "", "| problem | algorithm | preset | raw env steps/s | our samples/s | ratio to raw | learner µs/step | "
+             "target | test steps/s | peak memory (MB) | SB3 PPO samples/s | ours / SB3 |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for problem in problems:
-        for algo in algos:
-            rate, ratio = rates[(problem, algo)], rates[(problem, algo)] / raw[problem]
-            learner_us = 1e6 / rate - 1e6 / raw[problem]
+        for algo, preset in variants:
+            key = (problem, algo, preset)
+            rate, ratio = rates[key], rates[key] / raw[problem]
             if algo == "ppo_linear":
                 versus = f"{sb3[problem]:,.0f} | {rate / sb3[problem]:.1f}x" if problem in sb3 else " | "
                 met = ("met" if rate / sb3[problem] >= 5 else "**not met**") if problem in sb3 else ""
             else:
                 versus, met = " | ", "met" if ratio >= TARGETS[algo] else "**not met**"
-            lines.append(f"| {problem} | {algo} | {raw[problem]:,.0f} | {rate:,.0f} | {ratio:.2f} | {learner_us:,.0f} | "
-                         f"{met} | {eval_rates[(problem, algo)]:,.0f} | {memory[(problem, algo)]:.0f} | {versus} |")
-    if set(problems) == set(PROBLEMS) and set(algos) == set(ALGOS):
-        cost = projected_core_hours(rates, eval_rates, raw)
-        total = cost["training"] + cost["tests"]
-        lines += ["", "Projected cost of one preset of the paper profile (the paper's protocol: 720 runs of 5M samples, "
-                      "a 5-episode test every 10k) at these rates, in core-hours:", "",
-                  "| env-stepping floor (5M raw steps per run) | training | tests (upper bound: full-length episodes) "
-                  "| total | total / floor | target (2x floor) |", "|---|---|---|---|---|---|",
-                  f"| {cost['floor']:,.0f} | {cost['training']:,.0f} | {cost['tests']:,.0f} | {total:,.0f} | "
-                  f"{total / cost['floor']:.1f}x | {'met' if total <= 2 * cost['floor'] else '**not met**'} |", "",
-                  f"Our `paper` profile runs both presets: about {2 * total:,.0f} core-hours "
-                  f"({2 * total / 32:,.0f} h on a 32-core machine)."]
+            lines.append(f"| {problem} | {algo} | {preset} | {raw[problem]:,.0f} | {rate:,.0f} | {ratio:.2f} | "
+                         f"{1e6 / rate - 1e6 / raw[problem]:,.0f} | {met} | {eval_rates[key]:,.0f} | "
+                         f"{memory[key]:.0f} | {versus} |")
+    algos = {a for a, _ in variants}
+    if set(problems) == set(PROBLEMS) and algos == set(ALGOS):
+        lines += ["", "Projected cost of the paper profile (per preset: the paper's protocol, 720 runs of 5M samples "
+                      "and a 5-episode test every 10k) at these rates, in core-hours (the authors preset at the "
+                      "paper preset's rates where it was not measured):", "",
+                  "| preset | env-stepping floor (5M raw steps per run) | training | tests (upper bound: full-length "
+                  "episodes) | total | total / floor | target (2x floor) |", "|---|---|---|---|---|---|---|"]
+        totals = []
+        for preset in sorted({p for _, p in variants}, key=("paper", "authors").index):
+            pick = {(problem, algo): (problem, algo, preset) if (problem, algo, preset) in rates
+                    else (problem, algo, "paper") for problem in problems for algo in ALGOS}
+            cost = projected_core_hours({k: rates[v] for k, v in pick.items()},
+                                        {k: eval_rates[v] for k, v in pick.items()}, raw)
+            total = cost["training"] + cost["tests"]
+            totals.append(total)
+            lines.append(f"| {preset} | {cost['floor']:,.0f} | {cost['training']:,.0f} | {cost['tests']:,.0f} | "
+                         f"{total:,.0f} | {total / cost['floor']:.1f}x | "
+                         f"{'met' if total <= 2 * cost['floor'] else '**not met**'} |")
+        both = sum(totals) if len(totals) == 2 else 2 * totals[0]
+        lines += ["", f"Our `paper` profile runs both presets: about {both:,.0f} core-hours, {both / 32:,.0f} h on a "
+                      "32-core machine."]
     return "\n".join(lines) + "\n"
 
 

@@ -26,7 +26,8 @@ def test_benchmark_reports_ratios(tmp_path):
     assert benchmark.main(["--problems", "mountain_car", "--algos", "rac,ppo_linear", "--steps", "2048",
                            "--repeats", "1", "--out", str(out)]) == 0
     rows = [line for line in out.read_text().splitlines() if line.startswith("| mountain_car")]
-    assert len(rows) == 2 and "x |" in rows[1]                    # PPO-Linear's ratio to SB3
+    assert [row.split(" | ")[1:3] for row in rows] == [["rac", "paper"], ["ppo_linear", "paper"], ["rac", "authors"]]
+    assert "x |" in rows[1]                                       # PPO-Linear's ratio to SB3
     assert "## Where a RAC / PD-RAC learner step spends its time" in out.read_text()
     assert "| **sum** |" in out.read_text()
 
