@@ -17,6 +17,10 @@ max(1 - samples/total, 0), fixed at each episode start), ``terminal_mask=False``
 
 PD-RAC (pdrac.py) is this same loop with another actor rule: that is how "with rho = 1 PD-RAC is
 RAC" becomes a statement the tests can check on real trajectories.
+
+The loop is the hot path of a sweep, so it allocates nothing per sample (every array op writes into a
+buffer) and avoids numpy's slower wrappers; tests/test_hot_loop.py checks that it stays bit-identical
+to a plain, allocating version of the same steps. paper/tables/benchmark.md shows where its time goes.
 """
 from __future__ import annotations
 
