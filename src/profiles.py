@@ -47,14 +47,19 @@ PROFILES: dict[str, Profile] = {
 }
 
 TRAINING_SAMPLES_PER_SECOND = {
-    "bipedal_walker": 1_900, "lunar_lander": 5_000, "mountain_car": 7_700,
-    "inverted_pendulum": 4_500, "inverted_double_pendulum": 4_200, "inverted_pendulum_swingup": 3_800,
+    "bipedal_walker": {"pdrac": 1210, "rac": 1250, "ars": 1910, "ppo_linear": 1480},
+    "lunar_lander": {"pdrac": 4980, "rac": 3070, "ars": 7330, "ppo_linear": 3680},
+    "mountain_car": {"pdrac": 9740, "rac": 9480, "ars": 24950, "ppo_linear": 8420},
+    "inverted_pendulum": {"pdrac": 4080, "rac": 4480, "ars": 8400, "ppo_linear": 4250},
+    "inverted_double_pendulum": {"pdrac": 4360, "rac": 4180, "ars": 6000, "ppo_linear": 4700},
+    "inverted_pendulum_swingup": {"pdrac": 3620, "rac": 3880, "ars": 6220, "ppo_linear": 6190},
 }
-"""Samples per second of one worker, tests included (PD-RAC, paper preset), measured in a 2-worker quick
-sweep on a 2-core machine; only used to project the cost of a sweep. The benchmark (issue 6) measures
-every algorithm properly."""
+"""Samples per second of one sweep worker, tests included, per problem and algorithm: medians over the
+committed medium-profile runs (both presets, two workers on a 2-core VM; samples / (train + test time) from
+their run.json). Only used to project a sweep's cost (``--dry-run``); paper/tables/benchmark.md measures
+throughput properly, on an idle machine."""
 
 
 def projected_core_hours(specs) -> float:
-    """Core-hours a list of RunSpecs should take at TRAINING_SAMPLES_PER_SECOND (5,000/s for other envs)."""
-    return sum(s.steps / TRAINING_SAMPLES_PER_SECOND.get(s.problem, 5_000) for s in specs) / 3600.0
+    """Core-hours a list of RunSpecs should take at TRAINING_SAMPLES_PER_SECOND (5,000/s where unknown)."""
+    return sum(s.steps / TRAINING_SAMPLES_PER_SECOND.get(s.problem, {}).get(s.algo, 5_000) for s in specs) / 3600.0
