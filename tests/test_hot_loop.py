@@ -80,29 +80,9 @@ def plain_train(agent, n_samples: int) -> None:
 
 
 def plain_ars_train(agent: ARS, n_samples: int) -> None:
-    """ARS's rollout loop with np.clip, for comparison with ARS.train."""
-    cfg = agent.config
-    for _ in range(n_samples):
-        if agent._obs is None:
-            agent._begin_rollout()
-        action = np.clip(agent._policy @ agent.stats(agent._obs), agent.action_low, agent.action_high)
-        obs, reward, terminated, truncated, _ = agent.env.step(action)
-        agent.samples += 1
-        agent._length += 1
-        agent._raw_return += reward
-        r = reward if agent.reward_processor.is_identity else agent.reward_processor(reward, obs)
-        agent._score += agent._discount * r
-        agent._discount *= cfg.gamma
-        if cfg.state_stats_update == "every_state":
-            agent.stats.add(obs[None, :])
-            agent.stats.apply()
-        else:
-            agent._visited.append(obs)
-        agent._obs = obs
-        if terminated or truncated:
-            agent.finished_episode_returns.append(float(agent._raw_return))
-        if terminated or truncated or agent._length >= (cfg.rollout_horizon or np.inf):
-            agent._end_rollout()
+    """ARS.train with its action written plainly with np.clip (ARS's only hot-loop change)."""
+    agent._action = lambda policy, obs: np.clip(policy @ agent.stats(obs), agent.action_low, agent.action_high)
+    agent.train(n_samples)
 
 
 def _agent(problem: str, algo: str, preset: str):
