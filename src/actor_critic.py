@@ -16,7 +16,7 @@ import numpy as np
 
 from critic import MLPCritic
 from optim import linear_decay
-from policy import LinearGaussianPolicy, ObservationNormaliser
+from policy import LinearGaussianPolicy, ObservationNormaliser, clip_to_bounds
 from problems import TrainingRewardProcessor, check_choice
 
 LR_SCHEDULES = ("constant", "linear")
@@ -107,8 +107,7 @@ class LinearActorCriticAgent:
         return linear_decay(self.samples, self.total_steps) if self.config.lr_schedule == "linear" else 1.0
 
     def clip_action(self, a: np.ndarray) -> np.ndarray:
-        """a clipped to the action bounds (np.clip's definition, without its per-call overhead)."""
-        return np.minimum(np.maximum(a, self.action_low), self.action_high)
+        return clip_to_bounds(a, self.action_low, self.action_high)
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         """The test-time action: the policy mean, clipped to the action bounds."""

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from policy import clip_to_bounds
 from problems import TrainingRewardProcessor, check_choice
 
 REWARD_STD_OVER = ("selected", "all")
@@ -177,8 +178,8 @@ class ARS:
             self._new_iteration()
 
     def _action(self, policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
-        """clip(policy z(s)) to the action bounds (np.clip's definition, without its per-call overhead)."""
-        return np.minimum(np.maximum(policy @ self.stats(obs), self.action_low), self.action_high)
+        """clip(policy z(s)) to the action bounds."""
+        return clip_to_bounds(policy @ self.stats(obs), self.action_low, self.action_high)
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         return self._action(self.M, obs)

@@ -29,14 +29,17 @@ from pathlib import Path
 
 import numpy as np
 
+from policy import clip_to_bounds
+from problems import PROBLEMS as PROBLEM_SPECS
+from profiles import ALL_ALGORITHMS as ALGOS
 from sweep import ONE_THREAD
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-ALGOS = ("pdrac", "rac", "ars", "ppo_linear")
+PROBLEMS = tuple(PROBLEM_SPECS)
 AUTHORS_MEASURED = ("pdrac", "rac")
 """Algorithms measured under the authors preset too (issue 6: RAC and PD-RAC under both presets)."""
-PROBLEMS = ("bipedal_walker", "lunar_lander", "mountain_car", "inverted_pendulum", "inverted_double_pendulum",
-            "inverted_pendulum_swingup")
+TARGETS = {"pdrac": 0.5, "rac": 0.5, "ars": 0.8}
+"""Issue 6's throughput targets as a fraction of raw env stepping (PPO-Linear's is 5x SB3 instead)."""
 
 
 def _peak_mb() -> float:
@@ -115,7 +118,7 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tu
     g, rule = np.zeros_like(policy.theta), PeriodicPrimalDualRule(0.95, 5, policy.theta)
     pieces = [
         ("a drawn from pi_theta, Eq. 22", lambda: policy.sample_with_mean(z_pair[0], rng)),
-        ("clip a to the action bounds", lambda: np.minimum(np.maximum(a, low), high)),
+        ("clip a to the action bounds", lambda: clip_to_bounds(a, low, high)),
         ("z(s') = clip((s' - m) / sd)", lambda: obs_norm(state, out=z_pair[1])),
         ("critic V(s), V(s') and dV(s)/dv, Fig. 2", lambda: critic.values_and_grad(z_pair)),
         ("  of which dV/dW2 = h1 d2^T (64 x 64)", lambda: np.multiply(critic._h1_0_col, critic._gb2_row, out=critic._gW2)),
@@ -272,10 +275,6 @@ def main(argv: list[str] | None = None) -> int:
     from results import publish
     publish(text, args.out)
     return 0
-
-
-TARGETS = {"pdrac": 0.5, "rac": 0.5, "ars": 0.8}
-"""Issue 6's throughput targets as a fraction of raw env stepping (PPO-Linear's is 5x SB3 instead)."""
 
 
 def report(args, problems, variants, raw, rates, memory, eval_rates, sb3) -> str:

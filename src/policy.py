@@ -15,6 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 
+def clip_to_bounds(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """x clipped to [low, high]: np.clip's definition min(max(x, low), high), without np.clip's
+    per-call Python overhead (about 3 µs in numpy 2.4, a lot for a per-sample call)."""
+    return np.minimum(np.maximum(x, low), high)
+
+
 def normc(rng: np.random.Generator, n_out: int, n_in: int, std: float) -> np.ndarray:
     """A Gaussian (n_out, n_in) matrix whose rows (one per output unit) have L2 norm ``std``."""
     w = rng.standard_normal((n_out, n_in))
