@@ -14,8 +14,9 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from compiled import LEARNERS, linear_policy_action
 from critic import MLPCritic
-from optim import linear_decay
+from optim import RunDiverged, linear_decay
 from policy import LinearGaussianPolicy, ObservationNormaliser, clip_to_bounds
 from problems import TrainingRewardProcessor, check_choice
 
@@ -50,6 +51,8 @@ class LinearActorCriticConfig:
     """Adam's epsilon where Adam is used (Baselines' value as passed by the authors)."""
     lr_schedule: str = "constant"
     """``constant`` (paper) or ``linear``: the authors' decay of every step size to 0 over the run."""
+    learner: str = "compiled"
+    """``compiled`` (compiled.py: one numba call per sample and test step) or ``reference`` (the numpy code)."""
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std",
@@ -59,6 +62,7 @@ class LinearActorCriticConfig:
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
         check_choice("lr_schedule", self.lr_schedule, LR_SCHEDULES)
+        check_choice("learner", self.learner, LEARNERS)
 
 
 class LinearActorCriticAgent:
@@ -81,6 +85,7 @@ class LinearActorCriticAgent:
                                                         config.reward_normalisation)
         self.action_low = env.action_space.low.astype(np.float64)
         self.action_high = env.action_space.high.astype(np.float64)
+        self._test_action = np.zeros(act_dim)
         self.samples = 0
         self.finished_episode_returns: list[float] = []
         """Raw-reward returns of training episodes finished since the caller last cleared it."""
@@ -111,7 +116,19 @@ class LinearActorCriticAgent:
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         """The test-time action: the policy mean, clipped to the action bounds."""
+        if self.config.learner == "compiled":
+            norm, policy = self.obs_norm, self.policy
+            if not linear_policy_action(obs, norm.mean, norm.std, norm.clip, policy.W, policy.b, self.action_low,
+                                        self.action_high, self._test_action):
+                raise RunDiverged.at(self.samples, "test action", self.config)
+            return self._test_action
         return self.clip_action(self.policy.mean(self.obs_norm(obs)))
+
+    def check_finite(self) -> None:
+        """Stop a diverged run (checked once per episode): RunDiverged if a parameter is not finite."""
+        for what, values in (("policy parameters", self.policy.theta), ("critic parameters", self.critic.params)):
+            if not np.isfinite(values).all():
+                raise RunDiverged.at(self.samples, what, self.config)
 
     def parameters(self) -> dict[str, np.ndarray]:
         """Everything needed to rebuild the final policy (and critic), for policy.npz."""

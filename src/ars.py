@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from compiled import LEARNERS, linear_policy_action, welford_add_one, welford_apply
+from optim import RunDiverged
 from policy import clip_to_bounds
 from problems import TrainingRewardProcessor, check_choice
 
@@ -51,6 +53,8 @@ class ARSConfig:
     """Running state statistics applied after each ``iteration`` (Mania et al.) or at ``every_state`` (authors)."""
     reward_normalisation: bool = False
     """Authors' running reward normaliser on training rewards (off in the paper preset)."""
+    learner: str = "compiled"
+    """``compiled`` (compiled.py: the per-step action and state statistics in numba) or ``reference``."""
 
     def __post_init__(self) -> None:
         for name in ("step_size", "noise"):
@@ -69,6 +73,7 @@ class ARSConfig:
             raise ValueError(f"rollout_horizon must be None or an integer >= 1, got {self.rollout_horizon}")
         check_choice("reward_std_over", self.reward_std_over, REWARD_STD_OVER)
         check_choice("state_stats_update", self.state_stats_update, STATE_STATS_UPDATES)
+        check_choice("learner", self.learner, LEARNERS)
 
 
 class RunningStateStats:
@@ -87,15 +92,16 @@ class RunningStateStats:
         batch_mean = states.mean(axis=0)
         delta = batch_mean - self.mean
         total = self.count + n
-        self.mean = self.mean + delta * (n / total)
-        self.m2 = self.m2 + ((states - batch_mean) ** 2).sum(axis=0) + delta**2 * (self.count * n / total)
+        self.mean += delta * (n / total)
+        self.m2 += ((states - batch_mean) ** 2).sum(axis=0)
+        self.m2 += delta**2 * (self.count * n / total)
         self.count = total
 
     def apply(self) -> None:
         """Make the current statistics the ones z(.) uses."""
         if self.count:
-            self.applied_mean = self.mean.copy()
-            self.applied_std = np.sqrt(np.maximum(self.m2 / self.count, 1e-2))
+            self.applied_mean[...] = self.mean
+            np.sqrt(np.maximum(self.m2 / self.count, 1e-2), out=self.applied_std)
 
     def __call__(self, state: np.ndarray) -> np.ndarray:
         return (state - self.applied_mean) / self.applied_std
@@ -112,6 +118,7 @@ class ARS:
         self.reward_processor = TrainingRewardProcessor(normalise=config.reward_normalisation)
         self.action_low = env.action_space.low.astype(np.float64)
         self.action_high = env.action_space.high.astype(np.float64)
+        self._action_buffer, self._no_bias = np.zeros(act_dim), np.zeros(act_dim)
         self.samples = 0
         self.iterations = 0
         self.skipped_updates = 0
@@ -156,8 +163,13 @@ class ARS:
             self._score += self._discount * r
             self._discount *= cfg.gamma
             if cfg.state_stats_update == "every_state":
-                self.stats.add(obs[None, :])
-                self.stats.apply()
+                if cfg.learner == "compiled":
+                    stats = self.stats
+                    stats.count = welford_add_one(obs, stats.mean, stats.m2, stats.count)
+                    welford_apply(stats.mean, stats.m2, stats.count, stats.applied_mean, stats.applied_std)
+                else:
+                    self.stats.add(obs[None, :])
+                    self.stats.apply()
             else:
                 self._visited.append(obs)
             self._obs = obs
@@ -178,8 +190,18 @@ class ARS:
             self._new_iteration()
 
     def _action(self, policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
-        """clip(policy z(s)) to the action bounds."""
-        return clip_to_bounds(policy @ self.stats(obs), self.action_low, self.action_high)
+        """clip(policy z(s)) to the action bounds; RunDiverged if it is not finite."""
+        if self.config.learner == "compiled":
+            stats = self.stats
+            finite = linear_policy_action(obs, stats.applied_mean, stats.applied_std, np.inf, policy, self._no_bias,
+                                          self.action_low, self.action_high, self._action_buffer)
+            action = self._action_buffer
+        else:
+            action = clip_to_bounds(policy @ self.stats(obs), self.action_low, self.action_high)
+            finite = np.isfinite(action).all()
+        if not finite:
+            raise RunDiverged.at(self.samples, "action", self.config)
+        return action
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         return self._action(self.M, obs)

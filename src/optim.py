@@ -16,6 +16,18 @@ from __future__ import annotations
 import numpy as np
 
 OPTIMIZERS = ("sgd", "adam")
+STEP_SIZE_FIELDS = ("alpha", "beta", "step_size", "noise")
+"""Config fields named beside a divergence (those the algorithm has)."""
+
+
+class RunDiverged(ArithmeticError):
+    """A run's action or parameters stopped being finite: the step sizes are too large for the problem."""
+
+    @classmethod
+    def at(cls, samples: int, what: str, config) -> "RunDiverged":
+        sizes = ", ".join(f"{name}={getattr(config, name):g}" for name in STEP_SIZE_FIELDS
+                          if hasattr(config, name))
+        return cls(f"diverged at sample {samples}: non-finite {what} ({sizes})")
 
 
 class PlainStep:

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
-from optim import Adam
+from optim import Adam, RunDiverged
 from policy import log_prob_batch
 from problems import check_choice
 
@@ -139,6 +139,8 @@ class PPOLinear(LinearActorCriticAgent):
             if t == 0:
                 self._decay = self.lr_multiplier()
             a = self.policy.sample(self.obs_norm(self._obs), self.rng)
+            if not np.isfinite(a).all():
+                raise RunDiverged.at(self.samples, "action", self.config)
             next_obs, reward, term, trunc, _ = self.env.step(self.clip_action(a))
             self._episode_return += reward
             self._states[t], self._actions[t], self._next_states[t] = self._obs, a, next_obs
@@ -155,6 +157,7 @@ class PPOLinear(LinearActorCriticAgent):
                 self._learn(self._states, self._actions, self._rewards, self._next_states, self._terminated,
                             self._ended, self._decay)
                 self._t = 0
+                self.check_finite()
 
     def _learn(self, states, actions, rewards, next_states, terminated, ended, decay: float) -> None:
         cfg, policy, critic = self.config, self.policy, self.critic

@@ -29,9 +29,10 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+import compiled
 from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from critic import td_error
-from optim import OPTIMIZERS, make_optimizer
+from optim import OPTIMIZERS, RunDiverged, make_optimizer
 from problems import check_choice
 
 
@@ -80,6 +81,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         self._critic_step = np.zeros_like(self.critic.params)
         self._g = np.zeros_like(self.policy.theta)
         self._z_pair = np.zeros((2, self.policy.obs_dim))
+        self.compiled = compiled.StepwiseState(self) if config.learner == "compiled" else None
 
     def _begin_episode(self) -> None:
         super()._begin_episode()
@@ -89,7 +91,13 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         self._alpha, self._beta = self.config.alpha * decay, self.config.beta * decay
 
     def train(self, n_samples: int) -> None:
-        """Run n_samples env steps, each followed by one critic and one actor update."""
+        """Run n_samples env steps, each followed by one critic and one actor update.
+
+        With ``learner="compiled"`` compiled.train_stepwise runs this same loop; below is the reference.
+        """
+        if self.compiled is not None:
+            compiled.train_stepwise(self, n_samples)
+            return
         cfg, policy, critic, z_pair, g = self.config, self.policy, self.critic, self._z_pair, self._g
         z_s, z_next, critic_step = z_pair[0], z_pair[1], self._critic_step
         mask_terminal, loss_scale, gamma = cfg.terminal_mask, cfg.critic_loss_scale, cfg.gamma
@@ -98,6 +106,8 @@ class StepwiseActorCritic(LinearActorCriticAgent):
             if self._obs is None:
                 self._begin_episode()
             a, mu = policy.sample_with_mean(z_s, self.rng)
+            if not np.isfinite(a).all():
+                raise RunDiverged.at(self.samples, "action", cfg)
             next_obs, reward, terminated, truncated, _ = self.env.step(self.clip_action(a))
             self._episode_return += reward
             r = float(reward if identity_reward else self.reward_processor(reward, next_obs))
@@ -113,6 +123,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
                 self.obs_norm.update(np.asarray(self._episode_states))
                 self.actor_rule.end_episode(policy.theta, self._beta)                # Alg. 1 l. 19
                 self._end_episode()
+                self.check_finite()
             else:
                 self._obs = next_obs
                 self._episode_states.append(next_obs)

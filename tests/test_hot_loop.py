@@ -1,4 +1,5 @@
-"""Issue 6: the fast per-step loop of RAC / PD-RAC / ARS gives bit-identical results to the plain path.
+"""Issue 6: the buffered numpy loop of RAC / PD-RAC / ARS (the reference path, ``learner="reference"``)
+gives bit-identical results to a plain, allocating version of it (the compiled path is tests/test_compiled.py).
 
 The hot loop writes into preallocated buffers, replaces np.clip by min(max(.)), reuses mu(z) and
 converts values to Python floats. None of that may change a single bit: here a plain, allocating,
@@ -86,7 +87,7 @@ def plain_ars_train(agent: ARS, n_samples: int) -> None:
 
 
 def _agent(problem: str, algo: str, preset: str):
-    spec = RunSpec(problem=problem, algo=algo, preset=preset, steps=STEPS)
+    spec = RunSpec(problem=problem, algo=algo, preset=preset, steps=STEPS, overrides={"learner": "reference"})
     seeds = derive_seeds(3)
     return ALGORITHMS[algo][1](make_env(get_problem(problem)), resolve_config(spec),
                                np.random.default_rng(seeds.agent), seeds.train_env, STEPS)

@@ -92,6 +92,18 @@ def test_a_crashing_run_is_recorded_and_the_others_complete(tmp_path):
     assert (run_folder(tmp_path, specs[1]) / "run.json").exists()
 
 
+@pytest.mark.parametrize("problem", ["inverted_pendulum", "lunar_lander"])
+def test_a_diverging_run_stops_with_error_txt_and_the_others_complete(tmp_path, problem):
+    diverging = RunSpec(problem=problem, algo="rac", steps=5000, eval_every=2500, eval_episodes=1,
+                        overrides={"alpha": 1e10, "beta": 1e300})
+    healthy = RunSpec(problem=problem, algo="rac", steps=1000, eval_every=500, eval_episodes=1)
+    outcomes = run_sweep([diverging, healthy], tmp_path, workers=2, show_progress=False)
+    assert [o.status for o in outcomes] == ["failed", "complete"]
+    error = (run_folder(tmp_path, diverging) / "error.txt").read_text()
+    assert "RunDiverged: diverged at sample" in error and "non-finite" in error and "alpha=1e+10, beta=1e+300" in error
+    assert not (run_folder(tmp_path, diverging) / "run.json").exists()
+
+
 def test_the_cli_exits_non_zero_and_names_the_failed_runs(tmp_path, capsys):
     code = main(["--env-id", "crashing_env:CrashingEnv-v0", "--algo", "rac", "--seed", "0", "--steps", "1000",
                  "--eval-every", "500", "--eval-episodes", "1", "--workers", "1", "--quiet", "--out", str(tmp_path)])

@@ -1,0 +1,163 @@
+"""Issue 10: the compiled learner (compiled.py) against the numpy reference it replaces.
+
+The reference path (``learner="reference"``) is the oracle. Both paths compute the same floating-point
+steps, but numpy's BLAS sums in its own order and the compiled code in loop order, so they agree to
+rounding (about 1e-16 per operation), not to the bit. Two checks:
+
+* **Replayed trajectories, all six problems.** The reference agent trains on the real env while its
+  transitions are recorded; the compiled agent then learns from exactly those transitions (same
+  states, rewards, ends; same noise). Parameters and returns must agree to 1e-10 relative after
+  10,000 samples, under both presets, for RAC and PD-RAC with both actor rules.
+* **Closed loop.** Both agents act in their own env. On InvertedPendulum, LunarLander, MountainCar
+  and BipedalWalker the 10,000-sample runs agree to 1e-10 as well.
+
+Where a 1e-16 difference is amplified, the two paths part, as would any two implementations that
+round differently: on InvertedDoublePendulum and InvertedPendulumSwingup pybullet's double-precision
+dynamics (the swinging pendulum is chaotic) multiply it by about 10 every 500 samples in closed
+loop, and on InvertedDoublePendulum under the paper preset the plain-SGD learning itself does so
+even on a replayed trajectory. Those comparisons stop where both paths are still at rounding level
+(SHORTER), and test_the_gap_grows_from_rounding_level shows that the gap starts at 1e-16 and grows,
+which a bug (a gap that is large from the start) would not do.
+"""
+import dataclasses
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
+from problems import PROBLEMS, derive_seeds, get_problem, make_env
+
+STEPS = 10_000
+SHORTER = {("closed", "inverted_double_pendulum"): 1_000, ("closed", "inverted_pendulum_swingup"): 1_000,
+           ("replay", "inverted_double_pendulum", "paper"): 2_000}
+"""Comparisons that stop early (see the module docstring), with their length."""
+CASES = [("rac", "paper", {}), ("rac", "authors", {}), ("pdrac", "paper", {}), ("pdrac", "authors", {}),
+         ("pdrac", "authors", {"window_off_by_one": False})]
+"""(algorithm, preset, overrides): RAC, the periodic rule (paper), the windowed rule with and without
+the authors' off-by-one (authors: Adam, no terminal mask, critic loss scale 2, linear schedule)."""
+
+
+class Recorder(gym.Wrapper):
+    """Records what a real env returns, for ``Replayer``."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.log: list = []
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self.log.append((np.array(obs), info))
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.log.append((np.array(obs), reward, terminated, truncated, info))
+        return obs, reward, terminated, truncated, info
+
+
+class Replayer:
+    """Plays back a Recorder's log whatever actions it is given (the spaces are the real env's)."""
+
+    def __init__(self, recorder: Recorder) -> None:
+        self.observation_space, self.action_space = recorder.observation_space, recorder.action_space
+        self.unwrapped = recorder.unwrapped
+        self._log = iter(recorder.log)
+
+    def reset(self, **kwargs):
+        return next(self._log)
+
+    def step(self, action):
+        assert np.isfinite(action).all()
+        return next(self._log)
+
+
+def _agent(env, problem: str, algo: str, preset: str, learner: str, overrides: dict, steps: int = STEPS):
+    spec = RunSpec(problem=problem, algo=algo, preset=preset, steps=steps, overrides={**overrides, "learner": learner})
+    seeds = derive_seeds(5)
+    return ALGORITHMS[algo][1](env, resolve_config(spec), np.random.default_rng(seeds.agent), seeds.train_env, steps)
+
+
+def assert_same_learning(compiled, reference) -> None:
+    a, b = compiled.parameters(), reference.parameters()
+    assert a.keys() == b.keys()
+    for key in a:
+        scale = float(np.max(np.abs(b[key]))) if np.size(b[key]) else 0.0
+        np.testing.assert_allclose(a[key], b[key], rtol=1e-10, atol=1e-10 * scale, err_msg=key)
+    np.testing.assert_allclose(compiled.finished_episode_returns, reference.finished_episode_returns, rtol=1e-10)
+
+
+@pytest.mark.parametrize("problem", sorted(PROBLEMS))
+@pytest.mark.parametrize("algo,preset,overrides", CASES)
+def test_compiled_learner_equals_the_reference_on_replayed_trajectories(problem, algo, preset, overrides):
+    steps = SHORTER.get(("replay", problem, preset), STEPS)
+    recorder = Recorder(make_env(get_problem(problem)))
+    reference = _agent(recorder, problem, algo, preset, "reference", overrides, steps)
+    reference.train(steps)
+    compiled = _agent(Replayer(recorder), problem, algo, preset, "compiled", overrides, steps)
+    compiled.train(steps // 3)                  # two calls: the state carried between them is exact too
+    compiled.train(steps - steps // 3)
+    assert_same_learning(compiled, reference)
+
+
+@pytest.mark.parametrize("problem", sorted(PROBLEMS))
+@pytest.mark.parametrize("algo,preset,overrides", CASES[:4])
+def test_compiled_learner_equals_the_reference_in_closed_loop(problem, algo, preset, overrides):
+    steps = SHORTER.get(("closed", problem), STEPS)
+    agents = [_agent(make_env(get_problem(problem)), problem, algo, preset, learner, overrides, steps)
+              for learner in ("compiled", "reference")]
+    for agent in agents:
+        agent.train(steps)
+    assert_same_learning(*agents)
+
+
+@pytest.mark.parametrize("mode,problem", [("closed", "inverted_pendulum_swingup"),
+                                          ("replay", "inverted_double_pendulum")])
+def test_the_gap_grows_from_rounding_level(mode, problem):
+    """Why SHORTER stops early: the gap starts at rounding level and grows (a bug's would start large)."""
+    recorder = Recorder(make_env(get_problem(problem)))
+    reference = _agent(recorder, problem, "rac", "paper", "reference", {})
+    reference_thetas = []
+    for _ in range(8):
+        reference.train(1_000)
+        reference_thetas.append(reference.policy.theta.copy())
+    env = Replayer(recorder) if mode == "replay" else make_env(get_problem(problem))
+    compiled = _agent(env, problem, "rac", "paper", "compiled", {})
+    gaps = []
+    for theta in reference_thetas:
+        compiled.train(1_000)
+        gaps.append(np.max(np.abs(compiled.policy.theta - theta)) / np.max(np.abs(theta)))
+    assert gaps[0] < 1e-13 and gaps[-1] > 100 * gaps[0], gaps
+
+
+@pytest.mark.parametrize("algo,preset", [("ars", "paper"), ("ars", "authors")])
+@pytest.mark.parametrize("problem", ["inverted_pendulum", "mountain_car", "lunar_lander"])
+def test_compiled_ars_steps_equal_the_reference(problem, algo, preset):
+    agents = [_agent(make_env(get_problem(problem)), problem, algo, preset, learner, {})
+              for learner in ("compiled", "reference")]
+    for agent in agents:
+        agent.train(STEPS)
+    assert_same_learning(*agents)
+
+
+@pytest.mark.parametrize("algo", ["pdrac", "ppo_linear", "ars"])
+def test_compiled_test_episodes_equal_the_reference(algo):
+    problem = "lunar_lander"
+    agent = _agent(make_env(get_problem(problem)), problem, algo, "paper", "reference", {})
+    agent.train(5_000)
+    returns = {}
+    for learner in ("compiled", "reference"):
+        agent.config = dataclasses.replace(agent.config, learner=learner)    # same policy, the other path
+        returns[learner] = evaluate(agent, make_env(get_problem(problem)), 3, 11)
+    np.testing.assert_allclose(returns["compiled"][0], returns["reference"][0], rtol=1e-10)
+    assert returns["compiled"][1] == returns["reference"][1]
+
+
+@pytest.mark.parametrize("learner", ["compiled", "reference"])
+@pytest.mark.parametrize("problem", ["inverted_pendulum", "lunar_lander"])
+def test_a_diverging_run_stops_with_a_clear_error(problem, learner):
+    from optim import RunDiverged
+
+    agent = _agent(make_env(get_problem(problem)), problem, "rac", "paper", learner, {"alpha": 1e10, "beta": 1e300})
+    with pytest.raises(RunDiverged, match=r"diverged at sample \d+: non-finite .*alpha=1e\+10, beta=1e\+300"):
+        agent.train(STEPS)
