@@ -50,7 +50,10 @@ class LinearActorCriticConfig:
     adam_eps: float = 1e-5
     """Adam's epsilon where Adam is used (Baselines' value as passed by the authors)."""
     lr_schedule: str = "constant"
-    """``constant`` (paper) or ``linear``: the authors' decay of every step size to 0 over the run."""
+    """``constant`` (paper) or ``linear``: the authors' decay of every step size to 0 over ``schedule_horizon``."""
+    schedule_horizon: int | None = None
+    """Samples T of the linear schedule max(1 - t/T, 0): None = the run's own budget; the authors' code
+    decays over its 5,000,000-sample runs, so with T = 5M a shorter run is the first part of theirs."""
     learner: str = "compiled"
     """``compiled`` (compiled.py: one numba call per sample and test step) or ``reference`` (the numpy code)."""
 
@@ -62,6 +65,9 @@ class LinearActorCriticConfig:
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
         check_choice("lr_schedule", self.lr_schedule, LR_SCHEDULES)
+        if self.schedule_horizon is not None and (isinstance(self.schedule_horizon, bool)
+                                                  or self.schedule_horizon < 1):
+            raise ValueError(f"schedule_horizon must be None or an integer >= 1, got {self.schedule_horizon!r}")
         check_choice("learner", self.learner, LEARNERS)
 
 
@@ -108,8 +114,10 @@ class LinearActorCriticAgent:
         self._obs = None
 
     def lr_multiplier(self) -> float:
-        """1, or the authors' linear decay max(1 - samples / total, 0)."""
-        return linear_decay(self.samples, self.total_steps) if self.config.lr_schedule == "linear" else 1.0
+        """1, or the authors' linear decay max(1 - samples / T, 0), T = schedule_horizon or the run's budget."""
+        if self.config.lr_schedule != "linear":
+            return 1.0
+        return linear_decay(self.samples, self.config.schedule_horizon or self.total_steps)
 
     def clip_action(self, a: np.ndarray) -> np.ndarray:
         return clip_to_bounds(a, self.action_low, self.action_high)

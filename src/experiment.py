@@ -30,6 +30,7 @@ from ars import ARSConfig, make_ars
 from pdrac import PDRACConfig, make_pdrac
 from ppo_linear import PPOConfig, make_ppo_linear
 from presets import PRESETS, preset_values
+from policy import FrozenLinearPolicy
 from problems import Problem, check_choice, derive_seeds, get_problem, make_env
 from rac import RACConfig, make_rac
 
@@ -73,6 +74,9 @@ class RunSpec:
     """Test the deterministic policy every this many samples (and at 0 and at the end)."""
     eval_episodes: int = 5
     """Full test episodes per test."""
+    best_retest_episodes: int = 100
+    """At the end, fresh test episodes of the best-so-far policy in an env of its own seed stream
+    (choosing the best test selects on its noise; a re-test does not); 0 = none."""
     profile: str = "custom"
     """Label of the budget (profiles.PROFILES name, or ``custom``)."""
     overrides: dict = field(default_factory=dict)
@@ -85,6 +89,8 @@ class RunSpec:
         for name in ("steps", "eval_every", "eval_episodes"):
             if not getattr(self, name) >= 1:
                 raise ValueError(f"{name} must be a positive integer, got {getattr(self, name)}")
+        if self.best_retest_episodes < 0:
+            raise ValueError(f"best_retest_episodes must be >= 0, got {self.best_retest_episodes}")
         if self.seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {self.seed}")
 
@@ -268,15 +274,30 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
             progress(agent.samples, row)
     train_env.close()
     eval_env.close()
+    start = time.perf_counter()
+    retest = retest_best_policy(book.best_parameters, problem, seeds.retest_env, spec.best_retest_episodes,
+                                agent.config.learner == "compiled")
 
     last, last_best = book.test_returns[-100:], book.best_test_returns[-100:]
     summary = {"final_performance": float(np.mean(last)), "final_performance_best": float(np.mean(last_best)),
-               "final_performance_episodes": len(last), "train_time_s": book.train_time,
-               "eval_time_s": book.eval_time,
+               "final_performance_episodes": len(last), **retest, "train_time_s": book.train_time,
+               "eval_time_s": book.eval_time, "retest_time_s": time.perf_counter() - start,
                "samples_per_second": spec.steps / book.train_time if book.train_time > 0 else float("nan"),
                "resumed_at_samples": book.resumed_at, "seeds": dataclasses.asdict(seeds)}
     parameters = {**agent.parameters(), **{f"best_{k}": v for k, v in book.best_parameters.items()}}
     return RunResult(curve=book.curve, parameters=parameters, summary=summary)
+
+
+def retest_best_policy(best_parameters: dict, problem: Problem, seed: int, episodes: int, compiled: bool) -> dict:
+    """Mean and std of ``episodes`` fresh deterministic episodes of the best-so-far policy (run.json keys)."""
+    if episodes == 0:
+        return {"best_policy_retest_mean": None, "best_policy_retest_std": None, "best_policy_retest_episodes": 0}
+    env = make_env(problem)
+    policy = FrozenLinearPolicy(best_parameters, env.action_space.low, env.action_space.high, compiled)
+    returns, _ = evaluate(policy, env, episodes, seed)
+    env.close()
+    return {"best_policy_retest_mean": float(np.mean(returns)), "best_policy_retest_std": float(np.std(returns)),
+            "best_policy_retest_episodes": episodes}
 
 
 # ----------------------------------------------------------------------------- the run folder

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from compiled import linear_policy_action
+
 
 def clip_to_bounds(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """x clipped to [low, high]: np.clip's definition min(max(x, low), high), without np.clip's
@@ -128,3 +130,30 @@ class LinearGaussianPolicy:
         np.multiply(u[:, None], z[None, :], out=self._phi_W)
         self._phi_b[...] = u
         return self._phi
+
+
+class FrozenLinearPolicy:
+    """A saved deterministic policy a = clip_to_bounds(W z(s) + b), z(s) = clip((s - m) / sd, -c, c).
+
+    Built from a run's parameters (the keys of policy.npz: W, b, obs_mean, obs_std, obs_clip for RAC,
+    PD-RAC and PPO-Linear; M, obs_mean, obs_std for ARS, which has no bias and no state clip), so that a
+    policy can be tested again later, e.g. the best-so-far one on fresh episodes.
+    """
+
+    def __init__(self, parameters: dict[str, np.ndarray], low: np.ndarray, high: np.ndarray,
+                 compiled: bool = True) -> None:
+        self.W = np.array(parameters["W"] if "W" in parameters else parameters["M"], dtype=np.float64)
+        self.b = np.array(parameters["b"], dtype=np.float64) if "b" in parameters else np.zeros(self.W.shape[0])
+        self.mean = np.array(parameters["obs_mean"], dtype=np.float64)
+        self.std = np.array(parameters["obs_std"], dtype=np.float64)
+        self.clip = float(parameters["obs_clip"]) if "obs_clip" in parameters else np.inf
+        self.low, self.high = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
+        self.compiled = compiled
+        self._action = np.zeros(self.W.shape[0])
+
+    def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
+        if self.compiled:
+            linear_policy_action(obs, self.mean, self.std, self.clip, self.W, self.b, self.low, self.high, self._action)
+            return self._action
+        z = np.minimum(np.maximum((obs - self.mean) / self.std, -self.clip), self.clip)
+        return clip_to_bounds(self.W @ z + self.b, self.low, self.high)

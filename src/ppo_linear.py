@@ -6,7 +6,8 @@ One iteration:
      current critic, V(s_t) and V(s_{t+1}) (the true next state, also at a time-limit truncation);
   3. GAE(lambda):  delta_t = r_t + gamma (1 - terminated_t) V(s_{t+1}) - V(s_t),
                    A_t = delta_t + gamma lambda (1 - episode_ended_t) A_{t+1},   R_t = A_t + V(s_t);
-     a termination has no future, a truncation bootstraps, and neither lets A leak across episodes;
+     a termination has no future, a truncation bootstraps (unless ``truncation_as_termination``, as in
+     the authors' PPO1), and neither lets A leak across episodes;
   4. ``epochs`` passes over shuffled minibatches: one Adam ascent step on the clipped surrogate
         L = mean(min(r A, clip(r, 1 - eps, 1 + eps) A)),   r = pi(a|z) / pi_old(a|z),
      (advantages standardised over the batch) and one on the value loss -c mean((V - R)^2).
@@ -52,6 +53,9 @@ class PPOConfig(LinearActorCriticConfig):
     """Value loss = vf_coef * mean((V - R)^2): 0.5 is the usual half squared error; the authors use 1."""
     standardise_advantages: bool = True
     """Standardise the advantages over each batch (PPO1 and the authors' code)."""
+    truncation_as_termination: bool = False
+    """Treat a time-limit end as a termination in GAE (no bootstrap): Baselines PPO1 of the authors' era
+    marks both with one ``new`` flag. False = a truncation bootstraps from V(s')."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -146,7 +150,8 @@ class PPOLinear(LinearActorCriticAgent):
             self._states[t], self._actions[t], self._next_states[t] = self._obs, a, next_obs
             self._rewards[t] = (reward if self.reward_processor.is_identity
                                 else self.reward_processor(reward, next_obs))
-            self._terminated[t], self._ended[t] = float(term), float(term or trunc)
+            self._terminated[t] = float(term or (trunc and self.config.truncation_as_termination))
+            self._ended[t] = float(term or trunc)
             self.samples += 1
             if term or trunc:
                 self._end_episode()

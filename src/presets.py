@@ -30,12 +30,16 @@ _TABLE_I = {
 }
 
 # The authors' switches shared by their RAC and PD-RAC (reference-implementation Secs. 1-3).
+AUTHORS_SCHEDULE_HORIZON = 5_000_000
+"""Every schedule of the authors' code decays over their runs' 5M samples (reference-implementation Sec. 1)."""
 _AUTHORS_STEPWISE = {"sigma": AUTHORS_SIGMA, "optimizer": "adam", "lr_schedule": "linear",
-                     "terminal_mask": False, "reward_normalisation": True}
+                     "schedule_horizon": AUTHORS_SCHEDULE_HORIZON, "terminal_mask": False,
+                     "reward_normalisation": True}
 _AUTHORS_PDRAC = {**_AUTHORS_STEPWISE, "rho": 0.95, "actor_rule": "windowed", "window_off_by_one": True,
                   "critic_loss_scale": 2.0}
-_AUTHORS_PPO = {"sigma": AUTHORS_SIGMA, "lr_schedule": "linear", "clip_schedule": "linear", "vf_coef": 1.0,
-                "reward_normalisation": True}
+_AUTHORS_PPO = {"sigma": AUTHORS_SIGMA, "lr_schedule": "linear", "schedule_horizon": AUTHORS_SCHEDULE_HORIZON,
+                "clip_schedule": "linear", "vf_coef": 1.0, "reward_normalisation": True,
+                "truncation_as_termination": True}
 _AUTHORS_ARS = {"noise": 0.03, "gamma": 1.0, "rollout_horizon": 1000, "reward_std_over": "all",
                 "state_stats_update": "every_state", "reward_normalisation": True}
 

@@ -173,15 +173,18 @@ class RunSeeds:
     """Seed of the separate evaluation env's first reset (different from the training env's)."""
     agent: int
     """Seed of the agent's numpy Generator (parameter initialisation and action noise)."""
+    retest_env: int
+    """Seed of the env in which the best-so-far policy is re-tested at the end of the run."""
 
 
 def derive_seeds(seed: int) -> RunSeeds:
-    """Expand a run seed into three independent streams with numpy's SeedSequence."""
+    """Expand a run seed into four independent streams with numpy's SeedSequence (child i does not
+    depend on how many children are spawned, so adding a stream leaves the others as they were)."""
     if seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed}")
-    children = np.random.SeedSequence(seed).spawn(3)
-    train_env, eval_env, agent = (int(c.generate_state(1)[0]) for c in children)
-    return RunSeeds(train_env=train_env, eval_env=eval_env, agent=agent)
+    children = np.random.SeedSequence(seed).spawn(4)
+    train_env, eval_env, agent, retest_env = (int(c.generate_state(1)[0]) for c in children)
+    return RunSeeds(train_env=train_env, eval_env=eval_env, agent=agent, retest_env=retest_env)
 
 
 class RunningRewardNormaliser:

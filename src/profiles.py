@@ -20,6 +20,8 @@ class Profile:
     """A deterministic test every this many training samples (Sec. V-C: 10,000), and one at 0."""
     eval_episodes: int
     """Full episodes per test in the separate evaluation env."""
+    best_retest_episodes: int
+    """Fresh episodes of the best-so-far policy at the end of each run (experiment.RunSpec)."""
     seeds: tuple[int, ...]
     """The run seeds of a sweep on this profile."""
     algorithms: tuple[str, ...]
@@ -35,13 +37,13 @@ ALL_ALGORITHMS = ("pdrac", "rac", "ars", "ppo_linear")
 PROFILES: dict[str, Profile] = {
     p.name: p
     for p in (
-        Profile("smoke", 2_000, 1_000, 1, (0,), ALL_ALGORITHMS, ("paper",),
+        Profile("smoke", 2_000, 1_000, 1, 5, (0,), ALL_ALGORITHMS, ("paper",),
                 "2k samples, a 1-episode test every 1k, seed 0, paper preset: seconds per run, plumbing only"),
-        Profile("quick", 150_000, 10_000, 5, (0, 1, 2), ALL_ALGORITHMS, ("paper",),
+        Profile("quick", 150_000, 10_000, 5, 100, (0, 1, 2), ALL_ALGORITHMS, ("paper",),
                 "150k samples, a 5-episode test every 10k, seeds 0-2, paper preset: the default of ./run_all.sh"),
-        Profile("medium", 170_000, 10_000, 5, tuple(range(5)), ALL_ALGORITHMS, ("paper", "authors"),
+        Profile("medium", 170_000, 10_000, 5, 100, tuple(range(5)), ALL_ALGORITHMS, ("paper", "authors"),
                 "170k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 1.8 h on 2 cores"),
-        Profile("paper", 5_000_000, 10_000, 5, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
+        Profile("paper", 5_000_000, 10_000, 5, 100, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
                 "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
     )
 }

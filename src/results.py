@@ -50,6 +50,12 @@ class Run:
     def final_performance(self) -> float:
         return float(self.meta["final_performance"])
 
+    @property
+    def best_policy_retest(self) -> float:
+        """Mean return of the best-so-far policy on fresh episodes at the end of the run (nan if not re-tested)."""
+        value = self.meta.get("best_policy_retest_mean")
+        return float("nan") if value is None else float(value)
+
 
 def _read_run(folder: Path) -> Run:
     meta = json.loads((folder / "run.json").read_text())

@@ -291,6 +291,9 @@ def build_parser(problem: str | None) -> argparse.ArgumentParser:
     parser.add_argument("--steps", type=int, help="training samples per run (default: the profile's)")
     parser.add_argument("--eval-every", type=int, help="test every N samples (default: the profile's)")
     parser.add_argument("--eval-episodes", type=int, help="episodes per test (default: the profile's)")
+    parser.add_argument("--best-retest-episodes", type=int,
+                        help="fresh episodes of the best-so-far policy at the end of a run, 0 = none "
+                             "(default: the profile's)")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel runs (default: cores)")
     parser.add_argument("--backend", choices=list(BACKENDS), default="local", help="local process pool or Ray")
     parser.add_argument("--address", help="with --backend ray: a running cluster's address (host:port)")
@@ -333,7 +336,8 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
     if args.seed is not None and args.seeds is not None:
         raise ValueError("give --seed or --seeds, not both")
     seeds = [args.seed] if args.seed is not None else (parse_seeds(args.seeds) if args.seeds else list(profile.seeds))
-    budget = {"steps": args.steps, "eval_every": args.eval_every, "eval_episodes": args.eval_episodes}
+    budget = {"steps": args.steps, "eval_every": args.eval_every, "eval_episodes": args.eval_episodes,
+              "best_retest_episodes": args.best_retest_episodes}
     custom = any(v is not None for v in budget.values())
     budget = {k: getattr(profile, k) if v is None else v for k, v in budget.items()}
     if args.workers < 1:

@@ -127,10 +127,20 @@ def _fmt(x: float, digits: int = 2) -> str:
 
 
 def caption(groups: dict) -> str:
+    runs = [r for g in groups.values() for r in g]
     if groups and all(is_paper_protocol(g) for g in groups.values()):
-        return "The paper's protocol (Sec. V-C): 30 runs x 5M samples per cell; " + describe_groups(groups) + "."
-    return ("NOT the paper's 5M-sample, 30-run protocol: " + describe_groups(groups)
-            + ". The paper's column is its Table II at 5M samples, for orientation only.")
+        text = "The paper's protocol (Sec. V-C): 30 runs x 5M samples per cell; " + describe_groups(groups) + "."
+    else:
+        text = ("NOT the paper's 5M-sample, 30-run protocol: " + describe_groups(groups)
+                + ". The paper's column is its Table II at 5M samples, for orientation only.")
+    short = sorted({int(r.meta["final_performance_episodes"]) for r in runs
+                    if int(r.meta.get("final_performance_episodes", 100)) < 100})
+    if short:
+        text += (f" Runs here have only {', '.join(map(str, short))} test episodes in all, fewer than 100, so their "
+                 "final performance averages every test of the run, the untrained policy's at 0 samples included.")
+    return text + (" *Best, re-tested*: the best-so-far policy (the one whose test scored highest) played again for "
+                   "fresh episodes at the end of the run, in an env of its own seed stream; the best test's own "
+                   "score would select on its noise. Mean ± std over runs.")
 
 
 def paper_layout(groups: dict, paper: dict, profile: str, steps: int) -> list[str]:
@@ -161,16 +171,20 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
     md = ["# Table II: final performance (mean of the last 100 test episodes)", "", caption(groups), ""]
     tex = [r"\begin{tabular}{llllrrrr}", r"\hline",
            r"problem & algorithm & preset & profile & runs & mean $\pm$ std & IQM & paper \\", r"\hline"]
-    md += ["| problem | algorithm | preset | profile | runs | samples/run | mean ± std | 95% CI | IQM [95% CI] | paper (5M) |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+    md += ["| problem | algorithm | preset | profile | runs | samples/run | mean ± std | 95% CI | IQM [95% CI] | "
+           "best, re-tested | paper (5M) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (problem, algo, preset, profile, _), group in groups.items():
         s = cell_stats([r.final_performance for r in group])
         ref = paper.get((algo, problem))
         ref_text = f"{ref[0]:.2f} ± {ref[1]:.2f}" if ref else "-"
+        retests = np.array([r.best_policy_retest for r in group])
+        retests = retests[np.isfinite(retests)]
+        retest_text = (f"{_fmt(np.mean(retests))} ± {_fmt(np.std(retests, ddof=1) if len(retests) > 1 else 0.0)}"
+                       if len(retests) else "-")
         md.append(f"| {PROBLEM_NAMES.get(problem, problem)} | {ALGORITHM_NAMES.get(algo, algo)} | {preset} | {profile} "
                   f"| {s['n']} | {group[0].steps:,} | {_fmt(s['mean'])} ± {_fmt(s['std'])} | "
                   f"[{_fmt(s['ci95'][0])}, {_fmt(s['ci95'][1])}] | {_fmt(s['iqm'])} "
-                  f"[{_fmt(s['iqm_ci'][0])}, {_fmt(s['iqm_ci'][1])}] | {ref_text} |")
+                  f"[{_fmt(s['iqm_ci'][0])}, {_fmt(s['iqm_ci'][1])}] | {retest_text} | {ref_text} |")
         ref_tex = f"${ref[0]:.2f} \\pm {ref[1]:.2f}$" if ref else "-"
         tex.append(f"{PROBLEM_NAMES.get(problem, problem)} & {ALGORITHM_NAMES.get(algo, algo)} & {preset} & {profile} & "
                    f"{s['n']} & ${_fmt(s['mean'])} \\pm {_fmt(s['std'])}$ & {_fmt(s['iqm'])} & {ref_tex} \\\\")

@@ -166,3 +166,15 @@ def test_paper_layout_cells_and_largest_groups(tmp_path):
     from results import largest_groups
     largest = largest_groups(groups)
     assert {k[2:] for k in largest} == {("paper", "long", 40_000), ("authors", "short", 10_000)}
+
+
+def test_table2_shows_the_retested_best_policy_and_says_when_tests_are_fewer_than_100(tmp_path):
+    for seed, (final, retest) in enumerate([(100.0, 80.0), (120.0, 90.0)]):
+        folder = write_run(tmp_path, "inverted_pendulum", "pdrac", seed, final)
+        meta = json.loads((folder / "run.json").read_text())
+        meta.update(best_policy_retest_mean=retest, final_performance_episodes=15)
+        (folder / "run.json").write_text(json.dumps(meta))
+    markdown, _ = table2.build(group_runs(load_runs(tmp_path)[0]), {})
+    assert "| 85.00 ± 7.07 |" in markdown                        # mean ± std (ddof 1) of 80 and 90
+    assert "only 15 test episodes in all" in markdown and "0 samples included" in markdown
+    assert "Best, re-tested" in markdown

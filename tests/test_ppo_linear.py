@@ -77,3 +77,26 @@ def test_gae_with_lambda_one_is_the_discounted_return_minus_value():
 def test_bad_ppo_config(kwargs, message):
     with pytest.raises(ValueError, match=message):
         PPOConfig(**kwargs)
+
+
+@pytest.mark.parametrize("switch", [False, True])
+def test_truncation_as_termination_drops_the_bootstrap_at_a_time_limit(switch):
+    """Issue 11 A.3: the authors' PPO1 marks a time-limit end like a termination, so GAE's delta there is
+    r - V(s) instead of r + gamma V(s') - V(s). MountainCar under a near-zero policy always truncates at 999."""
+    import dataclasses
+
+    from experiment import ALGORITHMS, RunSpec, resolve_config
+    from problems import derive_seeds, get_problem, make_env
+
+    config = dataclasses.replace(resolve_config(RunSpec(problem="mountain_car", algo="ppo_linear")),
+                                 truncation_as_termination=switch)
+    seeds = derive_seeds(0)
+    agent = ALGORITHMS["ppo_linear"][1](make_env(get_problem("mountain_car")), config,
+                                        np.random.default_rng(seeds.agent), seeds.train_env, 2048)
+    agent.train(1000)
+    assert agent._ended[998] == 1.0 and agent._ended[:998].sum() == 0.0          # the time limit, at step 999
+    assert agent._terminated[998] == float(switch) and agent._terminated[:998].sum() == 0.0
+    rewards, values, next_values = np.array([1.0, 2.0]), np.array([0.5, 0.25]), np.array([4.0, 8.0])
+    adv = gae(rewards, values, next_values, agent._terminated[997:999], agent._ended[997:999], 0.9, 1.0)
+    expected_last = 2.0 - 0.25 + (0.0 if switch else 0.9 * 8.0)                    # by hand
+    assert adv[1] == pytest.approx(expected_last)

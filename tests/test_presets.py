@@ -74,3 +74,38 @@ def test_overrides_win_over_the_preset():
                    overrides={"terminal_mask": True, "K": 2})
     config = resolve_config(spec)
     assert config.terminal_mask and config.K == 2 and config.optimizer == "adam"
+
+
+def _agent(problem: str, algo: str, preset: str, budget: int):
+    import numpy as np
+
+    from problems import derive_seeds, get_problem, make_env
+
+    seeds = derive_seeds(1)
+    config = resolve_config(RunSpec(problem=problem, algo=algo, preset=preset, steps=budget))
+    return ALGORITHMS[algo][1](make_env(get_problem(problem)), config, np.random.default_rng(seeds.agent),
+                               seeds.train_env, budget)
+
+
+@pytest.mark.parametrize("algo", ["rac", "pdrac", "ppo_linear"])
+def test_a_short_authors_run_is_the_first_part_of_a_long_one(algo):
+    """Issue 11 A.1: the authors' schedules decay over 5M samples whatever the run's budget, so an N-sample
+    run equals the first N samples of a 2N-sample run (with the run's own budget as horizon it would not)."""
+    import numpy as np
+
+    short, long = _agent("inverted_pendulum", algo, "authors", 4096), _agent("inverted_pendulum", algo, "authors", 8192)
+    assert short.config.schedule_horizon == 5_000_000
+    short.train(4096)
+    long.train(4096)
+    for key, value in short.parameters().items():
+        np.testing.assert_array_equal(value, long.parameters()[key], err_msg=key)
+    assert short.lr_multiplier() == 1.0 - 4096 / 5_000_000
+
+
+def test_schedule_horizon_none_decays_over_the_runs_own_budget():
+    agent = _agent("inverted_pendulum", "rac", "authors", 1000)
+    agent.config = agent.config.__class__(**{**agent.config.__dict__, "schedule_horizon": None})
+    agent.samples = 250
+    assert agent.lr_multiplier() == 0.75
+    agent.samples = 2000
+    assert agent.lr_multiplier() == 0.0                  # past the horizon it stays at 0, as max(1 - t/T, 0)

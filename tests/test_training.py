@@ -13,7 +13,8 @@ from experiment import CURVE_COLUMNS, RunSpec, format_curve, run, run_folder
 from problems import PROBLEMS
 from sweep import main as sweep_main
 
-SMALL = ["--steps", "1200", "--eval-every", "600", "--eval-episodes", "2", "--quiet", "--workers", "1"]
+SMALL = ["--steps", "1200", "--eval-every", "600", "--eval-episodes", "2", "--best-retest-episodes", "2", "--quiet",
+         "--workers", "1"]
 
 
 def main(problem, argv):
@@ -172,7 +173,7 @@ SMOKE_OVERRIDES = {  # small enough that 400 samples include learning steps of e
 def test_every_problem_trains_every_algorithm_under_both_presets(problem, preset):
     for algo, overrides in SMOKE_OVERRIDES.items():
         result = run(RunSpec(problem=problem, algo=algo, preset=preset, steps=400, eval_every=400,
-                             eval_episodes=1, overrides=overrides))
+                             eval_episodes=1, best_retest_episodes=1, overrides=overrides))
         assert [row["samples"] for row in result.curve] == [0, 400]
         assert all(np.all(np.isfinite(v)) for v in result.parameters.values())
         assert np.isfinite(result.summary["final_performance"])
@@ -197,7 +198,7 @@ def test_script_help_and_end_to_end(tmp_path):
     help_text = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True,
                                check=True, env=env).stdout
     for flag in ("--algo", "--preset", "--profile", "--seed", "--seeds", "--steps", "--eval-every",
-                 "--eval-episodes", "--workers", "--backend", "--address", "--checkpoint-every", "--out",
+                 "--eval-episodes", "--best-retest-episodes", "--workers", "--backend", "--address", "--checkpoint-every", "--out",
                  "--rho", "--K", "--set"):
         assert flag in help_text
     done = subprocess.run([sys.executable, str(script), "--algo", "rac", "--seed", "0", "--out", str(tmp_path), *SMALL],
@@ -205,3 +206,24 @@ def test_script_help_and_end_to_end(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "1 of 1 runs complete" in done.stdout
     assert (_folder(tmp_path, "rac") / "run.json").exists()
+
+
+@pytest.mark.parametrize("algo", ["pdrac", "ars"])
+def test_the_best_policy_is_retested_on_fresh_episodes(algo):
+    """Issue 11 A.2: run.json's best_policy_retest_* is the saved best policy played again, from the run's
+    own retest seed stream; replaying policy.npz's best_* arrays independently gives the same returns."""
+    from experiment import evaluate
+    from policy import FrozenLinearPolicy
+    from problems import derive_seeds, get_problem, make_env
+
+    spec = RunSpec(problem="inverted_pendulum", algo=algo, steps=3000, eval_every=1000, eval_episodes=2,
+                   best_retest_episodes=4, seed=1)
+    result = run(spec)
+    best = {k[len("best_"):]: v for k, v in result.parameters.items() if k.startswith("best_")}
+    env = make_env(get_problem("inverted_pendulum"))
+    replayed, _ = evaluate(FrozenLinearPolicy(best, env.action_space.low, env.action_space.high, compiled=False),
+                           env, 4, derive_seeds(1).retest_env)
+    assert result.summary["best_policy_retest_episodes"] == 4
+    assert result.summary["best_policy_retest_mean"] == pytest.approx(np.mean(replayed), rel=1e-12)
+    assert result.summary["best_policy_retest_std"] == pytest.approx(np.std(replayed), rel=1e-9, abs=1e-9)
+    assert run(spec).summary["best_policy_retest_mean"] == result.summary["best_policy_retest_mean"]
