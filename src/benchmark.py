@@ -1,15 +1,18 @@
-"""Performance: our training throughput as ratios to raw env stepping and to stable-baselines3, in one run.
+"""Performance: our throughput as ratios to raw env stepping and to stable-baselines3, taken in one run.
 
-For each (problem, algorithm, preset) and repeat, in a fresh process each (so peak memory is that run's),
-with one BLAS thread as in a sweep:
-  * raw env steps per second, actions drawn beforehand with numpy (the physical limit);
-  * our training samples per second (tests excluded), their ratio to raw, the learner's µs per sample;
-  * test-time steps per second (deterministic test episodes, measured separately); peak resident memory;
-and SB3 PPO with a linear actor and a 64-64 critic on the same problem and budget: its samples per
-second and our PPO-Linear's ratio to it. Medians over ``--repeats``. Then the projected core-hours of
-the paper profile per preset against the env-stepping floor, and the time of each piece of a RAC /
-PD-RAC learner step. Prints the tables and writes paper/tables/benchmark.md with the machine,
-versions and date. Timings on a shared 2-core machine are noisy: compare the ratios, taken in one run.
+For each (problem, algorithm, preset, learner) and repeat, in a fresh process each (so peak memory is
+that run's), with one BLAS thread as in a sweep:
+  * raw env steps per second with pre-drawn actions: drawn like training's (a ~ N(0, 1) clipped, the
+    initial policy's distribution; the ratios' denominator) and uniform over the action box;
+  * our training samples per second (tests excluded) on the compiled and on the reference path
+    (``learner``), their ratios to raw, and the learner's µs per sample besides the env;
+  * test-time steps per second (deterministic test episodes, measured separately) and peak memory;
+and SB3 PPO with a linear actor and a 64-64 critic on the same problem and the same samples (a multiple
+of its 2048-step rollout, rated by its own ``num_timesteps``): its samples per second and our PPO-Linear's
+ratio to it. Medians over ``--repeats``. Then the JIT compile time (cold cache, and a warm cache as every
+later worker process sees it), the projected core-hours of the paper profile per preset against the
+env-stepping floor, and the time of each piece of a reference-path learner step. Writes
+paper/tables/benchmark.md with the machine, versions and date. Compare ratios, taken in one run.
 
     python src/benchmark.py                               # ./run_all.sh benchmark
     python src/benchmark.py --problems inverted_pendulum --algos pdrac,rac --presets paper --repeats 1
@@ -22,13 +25,16 @@ import multiprocessing
 import os
 import platform
 import resource
+import subprocess
 import sys
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
+from compiled import LEARNERS
 from policy import clip_to_bounds
 from problems import PROBLEMS as PROBLEM_SPECS
 from profiles import ALL_ALGORITHMS as ALGOS
@@ -36,64 +42,91 @@ from sweep import ONE_THREAD
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 PROBLEMS = tuple(PROBLEM_SPECS)
-AUTHORS_MEASURED = ("pdrac", "rac")
-"""Algorithms measured under the authors preset too (issue 6: RAC and PD-RAC under both presets)."""
-TARGETS = {"pdrac": 0.5, "rac": 0.5, "ars": 0.8}
-"""Issue 6's throughput targets as a fraction of raw env stepping (PPO-Linear's is 5x SB3 instead)."""
+SB3_ROLLOUT = 2048
+"""stable-baselines3 PPO collects 2048 samples per update: measured budgets are multiples of it."""
+LEARNER_VARIANTS = {"pdrac": LEARNERS, "rac": LEARNERS, "ars": LEARNERS, "ppo_linear": ("compiled",)}
+"""Which learner paths are timed per algorithm (PPO-Linear's training is numpy on both paths; only its
+test episodes are compiled)."""
+AUTHORS_MEASURED = ("pdrac", "rac", "ars")
+"""Algorithms measured under the authors preset too (their per-sample work changes with it)."""
+TRAINING_TARGETS = {"pdrac": 0.8, "rac": 0.8, "ars": 0.9}
+"""Issue 10's targets for the compiled path as a fraction of raw env stepping ..."""
+MOUNTAIN_CAR_TARGETS = {"pdrac": 0.3, "rac": 0.3, "ars": 0.6}
+"""... and on MountainCar, whose env steps in a few µs."""
+TEST_TARGET, SB3_TARGET, COST_TARGET, MEMORY_TARGET_MB = 0.9, 5.0, 1.3, 200.0
+"""Test episodes >= 0.9x raw; PPO-Linear >= 5x SB3; paper profile <= 1.3x the floor; < 200 MB a run."""
 
 
 def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def measure_raw(problem_name: str, steps: int) -> tuple[float, float]:
-    """Raw env steps/s with pre-drawn uniform actions, and the process's peak memory (MB)."""
+def measure_raw(problem_name: str, steps: int) -> tuple[float, float, float]:
+    """Raw env steps/s with pre-drawn actions like training's (N(0, 1), clipped) and uniform ones; peak MB."""
     from problems import get_problem, make_env
 
     env = make_env(get_problem(problem_name))
-    env.reset(seed=0)
     low, high = env.action_space.low, env.action_space.high
-    actions = np.random.default_rng(0).uniform(low, high, size=(steps, *low.shape)).astype(np.float32)
-    start = time.perf_counter()
-    for a in actions:
-        _, _, terminated, truncated, _ = env.step(a)
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - start), _peak_mb()
+    rng = np.random.default_rng(0)
+    draws = {"training": clip_to_bounds(rng.standard_normal((steps, *low.shape)), low, high),
+             "uniform": rng.uniform(low, high, size=(steps, *low.shape))}
+    rates = {}
+    for kind, actions in draws.items():
+        env.reset(seed=0)
+        start = time.perf_counter()
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+        rates[kind] = steps / (time.perf_counter() - start)
+    return rates["training"], rates["uniform"], _peak_mb()
 
 
-def measure_training(problem_name: str, algo: str, preset: str, steps: int) -> tuple[float, float, float]:
+def measure_training(problem_name: str, algo: str, preset: str, learner: str, steps: int) -> tuple[float, float, float]:
     """Our training samples/s (no tests), the process's peak memory (MB), and test-time steps/s.
 
-    The test-time rate is measured afterwards, separately: deterministic test episodes of the trained
-    policy in a separate env (experiment.evaluate), at least ``steps // 10`` env steps of them.
+    Compiled kernels are loaded (or compiled) before the clock starts. The test-time rate is measured
+    afterwards, separately: deterministic test episodes of the trained policy in a separate env
+    (experiment.evaluate), at least ``steps // 10`` env steps of them.
     """
     from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
     from problems import derive_seeds, get_problem, make_env
 
-    spec = RunSpec(problem=problem_name, algo=algo, preset=preset, steps=steps)
+    spec = RunSpec(problem=problem_name, algo=algo, preset=preset, steps=steps, overrides={"learner": learner})
     seeds = derive_seeds(0)
     agent = ALGORITHMS[algo][1](make_env(get_problem(problem_name)), resolve_config(spec),
                                 np.random.default_rng(seeds.agent), seeds.train_env, steps)
+    warm_up = 200
+    agent.train(warm_up)
     start = time.perf_counter()
-    agent.train(steps)
-    train_rate = steps / (time.perf_counter() - start)
-    eval_env, eval_steps, seed = make_env(get_problem(problem_name)), 0, seeds.eval_env
-    start = time.perf_counter()
+    agent.train(steps - warm_up)
+    train_rate = (steps - warm_up) / (time.perf_counter() - start)
+    eval_env = make_env(get_problem(problem_name))
+    evaluate(agent, eval_env, 1, seeds.eval_env)
+    eval_steps, start = 0, time.perf_counter()
     while eval_steps < steps // 10:
-        eval_steps += sum(evaluate(agent, eval_env, 1, seed)[1])
-        seed = None
+        eval_steps += sum(evaluate(agent, eval_env, 1, None)[1])
     return train_rate, _peak_mb(), eval_steps / (time.perf_counter() - start)
 
 
 def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
-    """SB3 PPO (linear actor) training samples/s, and the process's peak memory (MB)."""
+    """SB3 PPO (linear actor) training samples/s by its own sample count, and the process's peak memory (MB)."""
     from peer_check_sb3 import make_sb3_ppo
 
     model, _ = make_sb3_ppo(problem_name, 0)
     start = time.perf_counter()
     model.learn(total_timesteps=steps)
-    return steps / (time.perf_counter() - start), _peak_mb()
+    return model.num_timesteps / (time.perf_counter() - start), _peak_mb()
+
+
+def measure_compile_seconds(cache_dir: str) -> float:
+    """Seconds a fresh process needs to import compiled.py and run every kernel once, with this cache dir."""
+    code = ("import sys, time; sys.path.insert(0, 'src'); t = time.perf_counter(); import compiled; "
+            "compiled.warm_up(); print(time.perf_counter() - t)")
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    done = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, capture_output=True, text=True,
+                          check=True)
+    return float(done.stdout.strip().splitlines()[-1])
 
 
 def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tuple[str, float]]:
@@ -130,57 +163,20 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tu
     return [(name, min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e6) for name, fn in pieces]
 
 
-def batched_critic_estimate(obs_dim: int, batch: int, number: int = 2000) -> float:
-    """Microseconds per seed-step of the critic's forward, backward and step if ``batch`` seeds ran in
-    lockstep on stacked arrays (an estimate of what batching runs would buy; not used for training)."""
-    import timeit
-
-    rng, hidden = np.random.default_rng(0), 64
-    W1, b1 = rng.standard_normal((batch, obs_dim, hidden)), rng.standard_normal((batch, 1, hidden))
-    W2, b2 = rng.standard_normal((batch, hidden, hidden)), rng.standard_normal((batch, 1, hidden))
-    w3, z_pair = rng.standard_normal((batch, hidden, 1)), rng.standard_normal((batch, 2, obs_dim))
-    h1, h2, v = np.empty((batch, 2, hidden)), np.empty((batch, 2, hidden)), np.empty((batch, 2, 1))
-    gW1, gW2 = np.empty((batch, obs_dim, hidden)), np.empty((batch, hidden, hidden))
-    t, d1, d2, t1 = (np.empty((batch, hidden)) for _ in range(4))
-    n_params = obs_dim * hidden + hidden * hidden + 3 * hidden + 1
-    params, grad, step = (rng.standard_normal((batch, n_params)) for _ in range(3))
-    delta = rng.standard_normal((batch, 1))
-
-    def critic_pass():
-        np.matmul(z_pair, W1, out=h1); np.add(h1, b1, out=h1); np.tanh(h1, out=h1)
-        np.matmul(h1, W2, out=h2); np.add(h2, b2, out=h2); np.tanh(h2, out=h2)
-        np.matmul(h2, w3, out=v)
-        np.multiply(h2[:, 0], h2[:, 0], out=t); np.subtract(1.0, t, out=t); np.multiply(w3[:, :, 0], t, out=d2)
-        np.multiply(h1[:, 0, :, None], d2[:, None, :], out=gW2)
-        np.matmul(W2, d2[:, :, None], out=t1[:, :, None])
-        np.multiply(h1[:, 0], h1[:, 0], out=t); np.subtract(1.0, t, out=t); np.multiply(t1, t, out=d1)
-        np.multiply(z_pair[:, 0, :, None], d1[:, None, :], out=gW1)
-        np.multiply(grad, delta, out=step); np.multiply(step, 3e-4, out=step); params.__iadd__(step)
-
-    return min(timeit.repeat(critic_pass, number=number, repeat=5)) / number * 1e6 / batch
-
-
 def breakdown_section() -> list[str]:
-    """Where the learner's microseconds go, for the smallest and the largest problem."""
+    """Where the reference path's microseconds go, for the smallest and the largest problem."""
     shapes = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
     rows = {name: learner_breakdown(*dims) for name, dims in shapes.items()}
-    lines = ["", "## Where a RAC / PD-RAC learner step spends its time", "",
-             "Each call of the per-sample loop (rac.py) timed alone with timeit (best of 5), in µs. The critic's "
-             "forward/backward pass is 20 numpy calls and each other piece 2-4; at these sizes most of a call is "
-             "numpy's fixed per-call cost (about 1 µs here), not arithmetic. Only the 64 x 64 outer product and "
-             "the passes over the 4,500-5,800 critic parameters are arithmetic-bound. Any further gain needs "
-             "fewer calls per sample: several seeds per call (below) or a compiled kernel.", "",
+    lines = ["", "## Why the learner is compiled: where a reference-path learner step spends its time", "",
+             "Each numpy call of the reference per-sample loop (rac.py, `learner=reference`) timed alone with timeit "
+             "(best of 5), in µs. The critic's forward/backward pass is 20 numpy calls and each other piece 2-4; at "
+             "these sizes most of a call is numpy's fixed per-call cost, not arithmetic. The compiled path "
+             "(compiled.py) does all of it in one call per sample.", "",
              "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
     for i, (piece, _) in enumerate(next(iter(rows.values()))):
         lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.1f}" for n in shapes) + " |")
     totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in shapes]
     lines.append("| **sum** | " + " | ".join(f"**{t:.1f}**" for t in totals) + " |")
-    lines += ["", "What running B seeds in lockstep on stacked arrays would cost per seed-step for the critic's "
-                  "forward, backward and step (an estimate from a stand-alone kernel; not implemented):", "",
-              "| B | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
-    for batch in (1, 5, 10):
-        lines.append(f"| {batch} | " + " | ".join(f"{batched_critic_estimate(dims[0], batch):.1f}"
-                                                   for dims in shapes.values()) + " |")
     return lines
 
 
@@ -222,12 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--problems", default=",".join(PROBLEMS), help="comma-separated problems")
     parser.add_argument("--algos", default=",".join(ALGOS), help="comma-separated algorithms")
     parser.add_argument("--presets", default="paper,authors",
-                        help="comma-separated presets; the authors preset is measured for the step-wise methods "
-                             f"({', '.join(AUTHORS_MEASURED)}), whose per-sample work it changes (Adam, windowed rule)")
-    parser.add_argument("--steps", type=int, default=20_000, help="samples per measurement")
+                        help="comma-separated presets; the authors preset is measured for "
+                             f"{', '.join(AUTHORS_MEASURED)}, whose per-sample work it changes (Adam, windowed rule)")
+    parser.add_argument("--rollouts", type=int, default=5,
+                        help=f"samples per measurement, in units of SB3's {SB3_ROLLOUT}-sample rollout")
     parser.add_argument("--repeats", type=int, default=3, help="repeats; medians are reported")
     parser.add_argument("--no-sb3", action="store_true", help="skip the stable-baselines3 measurements")
-    parser.add_argument("--no-breakdown", action="store_true", help="skip the per-piece timing of the learner step")
+    parser.add_argument("--no-breakdown", action="store_true", help="skip the per-piece timing of the reference step")
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "benchmark.md")
     args = parser.parse_args(argv)
     problems = [p for p in args.problems.split(",") if p]
@@ -238,37 +235,45 @@ def main(argv: list[str] | None = None) -> int:
     if bad or not presets:
         parser.error(f"unknown {', '.join(bad) or 'empty --presets'} (problems: {', '.join(PROBLEMS)}; algorithms: "
                      f"{', '.join(ALGOS)}; presets: paper, authors)")
+    if args.rollouts < 1 or args.repeats < 1:
+        parser.error("--rollouts and --repeats must be >= 1")
+    args.steps = args.rollouts * SB3_ROLLOUT
     variants = [(a, p) for p in presets for a in algos if p == "paper" or a in AUTHORS_MEASURED]
-    if args.steps < 2048 or args.repeats < 1:
-        parser.error("--steps must be >= 2048 and --repeats >= 1")
+    timed = [(a, p, learner) for a, p in variants for learner in LEARNER_VARIANTS[a]]
 
     for name, value in ONE_THREAD.items():      # as in a sweep: one BLAS thread per process, for us and SB3
         os.environ.setdefault(name, value)
     from tqdm import tqdm
-    total = len(problems) * args.repeats * (1 + len(variants) + (0 if args.no_sb3 else 1))
+    total = len(problems) * args.repeats * (1 + len(timed) + (0 if args.no_sb3 else 1)) + 2
     bar = tqdm(total=total, desc="measurements", file=sys.stderr)
-    raw, rates, memory, eval_rates, sb3 = {}, {}, {}, {}, {}
+    with tempfile.TemporaryDirectory() as cache:      # a cold JIT cache, then the same cache warm
+        compile_s = {"cold": measure_compile_seconds(cache)}
+        bar.update()
+        compile_s["warm"] = measure_compile_seconds(cache)
+        bar.update()
+    raw, raw_uniform, rates, memory, eval_rates, sb3 = {}, {}, {}, {}, {}, {}
     for problem in problems:
-        samples = {"raw": [], "sb3": [], **{v: [] for v in variants}}
+        samples = {"raw": [], "sb3": [], **{v: [] for v in timed}}
         for _ in range(args.repeats):        # interleaved, so that a noisy minute hits every measurement alike
             samples["raw"].append(_in_fresh_process(measure_raw, problem, args.steps))
             bar.update()
-            for algo, preset in variants:
-                samples[(algo, preset)].append(_in_fresh_process(measure_training, problem, algo, preset, args.steps))
+            for variant in timed:
+                samples[variant].append(_in_fresh_process(measure_training, problem, *variant, args.steps))
                 bar.update()
             if not args.no_sb3:
                 samples["sb3"].append(_in_fresh_process(measure_sb3, problem, args.steps))
                 bar.update()
         raw[problem] = float(np.median([m[0] for m in samples["raw"]]))
-        for algo, preset in variants:
-            key, measured = (problem, algo, preset), samples[(algo, preset)]
+        raw_uniform[problem] = float(np.median([m[1] for m in samples["raw"]]))
+        for variant in timed:
+            key, measured = (problem, *variant), samples[variant]
             rates[key] = float(np.median([m[0] for m in measured]))
             memory[key] = float(max(m[1] for m in measured))
             eval_rates[key] = float(np.median([m[2] for m in measured]))
         if samples["sb3"]:
             sb3[problem] = float(np.median([m[0] for m in samples["sb3"]]))
     bar.close()
-    text = report(args, problems, variants, raw, rates, memory, eval_rates, sb3)
+    text = report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates, sb3, compile_s)
     if not args.no_breakdown:
         text += "\n".join(_in_fresh_process(breakdown_section)) + "\n"
     print(text)
@@ -277,63 +282,86 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def report(args, problems, variants, raw, rates, memory, eval_rates, sb3) -> str:
+def _target(algo: str, problem: str) -> float:
+    return (MOUNTAIN_CAR_TARGETS if problem == "mountain_car" else TRAINING_TARGETS)[algo]
+
+
+def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates, sb3, compile_s) -> str:
     """The markdown of paper/tables/benchmark.md."""
     from importlib.metadata import version
 
     from experiment import package_versions
 
-    versions = {**package_versions(), "stable_baselines3": version("stable_baselines3")}
+    versions = {**package_versions(), "numba": version("numba"), "stable_baselines3": version("stable_baselines3")}
     cpu = platform.processor()
     if Path("/proc/cpuinfo").exists():
         cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                     if line.startswith("model name")), cpu)
-    lines = ["# Benchmark: training throughput against raw env stepping and stable-baselines3", "",
-             f"Generated by `python src/benchmark.py --steps {args.steps} --repeats {args.repeats} --presets "
+    mark = lambda ok: "met" if ok else "**not met**"  # noqa: E731
+    lines = ["# Benchmark: throughput against raw env stepping and stable-baselines3", "",
+             f"Generated by `python src/benchmark.py --rollouts {args.rollouts} --repeats {args.repeats} --presets "
              f"{args.presets}` on {dt.date.today().isoformat()}: {cpu}, {multiprocessing.cpu_count()} cores, "
-             f"{platform.platform()}; python {versions['python']}, numpy {versions['numpy']}, gymnasium "
-             f"{versions['gymnasium']}, pybullet {versions['pybullet']}, torch {versions['torch']}, stable-baselines3 "
-             f"{versions['stable_baselines3']}. One fresh process per measurement with one BLAS thread, medians of "
-             f"{args.repeats} interleaved repeats; {args.steps:,} training samples each (tests excluded). *Raw env*: "
-             "our `make_env` stepped with pre-drawn actions. *Learner µs/step*: 1e6/ours − 1e6/raw, the per-step cost "
-             "of everything that is not the env. *Test steps/s*: deterministic test episodes of the trained policy, "
-             "measured separately. Targets: ≥ 0.5x raw for RAC and PD-RAC, ≥ 0.8x for ARS, ≥ 5x SB3 for PPO-Linear.",
-             "", "| problem | algorithm | preset | raw env steps/s | our samples/s | ratio to raw | learner µs/step | "
-             "target | test steps/s | peak memory (MB) | SB3 PPO samples/s | ours / SB3 |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"{platform.platform()}; python {versions['python']}, numpy {versions['numpy']}, numba {versions['numba']}, "
+             f"gymnasium {versions['gymnasium']}, pybullet {versions['pybullet']}, torch {versions['torch']}, "
+             f"stable-baselines3 {versions['stable_baselines3']}. One fresh process per measurement with one BLAS "
+             f"thread, medians of {args.repeats} interleaved repeats; {args.steps:,} training samples each "
+             f"({args.rollouts} x SB3's {SB3_ROLLOUT}-sample rollout; tests excluded). Absolute rates depend on the "
+             "machine (3-4x between machines of this project); compare the ratios, which are taken in one run.", "",
+             "*Raw env*: our `make_env` stepped with pre-drawn actions, drawn like training's (N(0, 1) clipped: the "
+             "initial policy's distribution; the ratios use this) or uniformly over the action box. *Compiled* and "
+             "*reference*: the `learner` config field (compiled.py, or the numpy code of rac.py and its parts). "
+             "*Learner µs/sample*: 1e6/compiled − 1e6/raw, everything per sample that is not the env. *Test steps/s*: "
+             "deterministic test episodes of the trained policy on the compiled path, measured separately. Targets "
+             f"(issue 10): RAC and PD-RAC ≥ {TRAINING_TARGETS['rac']}x raw (MountainCar ≥ {MOUNTAIN_CAR_TARGETS['rac']}x), "
+             f"ARS ≥ {TRAINING_TARGETS['ars']}x (MountainCar ≥ {MOUNTAIN_CAR_TARGETS['ars']}x), test episodes ≥ "
+             f"{TEST_TARGET}x, PPO-Linear ≥ {SB3_TARGET:g}x SB3, peak memory < {MEMORY_TARGET_MB:.0f} MB.", "",
+             "| problem | algorithm | preset | raw steps/s (training-like) | raw, uniform actions | compiled samples/s "
+             "| ratio to raw | reference samples/s | ratio to raw | compiled / reference | learner µs/sample | target "
+             "| test steps/s | test ratio | peak MB | SB3 PPO samples/s | ours / SB3 |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for problem in problems:
         for algo, preset in variants:
-            key = (problem, algo, preset)
+            key = (problem, algo, preset, "compiled")
             rate, ratio = rates[key], rates[key] / raw[problem]
+            reference = rates.get((problem, algo, preset, "reference"))
+            ref_cells = (f"{reference:,.0f} | {reference / raw[problem]:.2f} | {rate / reference:.2f}x"
+                         if reference else " | | ")
+            test_ratio = eval_rates[key] / raw[problem]
             if algo == "ppo_linear":
                 versus = f"{sb3[problem]:,.0f} | {rate / sb3[problem]:.1f}x" if problem in sb3 else " | "
-                met = ("met" if rate / sb3[problem] >= 5 else "**not met**") if problem in sb3 else ""
+                met = mark(rate / sb3[problem] >= SB3_TARGET) if problem in sb3 else ""
             else:
-                versus, met = " | ", "met" if ratio >= TARGETS[algo] else "**not met**"
-            lines.append(f"| {problem} | {algo} | {preset} | {raw[problem]:,.0f} | {rate:,.0f} | {ratio:.2f} | "
-                         f"{1e6 / rate - 1e6 / raw[problem]:,.0f} | {met} | {eval_rates[key]:,.0f} | "
-                         f"{memory[key]:.0f} | {versus} |")
+                versus, met = " | ", mark(ratio >= _target(algo, problem))
+            met += "; tests " + mark(test_ratio >= TEST_TARGET) if met else ""
+            lines.append(f"| {problem} | {algo} | {preset} | {raw[problem]:,.0f} | {raw_uniform[problem]:,.0f} | "
+                         f"{rate:,.0f} | {ratio:.2f} | {ref_cells} | {1e6 / rate - 1e6 / raw[problem]:,.1f} | {met} | "
+                         f"{eval_rates[key]:,.0f} | {test_ratio:.2f} | {memory[key]:.0f} | {versus} |")
+    lines += ["", f"Peak memory of any run: {max(memory.values()):.0f} MB ({mark(max(memory.values()) < MEMORY_TARGET_MB)}). "
+                  f"JIT compile time (compiled.warm_up in a fresh process): {compile_s['cold']:.1f} s with an empty "
+                  f"cache, once per machine and code version; {compile_s['warm']:.2f} s with the cache filled, which is "
+                  "what every later process (each sweep or Ray worker) pays once. The cache lives under .venv "
+                  "(numba-cache/), or in the system temp folder where there is no .venv."]
     algos = {a for a, _ in variants}
     if set(problems) == set(PROBLEMS) and algos == set(ALGOS):
-        lines += ["", "Projected cost of the paper profile (per preset: the paper's protocol, 720 runs of 5M samples "
-                      "and a 5-episode test every 10k) at these rates, in core-hours (the authors preset at the "
+        lines += ["", "Projected cost of the paper profile on the compiled path (per preset: the paper's protocol, "
+                      "720 runs of 5M samples and a 5-episode test every 10k), in core-hours (the authors preset at the "
                       "paper preset's rates where it was not measured):", "",
                   "| preset | env-stepping floor (5M raw steps per run) | training | tests (upper bound: full-length "
-                  "episodes) | total | total / floor | target (2x floor) |", "|---|---|---|---|---|---|---|"]
+                  f"episodes) | total | total / floor | target ({COST_TARGET}x floor) |", "|---|---|---|---|---|---|---|"]
         totals = []
         for preset in sorted({p for _, p in variants}, key=("paper", "authors").index):
-            pick = {(problem, algo): (problem, algo, preset) if (problem, algo, preset) in rates
-                    else (problem, algo, "paper") for problem in problems for algo in ALGOS}
+            pick = {(problem, algo): (problem, algo, preset, "compiled")
+                    if (problem, algo, preset, "compiled") in rates else (problem, algo, "paper", "compiled")
+                    for problem in problems for algo in ALGOS}
             cost = projected_core_hours({k: rates[v] for k, v in pick.items()},
                                         {k: eval_rates[v] for k, v in pick.items()}, raw)
             total = cost["training"] + cost["tests"]
             totals.append(total)
             lines.append(f"| {preset} | {cost['floor']:,.0f} | {cost['training']:,.0f} | {cost['tests']:,.0f} | "
-                         f"{total:,.0f} | {total / cost['floor']:.1f}x | "
-                         f"{'met' if total <= 2 * cost['floor'] else '**not met**'} |")
+                         f"{total:,.0f} | {total / cost['floor']:.2f}x | {mark(total <= COST_TARGET * cost['floor'])} |")
         both = sum(totals) if len(totals) == 2 else 2 * totals[0]
-        lines += ["", f"Our `paper` profile runs both presets: about {both:,.0f} core-hours, {both / 32:,.0f} h on a "
-                      "32-core machine."]
+        lines += ["", f"Our `paper` profile runs both presets: about {both:,.0f} core-hours on this machine, "
+                      f"{both / 32:,.1f} h on a 32-core machine like it."]
     return "\n".join(lines) + "\n"
 
 

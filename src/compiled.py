@@ -480,3 +480,29 @@ def train_stepwise(agent, n_samples: int) -> None:
                     raise RunDiverged.at(agent.samples, "action", cfg)
     finally:
         state.store(agent)
+
+
+def warm_up() -> None:
+    """Run every kernel once on small inputs (float32 and float64 states): compiles them, or loads them
+    from the JIT cache, so that a process pays this once before its first sample (see the benchmark)."""
+    obs_dim, act_dim, hidden = 3, 2, 4
+    size, n_params = act_dim * obs_dim + act_dim, obs_dim * hidden + hidden * hidden + 3 * hidden + 1
+    ints, floats = np.zeros(N_INTS, dtype=np.int64), np.zeros(N_FLOATS)
+    ints[I_K], floats[F_SIGMA], floats[F_OBS_CLIP], floats[F_RHO] = 2, 1.0, 5.0, 0.5
+    ones, vec = np.ones(obs_dim), np.zeros(act_dim)
+    z_pair, theta = np.zeros((2, obs_dim)), np.zeros(size)
+    for dtype in (np.float32, np.float64):
+        state = np.ones(obs_dim, dtype=dtype)
+        stepwise_first_action(theta, z_pair, vec, -ones[:act_dim], ones[:act_dim], vec.copy(), vec.copy(),
+                              vec.copy(), floats)
+        for rule in (RULE_RAC, RULE_PERIODIC, RULE_WINDOWED):
+            ints[I_RULE] = rule
+            stepwise_sample(state, 0.0, False, False, vec, np.zeros(obs_dim), ones, z_pair, np.zeros(n_params),
+                            np.zeros(n_params), np.zeros((2, hidden)), np.zeros((2, hidden)), np.zeros(n_params),
+                            np.zeros(n_params), theta, vec.copy(), vec.copy(), vec.copy(), np.zeros(size),
+                            np.zeros(size), np.zeros(size), np.zeros((3, size)), np.zeros(size), np.zeros(size),
+                            np.zeros(size), -ones[:act_dim], ones[:act_dim], ints, floats)
+        linear_policy_action(state, np.zeros(obs_dim), ones, 5.0, np.zeros((act_dim, obs_dim)), vec,
+                             -ones[:act_dim], ones[:act_dim], vec.copy())
+        count = welford_add_one(state, np.zeros(obs_dim), np.zeros(obs_dim), 0)
+        welford_apply(np.zeros(obs_dim), np.zeros(obs_dim), count, np.zeros(obs_dim), np.ones(obs_dim))

@@ -87,7 +87,8 @@ def claim_rows(runs) -> list[tuple[str, str, str]]:
         tests = comparisons(groups, preset, profile, steps)
         for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps):
             if at_scale and not verdict.startswith("not testable"):
-                status = "reproduced" if verdict.startswith("supported") else "not reproduced"
+                status = ("reproduced" if verdict.startswith("supported") else
+                          "inconclusive" if verdict.startswith("inconclusive") else "not reproduced")
             else:
                 status = "not yet run at the paper's scale"
             rows.append((claim, status, f"{preset} preset, profile {profile} ({steps:,} samples): {verdict}"))

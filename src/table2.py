@@ -81,44 +81,103 @@ def comparisons(groups: dict, preset: str, profile: str, steps: int) -> list[dic
     return rows
 
 
-def claim_verdicts(groups: dict, tests: list[dict], preset: str, profile: str, steps: int) -> list[tuple[str, str]]:
-    """(claim, verdict) for each claim of Sec. VI, from this (preset, profile, steps)'s data."""
+EQUIVALENCE_MARGIN = 0.10
+"""A claim of no difference is tested for equivalence within this fraction of the paper's PD-RAC value."""
+POWER = 0.8
+"""Power at which the minimum detectable difference is stated."""
+
+
+def tost(a: np.ndarray, b: np.ndarray, margin: float) -> float:
+    """p-value of Welch's two one-sided tests that |mean(a) - mean(b)| < margin (small p: equivalent)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    diff = float(np.mean(a) - np.mean(b))
+    va, vb = np.var(a, ddof=1) / len(a), np.var(b, ddof=1) / len(b)
+    se = float(np.sqrt(va + vb))
+    if se == 0.0:
+        return 0.0 if abs(diff) < margin else 1.0
+    df = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
+    p_lower = float(stats.t.sf((diff + margin) / se, df))        # H0: diff <= -margin
+    p_upper = float(stats.t.cdf((diff - margin) / se, df))       # H0: diff >= +margin
+    return max(p_lower, p_upper)
+
+
+def minimum_detectable_difference(a: np.ndarray, b: np.ndarray, alpha: float = ALPHA, power: float = POWER) -> float:
+    """The mean difference a two-sided Welch test at ``alpha`` detects with ``power`` at these sizes and spreads."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    va, vb = np.var(a, ddof=1) / len(a), np.var(b, ddof=1) / len(b)
+    df = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1)) if va + vb > 0 else len(a) + len(b) - 2
+    return float((stats.t.ppf(1 - alpha / 2, df) + stats.t.ppf(power, df)) * np.sqrt(va + vb))
+
+
+def claim_verdicts(groups: dict, tests: list[dict], preset: str, profile: str, steps: int,
+                   paper: dict | None = None) -> list[tuple[str, str]]:
+    """(claim, verdict) for each claim of Sec. VI, from this (preset, profile, steps)'s data.
+
+    A directional claim is *supported* only with the claimed direction at Holm-adjusted p < ALPHA, and *not
+    supported* when a comparison goes significantly the other way; a claim of no difference is *supported*
+    only by an equivalence test (TOST within EQUIVALENCE_MARGIN of the paper's value) and *not supported* by a
+    significant difference. Anything else is *inconclusive*, stated with the minimum detectable difference
+    (two-sided Welch at ALPHA, power POWER) at the runs' n.
+    """
+    paper = read_paper_table2() if paper is None else paper
     found = {(t["problem"], t["other"]): t for t in tests}
-    means = {(p, a): np.mean([r.final_performance for r in g]) for (p, a, pr, pf, st), g in groups.items()
-             if (pr, pf, st) == (preset, profile, steps)}
+    cell = lambda p, a: [r.final_performance for r in groups.get((p, a, preset, profile, steps), [])]  # noqa: E731
 
-    def better_everywhere(other: str) -> str:
-        cells = [found.get((p, other)) for p in PROBLEM_NAMES]
-        if any(c is None for c in cells):
-            return f"not testable: data for {sum(c is not None for c in cells)} of 6 problems"
-        wins = [p for p, c in zip(PROBLEM_NAMES, cells) if c["diff"] > 0 and c["significant"]]
-        return ("supported: significantly better on all 6" if len(wins) == 6 else
-                f"not supported: significantly better on {len(wins)} of 6 ({', '.join(wins) or 'none'})")
+    def mdd(pairs) -> str:
+        values = [minimum_detectable_difference(cell(p, "pdrac"), cell(p, o)) for p, o in pairs]
+        n = len(cell(pairs[0][0], "pdrac"))
+        return f"minimum detectable difference at n = {n}: {min(values):.3g} to {max(values):.3g}"
 
-    def leading(problems: list[str]) -> str:
-        missing = [p for p in problems if any((p, a) not in means for a in ALGORITHM_NAMES)]
-        if missing:
-            return f"not testable: missing runs on {', '.join(missing)}"
-        leads = [p for p in problems if max(ALGORITHM_NAMES, key=lambda a: means[(p, a)]) == "pdrac"]
-        return ("supported" if len(leads) == len(problems) else
-                f"not supported: highest mean on {len(leads)} of {len(problems)} ({', '.join(leads) or 'none'})")
+    def pdrac_ahead(pairs: list[tuple[str, str]]) -> str:
+        """PD-RAC significantly ahead of ``other`` on each (problem, other)."""
+        rows = [found.get(pair) for pair in pairs]
+        if any(r is None for r in rows):
+            return f"not testable: data for {sum(r is not None for r in rows)} of {len(rows)} comparisons"
+        wins = [f"{p} vs {o}" for (p, o), r in zip(pairs, rows) if r["significant"] and r["diff"] > 0]
+        losses = [f"{p} vs {o}" for (p, o), r in zip(pairs, rows) if r["significant"] and r["diff"] < 0]
+        if len(wins) == len(pairs):
+            return f"supported: PD-RAC significantly ahead in all {len(pairs)} comparisons (Holm p < {ALPHA})"
+        if losses:
+            return (f"not supported: the competitor is significantly ahead in {len(losses)} of {len(pairs)} "
+                    f"({', '.join(losses)}); PD-RAC significantly ahead in {len(wins)}")
+        return (f"inconclusive: PD-RAC significantly ahead in {len(wins)} of {len(pairs)}, no significant "
+                f"difference in the rest; {mdd(pairs)}")
 
-    bw = found.get(("bipedal_walker", "ppo_linear"))
-    ll = found.get(("lunar_lander", "ppo_linear"))
+    def no_difference(problem: str, other: str) -> str:
+        row = found.get((problem, other))
+        if row is None:
+            return "not testable: no data"
+        margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", problem), (np.nan,))[0])
+        if row["significant"]:
+            return f"not supported: difference {row['diff']:+.1f}, Holm p = {row['p_holm']:.3g}"
+        p_equiv = tost(cell(problem, "pdrac"), cell(problem, other), margin)
+        if p_equiv < ALPHA:
+            return f"supported: equivalent within ±{margin:.3g} (TOST p = {p_equiv:.3g})"
+        return (f"inconclusive: no significant difference (Holm p = {row['p_holm']:.3g}) but not shown equivalent "
+                f"within ±{margin:.3g} (TOST p = {p_equiv:.3g}); {mdd([(problem, other)])}")
+
+    def competitor_ahead(problem: str, other: str) -> str:
+        row = found.get((problem, other))
+        if row is None:
+            return "not testable: no data"
+        if row["significant"]:
+            ahead = f"{-row['diff']:.1f}, Holm p = {row['p_holm']:.3g}"
+            return (f"supported: {ALGORITHM_NAMES[other]} ahead by {ahead}" if row["diff"] < 0 else
+                    f"not supported: PD-RAC ahead by {row['diff']:.1f}, Holm p = {row['p_holm']:.3g}")
+        return (f"inconclusive: difference {row['diff']:+.1f}, Holm p = {row['p_holm']:.3g}; "
+                f"{mdd([(problem, other)])}")
+
+    lead_problems = ["mountain_car", "inverted_pendulum", "inverted_pendulum_swingup", "inverted_double_pendulum"]
     return [
-        ("Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems", better_everywhere("rac")),
-        ("Sec. VI-A: PD-RAC outperforms ARS on all six problems", better_everywhere("ars")),
+        ("Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems",
+         pdrac_ahead([(p, "rac") for p in PROBLEM_NAMES])),
+        ("Sec. VI-A: PD-RAC outperforms ARS on all six problems", pdrac_ahead([(p, "ars") for p in PROBLEM_NAMES])),
         ("Sec. VI-B: PD-RAC leads on Mountain Car, Inverted Pendulum, Inverted Pendulum Swingup and Inverted "
-         "Double Pendulum", leading(["mountain_car", "inverted_pendulum", "inverted_pendulum_swingup",
-                                     "inverted_double_pendulum"])),
+         "Double Pendulum", pdrac_ahead([(p, o) for p in lead_problems for o in COMPETITORS])),
         ("Sec. VI-B: no significant difference between PD-RAC and PPO-Linear on Bipedal Walker",
-         "not testable: no data" if bw is None else
-         (f"supported: Holm p = {bw['p_holm']:.3g}" if not bw["significant"] else
-          f"not supported: Holm p = {bw['p_holm']:.3g}, difference {bw['diff']:+.1f}")),
+         no_difference("bipedal_walker", "ppo_linear")),
         ("Sec. VI-B: PPO-Linear is ahead of PD-RAC on Lunar Lander (a small gap)",
-         "not testable: no data" if ll is None else
-         (f"supported: PPO-Linear ahead by {-ll['diff']:.1f}, Holm p = {ll['p_holm']:.3g}" if ll["diff"] < 0 else
-          f"not supported: PD-RAC ahead by {ll['diff']:.1f}, Holm p = {ll['p_holm']:.3g}")),
+         competitor_ahead("lunar_lander", "ppo_linear")),
     ]
 
 
@@ -201,8 +260,13 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
                "|---|---|---|---|---|---|---|"]
         md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]} | {t['diff']:+.2f} | {t['p_welch']:.3g} "
                f"| {t['p_holm']:.3g} | {'yes' if t['significant'] else 'no'} | {t['p_mwu']:.3g} |" for t in tests]
-        md += ["", "| claim of the paper | verdict on this data |", "|---|---|"]
-        md += [f"| {claim} | {verdict} |" for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps)]
+        md += ["", "Verdicts: *supported* needs the claimed direction at Holm p < 0.05, or for a claim of no difference "
+               f"an equivalence test (TOST, margin {EQUIVALENCE_MARGIN:.0%} of the paper's PD-RAC value); *not "
+               "supported* needs a significant difference against the claim; otherwise *inconclusive*, with the "
+               f"minimum detectable difference (Welch, alpha {ALPHA}, power {POWER}) at this n.", ""]
+        md += ["| claim of the paper | verdict on this data |", "|---|---|"]
+        md += [f"| {claim} | {verdict} |" for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps,
+                                                                              paper)]
     return "\n".join(md) + "\n", "\n".join(tex) + "\n"
 
 

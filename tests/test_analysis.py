@@ -7,7 +7,8 @@ import pytest
 import fig3_curves
 import table2
 from results import PROBLEM_NAMES, group_runs, load_runs
-from table2 import cell_stats, claim_verdicts, compare, comparisons, holm
+from table2 import (cell_stats, claim_verdicts, compare, comparisons, holm, minimum_detectable_difference,
+                    tost)
 
 
 def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000):
@@ -39,8 +40,8 @@ def test_a_chosen_mean_gap_is_found_and_identical_groups_are_not():
     rng = np.random.default_rng(1)
     a, b = rng.normal(110, 5, 10), rng.normal(100, 5, 10)
     assert compare(a, b)["p_welch"] < 0.01 and compare(a, b)["p_mwu"] < 0.01
-    same = rng.normal(100, 5, 10)
-    assert compare(same, same.copy())["p_welch"] > 0.99
+    same_a, same_b = rng.normal(100, 5, 10), rng.normal(100, 5, 10)     # two samples of one distribution
+    assert compare(same_a, same_b)["p_welch"] > 0.05 and compare(same_a, same_b)["p_mwu"] > 0.05
     assert compare(np.full(5, 1000.0), np.full(5, 1000.0))["p_welch"] == 1.0   # constant groups: no NaN
 
 
@@ -51,6 +52,8 @@ def test_holm_hand_computed():
 def test_cell_stats_hand_checked():
     s = cell_stats([1.0, 2.0, 3.0, 4.0])
     assert s["n"] == 4 and s["mean"] == 2.5 and s["std"] == pytest.approx(np.std([1, 2, 3, 4], ddof=1))
+    half = 3.182446305284263 * np.std([1, 2, 3, 4], ddof=1) / 2.0     # t(0.975, 3) by table, sqrt(4) = 2
+    assert s["ci95"] == pytest.approx((2.5 - half, 2.5 + half), rel=1e-9)
     assert s["iqm"] == pytest.approx(2.5)
     assert s["iqm_ci"][0] <= 2.5 <= s["iqm_ci"][1]
 
@@ -63,6 +66,7 @@ def test_claims_on_data_where_pdrac_wins_everywhere(tmp_path):
     verdicts = dict(claim_verdicts(groups, tests, "paper", "synthetic", 20_000))
     assert all(v.startswith("supported") for k, v in verdicts.items() if "Bipedal" not in k and "Lunar" not in k)
     assert next(v for k, v in verdicts.items() if "Bipedal" in k).startswith("not supported")
+    assert next(v for k, v in verdicts.items() if "Lunar" in k).startswith("not supported: PD-RAC ahead")
 
 
 def test_claims_on_data_without_differences(tmp_path):
@@ -71,7 +75,50 @@ def test_claims_on_data_without_differences(tmp_path):
     tests = comparisons(groups, "paper", "synthetic", 20_000)
     assert sum(t["significant"] for t in tests) <= 1         # Holm keeps false positives rare
     verdicts = dict(claim_verdicts(groups, tests, "paper", "synthetic", 20_000))
-    assert next(v for k, v in verdicts.items() if "than RAC" in k).startswith("not supported")
+    than_rac = next(v for k, v in verdicts.items() if "than RAC" in k)
+    assert than_rac.startswith("inconclusive") and "minimum detectable difference at n = 10" in than_rac
+    # groups ~ N(100, 5), n = 10: equivalent within 10% of the paper's 145.13 (TOST), so the claim holds
+    assert next(v for k, v in verdicts.items() if "Bipedal" in k).startswith("supported: equivalent within ±14.5")
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_no_difference_never_supports_a_directional_claim(tmp_path, seed):
+    """Issue 14: with no true difference, "PPO-Linear ahead on LL" must not come out supported (it did in 2 of 8
+    data sets under the old sign rule); at n = 3 nothing directional can be supported or refuted."""
+    synthetic(tmp_path, {}, n=3, seed=seed)
+    groups = group_runs(load_runs(tmp_path)[0])
+    verdicts = dict(claim_verdicts(groups, comparisons(groups, "paper", "synthetic", 20_000), "paper", "synthetic",
+                                   20_000))
+    assert next(v for k, v in verdicts.items() if "Lunar" in k).startswith("inconclusive")
+    assert next(v for k, v in verdicts.items() if "than RAC" in k).startswith("inconclusive")
+
+
+def test_a_known_lead_of_ppo_on_lunar_lander_is_supported(tmp_path):
+    synthetic(tmp_path, {"ppo_linear": 30.0})
+    groups = group_runs(load_runs(tmp_path)[0])
+    verdicts = dict(claim_verdicts(groups, comparisons(groups, "paper", "synthetic", 20_000), "paper", "synthetic",
+                                   20_000))
+    assert next(v for k, v in verdicts.items() if "Lunar" in k).startswith("supported: PPO-Linear ahead by")
+
+
+def test_tost_is_the_larger_of_two_one_sided_welch_tests():
+    from scipy import stats
+
+    rng = np.random.default_rng(3)
+    a, b, margin = rng.normal(10, 2, 7), rng.normal(10.5, 3, 9), 2.0
+    lower = stats.ttest_ind(a + margin, b, equal_var=False, alternative="greater").pvalue   # diff > -margin
+    upper = stats.ttest_ind(a - margin, b, equal_var=False, alternative="less").pvalue      # diff < +margin
+    assert tost(a, b, margin) == pytest.approx(max(lower, upper), rel=1e-12)
+    assert tost(np.full(3, 5.0), np.full(3, 5.5), 1.0) == 0.0 and tost(np.full(3, 5.0), np.full(3, 7.0), 1.0) == 1.0
+
+
+def test_minimum_detectable_difference_hand_computed():
+    from scipy import stats
+
+    a = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    b = a + 10.0                         # equal spreads: Welch's df is 2n - 2 = 8
+    expected = (stats.t.ppf(0.975, 8) + stats.t.ppf(0.8, 8)) * np.std(a, ddof=1) * np.sqrt(2 / 5)
+    assert minimum_detectable_difference(a, b) == pytest.approx(expected, rel=1e-12)
 
 
 def test_table2_script_writes_both_files_and_labels_the_profile(tmp_path):

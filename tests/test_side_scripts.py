@@ -23,13 +23,16 @@ def test_peer_check_runs_both_implementations(tmp_path):
 def test_benchmark_reports_ratios(tmp_path):
     import benchmark
     out = tmp_path / "bench.md"
-    assert benchmark.main(["--problems", "mountain_car", "--algos", "rac,ppo_linear", "--steps", "2048",
+    assert benchmark.main(["--problems", "mountain_car", "--algos", "rac,ppo_linear", "--rollouts", "1",
                            "--repeats", "1", "--out", str(out)]) == 0
-    rows = [line for line in out.read_text().splitlines() if line.startswith("| mountain_car")]
+    text = out.read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| mountain_car")]
     assert [row.split(" | ")[1:3] for row in rows] == [["rac", "paper"], ["ppo_linear", "paper"], ["rac", "authors"]]
-    assert "x |" in rows[1]                                       # PPO-Linear's ratio to SB3
-    assert "## Where a RAC / PD-RAC learner step spends its time" in out.read_text()
-    assert "| **sum** |" in out.read_text()
+    cells = rows[0].split(" | ")
+    assert cells[9].endswith("x") and float(cells[9][:-1]) > 0      # compiled / reference, for RAC
+    assert rows[1].rstrip(" |").endswith("x")                       # PPO-Linear's ratio to SB3
+    assert "JIT compile time" in text and "with an empty cache" in text
+    assert "## Why the learner is compiled" in text and "| **sum** |" in text
 
 
 def test_benchmark_projection_hand_computed(monkeypatch):
