@@ -14,7 +14,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
 
@@ -38,6 +38,8 @@ Stages:
   test         the test suite (pytest tests/)
   benchmark    throughput against raw env stepping and stable-baselines3 (src/benchmark.py;
                not part of the main job: it takes a while and wants a quiet machine)
+  mutants      the mutation check: single-line bugs in the equations' code, each run against the
+               tests that must catch it (src/mutants.py; not part of the main job: about 10 minutes)
 
 Profiles (for the train stage; defined in src/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
@@ -116,6 +118,7 @@ run_stage() {
     figures)     "$PY" src/fig3_curves.py ;;
     report)      "$PY" src/report.py ;;
     benchmark)   "$PY" src/benchmark.py ;;
+    mutants)     "$PY" src/mutants.py ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

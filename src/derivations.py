@@ -21,11 +21,12 @@ import numpy as np
 from scipy.optimize import minimize
 
 from critic import MLPCritic, td_error
+from optim import PlainStep
 from pdrac import (PDRACConfig, PeriodicPrimalDualRule, closed_form_update, dual_mu, dual_objective,
-                   exponential_weights, make_pdrac)
+                   exponential_weights, make_pdrac, period_weights)
 from policy import LinearGaussianPolicy
 from problems import derive_seeds, get_problem, make_env
-from rac import RACConfig, make_rac
+from rac import RACConfig, RegularGradientStep, StepwiseActorCritic, make_rac
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 RHOS = (0.5, 0.9, 0.95, 1.0)
@@ -48,6 +49,15 @@ class Check:
     def passed(self) -> bool:
         ok = self.max_error <= self.tolerance
         return ok if self.expect == "match" else (not ok)
+
+    @property
+    def bound(self) -> str:
+        """The error as a decade bound ("< 1e-15", ">= 1e-3"): its digits depend on the CPU's BLAS path, the
+        decade does not, so the generated table is the same on every machine."""
+        if self.max_error == 0.0:
+            return "0"
+        exponent = int(np.floor(np.log10(self.max_error)))
+        return f"< 1e{exponent + 1}" if self.expect == "match" else f">= 1e{exponent}"
 
     def line(self) -> str:
         relation = "<=" if self.expect == "match" else ">"
@@ -162,15 +172,59 @@ def check_periodic_rule_accumulator(seed: int = 4) -> Check:
 
 
 def check_periodic_rule_reduces_to_rac(seed: int = 5) -> Check:
-    """Eq. 18 with rho = 1 (any K), or K = 1 (any rho), lands where K steps of Eq. 19 / Eq. 5 do."""
+    """Eq. 18 with rho = 1 (any K), or K = 1 (any rho), lands where K steps of Eq. 19 / Eq. 5 do: the closed
+    form, and the actor rule of the training loop (PeriodicPrimalDualRule against RAC's RegularGradientStep)."""
     rng = np.random.default_rng(seed)
     beta, err = 0.05, 0.0
     for rho, K in [(1.0, 1), (1.0, 2), (1.0, 5), (1.0, 13), (0.5, 1), (0.95, 1)]:
-        theta0, grads = rng.standard_normal(6), rng.standard_normal((K, 6))
-        steps = theta0 + np.cumsum(beta * grads, axis=0)[-1]
-        err = max(err, _relative_error(closed_form_update(theta0, grads, rho, beta), steps))
+        theta0, grads = rng.standard_normal(6), rng.standard_normal((3 * K, 6))
+        rac, pdrac = theta0.copy(), theta0.copy()
+        rac_rule, pdrac_rule = RegularGradientStep(PlainStep(6)), PeriodicPrimalDualRule(rho, K, pdrac)
+        for g in grads:                                   # three periods
+            rac_rule.step(rac, g, beta)
+            pdrac_rule.step(pdrac, g, beta)
+        err = max(err, _relative_error(closed_form_update(theta0, grads[:K], rho, beta),
+                                       theta0 + np.cumsum(beta * grads[:K], axis=0)[-1]),
+                  _relative_error(pdrac, rac))
     return Check("eq18-rho1-is-eq5", "Eq. 18 (rho=1) = Eq. 5", err, 1e-12, "match",
-                 "on random gradient sequences")
+                 "closed form and actor rule (PeriodicPrimalDualRule vs RAC's step) on random gradient sequences")
+
+
+class ReweightedRACRule:
+    """RAC's step theta += beta g_t, and at the end of every period of K steps the correction
+    beta sum_j (c_j - 1) g_j with c = pdrac.period_weights: PD-RAC's periodic rule written as a reweighted RAC,
+    from stored gradients and explicit weights (independently of PeriodicPrimalDualRule's accumulator)."""
+
+    def __init__(self, rho: float, K: int) -> None:
+        self.c, self.grads = period_weights(K, rho), []
+
+    def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
+        theta += beta * g
+        self.grads.append(g.copy())
+        if len(self.grads) == len(self.c):
+            theta += beta * ((self.c - 1.0) @ np.array(self.grads))
+            self.grads = []
+
+    def end_episode(self, theta: np.ndarray, beta: float) -> None:
+        self.grads = []
+
+
+def check_periodic_rule_is_reweighted_rac(steps: int = 5_000) -> Check:
+    """PD-RAC(0.95, 5) = RAC with per-step factors c_j (sum K) applied at each period's end, on real trajectories:
+    the difference PD-RAC - RAC is exactly the predicted sum_j (c_j - 1) beta g_j per period, not just non-zero."""
+    c = period_weights(5, 0.95)
+    err = abs(c.sum() - 5.0)
+    seeds = derive_seeds(0)
+    env = make_env(get_problem("inverted_pendulum"))
+    reweighted = StepwiseActorCritic(env, RACConfig(learner="reference"), lambda theta, opt: ReweightedRACRule(0.95, 5),
+                                     np.random.default_rng(seeds.agent), seeds.train_env, steps)
+    reweighted.train(steps)
+    env.close()
+    pdrac = train_theta("pdrac", PDRACConfig(rho=0.95, K=5, learner="reference"), steps=steps)
+    err = max(err, _relative_error(pdrac, reweighted.policy.theta))
+    return Check("periodic-rule-is-reweighted-rac", "Eq. 18-19 = reweighted Eq. 5", err, 1e-10, "match",
+                 f"c_j = K rho^(K-1-j) / sum rho^m = ({', '.join(f'{x:.3f}' for x in c)}) for rho 0.95, K 5, "
+                 f"sum 5; InvertedPendulum, seed 0, {steps} samples")
 
 
 def train_theta(algo: str, config, problem: str = "inverted_pendulum", seed: int = 0,
@@ -255,14 +309,14 @@ def run_checks() -> list[Check]:
     return [check_td_error(), check_critic_vs_autograd(), check_compatible_features_vs_autograd(),
             *check_eq9_lines(), check_rho1_is_arithmetic_average(), check_eq17_is_eq11_maximiser(),
             check_eq15_as_printed(), check_periodic_rule_accumulator(), check_periodic_rule_reduces_to_rac(),
-            *check_pdrac_is_rac_on_trajectories()]
+            check_periodic_rule_is_reweighted_rac(), *check_pdrac_is_rac_on_trajectories()]
 
 
 def markdown_table(checks: list[Check]) -> str:
     rows = ["| result | check | equation | max error | wanted | what |", "|---|---|---|---|---|---|"]
     for c in checks:
         wanted = f"{'<=' if c.expect == 'match' else '>'} {c.tolerance:.0e}"
-        rows.append(f"| {'PASS' if c.passed else 'FAIL'} | `{c.name}` | {c.equation} | {c.max_error:.2e} "
+        rows.append(f"| {'PASS' if c.passed else 'FAIL'} | `{c.name}` | {c.equation} | {c.bound} "
                     f"| {wanted} | {c.note} |")
     return ("# Derivation checks (Sec. III)\n\nGenerated by `python src/derivations.py` "
             "(`./run_all.sh derivations`). 'differ' rows measure an erratum in paper/errata.md.\n\n"

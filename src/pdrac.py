@@ -92,6 +92,17 @@ def closed_form_update(theta0: np.ndarray, grads: np.ndarray, rho: float, beta: 
     return theta0 + beta * (len(grads) / w.sum()) * (w @ grads)
 
 
+def period_weights(K: int, rho: float) -> np.ndarray:
+    """c_j = K rho^(K-1-j) / sum_m rho^m, j = 0..K-1: Eq. 18's weight of the period's j-th gradient.
+
+    A period of the periodic rule moves theta by beta sum_j c_j g_j (sum_j c_j = K), where K steps of RAC
+    move it by beta sum_j g_j: PD-RAC is RAC with a K-periodic reweighting of its steps (for rho = 0.95,
+    K = 5: 0.900, 0.947, 0.997, 1.050, 1.105), which is 1 for every step when rho = 1 or K = 1.
+    """
+    w = exponential_weights(K, rho)
+    return K * w / w.sum()
+
+
 # ----------------------------------------------------------------------------- the actor rule
 class PeriodicPrimalDualRule:
     """Eqs. 18-19 as an actor rule for the step-wise loop of rac.py.

@@ -59,3 +59,25 @@ def test_running_state_stats_match_numpy():
 def test_bad_ars_config(kwargs, message):
     with pytest.raises(ValueError, match=message):
         ARSConfig(**kwargs)
+
+
+@pytest.mark.parametrize("learner", ["compiled", "reference"])
+@pytest.mark.parametrize("gamma", [0.9, 1.0])
+def test_a_rollout_is_scored_by_its_discounted_sum_of_rewards(gamma, learner):
+    """Score of a rollout = sum_t gamma^t r_t of its raw rewards, computed here by hand from the env's rewards."""
+    rewards = []
+    env = make_env(get_problem("lunar_lander"))
+    step = env.step
+
+    def recording_step(action):
+        out = step(action)
+        rewards.append(float(out[1]))
+        return out
+
+    env.step = recording_step
+    agent = ARS(env, ARSConfig(gamma=gamma, n_directions=2, top_directions=1, learner=learner),
+                np.random.default_rng(1), env_seed=3)
+    while agent._rollout == 0:                        # the first ("+") rollout of direction 0
+        agent.train(1)
+    expected = sum(gamma**t * r for t, r in enumerate(rewards))
+    assert len(rewards) > 20 and agent._scores[0, 0] == pytest.approx(expected, rel=1e-12)

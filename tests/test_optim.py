@@ -30,6 +30,14 @@ def test_adam_eps_is_added_to_sqrt_v_as_in_baselines():
     np.testing.assert_allclose(params, expected, rtol=1e-14)
 
 
+def test_make_optimizer_passes_eps_on():
+    g, ours, default = np.array([1e-4, -3e-5]), np.zeros(2), np.zeros(2)
+    make_optimizer("adam", 2, eps=1e-3).step(ours, g, 0.1)
+    Adam(2, eps=1e-3).step(default, g, 0.1)
+    np.testing.assert_array_equal(ours, default)
+    assert make_optimizer("adam", 2, eps=1e-3).eps == 1e-3
+
+
 def test_plain_step_and_schedule():
     params = np.ones(3)
     PlainStep(3).step(params, np.array([1.0, 2.0, 3.0]), 0.5)

@@ -37,7 +37,7 @@ def test_table2_matches_the_paper_cell_by_cell():
             assert data[(algo, problem)] == (float(mean), float(std)), (algo, problem)
 
 
-def test_table1_matches_the_paper_and_the_paper_preset():
+def test_table1_matches_the_paper():
     text = _paper_text()
     rows = {r["algorithm"]: r for r in _rows("table1_hyperparameters.csv")}
     columns = ["alpha", "beta", "gamma", "kappa", "rho", "K", "sigma"]
@@ -48,6 +48,11 @@ def test_table1_matches_the_paper_and_the_paper_preset():
         for column, cell in zip(columns, cells):
             ours = rows[algo][column]
             assert (ours == "" and cell == "N/A") or float(ours) == float(cell), (algo, column)
+
+
+def test_the_paper_preset_is_the_table1_csv():
+    """Needs no paper text: the committed CSV against the preset, on every clone."""
+    rows = {r["algorithm"]: r for r in _rows("table1_hyperparameters.csv")}
     for family in ("gym", "bullet"):
         paper = PRESETS["paper"][family]
         for algo in ("rac", "pdrac", "ppo_linear"):

@@ -18,16 +18,24 @@ def test_critic_forward_backward_match_autograd():
     assert check.passed, check.line()
 
 
-def test_phi_detects_a_wrong_gradient():
-    """The oracle comparison can fail: a gradient off by the sigma^2 scaling is caught."""
-    rng = np.random.default_rng(0)
-    policy = LinearGaussianPolicy(3, 2, 0.5, rng, init_std=1.0)
+def test_phi_detects_a_wrong_gradient(monkeypatch):
+    """The oracle check itself can fail: with Phi off by the sigma^2 scaling, the derivation check reports it."""
+    original = LinearGaussianPolicy.compatible_features
+    monkeypatch.setattr(LinearGaussianPolicy, "compatible_features",
+                        lambda self, z, a, mu=None: original(self, z, a, mu) * self.sigma**2)
+    check = check_compatible_features_vs_autograd()
+    assert not check.passed, check.line()
+
+
+@pytest.mark.parametrize("sigma", [0.5, 1.7])
+def test_phi_with_sigma_other_than_one_matches_autograd(sigma):
+    rng = np.random.default_rng(5)
+    policy = LinearGaussianPolicy(3, 2, sigma, rng, init_std=1.0)
     z, a = rng.standard_normal(3), rng.standard_normal(2)
     theta = torch.tensor(policy.theta, requires_grad=True)
     mean = theta[:6].reshape(2, 3) @ torch.tensor(z) + theta[6:]
-    torch.distributions.Normal(mean, 0.5).log_prob(torch.tensor(a)).sum().backward()
-    wrong = policy.compatible_features(z, a) * policy.sigma**2
-    assert np.max(np.abs(wrong - theta.grad.numpy())) > 1e-3
+    torch.distributions.Normal(mean, sigma).log_prob(torch.tensor(a)).sum().backward()
+    np.testing.assert_allclose(policy.compatible_features(z, a), theta.grad.numpy(), rtol=1e-12, atol=1e-14)
 
 
 def test_policy_layout_and_sampling_use_the_generator():
@@ -44,6 +52,8 @@ def test_policy_layout_and_sampling_use_the_generator():
     np.testing.assert_array_equal(draws1, draws2)
     eps = np.random.default_rng(7).standard_normal(2)
     np.testing.assert_allclose(draws1, policy.mean(z) + eps)
+    policy.sigma = 0.3                                # a = mu + sigma eps, sigma not 1
+    np.testing.assert_allclose(policy.sample(z, np.random.default_rng(7)), policy.mean(z) + 0.3 * eps, rtol=1e-15)
 
 
 def test_observation_normaliser_statistics():

@@ -29,21 +29,51 @@ def test_clipped_surrogate_gradient_matches_autograd():
     np.testing.assert_allclose(db, bt.grad.numpy(), atol=1e-12)
 
 
-def test_value_loss_gradient_matches_autograd():
-    rng = np.random.default_rng(1)
-    critic = MLPCritic(4, rng)
-    critic.params[...] += 0.1 * rng.standard_normal(critic.params.shape)
-    z, returns, coef = rng.standard_normal((64, 4)), rng.standard_normal(64), 0.7
-    v, cache = critic.forward(z)
-    grad = critic.backward(cache, -2.0 * coef * (v - returns) / len(v)).copy()   # as PPOLinear._learn
+class RecordingStep:
+    """Stands in for an optimiser: records each direction it is given and leaves the parameters alone."""
+
+    def __init__(self) -> None:
+        self.directions: list[np.ndarray] = []
+
+    def step(self, params, direction, lr) -> None:
+        self.directions.append(np.array(direction))
+
+
+def test_value_step_of_learn_matches_autograd_of_the_value_loss():
+    """PPOLinear._learn's critic direction is -d/dv [vf_coef mean((V(z) - R)^2)] with R = GAE + V(z), by torch.
+
+    Driven through _learn itself (one epoch, one minibatch = the whole batch, so the shuffle does not matter):
+    a dropped factor 2 or a target R = GAE (without + V) changes the direction and fails here."""
+    from experiment import ALGORITHMS, RunSpec, resolve_config
+    from problems import derive_seeds, get_problem, make_env
+
+    config = resolve_config(RunSpec(problem="inverted_pendulum", algo="ppo_linear",
+                                    overrides={"horizon": 64, "minibatch_size": 64, "epochs": 1, "vf_coef": 0.7}))
+    seeds = derive_seeds(2)
+    agent = ALGORITHMS["ppo_linear"][1](make_env(get_problem("inverted_pendulum")), config,
+                                        np.random.default_rng(seeds.agent), seeds.train_env, 10_000)
+    agent.critic.params[...] += 0.1 * np.random.default_rng(4).standard_normal(agent.critic.params.shape)
+    agent.train(63)                                        # one sample short of the first _learn
+    agent.critic_optimizer = RecordingStep()
+    batch = [np.array(x) for x in (agent._states, agent._actions, agent._rewards, agent._next_states,
+                                   agent._terminated, agent._ended)]
+    agent.train(1)
+    states, _, rewards, next_states, terminated, ended = batch
+    states[63], rewards[63] = agent._states[63], agent._rewards[63]
+    next_states[63], terminated[63], ended[63] = agent._next_states[63], agent._terminated[63], agent._ended[63]
+    norm = agent.obs_norm                                  # already updated with the batch, as _learn did
+    z, z_next = norm(states), norm(next_states)
+    critic = agent.critic
+    R = gae(rewards, critic.values(z), critic.values(z_next), terminated, ended, config.gamma,
+            config.gae_lambda) + critic.values(z)
     params = [torch.tensor(p, requires_grad=True) for p in (critic.W1, critic.b1, critic.W2, critic.b2,
                                                             critic.w3, critic.b3)]
     W1, b1, W2, b2, w3, b3 = params
     vt = torch.tanh(torch.tanh(torch.tensor(z) @ W1 + b1) @ W2 + b2) @ w3 + b3[0]
-    (coef * ((vt - torch.tensor(returns)) ** 2).mean()).backward()
-    torch_grad = -np.concatenate([p.grad.numpy().ravel() for p in params])  # ascent direction
-    np.testing.assert_allclose(v, vt.detach().numpy(), atol=1e-12)
-    np.testing.assert_allclose(grad, torch_grad, atol=1e-12)
+    (0.7 * ((vt - torch.tensor(R)) ** 2).mean()).backward()
+    torch_direction = -np.concatenate([p.grad.numpy().ravel() for p in params])   # ascent on -loss
+    assert len(agent.critic_optimizer.directions) == 1
+    np.testing.assert_allclose(agent.critic_optimizer.directions[0], torch_direction, rtol=1e-9, atol=1e-12)
 
 
 def test_gae_hand_computed():

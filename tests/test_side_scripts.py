@@ -46,3 +46,20 @@ def test_benchmark_projection_hand_computed(monkeypatch):
     assert cost["floor"] == pytest.approx(120 * 500 / 3600)
     assert cost["training"] == pytest.approx(120 * 1000 / 3600)
     assert cost["tests"] == pytest.approx(120 * 125 / 3600)
+
+
+def test_every_mutant_still_finds_its_line():
+    """The curated mutants of src/mutants.py name lines that exist exactly once (they follow the code)."""
+    import mutants
+    from conftest import REPO_ROOT
+
+    for mutant in mutants.MUTANTS:
+        assert (REPO_ROOT / mutant.path).read_text().count(mutant.original) == 1, mutant.name
+        assert all((REPO_ROOT / t.split("::")[0]).exists() for t in mutant.tests), mutant.name
+
+
+def test_the_mutation_check_kills_a_mutant_end_to_end(capsys):
+    import mutants
+
+    assert mutants.main(["--only", "adam-eps-ignored"]) == 0
+    assert "1 of 1 mutants killed" in capsys.readouterr().out

@@ -227,3 +227,13 @@ def test_the_best_policy_is_retested_on_fresh_episodes(algo):
     assert result.summary["best_policy_retest_mean"] == pytest.approx(np.mean(replayed), rel=1e-12)
     assert result.summary["best_policy_retest_std"] == pytest.approx(np.std(replayed), rel=1e-9, abs=1e-9)
     assert run(spec).summary["best_policy_retest_mean"] == result.summary["best_policy_retest_mean"]
+
+
+def test_final_performance_is_the_mean_of_the_last_100_test_episodes():
+    """Sec. V-C: with 21 tests x 6 episodes = 126 test episodes, the first 26 are not in the mean."""
+    result = run(RunSpec(problem="inverted_pendulum", algo="rac", steps=2000, eval_every=100, eval_episodes=6,
+                         best_retest_episodes=1))
+    returns = [x for row in result.curve for x in row["eval_returns"]]
+    assert len(returns) == 126 and result.summary["final_performance_episodes"] == 100
+    assert result.summary["final_performance"] == pytest.approx(np.mean(returns[26:]), rel=1e-12)
+    assert result.summary["final_performance"] != pytest.approx(np.mean(returns), rel=1e-9)

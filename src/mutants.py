@@ -1,0 +1,177 @@
+"""A mutation check of the equations' code: does the test suite catch a single-line bug?
+
+Each mutant below changes one line of one module (a dropped factor, a swapped index, a wrong constant)
+the way a typo would. For each, the repository's src/ and tests/ are copied to a temporary folder, the
+line is changed there, and the tests that should catch it are run against the copy. A mutant is
+*killed* when they fail, *survived* when they pass. The unchanged copy must pass the same tests first.
+Prints killed / survived and exits 1 if any mutant survived.
+
+    python src/mutants.py                 # ./run_all.sh mutants (a side stage: about 10 minutes)
+    python src/mutants.py --only ppo      # mutants whose name contains "ppo"
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Mutant:
+    """One single-line change and the tests that must catch it."""
+
+    name: str
+    """Short id, e.g. ``ppo-value-factor``."""
+    path: str
+    """File, relative to the repository root."""
+    original: str
+    """The exact text replaced (it must occur once in the file)."""
+    mutated: str
+    """What it becomes."""
+    tests: tuple[str, ...]
+    """pytest node ids or files (relative to the repository root) that must fail."""
+
+
+POLICY = ("tests/test_policy_critic.py",)
+CRITIC = ("tests/test_policy_critic.py", "tests/test_hot_loop.py::test_plain_critic_pass_equals_the_buffered_one")
+COMPILED = ("tests/test_compiled.py::test_compiled_learner_equals_the_reference_on_replayed_trajectories",)
+PDRAC = ("tests/test_pdrac.py", "tests/test_derivations_script.py")
+PPO = ("tests/test_ppo_linear.py",)
+ARS = ("tests/test_ars.py",)
+OPTIM = ("tests/test_optim.py",)
+TABLE2 = ("tests/test_analysis.py",)
+
+MUTANTS = (
+    # Eq. 22 and Phi (policy.py)
+    Mutant("policy-sigma-dropped", "src/policy.py", "return mu + self.sigma * rng.standard_normal(self.act_dim), mu",
+           "return mu + rng.standard_normal(self.act_dim), mu", POLICY),
+    Mutant("phi-variance", "src/policy.py", "/ self.sigma**2", "/ self.sigma", POLICY),
+    Mutant("normaliser-mean", "src/policy.py", "self.mean = self.sum / self.count", "self.mean = self.sum / (self.count + 1)",
+           POLICY),
+    # Fig. 2 and Eq. 3 (critic.py)
+    Mutant("critic-tanh-derivative", "src/critic.py", "np.subtract(1.0, t2, out=t2)", "np.subtract(2.0, t2, out=t2)",
+           CRITIC),
+    Mutant("td-terminal-mask", "src/critic.py", "return reward + (0.0 if terminated else gamma * v_next) - v_s",
+           "return reward + gamma * v_next - v_s", CRITIC),
+    # the compiled learner (compiled.py)
+    Mutant("compiled-normaliser", "src/compiled.py", "z = (state[j] - mean[j]) / std[j]", "z = (state[j] - mean[j]) * std[j]",
+           COMPILED),
+    Mutant("compiled-sigma", "src/compiled.py", "a[i] = mu[i] + sigma * eps[i]", "a[i] = mu[i] + eps[i]", COMPILED),
+    Mutant("compiled-critic-backward", "src/compiled.py", "grad[o_b1 + j] = _dot4(W2[j], d2) * (1.0 - hj * hj)",
+           "grad[o_b1 + j] = _dot4(W2[j], d2) * (1.0 - hj)", COMPILED),
+    Mutant("compiled-td-mask", "src/compiled.py",
+           "delta = reward + (0.0 if terminated else floats[F_GAMMA] * v_next) - v_s",
+           "delta = reward + floats[F_GAMMA] * v_next - v_s", COMPILED),
+    Mutant("compiled-phi-variance", "src/compiled.py", "u = (a[i] - mu[i]) / variance", "u = (a[i] - mu[i])", COMPILED),
+    Mutant("compiled-adam-eps", "src/compiled.py", "params[i] += m[i] / (math.sqrt(v[i]) + eps) * step",
+           "params[i] += m[i] / math.sqrt(v[i] + eps) * step", COMPILED),
+    Mutant("compiled-periodic-rho", "src/compiled.py", "acc[d] = acc[d] * rho + g[d]", "acc[d] = acc[d] + g[d]", COMPILED),
+    Mutant("compiled-periodic-factor", "src/compiled.py", "factor = beta * (K / floats[F_WEIGHT_SUM])",
+           "factor = beta", COMPILED),
+    Mutant("compiled-window-weights", "src/compiled.py", "weight_sum += rho ** float(n - j)",
+           "weight_sum += rho ** float(j)", COMPILED),
+    # Eqs. 18-19 and the authors' windowed rule (pdrac.py)
+    Mutant("periodic-rho", "src/pdrac.py", "self.acc *= self.rho", "self.acc *= 1.0", PDRAC),
+    Mutant("periodic-factor", "src/pdrac.py", "np.multiply(self.acc, beta * (self.K / self.weight_sum), out=theta)",
+           "np.multiply(self.acc, beta, out=theta)", PDRAC),
+    Mutant("window-weights", "src/pdrac.py", "w = self.rho ** np.arange(n, 0, -1, dtype=np.float64)",
+           "w = self.rho ** np.arange(0, n, dtype=np.float64)", PDRAC),
+    # PPO-Linear (ppo_linear.py)
+    Mutant("ppo-value-factor", "src/ppo_linear.py", "critic.backward(cache, -2.0 * cfg.vf_coef",
+           "critic.backward(cache, -1.0 * cfg.vf_coef", PPO),
+    Mutant("ppo-value-target", "src/ppo_linear.py", "returns = adv + values", "returns = adv", PPO),
+    Mutant("ppo-clip-branch", "src/ppo_linear.py", "weight = np.where(unclipped <= clipped, ratio * adv, 0.0) / len(adv)",
+           "weight = ratio * adv / len(adv)", PPO),
+    # ARS (ars.py)
+    Mutant("ars-discount", "src/ars.py", "self._discount *= cfg.gamma", "self._discount *= 1.0", ARS),
+    Mutant("ars-sigma-r", "src/ars.py", 'sigma_r = float(np.std(scores[top] if cfg.reward_std_over == "selected" else scores))',
+           'sigma_r = float(np.std(scores))', ARS),
+    Mutant("ars-top-directions", "src/ars.py", "top = np.argsort(-scores.max(axis=1), kind=\"stable\")[: cfg.top_directions]",
+           "top = np.argsort(scores.max(axis=1), kind=\"stable\")[: cfg.top_directions]", ARS),
+    # optimisers (optim.py)
+    Mutant("adam-eps-inside-sqrt", "src/optim.py", "np.sqrt(self.v, out=self._buf)\n        self._buf += self.eps",
+           "np.sqrt(self.v + self.eps, out=self._buf)", OPTIM),
+    Mutant("adam-eps-ignored", "src/optim.py", "return Adam(size, eps=eps)", "return Adam(size)", OPTIM),
+    Mutant("adam-bias-correction", "src/optim.py",
+           "scale = lr * np.sqrt(1.0 - self.beta2**self.t) / (1.0 - self.beta1**self.t)",
+           "scale = lr / (1.0 - self.beta1**self.t)", OPTIM),
+    # the protocol of Sec. V-C (experiment.py) and GAE (ppo_linear.py)
+    Mutant("final-performance-window", "src/experiment.py", "book.test_returns[-100:]", "book.test_returns[-50:]",
+           ("tests/test_training.py",)),
+    Mutant("gae-lambda", "src/ppo_linear.py", "running = deltas[t] + gamma * lam * (1.0 - episode_ended[t]) * running",
+           "running = deltas[t] + gamma * (1.0 - episode_ended[t]) * running", PPO),
+    Mutant("compiled-adam-bias-correction", "src/compiled.py",
+           "step = lr * math.sqrt(1.0 - ADAM_BETA2 ** float(t)) / (1.0 - ADAM_BETA1 ** float(t))",
+           "step = lr / (1.0 - ADAM_BETA1 ** float(t))", COMPILED),
+    Mutant("ars-state-std-floor", "src/ars.py", "np.sqrt(np.maximum(self.m2 / self.count, 1e-2), out=self.applied_std)",
+           "np.sqrt(np.maximum(self.m2 / self.count, 1.0), out=self.applied_std)", ARS),
+    # the statistics of Table II (table2.py)
+    Mutant("table2-normal-quantile", "src/table2.py", "half = float(stats.t.ppf(0.975, n - 1)",
+           "half = float(stats.norm.ppf(0.975)", TABLE2),
+    Mutant("table2-holm", "src/table2.py", "running = max(running, min(1.0, (m - rank) * p_values[i]))",
+           "running = max(running, min(1.0, m * p_values[i]))", TABLE2),
+    Mutant("table2-equivalence-margin", "src/table2.py",
+           'margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", problem), (np.nan,))[0])',
+           'margin = abs(paper.get(("pdrac", problem), (np.nan,))[0])', TABLE2),
+)
+
+
+def _copy_of_repo(dest: Path) -> Path:
+    """src/, tests/ and data/paper/ copied to dest (what the selected tests read)."""
+    for part in ("src", "tests", "data/paper", "notebooks"):
+        shutil.copytree(REPO_ROOT / part, dest / part, ignore=shutil.ignore_patterns("__pycache__"))
+    return dest
+
+
+def _tests_pass(root: Path, tests: tuple[str, ...]) -> bool:
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYTHONDONTWRITEBYTECODE": "1"}
+    done = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests], cwd=root,
+                          env=env, capture_output=True, text=True)
+    return done.returncode == 0
+
+
+def apply(mutant: Mutant, root: Path) -> None:
+    """Change the mutant's line in the copy at root; ValueError if the original is not there exactly once."""
+    path = root / mutant.path
+    text = path.read_text()
+    if text.count(mutant.original) != 1:
+        raise ValueError(f"mutant {mutant.name}: {mutant.original!r} occurs {text.count(mutant.original)} times "
+                         f"in {mutant.path} (the code changed; update the mutant)")
+    path.write_text(text.replace(mutant.original, mutant.mutated))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", default="", help="run only the mutants whose name contains this text")
+    args = parser.parse_args(argv)
+    chosen = [m for m in MUTANTS if args.only in m.name]
+    if not chosen:
+        parser.error(f"no mutant name contains {args.only!r}; names: {', '.join(m.name for m in MUTANTS)}")
+    with tempfile.TemporaryDirectory() as tmp:
+        baseline = _copy_of_repo(Path(tmp) / "baseline")
+        for mutant in chosen:                      # every original must be there before anything is judged
+            apply(mutant, _copy_of_repo(Path(tmp) / f"check-{mutant.name}"))
+        selected = tuple(sorted({t for m in chosen for t in m.tests}))
+        if not _tests_pass(baseline, selected):
+            print("error: the unchanged code fails the selected tests; fix that first", file=sys.stderr)
+            return 2
+        survived = []
+        for i, mutant in enumerate(chosen, 1):
+            root = Path(tmp) / f"check-{mutant.name}"
+            killed = not _tests_pass(root, mutant.tests)
+            survived += [] if killed else [mutant.name]
+            print(f"[{i}/{len(chosen)}] {'killed  ' if killed else 'SURVIVED'} {mutant.name}: {mutant.path}", flush=True)
+    print(f"{len(chosen) - len(survived)} of {len(chosen)} mutants killed"
+          + (f"; survived: {', '.join(survived)}" if survived else ""))
+    return 1 if survived else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
