@@ -198,8 +198,8 @@ def test_steps_per_run(problem: str) -> int:
 def projected_core_hours(rates: dict, eval_rates: dict, raw: dict, algos=ALGOS, seeds: int = 30) -> dict:
     """Core-hours of one preset of the paper profile (the paper's protocol: 4 x 6 x 30 runs of 5M samples).
 
-    ``floor``: 5M env steps per run at the raw env rate, nothing else (reproduction-notes' 45 core-hours
-    is this on the machine they were measured on); ``training``: at our measured training rates;
+    ``floor``: 5M env steps per run at the raw env rate, nothing else (45 to 95 core-hours on this
+    project's machines); ``training``: at our measured training rates;
     ``tests``: the tests' upper bound at our measured test-time rates.
     """
     floor = training = tests = 0.0

@@ -30,7 +30,7 @@ class MLPCritic:
         self.params = np.zeros(sum(int(np.prod(s)) for s in self._shapes))
         self.grad = np.zeros_like(self.params)
         self._bind_views()
-        # Baselines' normc initialisation (reference-implementation Sec. 1.2), biases at 0.
+        # Baselines' normc initialisation (paper/authors_code.md §1.2), biases at 0.
         self.W1[...] = normc(rng, h1, obs_dim, 1.0).T
         self.W2[...] = normc(rng, h2, h1, 1.0).T
         self.w3[...] = normc(rng, 1, h2, output_init_std)[0]

@@ -1,8 +1,8 @@
-"""Sec. VI / reference-implementation Sec. 1.6-1.7: what a perfect InvertedPendulum policy reads under the
+"""Sec. VI / paper/authors_code.md §1.6-§1.7: what a perfect InvertedPendulum policy reads under the
 authors' three evaluation schemes and under ours.
 
 A perfect policy keeps the pole up for the whole 1000-step episode, earning +1 a step, so every full
-test episode returns 1000. The schemes (re-created from the facts in reference-implementation 1.6):
+test episode returns 1000. The schemes (re-created from the facts in paper/authors_code.md §1.6):
   * RAC: a test generator on a separate test env, called at step 0 and then at the end of every
     training episode during which the sample count crossed a multiple of 10,000. Each call runs until
     its global step counter is a multiple of 2048 *and* at least 5 episodes finished in the call; it

@@ -5,7 +5,7 @@ Every optimiser works in place on a flat float64 parameter vector and takes an *
 the caller's business:   params <- params + lr * direction(grad).
 
 ``PlainStep``: direction = grad, the stochastic-approximation steps of Eqs. 4, 5 and 17-19.
-``Adam``: the bias-corrected Adam of OpenAI Baselines' mpi_adam (reference-implementation Sec. 1.4),
+``Adam``: the bias-corrected Adam of OpenAI Baselines' mpi_adam (paper/authors_code.md §1.4),
     m <- b1 m + (1 - b1) g,   v <- b2 v + (1 - b2) g^2,
     params <- params + lr * sqrt(1 - b2^t) / (1 - b1^t) * m / (sqrt(v) + eps)
 (eps is added to sqrt(v), not to the bias-corrected sqrt(v_hat) as in torch.optim.Adam; with

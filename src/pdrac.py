@@ -21,7 +21,7 @@ step-wise updates did, i.e. PD-RAC is RAC.
 At an episode end (Algorithm 1 line 19) the period is abandoned: the anchor becomes the current
 theta, the accumulator and the step counter are cleared. The critic is not reset (see errata).
 
-The authors' code runs another rule (``actor_rule="windowed"``, reference-implementation Sec. 3):
+The authors' code runs another rule (``actor_rule="windowed"``, paper/authors_code.md §3):
 no step inside a window; every K steps one optimiser (Adam) step on K times the rho-weighted mean of
 the window's gradients; the remainder flushed at an episode end; with ``window_off_by_one`` the
 gradient of step K of each episode's first window is dropped, as in their code.
@@ -143,7 +143,7 @@ class PeriodicPrimalDualRule:
 
 
 class WindowedMeanRule:
-    """The authors' PD-RAC actor rule (reference-implementation Sec. 3); not Eqs. 18-19.
+    """The authors' PD-RAC actor rule (paper/authors_code.md §3); not Eqs. 18-19.
 
     Gradients of a window are stored, theta does not move inside it. When the episode's step index t
     is a positive multiple of K, one optimiser step is taken on

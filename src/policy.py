@@ -32,7 +32,7 @@ def normc(rng: np.random.Generator, n_out: int, n_in: int, std: float) -> np.nda
 class ObservationNormaliser:
     """Running mean / std of states, z = clip((s - m) / sd, -clip, clip).
 
-    Same statistics as the authors' code (reference-implementation Sec. 1.2): running sums start
+    Same statistics as the authors' code (paper/authors_code.md §1.2): running sums start
     at sum = 0, sum of squares = 0.01, count = 0.01, so m = 0 and sd = 1 before any data, and
     sd = sqrt(max(E[s^2] - m^2, 1e-2)) >= 0.1. It is updated with a whole episode's states at the
     episode's end, so z(.) is fixed within an episode.

@@ -12,7 +12,7 @@ One iteration:
         L = mean(min(r A, clip(r, 1 - eps, 1 + eps) A)),   r = pi(a|z) / pi_old(a|z),
      (advantages standardised over the batch) and one on the value loss -c mean((V - R)^2).
 All passes are hand-written numpy (tests check both gradients against torch autograd); the
-``authors`` preset adds the linear decay of the step sizes and of eps (reference-implementation Sec. 5).
+``authors`` preset adds the linear decay of the step sizes and of eps (paper/authors_code.md §5).
 """
 from __future__ import annotations
 

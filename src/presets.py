@@ -10,7 +10,7 @@ defaults fill every field not named here) and applies command-line overrides on 
 (ARS's N and b, PPO's batch, epochs, minibatch, clip, lambda) the paper refers to its code, so
 those come from the authors' code in both presets (they are the config classes' defaults).
 
-``authors``: what the released code runs (reference-implementation Secs. 1-5), each departure from
+``authors``: what the released code runs (paper/authors_code.md §1-§5), each departure from
 the paper a named config field so that it can be switched back one at a time (see paper/errata.md).
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ import math
 from problems import get_problem
 
 AUTHORS_SIGMA = math.exp(0.05)
-"""The authors' fixed log-std 0.05: sigma = e^0.05 ~ 1.051 (reference-implementation Sec. 1.2)."""
+"""The authors' fixed log-std 0.05: sigma = e^0.05 ~ 1.051 (paper/authors_code.md §1.2)."""
 
 _TABLE_I = {
     "rac": {"alpha": 3e-4, "beta": 3e-5, "gamma": 0.99, "sigma": 1.0},
@@ -29,9 +29,9 @@ _TABLE_I = {
     "ppo_linear": {"alpha": 3e-4, "beta": 3e-4, "gamma": 0.99, "sigma": 1.0},
 }
 
-# The authors' switches shared by their RAC and PD-RAC (reference-implementation Secs. 1-3).
+# The authors' switches shared by their RAC and PD-RAC (paper/authors_code.md §1-§3).
 AUTHORS_SCHEDULE_HORIZON = 5_000_000
-"""Every schedule of the authors' code decays over their runs' 5M samples (reference-implementation Sec. 1)."""
+"""Every schedule of the authors' code decays over their runs' 5M samples (paper/authors_code.md §1.5)."""
 _AUTHORS_STEPWISE = {"sigma": AUTHORS_SIGMA, "optimizer": "adam", "lr_schedule": "linear",
                      "schedule_horizon": AUTHORS_SCHEDULE_HORIZON, "terminal_mask": False,
                      "reward_normalisation": True}

@@ -10,7 +10,7 @@ An env is seeded once, through ``reset(seed=...)`` on its first reset; later res
 env's own stream.
 
 Reward processing is a separate, switchable layer used by training only (the authors'
-MountainCar shaping and running reward normaliser, reference-implementation Sec. 1.3). It is off
+MountainCar shaping and running reward normaliser, paper/authors_code.md §1.3). It is off
 in the ``paper`` preset; evaluation always sees the env's raw reward.
 """
 from __future__ import annotations
@@ -188,7 +188,7 @@ def derive_seeds(seed: int) -> RunSeeds:
 
 
 class RunningRewardNormaliser:
-    """The authors' per-step Welford reward normaliser (reference-implementation Sec. 1.3).
+    """The authors' per-step Welford reward normaliser (paper/authors_code.md §1.3).
 
     Updated with each reward *before* it is normalised, so the first reward maps to 0;
     var = max(M2 / n, 1e-2); r <- (r - mean) / sqrt(var). It centres as well as scales.

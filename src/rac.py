@@ -11,7 +11,7 @@ Both updates use the delta_t computed from the critic before its update. At an e
 told (PD-RAC re-anchors, Alg. 1 line 19) and the env is reset.
 
 The ``paper`` preset runs exactly that with plain steps. The authors' code differs in named switches
-(reference-implementation Sec. 2): ``optimizer="adam"``, ``lr_schedule="linear"`` (step sizes times
+(paper/authors_code.md §2): ``optimizer="adam"``, ``lr_schedule="linear"`` (step sizes times
 max(1 - samples/total, 0), fixed at each episode start), ``terminal_mask=False``, the reward layer
 (``reward_normalisation``, ``mountain_car_shaping``) and ``critic_loss_scale``.
 
