@@ -59,6 +59,10 @@ class Check:
         exponent = int(np.floor(np.log10(self.max_error)))
         return f"< 1e{exponent + 1}" if self.expect == "match" else f">= 1e{exponent}"
 
+    def summary(self) -> str:
+        """One machine-independent line (the error as a decade), for the notebook's committed outputs."""
+        return f"{'PASS' if self.passed else 'FAIL'}  {self.name}: {self.equation}, max error {self.bound}"
+
     def line(self) -> str:
         relation = "<=" if self.expect == "match" else ">"
         return (f"{'PASS' if self.passed else 'FAIL'}  {self.name:<30s} {self.equation:<24s} "

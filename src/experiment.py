@@ -56,6 +56,14 @@ class RunFolderError(RuntimeError):
     """The output folder cannot be used without losing or mislabelling data."""
 
 
+class RunPaused(Exception):
+    """A run stopped on request (a time box) after writing its checkpoint; rerunning resumes it."""
+
+    def __init__(self, samples: int) -> None:
+        super().__init__(f"paused at sample {samples}")
+        self.samples = samples
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """Everything that determines one run's results."""
@@ -235,14 +243,19 @@ def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
 
 
 def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
-        checkpoint_every: int | None = None) -> RunResult:
+        checkpoint_every: int | None = None, should_pause=None) -> RunResult:
     """Train one run and test it every ``eval_every`` samples (and at 0 and at the end).
 
     ``progress(samples, row)`` is called after every test. With ``checkpoint_path`` the run resumes
     from that file if it exists (bit-identically: same curve, same parameters) and, with
     ``checkpoint_every``, writes one there at the first episode boundary after every
     ``checkpoint_every`` samples (an episode boundary, because an env mid-episode cannot be saved).
+    ``should_pause()`` (with ``checkpoint_path``) is asked before every stretch of ``eval_every``
+    samples: once it says True the run checkpoints at its next episode boundary and raises RunPaused.
     """
+    pausing = should_pause is not None and checkpoint_path is not None
+    if pausing and should_pause():                       # not started, or nothing new since its checkpoint
+        raise RunPaused(0)
     problem = get_problem(spec.problem)
     seeds = derive_seeds(spec.seed)
     if checkpoint_path is not None and checkpoint_path.exists():
@@ -259,13 +272,18 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
     while agent.samples < spec.steps:
         target = min((agent.samples // spec.eval_every + 1) * spec.eval_every, spec.steps)
         start = time.perf_counter()
-        if checkpoint_every and checkpoint_path is not None and agent.samples >= book.next_checkpoint:
+        pause = pausing and should_pause()
+        if pause or (checkpoint_every and checkpoint_path is not None and agent.samples >= book.next_checkpoint):
             while agent.samples < target and not agent.at_episode_boundary:
                 agent.train(1)
             if agent.samples < target:
                 book.train_time += time.perf_counter() - start
-                book.next_checkpoint = agent.samples + checkpoint_every
+                book.next_checkpoint = agent.samples + (checkpoint_every or 0)
                 _save_checkpoint(checkpoint_path, spec, agent, train_env, eval_env, book)
+                if pause:
+                    train_env.close()
+                    eval_env.close()
+                    raise RunPaused(agent.samples)
                 start = time.perf_counter()
         agent.train(target - agent.samples)
         book.train_time += time.perf_counter() - start

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import (ALGORITHMS, DEFAULT_OUT, OVERRIDABLE, RunFolderError, RunSpec, _atomic_write_bytes,
+from experiment import (ALGORITHMS, DEFAULT_OUT, OVERRIDABLE, RunFolderError, RunPaused, RunSpec, _atomic_write_bytes,
                         check_writable, config_record, existing_run_status, git_state, parse_override,
                         resolve_config, run, run_folder, write_run)
 from presets import PRESETS
@@ -42,6 +42,11 @@ from profiles import PROFILES, projected_core_hours
 BACKENDS = ("local", "ray")
 CHECKPOINT = "checkpoint.pkl"
 ERROR_FILE = "error.txt"
+PAUSED = "paused"
+"""What a worker returns in place of a result when its run paused at the time box (``--max-hours``)."""
+TIME_BOX_MARGIN = 0.05
+"""Runs are asked to pause this fraction of ``--max-hours`` (at least a minute) before it ends, so that the
+stretch in progress, the way to an episode boundary and the checkpoint fit inside the box."""
 
 
 # ----------------------------------------------------------------------------- one run, any backend
@@ -51,21 +56,28 @@ class Outcome:
 
     spec: RunSpec
     status: str
-    """``complete`` (computed now), ``skipped`` (already complete), or ``failed``."""
+    """``complete`` (computed now), ``skipped`` (already complete), ``paused`` (time box), or ``failed``."""
     final_performance: float = float("nan")
     message: str = ""
+    samples: int = 0
+    """Samples done when paused."""
 
 
-def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress_queue=None):
-    """The worker's part: run (or resume) one spec; returns (result, started, wall) or (None, traceback, 0)."""
+def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress_queue=None,
+            deadline: float | None = None):
+    """The worker's part: run (or resume) one spec; returns (result, started, wall), (None, traceback, 0),
+    or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch)."""
     started = dt.datetime.now(dt.timezone.utc)
     t0 = time.perf_counter()
     progress = None
     if progress_queue is not None:
         key = (spec.problem, spec.algo, spec.preset, spec.seed)
         progress = lambda samples, row: progress_queue.put((key, samples))  # noqa: E731
+    should_pause = None if deadline is None else (lambda: time.time() >= deadline)
     try:
-        result = run(spec, progress, Path(checkpoint_path), checkpoint_every)
+        result = run(spec, progress, Path(checkpoint_path), checkpoint_every, should_pause)
+    except RunPaused as paused:
+        return PAUSED, paused.samples, 0.0
     except Exception:  # noqa: BLE001 - any crash of a run is recorded, and the sweep goes on
         return None, traceback.format_exc(), 0.0
     return result, started, time.perf_counter() - t0
@@ -89,6 +101,8 @@ def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=No
     """The driver's write after a run: the run folder, or error.txt with the traceback."""
     folder = run_folder(out, spec)
     result, started, wall = computed
+    if result == PAUSED:
+        return Outcome(spec, "paused", samples=started, message="paused by the time box; rerun to resume")
     if result is None:
         _atomic_write_bytes(folder / ERROR_FILE, started.encode())
         last = started.strip().splitlines()[-1] if started.strip() else "unknown error"
@@ -105,7 +119,7 @@ ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OMP_NUM_THRE
 
 
 def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
-               code_state):
+               code_state, deadline):
     for name, value in ONE_THREAD.items():       # read by the spawned workers when they import numpy
         os.environ.setdefault(name, value)
     context = multiprocessing.get_context("spawn")
@@ -113,8 +127,8 @@ def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: in
     queue = manager.Queue()
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     try:
-        futures = {pool.submit(compute, spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, queue): spec
-                   for spec in due}
+        futures = {pool.submit(compute, spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, queue,
+                               deadline): spec for spec in due}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
@@ -153,7 +167,7 @@ def check_ray_address(address: str) -> None:
 
 
 def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
-             code_state, address: str | None):
+             code_state, address: str | None, deadline):
     import ray
 
     temp = None
@@ -170,7 +184,8 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
         src = str(Path(__file__).resolve().parent)
         env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), **ONE_THREAD}
         remote = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(compute)
-        refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every): spec for spec in due}
+        refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, None, deadline): spec
+                for spec in due}
         pending = list(refs)
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
@@ -189,8 +204,17 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
 
 def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = "local",
               checkpoint_every: int = 0, address: str | None = None, command: list[str] | None = None,
-              show_progress: bool = True) -> list[Outcome]:
-    """Run every spec (skipping complete ones) and return their outcomes, in the order of ``specs``."""
+              show_progress: bool = True, max_hours: float | None = None) -> list[Outcome]:
+    """Run every spec (skipping complete ones) and return their outcomes, in the order of ``specs``.
+
+    With ``max_hours`` the sweep is time-boxed: shortly before the box ends (TIME_BOX_MARGIN) running runs
+    checkpoint at their next episode boundary and stop, runs not started yet do not start, and all of them
+    come back ``paused``; the same sweep run again resumes them.
+    """
+    deadline = None
+    if max_hours is not None:
+        box = max_hours * 3600.0
+        deadline = time.time() + box - max(60.0, TIME_BOX_MARGIN * box)
     check_writable(Path(out))
     command = command or []
     code_state = git_state()                           # the code this sweep runs, recorded in every run.json
@@ -218,15 +242,19 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
         if outcome.status == "failed":
             bar.write(f"[{finished}/{len(due)}] FAILED {run_folder(out, outcome.spec)}: {outcome.message}",
                       file=sys.stderr)
+        elif outcome.status == "paused" and show_progress and outcome.samples:
+            bar.write(f"[{finished}/{len(due)}] paused {run_folder(out, outcome.spec)} at {outcome.samples:,} "
+                      "samples (checkpoint written)", file=sys.stderr)
         elif show_progress:
             bar.write(f"[{finished}/{len(due)}] {run_folder(out, outcome.spec)}: final performance "
                       f"{outcome.final_performance:.2f}", file=sys.stderr)
 
     try:
         if due and backend == "local":
-            _run_local(due, out, workers, checkpoint_every, command, on_done, on_progress, code_state)
+            _run_local(due, out, workers, checkpoint_every, command, on_done, on_progress, code_state, deadline)
         elif due:
-            _run_ray(due, out, workers, checkpoint_every, command, on_done, on_progress, code_state, address)
+            _run_ray(due, out, workers, checkpoint_every, command, on_done, on_progress, code_state, address,
+                     deadline)
     finally:
         bar.close()
     return [outcomes[run_folder(out, s)] for s in specs]
@@ -300,6 +328,10 @@ def build_parser(problem: str | None) -> argparse.ArgumentParser:
     parser.add_argument("--checkpoint-every", type=int, default=100_000,
                         help="write a resumable checkpoint every N samples (0 = never; default 100000)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"root of the run folders (default {DEFAULT_OUT})")
+    parser.add_argument("--max-hours", type=float,
+                        help="time box: shortly before H hours, running runs checkpoint at an episode boundary and "
+                             "stop, the rest wait; exit 0 and say what is left (rerun the same command to resume; "
+                             "what a Slurm walltime needs)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--dry-run", action="store_true",
                         help="print the runs and their projected cost, then stop without training")
@@ -340,6 +372,8 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
               "best_retest_episodes": args.best_retest_episodes}
     custom = any(v is not None for v in budget.values())
     budget = {k: getattr(profile, k) if v is None else v for k, v in budget.items()}
+    if args.max_hours is not None and not args.max_hours > 0:
+        raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if args.checkpoint_every < 0:
@@ -393,7 +427,8 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
         if args.backend == "ray" and args.address:
             check_ray_address(args.address)
         outcomes = run_sweep(specs, args.out, args.workers, args.backend, args.checkpoint_every, args.address,
-                             [parser.prog, *(sys.argv[1:] if argv is None else argv)], show_progress=not args.quiet)
+                             [parser.prog, *(sys.argv[1:] if argv is None else argv)], show_progress=not args.quiet,
+                             max_hours=args.max_hours)
     except (RunFolderError, ConnectionError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
@@ -403,9 +438,13 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
         return 130
     print(summary_table(outcomes))
     failed = [o for o in outcomes if o.status == "failed"]
+    paused = [o for o in outcomes if o.status == "paused"]
     skipped = sum(o.status == "skipped" for o in outcomes)
-    print(f"{len(outcomes) - len(failed)} of {len(outcomes)} runs complete ({skipped} were already); "
+    print(f"{len(outcomes) - len(failed) - len(paused)} of {len(outcomes)} runs complete ({skipped} were already); "
           f"results in {args.out}")
+    if paused:
+        left = sum(projected_core_hours([o.spec]) * (1.0 - o.samples / o.spec.steps) for o in paused)
+        print(f"resumable: {len(paused)} runs left, about {left:,.1f} core-hours (run the same command again)")
     if failed:
         print(f"{len(failed)} failed:", file=sys.stderr)
         for o in failed:

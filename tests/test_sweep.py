@@ -166,3 +166,42 @@ def test_parse_seeds():
     assert parse_seeds("5") == [5]
     with pytest.raises(ValueError, match="malformed --seeds"):
         parse_seeds("-1")
+
+
+def test_a_time_boxed_run_pauses_at_an_episode_boundary_and_resumes_bit_identically(tmp_path):
+    """Issue 12: should_pause (what --max-hours asks) stops a run with a checkpoint; resuming ends as one whole run."""
+    from experiment import RunPaused, format_curve, run
+
+    spec = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=12_000, eval_every=2_000, eval_episodes=1,
+                   best_retest_episodes=2)
+    calls = {"n": 0}
+
+    def pause_on_third_ask():
+        calls["n"] += 1
+        return calls["n"] >= 3
+
+    checkpoint = tmp_path / "checkpoint.pkl"
+    with pytest.raises(RunPaused) as paused:
+        run(spec, checkpoint_path=checkpoint, should_pause=pause_on_third_ask)
+    assert 2_000 <= paused.value.samples < 4_000 and checkpoint.exists()     # asked at the start and per stretch
+    resumed = run(spec, checkpoint_path=checkpoint, should_pause=lambda: False)
+    whole = run(spec)
+    assert format_curve(resumed.curve) == format_curve(whole.curve)       # curve.csv, byte for byte
+    assert resumed.summary["resumed_at_samples"] == [paused.value.samples]
+    for key, value in whole.parameters.items():
+        np.testing.assert_array_equal(resumed.parameters[key], value, err_msg=key)
+    with pytest.raises(RunPaused) as not_started:          # past the box: a run does not start at all
+        run(spec, checkpoint_path=tmp_path / "other.pkl", should_pause=lambda: True)
+    assert not_started.value.samples == 0 and not (tmp_path / "other.pkl").exists()
+
+
+def test_max_hours_exits_0_and_says_what_is_left(tmp_path, capsys):
+    args = ["--problem", "inverted_pendulum", "--algo", "rac", "--seeds", "0-1", "--steps", "4000", "--eval-every",
+            "2000", "--eval-episodes", "1", "--workers", "1", "--quiet", "--out", str(tmp_path)]
+    assert main([*args, "--max-hours", "0.0001"]) == 0      # the box is over before anything starts
+    out = capsys.readouterr().out
+    assert "0 of 2 runs complete" in out and "resumable: 2 runs left, about" in out
+    assert main(args) == 0 and "2 of 2 runs complete" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as bad:
+        main([*args, "--max-hours", "0"])
+    assert bad.value.code == 2 and "--max-hours must be > 0" in capsys.readouterr().err
