@@ -97,6 +97,7 @@ class LinearActorCriticAgent:
         """Raw-reward returns of training episodes finished since the caller last cleared it."""
         self._env_seed: int | None = env_seed
         self._obs: np.ndarray | None = None     # None between episodes: the next step resets the env
+        self._episode_return = 0.0
 
     @property
     def at_episode_boundary(self) -> bool:

@@ -119,6 +119,9 @@ class ARS:
         self.action_low = env.action_space.low.astype(np.float64)
         self.action_high = env.action_space.high.astype(np.float64)
         self._action_buffer, self._no_bias = np.zeros(act_dim), np.zeros(act_dim)
+        self._policy = np.zeros_like(self.M)          # the rollout's perturbed policy
+        self._visited: list[np.ndarray] = []          # the rollout's states, for the statistics at its end
+        self._score, self._discount, self._raw_return, self._length = 0.0, 1.0, 0.0, 0
         self.samples = 0
         self.iterations = 0
         self.skipped_updates = 0
@@ -183,6 +186,7 @@ class ARS:
         self._scores[self._rollout % cfg.n_directions, self._rollout // cfg.n_directions] = self._score
         if cfg.state_stats_update == "iteration":
             self.stats.add(np.asarray(self._visited))
+        self._visited.clear()
         self._obs = None
         self._rollout += 1
         if self._rollout == 2 * cfg.n_directions:

@@ -471,6 +471,7 @@ def train_stepwise(agent, n_samples: int) -> None:
             agent.samples += 1
             if done:
                 agent.obs_norm.update(np.asarray(agent._episode_states))
+                agent._episode_states.clear()
                 agent._end_episode()
                 agent.check_finite()
             else:

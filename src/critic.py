@@ -42,7 +42,7 @@ class MLPCritic:
         """The layer matrices (and their gradients) are views into the flat params (and grad).
 
         Also allocates the work buffers of ``values_and_grad``, so that the per-step call allocates
-        nothing; they are scratch, not state, and are rebuilt after unpickling.
+        nothing; they are scratch, not state (checkpoints.py skips every name in ``_VIEWS``).
         """
         sizes = [int(np.prod(s)) for s in self._shapes]
         offsets = np.cumsum([0] + sizes)
@@ -55,13 +55,6 @@ class MLPCritic:
         self._t1, self._u1, self._t2 = np.empty(h1), np.empty(h1), np.empty(h2)
         self._h1_0, self._h1_0_col, self._h2_0 = self._h1[0], self._h1[0][:, None], self._h2[0]
         self._gb1_row, self._gb2_row = self._gb1[None, :], self._gb2[None, :]
-
-    def __getstate__(self) -> dict:     # pickling (checkpoints) would turn the views into copies
-        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._bind_views()
 
     def values(self, z: np.ndarray) -> np.ndarray:
         """V for a batch of normalised states: (n, obs_dim) -> (n,)."""

@@ -15,7 +15,6 @@ import hashlib
 import io
 import json
 import os
-import pickle
 import platform
 import socket
 import subprocess
@@ -26,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+import checkpoints
 from ars import ARSConfig, make_ars
 from pdrac import PDRACConfig, make_pdrac
 from ppo_linear import PPOConfig, make_ppo_linear
@@ -213,33 +213,39 @@ def _restored_env(problem: Problem, seed: int, rng_state: dict):
     return env
 
 
+def _new_agent(spec: RunSpec, env, seeds):
+    return ALGORITHMS[spec.algo][1](env, resolve_config(spec), np.random.default_rng(seeds.agent), seeds.train_env,
+                                    spec.steps)
+
+
 def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book: _Bookkeeping) -> None:
-    agent.env = None                                  # an env is not picklable; its RNG state is
-    try:
-        payload = pickle.dumps({"config_hash": config_record(spec)["config_hash"], "agent": agent, "book": book,
-                                "train_env_rng": _env_rng_state(train_env),
-                                "eval_env_rng": _env_rng_state(eval_env)}, protocol=pickle.HIGHEST_PROTOCOL)
-    finally:
-        agent.env = train_env
-    _atomic_write_bytes(path, payload)
+    """checkpoints.save: the agent and the bookkeeping as data, the envs by their RNG states (between episodes)."""
+    header = {"config_hash": config_record(spec)["config_hash"], "train_env_rng": _env_rng_state(train_env),
+              "eval_env_rng": _env_rng_state(eval_env)}
+    checkpoints.save(path, header, {"agent": agent, "book": book}, _atomic_write_bytes)
 
 
 def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
-    """(agent, book, train_env, eval_env) from a checkpoint of this very run; raises RunFolderError otherwise."""
+    """(agent, book, train_env, eval_env) from a checkpoint of this very run; raises RunFolderError otherwise.
+
+    The agent is built afresh from the spec and the saved state copied into it (checkpoints.restore)."""
+    keep = "not using or overwriting it. Move it away to start the run afresh."
     try:
-        state = pickle.loads(path.read_bytes())
-        recorded = state["config_hash"]
-    except Exception as err:  # noqa: BLE001 - any unreadable checkpoint is reported the same way
-        raise RunFolderError(f"{path} is corrupt or not a checkpoint ({type(err).__name__}); not using or "
-                             "overwriting it. Move it away to start the run afresh.") from None
-    if recorded != config_record(spec)["config_hash"]:
-        raise RunFolderError(f"{path} belongs to a run with a different config (hash {recorded}); "
-                             "not using or overwriting it.")
-    train_env = _restored_env(problem, seeds.train_env, state["train_env_rng"])
-    eval_env = _restored_env(problem, seeds.eval_env, state["eval_env_rng"])
-    agent = state["agent"]
-    agent.env = train_env
-    return agent, state["book"], train_env, eval_env
+        header, arrays = checkpoints.load(path)
+        if header.get("config_hash") != config_record(spec)["config_hash"]:
+            raise RunFolderError(f"{path} belongs to a run with a different config (hash "
+                                 f"{header.get('config_hash')}); {keep}")
+        train_env = _restored_env(problem, seeds.train_env, header["train_env_rng"])
+        eval_env = _restored_env(problem, seeds.eval_env, header["eval_env_rng"])
+        agent, book = _new_agent(spec, train_env, seeds), _Bookkeeping()
+        live = checkpoints.restore(agent, header["objects"]["agent"], arrays, "agent")
+        checkpoints.restore(book, header["objects"]["book"], arrays, "book", live)
+    except checkpoints.CheckpointError as err:
+        raise RunFolderError(f"{err}; {keep}") from None
+    except (KeyError, TypeError, ValueError) as err:
+        raise RunFolderError(f"{path} is not a valid checkpoint of this run ({type(err).__name__}: {err}); "
+                             f"{keep}") from None
+    return agent, book, train_env, eval_env
 
 
 def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
@@ -263,8 +269,7 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
         book.resumed_at.append(agent.samples)
     else:
         train_env, eval_env = make_env(problem), make_env(problem)
-        agent = ALGORITHMS[spec.algo][1](train_env, resolve_config(spec), np.random.default_rng(seeds.agent),
-                                         seeds.train_env, spec.steps)
+        agent = _new_agent(spec, train_env, seeds)
         book = _Bookkeeping(next_checkpoint=checkpoint_every or 0)
         row = _test(agent, eval_env, spec, book, seeds.eval_env)
         if progress is not None:

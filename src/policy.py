@@ -97,13 +97,6 @@ class LinearGaussianPolicy:
         self.W, self.b = self.theta[:n].reshape(self.act_dim, self.obs_dim), self.theta[n:]
         self._phi_W, self._phi_b = self._phi[:n].reshape(self.act_dim, self.obs_dim), self._phi[n:]
 
-    def __getstate__(self) -> dict:     # pickling (checkpoints) would turn the views into copies
-        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._bind_views()
-
     def mean(self, z: np.ndarray) -> np.ndarray:
         """mu(z) = W z + b, shape (act_dim,)."""
         return self.W @ z + self.b

@@ -127,12 +127,7 @@ class PPOLinear(LinearActorCriticAgent):
         n = self.policy.W.size
         self._actor_grad_W, self._actor_grad_b = self._actor_grad[:n].reshape(self.policy.W.shape), self._actor_grad[n:]
 
-    def __getstate__(self) -> dict:     # pickling (checkpoints) would turn the views into copies
-        return {k: v for k, v in self.__dict__.items() if k not in ("_actor_grad_W", "_actor_grad_b")}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._bind_views()
+    _VIEWS = ("_actor_grad_W", "_actor_grad_b")
 
     def train(self, n_samples: int) -> None:
         """Take n_samples env steps; after every ``horizon``-th step of a batch, learn from it."""

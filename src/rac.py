@@ -82,6 +82,8 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         self._g = np.zeros_like(self.policy.theta)
         self._z_pair = np.zeros((2, self.policy.obs_dim))
         self.compiled = compiled.StepwiseState(self) if config.learner == "compiled" else None
+        self._episode_states: list[np.ndarray] = []     # the episode's states, for the normaliser at its end
+        self._alpha = self._beta = 0.0                  # the episode's step sizes (the schedule)
 
     def _begin_episode(self) -> None:
         super()._begin_episode()
@@ -121,6 +123,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
             self.samples += 1
             if terminated or truncated:
                 self.obs_norm.update(np.asarray(self._episode_states))
+                self._episode_states.clear()
                 self.actor_rule.end_episode(policy.theta, self._beta)                # Alg. 1 l. 19
                 self._end_episode()
                 self.check_finite()

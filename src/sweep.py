@@ -3,7 +3,7 @@
 Every run goes through the same three steps, whatever the backend:
   1. the driver checks the run folder: complete with the same config -> skipped; a foreign or corrupt
      file -> reported by path and left alone (the run counts as failed); otherwise the run is due;
-  2. a worker computes it (experiment.run), resuming from the folder's checkpoint.pkl if there is one
+  2. a worker computes it (experiment.run), resuming from the folder's checkpoint.npz if there is one
      and writing a new one every ``checkpoint_every`` samples;
   3. the driver writes curve.csv, policy.npz and run.json atomically (run.json last) and removes the
      checkpoint; a crash is recorded in the folder's error.txt with its traceback instead.
@@ -40,7 +40,7 @@ from problems import PROBLEMS, ChoiceError, get_problem
 from profiles import PROFILES, projected_core_hours
 
 BACKENDS = ("local", "ray")
-CHECKPOINT = "checkpoint.pkl"
+CHECKPOINT = "checkpoint.npz"
 ERROR_FILE = "error.txt"
 PAUSED = "paused"
 """What a worker returns in place of a result when its run paused at the time box (``--max-hours``)."""

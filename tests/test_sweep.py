@@ -41,7 +41,7 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
     folder = tmp_path / "killed" / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed0"
     process = subprocess.Popen([*SWEEP, *args, "--out", str(tmp_path / "killed")], env=ENV,
                                start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _wait_for(folder / "checkpoint.pkl", process)
+    _wait_for(folder / "checkpoint.npz", process)
     os.killpg(process.pid, signal.SIGKILL)                  # the driver and its worker, mid-run
     process.wait()
     assert not (folder / "run.json").exists()
@@ -49,7 +49,7 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
                              text=True)
     assert resumed.returncode == 0, resumed.stderr
     assert json.loads((folder / "run.json").read_text())["resumed_at_samples"]          # it did resume
-    assert not (folder / "checkpoint.pkl").exists()
+    assert not (folder / "checkpoint.npz").exists()
     whole = subprocess.run([*SWEEP, *args, "--out", str(tmp_path / "whole")], env=ENV, capture_output=True,
                            text=True)
     assert whole.returncode == 0, whole.stderr
@@ -67,13 +67,13 @@ def test_ctrl_c_keeps_completed_runs_and_exits_130(tmp_path):
     process = subprocess.Popen([*SWEEP, *args], env=ENV, start_new_session=True, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
     _wait_for(first / "run.json", process)
-    _wait_for(second / "checkpoint.pkl", process)
+    _wait_for(second / "checkpoint.npz", process)
     os.killpg(process.pid, signal.SIGINT)                   # what Ctrl-C in a terminal does
     _, err = process.communicate(timeout=60)
     assert process.returncode == 130
     assert "interrupted" in err
     kept = (first / "run.json").read_bytes()
-    assert not (second / "run.json").exists() and (second / "checkpoint.pkl").exists()
+    assert not (second / "run.json").exists() and (second / "checkpoint.npz").exists()
     again = subprocess.run([*SWEEP, *args], env=ENV, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr
     assert (first / "run.json").read_bytes() == kept        # skipped, untouched
@@ -180,7 +180,7 @@ def test_a_time_boxed_run_pauses_at_an_episode_boundary_and_resumes_bit_identica
         calls["n"] += 1
         return calls["n"] >= 3
 
-    checkpoint = tmp_path / "checkpoint.pkl"
+    checkpoint = tmp_path / "checkpoint.npz"
     with pytest.raises(RunPaused) as paused:
         run(spec, checkpoint_path=checkpoint, should_pause=pause_on_third_ask)
     assert 2_000 <= paused.value.samples < 4_000 and checkpoint.exists()     # asked at the start and per stretch

@@ -1,0 +1,158 @@
+"""Checkpoints as data: a run's state in one .npz of arrays plus a JSON header, never a pickle.
+
+Loading a pickle runs whatever code it names, so a checkpoint from a cloned repository or a shared
+cluster folder must not be one. Here a checkpoint holds only numbers and text: every numpy array of the
+run's objects (agent, its policy, critic, optimisers, actor rule, normalisers, the compiled path's noise
+block, and the run's bookkeeping) as an entry of the .npz, and every scalar, string, list and RNG state in a
+JSON header stored as one uint8 entry. It is read with ``numpy.load(allow_pickle=False)``.
+
+Restoring never builds objects from the file: the run builds a fresh agent from its spec (the code defines
+the structure), and ``restore`` copies the saved values into it field by field, refusing any field that is
+missing, unknown, of another kind, shape or dtype. Arrays are copied in place, so views (a policy's W and b
+inside theta, a critic's layers inside its flat parameters) stay bound, and an array referenced twice (say,
+by the agent and by a dict of its parameters) is saved once and restored as one shared array again.
+"""
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+SCHEMA_VERSION = 1
+SKIPPED = frozenset({"env", "config"})
+"""Attributes rebuilt from the spec, not saved."""
+_HEADER = "__header__"
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file that is not one of this run's (foreign, truncated, tampered or of another schema)."""
+
+
+def _skipped(obj) -> frozenset:
+    return SKIPPED | frozenset(getattr(type(obj), "_VIEWS", ()))
+
+
+def _is_plain(value) -> bool:
+    return value is None or isinstance(value, (bool, int, float, str))
+
+
+def capture(obj, prefix: str, arrays: dict[str, np.ndarray], seen: dict[int, str] | None = None):
+    """The JSON-ready tree of ``obj``'s state; its arrays go into ``arrays`` under dotted paths (an array met
+    again, by identity, is referred to by its first path)."""
+    seen = {} if seen is None else seen
+    if isinstance(obj, np.ndarray):
+        if id(obj) not in seen:
+            seen[id(obj)], arrays[prefix] = prefix, obj
+        return {"array": seen[id(obj)]}
+    if isinstance(obj, np.random.Generator):
+        return {"generator": obj.bit_generator.state}
+    if isinstance(obj, np.generic):
+        return {"scalar": obj.dtype.str, "value": obj.item()}
+    if _is_plain(obj):
+        return obj
+    if isinstance(obj, (list, tuple)):
+        return {"list" if isinstance(obj, list) else "tuple":
+                [capture(v, f"{prefix}.{i}", arrays, seen) for i, v in enumerate(obj)]}
+    if isinstance(obj, dict):
+        if not all(isinstance(k, str) for k in obj):
+            raise TypeError(f"{prefix}: only string keys can be saved")
+        return {"dict": {k: capture(v, f"{prefix}.{k}", arrays, seen) for k, v in obj.items()}}
+    if hasattr(obj, "__dict__"):
+        skip = _skipped(obj)
+        return {"object": type(obj).__name__,
+                "fields": {k: capture(v, f"{prefix}.{k}", arrays, seen) for k, v in sorted(vars(obj).items())
+                           if k not in skip}}
+    raise TypeError(f"{prefix}: cannot save a {type(obj).__name__}")
+
+
+def _rebuild(tree, arrays, where: str, live: dict[str, np.ndarray]):
+    """A saved tree as plain values (lists, tuples, dicts, arrays); objects are not rebuilt here."""
+    if _is_plain(tree):
+        return tree
+    if not isinstance(tree, dict) or len(tree) not in (1, 2):
+        raise CheckpointError(f"{where}: not a saved value")
+    kind = next(iter(tree))
+    if kind == "scalar":
+        try:
+            return np.dtype(tree["scalar"]).type(tree["value"])
+        except (TypeError, ValueError, KeyError) as err:
+            raise CheckpointError(f"{where}: not a numpy scalar ({err})") from None
+    if kind == "array":
+        if tree["array"] not in arrays:
+            raise CheckpointError(f"{where}: array {tree['array']!r} is missing")
+        return live.get(tree["array"], arrays[tree["array"]])      # a shared array: the one restored already
+    if kind == "list":
+        return [_rebuild(v, arrays, f"{where}[{i}]", live) for i, v in enumerate(tree["list"])]
+    if kind == "tuple":
+        return tuple(_rebuild(v, arrays, f"{where}[{i}]", live) for i, v in enumerate(tree["tuple"]))
+    if kind == "dict":
+        return {k: _rebuild(v, arrays, f"{where}.{k}", live) for k, v in tree["dict"].items()}
+    raise CheckpointError(f"{where}: a {kind!r} can only be restored into an existing object")
+
+
+def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoint",
+            live: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+    """Copy a captured tree into ``target`` (an object built from the run's spec), field by field.
+
+    Returns (and extends) ``live``: saved path -> the array now holding it, which later calls share."""
+    live = {} if live is None else live
+    if not (isinstance(tree, dict) and tree.get("object") == type(target).__name__ and "fields" in tree):
+        raise CheckpointError(f"{where}: expected the state of a {type(target).__name__}")
+    saved, skip = tree["fields"], _skipped(target)
+    current = {k: v for k, v in vars(target).items() if k not in skip}
+    if set(saved) != set(current):
+        extra, missing = sorted(set(saved) - set(current)), sorted(set(current) - set(saved))
+        raise CheckpointError(f"{where}: fields differ from this code's (unknown {extra}, missing {missing})")
+    for name in sorted(saved):
+        value, now, path = saved[name], current[name], f"{where}.{name}"
+        if isinstance(now, np.random.Generator):
+            if not (isinstance(value, dict) and "generator" in value):
+                raise CheckpointError(f"{path}: expected an RNG state")
+            try:
+                now.bit_generator.state = value["generator"]
+            except (TypeError, ValueError, KeyError) as err:
+                raise CheckpointError(f"{path}: not a valid RNG state ({err})") from None
+        elif isinstance(now, np.ndarray):
+            array = _rebuild(value, arrays, path, live)
+            if not isinstance(array, np.ndarray) or array.dtype != now.dtype or array.shape != now.shape:
+                raise CheckpointError(f"{path}: expected a {now.dtype} array of shape {now.shape}")
+            now[...] = array                             # in place: views into it stay bound
+            live[value["array"]] = now
+        elif hasattr(now, "__dict__") and not _is_plain(now) and not isinstance(now, (list, tuple, dict)):
+            restore(now, value, arrays, path, live)
+        else:
+            rebuilt = _rebuild(value, arrays, path, live)
+            numbers = (int, float, np.number)
+            same_kind = (isinstance(now, numbers) and isinstance(rebuilt, numbers)) or isinstance(rebuilt, type(now))
+            if now is not None and rebuilt is not None and not same_kind:
+                raise CheckpointError(f"{path}: expected {type(now).__name__}, found {type(rebuilt).__name__}")
+            setattr(target, name, rebuilt)
+    return live
+
+
+def save(path: Path, header: dict, objects: dict[str, object], write_bytes) -> None:
+    """Write ``objects`` (name -> object) and ``header`` as one .npz through ``write_bytes(path, data)``."""
+    arrays: dict[str, np.ndarray] = {}
+    seen: dict[int, str] = {}                  # shared across the objects: the book refers to agent arrays
+    trees = {name: capture(obj, name, arrays, seen) for name, obj in objects.items()}
+    text = json.dumps({"schema_version": SCHEMA_VERSION, **header, "objects": trees}, sort_keys=True)
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **{_HEADER: np.frombuffer(text.encode(), dtype=np.uint8)}, **arrays)
+    write_bytes(path, buffer.getvalue())
+
+
+def load(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
+    """(header, arrays) of a checkpoint file; CheckpointError if it is not a readable one of this schema."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+        header = json.loads(arrays.pop(_HEADER).tobytes().decode())
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError, EOFError) as err:
+        raise CheckpointError(f"{path} is corrupt or not a checkpoint ({type(err).__name__})") from None
+    if not isinstance(header, dict) or header.get("schema_version") != SCHEMA_VERSION:
+        raise CheckpointError(f"{path} has checkpoint schema {header.get('schema_version') if isinstance(header, dict) else '?'}, "
+                              f"this code reads {SCHEMA_VERSION}")
+    return header, arrays

@@ -1,0 +1,113 @@
+"""Issue 12: checkpoints are data (npz + JSON header, no pickle), resume bit-identically, refuse what is not theirs."""
+import io
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+import checkpoints
+from experiment import RunFolderError, RunPaused, RunSpec, format_curve, run
+
+
+def _paused_run(spec: RunSpec, path, after_asks: int = 3):
+    """Run ``spec`` until should_pause says yes on its ``after_asks``-th question; the checkpoint is at ``path``."""
+    asks = {"n": 0}
+
+    def should_pause():
+        asks["n"] += 1
+        return asks["n"] >= after_asks
+
+    with pytest.raises(RunPaused) as paused:
+        run(spec, checkpoint_path=path, should_pause=should_pause)
+    return paused.value.samples
+
+
+@pytest.mark.parametrize("algo,preset,learner", [("rac", "paper", "compiled"), ("pdrac", "paper", "compiled"),
+                                                 ("pdrac", "authors", "compiled"), ("pdrac", "paper", "reference"),
+                                                 ("rac", "authors", "reference"), ("ars", "paper", "compiled"),
+                                                 ("ars", "authors", "reference"), ("ppo_linear", "authors", "compiled")])
+def test_every_algorithm_resumes_from_a_data_checkpoint_bit_identically(tmp_path, algo, preset, learner):
+    overrides = {"learner": learner, **({"n_directions": 4, "top_directions": 2} if algo == "ars" else {}),
+                 **({"horizon": 512, "minibatch_size": 64} if algo == "ppo_linear" else {})}
+    spec = RunSpec(problem="lunar_lander", algo=algo, preset=preset, steps=6_000, eval_every=1_500, eval_episodes=1,
+                   best_retest_episodes=2, overrides=overrides)
+    path = tmp_path / "checkpoint.npz"
+    assert _paused_run(spec, path) > 0
+    with np.load(path, allow_pickle=False) as data:             # plain arrays only
+        assert all(data[name].dtype != object for name in data.files)
+    resumed, whole = run(spec, checkpoint_path=path), run(spec)
+    assert format_curve(resumed.curve) == format_curve(whole.curve)
+    for key, value in whole.parameters.items():
+        np.testing.assert_array_equal(resumed.parameters[key], value, err_msg=key)
+    assert resumed.summary["best_policy_retest_mean"] == whole.summary["best_policy_retest_mean"]
+
+
+@pytest.mark.parametrize("algo", ["pdrac", "ppo_linear", "ars"])
+def test_a_checkpoint_is_small(tmp_path, algo):
+    spec = RunSpec(problem="bipedal_walker", algo=algo, preset="authors", steps=4_000, eval_every=1_000,
+                   eval_episodes=1, best_retest_episodes=1)
+    path = tmp_path / "checkpoint.npz"
+    _paused_run(spec, path)
+    assert path.stat().st_size < 1_000_000
+
+
+def _checkpoint(tmp_path):
+    spec = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=4_000, eval_every=1_000, eval_episodes=1,
+                   best_retest_episodes=1)
+    path = tmp_path / "checkpoint.npz"
+    _paused_run(spec, path)
+    return spec, path
+
+
+def _rewrite(path, edit):
+    """Load a checkpoint's entries, let ``edit(header, arrays)`` change them, write it back."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    header = json.loads(arrays.pop("__header__").tobytes().decode())
+    edit(header, arrays)
+    buffer = io.BytesIO()
+    np.savez(buffer, __header__=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8), **arrays)
+    path.write_bytes(buffer.getvalue())
+
+
+def test_foreign_truncated_tampered_and_pickled_checkpoints_are_refused_and_kept(tmp_path):
+    spec, path = _checkpoint(tmp_path)
+    good = path.read_bytes()
+    other = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=4_000, eval_every=1_000, eval_episodes=1,
+                    best_retest_episodes=1, seed=1)
+    with pytest.raises(RunFolderError, match="different config"):
+        run(other, checkpoint_path=path)
+    path.write_bytes(good[: len(good) // 2])                       # truncated
+    with pytest.raises(RunFolderError, match="corrupt or not a checkpoint"):
+        run(spec, checkpoint_path=path)
+    assert path.read_bytes() == good[: len(good) // 2]            # left as it was
+    path.write_bytes(pickle.dumps({"config_hash": "x"}))           # a pickle is never loaded
+    with pytest.raises(RunFolderError, match="corrupt or not a checkpoint"):
+        run(spec, checkpoint_path=path)
+    tamperings = [
+        lambda h, a: a.__setitem__("agent.policy.theta", np.zeros(3)),                         # wrong shape...
+        lambda h, a: a.__setitem__("agent.critic.params", a["agent.critic.params"].astype(np.float32)),  # ...dtype
+        lambda h, a: h["objects"]["agent"]["fields"].pop("samples"),                            # a missing field
+        lambda h, a: h["objects"]["agent"]["fields"].__setitem__("extra", 1),                   # an unknown one
+        lambda h, a: h.__setitem__("schema_version", 99),
+        lambda h, a: a.__setitem__("agent.rng", np.array([1.0])) or h["objects"]["agent"]["fields"].__setitem__(
+            "rng", {"array": "agent.rng"}),                                                    # not an RNG state
+    ]
+    for tamper in tamperings:
+        path.write_bytes(good)
+        _rewrite(path, tamper)
+        tampered = path.read_bytes()
+        with pytest.raises(RunFolderError):
+            run(spec, checkpoint_path=path)
+        assert path.read_bytes() == tampered
+
+
+def test_an_object_array_is_refused_without_being_unpickled(tmp_path):
+    path = tmp_path / "checkpoint.npz"
+    buffer = io.BytesIO()
+    np.savez(buffer, __header__=np.frombuffer(b'{"schema_version": 1}', dtype=np.uint8),
+             evil=np.array([object()], dtype=object))
+    path.write_bytes(buffer.getvalue())
+    with pytest.raises(checkpoints.CheckpointError, match="corrupt or not a checkpoint"):
+        checkpoints.load(path)
