@@ -5,6 +5,7 @@
 #   ./run_all.sh test            set up .venv, then run the test suite
 #   ./run_all.sh STAGE [STAGE..] run only these stages
 #   ./run_all.sh --profile P ... choose the training profile (default: quick)
+#   ./run_all.sh campaign --max-hours H [--workers N]   the paper-budget claims campaign, time-boxed
 #   ./run_all.sh --help          list stages and profiles
 #
 # This script only sets up the environment and orders the stages; every stage lives in src/.
@@ -14,13 +15,15 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
+MAX_HOURS=""
+WORKERS=""
 
 usage() {
   cat <<EOF
-Usage: ./run_all.sh [--profile PROFILE] [STAGE ...]
+Usage: ./run_all.sh [--profile PROFILE] [--max-hours H] [--workers N] [STAGE ...]
 
 With no stage, runs the main job: ${MAIN_STAGES[*]} (in paper order).
 
@@ -40,6 +43,9 @@ Stages:
                not part of the main job: it takes a while and wants a quiet machine)
   mutants      the mutation check: single-line bugs in the equations' code, each run against the
                tests that must catch it (src/mutants.py; not part of the main job: about 10 minutes)
+  campaign     the claims campaign at the paper's 5M samples (src/campaign.py), time-boxed by
+               --max-hours H (running runs checkpoint and stop before H; rerun to resume), on
+               --workers N (default 1); writes data/results/claims/PROGRESS.md
 
 Profiles (for the train stage; defined in src/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
@@ -63,6 +69,12 @@ while [ $# -gt 0 ]; do
       [ $# -ge 2 ] || fail "--profile needs a value: one of ${PROFILES[*]}"
       PROFILE="$2"; shift 2 ;;
     --profile=*) PROFILE="${1#--profile=}"; shift ;;
+    --max-hours)
+      [ $# -ge 2 ] || fail "--max-hours needs a number of hours"
+      MAX_HOURS="$2"; shift 2 ;;
+    --workers)
+      [ $# -ge 2 ] || fail "--workers needs a number"
+      WORKERS="$2"; shift 2 ;;
     -*) fail "unknown option '$1' (see ./run_all.sh --help)" ;;
     *)
       valid=0
@@ -119,6 +131,7 @@ run_stage() {
     report)      "$PY" src/report.py ;;
     benchmark)   "$PY" src/benchmark.py ;;
     mutants)     "$PY" src/mutants.py ;;
+    campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

@@ -45,6 +45,9 @@ PROFILES: dict[str, Profile] = {
                 "170k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 1.8 h on 2 cores"),
         Profile("paper", 5_000_000, 10_000, 5, 100, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
                 "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
+        Profile("claims", 5_000_000, 10_000, 5, 100, tuple(range(10)), ALL_ALGORITHMS, ("paper", "authors"),
+                "the paper's budget for the cells Sec. VI's claims stand on, accumulated in time boxes by "
+                "src/campaign.py (./run_all.sh campaign), which picks its arms"),
     )
 }
 

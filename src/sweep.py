@@ -351,6 +351,9 @@ def build_parser(problem: str | None) -> argparse.ArgumentParser:
 def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSpec]:
     """Every RunSpec the command line asks for, validated before anything runs."""
     profile = PROFILES[args.profile]
+    if profile.name == "claims":
+        raise ValueError("the claims profile is run by src/campaign.py (./run_all.sh campaign), which picks its "
+                         "algorithms, presets and the matched-settings control per problem")
     if problem is not None:
         problems = [problem]
     elif args.env_id:
