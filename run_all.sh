@@ -50,7 +50,7 @@ Stages:
 Profiles (for the train stage; defined in src/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
   quick   150,000 samples per run, seeds 0-2, paper preset (default)
-  medium  170,000 samples per run, seeds 0-4, both presets (1 h 38 min on 2 cores; committed)
+  medium  170,000 samples per run, seeds 0-4, both presets (44 min on 2 cores; committed)
   paper   the paper's protocol: 5M samples, seeds 0-29, both presets (a cluster job)
 
 The environment: .venv is created from environment.txt with plain pip when it is missing,

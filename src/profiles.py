@@ -42,7 +42,7 @@ PROFILES: dict[str, Profile] = {
         Profile("quick", 150_000, 10_000, 5, 100, (0, 1, 2), ALL_ALGORITHMS, ("paper",),
                 "150k samples, a 5-episode test every 10k, seeds 0-2, paper preset: the default of ./run_all.sh"),
         Profile("medium", 170_000, 10_000, 5, 100, tuple(range(5)), ALL_ALGORITHMS, ("paper", "authors"),
-                "170k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 1.8 h on 2 cores"),
+                "170k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 45 min on 2 cores"),
         Profile("paper", 5_000_000, 10_000, 5, 100, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
                 "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
         Profile("claims", 5_000_000, 10_000, 5, 100, tuple(range(10)), ALL_ALGORITHMS, ("paper", "authors"),
@@ -52,17 +52,17 @@ PROFILES: dict[str, Profile] = {
 }
 
 TRAINING_SAMPLES_PER_SECOND = {
-    "bipedal_walker": {"pdrac": 1210, "rac": 1250, "ars": 1910, "ppo_linear": 1480},
-    "lunar_lander": {"pdrac": 4980, "rac": 3070, "ars": 7330, "ppo_linear": 3680},
-    "mountain_car": {"pdrac": 9740, "rac": 9480, "ars": 24950, "ppo_linear": 8420},
-    "inverted_pendulum": {"pdrac": 4080, "rac": 4480, "ars": 8400, "ppo_linear": 4250},
-    "inverted_double_pendulum": {"pdrac": 4360, "rac": 4180, "ars": 6000, "ppo_linear": 4700},
-    "inverted_pendulum_swingup": {"pdrac": 3620, "rac": 3880, "ars": 6220, "ppo_linear": 6190},
+    "bipedal_walker": {"pdrac": 2500, "rac": 1620, "ars": 2670, "ppo_linear": 2420},
+    "lunar_lander": {"pdrac": 14460, "rac": 13950, "ars": 23540, "ppo_linear": 9960},
+    "mountain_car": {"pdrac": 40300, "rac": 48110, "ars": 113030, "ppo_linear": 19760},
+    "inverted_pendulum": {"pdrac": 14300, "rac": 15520, "ars": 26290, "ppo_linear": 11470},
+    "inverted_double_pendulum": {"pdrac": 17270, "rac": 16250, "ars": 23310, "ppo_linear": 12000},
+    "inverted_pendulum_swingup": {"pdrac": 8060, "rac": 11490, "ars": 15980, "ppo_linear": 9840},
 }
-"""Samples per second of one sweep worker, tests included, per problem and algorithm: medians over the
-committed medium-profile runs (both presets, two workers on a 2-core VM; samples / (train + test time) from
-their run.json). Only used to project a sweep's cost (``--dry-run``); paper/tables/benchmark.md measures
-throughput properly, on an idle machine."""
+"""Samples per second of one sweep worker, tests and the best policy's re-test included, per problem and
+algorithm: medians over the committed medium-profile runs (both presets, compiled learner, two workers on a
+2-core VM; samples / (train + test + re-test time) from their run.json). Only used to project a sweep's cost
+(``--dry-run``, campaign.py); paper/tables/benchmark.md measures throughput properly, on an idle machine."""
 
 
 def projected_core_hours(specs) -> float:

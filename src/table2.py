@@ -126,15 +126,18 @@ def claim_verdicts(groups: dict, tests: list[dict], preset: str, profile: str, s
     def mdd(pairs) -> str:
         values = [minimum_detectable_difference(cell(p, "pdrac"), cell(p, o)) for p, o in pairs]
         n = len(cell(pairs[0][0], "pdrac"))
-        return f"minimum detectable difference at n = {n}: {min(values):.3g} to {max(values):.3g}"
+        low, high = min(values), max(values)
+        span = f"{low:.3g}" if f"{low:.3g}" == f"{high:.3g}" else f"{low:.3g} to {high:.3g}"
+        return f"minimum detectable difference at n = {n}: {span}"
 
     def pdrac_ahead(pairs: list[tuple[str, str]]) -> str:
         """PD-RAC significantly ahead of ``other`` on each (problem, other)."""
         rows = [found.get(pair) for pair in pairs]
         if any(r is None for r in rows):
             return f"not testable: data for {sum(r is not None for r in rows)} of {len(rows)} comparisons"
-        wins = [f"{p} vs {o}" for (p, o), r in zip(pairs, rows) if r["significant"] and r["diff"] > 0]
-        losses = [f"{p} vs {o}" for (p, o), r in zip(pairs, rows) if r["significant"] and r["diff"] < 0]
+        name = lambda p, o: f"{ALGORITHM_NAMES[o]} on {PROBLEM_NAMES[p]}"  # noqa: E731
+        wins = [name(p, o) for (p, o), r in zip(pairs, rows) if r["significant"] and r["diff"] > 0]
+        losses = [name(p, o) for (p, o), r in zip(pairs, rows) if r["significant"] and r["diff"] < 0]
         if len(wins) == len(pairs):
             return f"supported: PD-RAC significantly ahead in all {len(pairs)} comparisons (Holm p < {ALPHA})"
         if losses:

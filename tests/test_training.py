@@ -127,7 +127,7 @@ def test_incomplete_folder_is_rerun(tmp_path):
     (["--workers", "0"], "--workers must be >= 1"),
     (["--backend", "slurm"], "invalid choice: slurm (choose from local, ray)"),
     (["--address", "127.0.0.1:6379"], "--address goes with --backend ray"),
-    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, medium, paper)"),
+    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, medium, paper, claims)"),
     (["--rho", "1.5"], "rho must lie in (0, 1]"),
     (["--rho", "0"], "rho must lie in (0, 1]"),
     (["--K", "0"], "K must be an integer >= 1"),
@@ -237,3 +237,20 @@ def test_final_performance_is_the_mean_of_the_last_100_test_episodes():
     assert len(returns) == 126 and result.summary["final_performance_episodes"] == 100
     assert result.summary["final_performance"] == pytest.approx(np.mean(returns[26:]), rel=1e-12)
     assert result.summary["final_performance"] != pytest.approx(np.mean(returns), rel=1e-9)
+
+
+@pytest.mark.parametrize("folder", ["medium/mountain_car/pdrac-authors/seed1", "quick/mountain_car/rac-paper/seed2"])
+def test_a_committed_run_reruns_byte_identically_from_its_spec(tmp_path, folder):
+    """data/results/ is reproducible: a shipped run, rerun from its run.json spec with this code, gives the same
+    curve.csv and policy.npz byte for byte (MountainCar runs take seconds; every shipped run is made the same way)."""
+    from experiment import write_run
+
+    shipped = REPO_ROOT / "data" / "results" / folder
+    if not (shipped / "run.json").exists():
+        pytest.skip(f"{shipped} is not shipped in this checkout")
+    spec = RunSpec(**json.loads((shipped / "run.json").read_text())["spec"])
+    import datetime as dt
+
+    write_run(tmp_path, spec, run(spec), dt.datetime.now(dt.timezone.utc), 0.0, [])
+    for name in ("curve.csv", "policy.npz"):
+        assert (tmp_path / name).read_bytes() == (shipped / name).read_bytes(), name
