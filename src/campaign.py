@@ -30,7 +30,7 @@ from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
 from presets import preset_values
 from profiles import PROFILES, projected_core_hours
 from results import publish
-from sweep import CHECKPOINT, parse_seeds, run_sweep
+from sweep import CHECKPOINT, parse_seeds, print_plan, resumable_line, run_sweep
 
 PROFILE = PROFILES["claims"]
 FIRST_PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup", "lunar_lander",
@@ -120,25 +120,19 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(str(err))
     problems = FIRST_PROBLEMS + (LAST_PROBLEMS if args.with_bipedal_walker else ())
     specs = claim_specs(problems, seeds)
-    hours = projected_core_hours(specs)
-    print(f"claims campaign: {len(specs)} runs x {PROFILE.steps:,} samples on {', '.join(problems)}, seeds "
-          f"{args.seeds}; projected {hours:,.1f} core-hours in all ({hours / args.workers:,.1f} h on {args.workers} "
-          "worker(s)), from the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
+    print_plan(f"claims campaign on {', '.join(problems)}, seeds {args.seeds}", specs, args.out, args.workers,
+               args.dry_run)
     if args.dry_run:
-        for spec in specs:
-            print(f"  {run_folder(args.out, spec)}")
         return 0
     outcomes = run_sweep(specs, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
     publish(ledger(specs, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
-    paused = [o for o in outcomes if o.status == "paused"]
     print(f"{sum(o.status in ('complete', 'skipped') for o in outcomes)} of {len(outcomes)} runs complete; "
           f"ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
-    if paused:
-        left = sum(projected_core_hours([o.spec]) * (1.0 - o.samples / o.spec.steps) for o in paused)
-        print(f"resumable: {len(paused)} runs left, about {left:,.1f} core-hours (run the same command again)")
+    if resumable_line(outcomes):
+        print(resumable_line(outcomes))
     for o in failed:
         print(f"  failed {run_folder(args.out, o.spec)}: {o.message}", file=sys.stderr)
     return 1 if failed else 0

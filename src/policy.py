@@ -19,7 +19,7 @@ from compiled import linear_policy_action
 
 def clip_to_bounds(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """x clipped to [low, high]: np.clip's definition min(max(x, low), high), without np.clip's
-    per-call Python overhead (about 3 µs in numpy 2.4, a lot for a per-sample call)."""
+    Python-level wrapper, which costs more than the clip itself in a per-sample call."""
     return np.minimum(np.maximum(x, low), high)
 
 

@@ -397,6 +397,24 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
     return specs
 
 
+def print_plan(label: str, specs: list[RunSpec], out: Path, workers: int, list_runs: bool) -> None:
+    """The runs' projected core-hours (and, with ``list_runs``, their folders): what --dry-run prints."""
+    hours = projected_core_hours(specs)
+    print(f"{label}: {len(specs)} runs x {specs[0].steps:,} samples; projected {hours:,.1f} core-hours "
+          f"({hours / workers:,.1f} h on {workers} workers), from the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
+    for spec in specs if list_runs else ():
+        print(f"  {run_folder(out, spec)}")
+
+
+def resumable_line(outcomes: list[Outcome]) -> str | None:
+    """"resumable: N runs left, about X core-hours" for the paused runs of a time-boxed sweep, or None."""
+    paused = [o for o in outcomes if o.status == "paused"]
+    if not paused:
+        return None
+    left = sum(projected_core_hours([o.spec]) * (1.0 - o.samples / o.spec.steps) for o in paused)
+    return f"resumable: {len(paused)} runs left, about {left:,.1f} core-hours (run the same command again)"
+
+
 def summary_table(outcomes: list[Outcome]) -> str:
     groups: dict[tuple, list[Outcome]] = {}
     for o in outcomes:
@@ -418,13 +436,8 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
     except (ValueError, TypeError) as err:
         parser.error(str(err))
     if args.profile == "paper" or args.dry_run:
-        hours = projected_core_hours(specs)
-        print(f"{specs[0].profile} profile: {len(specs)} runs x {specs[0].steps:,} samples; projected "
-              f"{hours:,.1f} core-hours ({hours / args.workers:,.1f} h on {args.workers} workers), from the rates "
-              "in profiles.TRAINING_SAMPLES_PER_SECOND")
+        print_plan(f"{specs[0].profile} profile", specs, args.out, args.workers, args.dry_run)
     if args.dry_run:
-        for spec in specs:
-            print(f"  {run_folder(args.out, spec)}")
         return 0
     try:
         if args.backend == "ray" and args.address:
@@ -446,8 +459,7 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
     print(f"{len(outcomes) - len(failed) - len(paused)} of {len(outcomes)} runs complete ({skipped} were already); "
           f"results in {args.out}")
     if paused:
-        left = sum(projected_core_hours([o.spec]) * (1.0 - o.samples / o.spec.steps) for o in paused)
-        print(f"resumable: {len(paused)} runs left, about {left:,.1f} core-hours (run the same command again)")
+        print(resumable_line(outcomes))
     if failed:
         print(f"{len(failed)} failed:", file=sys.stderr)
         for o in failed:
