@@ -18,7 +18,8 @@ from compiled import LEARNERS, linear_policy_action
 from critic import MLPCritic
 from optim import RunDiverged, linear_decay
 from policy import LinearGaussianPolicy, ObservationNormaliser, clip_to_bounds
-from problems import TrainingRewardProcessor, check_choice
+from names import check_choice
+from problems import TrainingRewardProcessor
 
 LR_SCHEDULES = ("constant", "linear")
 

@@ -25,7 +25,8 @@ import numpy as np
 from compiled import LEARNERS, linear_policy_action, welford_add_one, welford_apply
 from optim import RunDiverged
 from policy import clip_to_bounds
-from problems import TrainingRewardProcessor, check_choice
+from names import check_choice
+from problems import TrainingRewardProcessor
 
 REWARD_STD_OVER = ("selected", "all")
 STATE_STATS_UPDATES = ("iteration", "every_state")

@@ -22,8 +22,8 @@ import numpy as np
 
 from experiment import RunSpec, package_versions, resolve_config, run
 from results import publish
+from names import REPO_ROOT
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 PROBLEM = "inverted_pendulum"
 
 SWITCHES: dict[str, list[tuple[str, tuple[str, ...]]]] = {

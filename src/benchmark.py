@@ -35,12 +35,12 @@ from pathlib import Path
 import numpy as np
 
 from compiled import LEARNERS
+from names import ALGORITHM_IDS as ALGOS
+from names import REPO_ROOT
 from policy import clip_to_bounds
 from problems import PROBLEMS as PROBLEM_SPECS
-from profiles import ALL_ALGORITHMS as ALGOS
 from sweep import ONE_THREAD
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 PROBLEMS = tuple(PROBLEM_SPECS)
 SB3_ROLLOUT = 2048
 """stable-baselines3 PPO collects 2048 samples per update: measured budgets are multiples of it."""
@@ -195,7 +195,7 @@ def test_steps_per_run(problem: str) -> int:
     return 500 * 5 * limit
 
 
-def projected_core_hours(rates: dict, eval_rates: dict, raw: dict, algos=ALGOS, seeds: int = 30) -> dict:
+def projected_paper_cost(rates: dict, eval_rates: dict, raw: dict, algos=ALGOS, seeds: int = 30) -> dict:
     """Core-hours of one preset of the paper profile (the paper's protocol: 4 x 6 x 30 runs of 5M samples).
 
     ``floor``: 5M env steps per run at the raw env rate, nothing else (45 to 95 core-hours on this
@@ -353,7 +353,7 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
             pick = {(problem, algo): (problem, algo, preset, "compiled")
                     if (problem, algo, preset, "compiled") in rates else (problem, algo, "paper", "compiled")
                     for problem in problems for algo in ALGOS}
-            cost = projected_core_hours({k: rates[v] for k, v in pick.items()},
+            cost = projected_paper_cost({k: rates[v] for k, v in pick.items()},
                                         {k: eval_rates[v] for k, v in pick.items()}, raw)
             total = cost["training"] + cost["tests"]
             totals.append(total)

@@ -36,9 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
-_REPO_ROOT = Path(__file__).resolve().parent.parent
+from names import REPO_ROOT
+
 if "NUMBA_CACHE_DIR" not in os.environ:       # must be set before numba is imported
-    _venv = _REPO_ROOT / ".venv"
+    _venv = REPO_ROOT / ".venv"
     os.environ["NUMBA_CACHE_DIR"] = str(_venv / "numba-cache" if _venv.is_dir()
                                         else Path(tempfile.gettempdir()) / "pdrac-numba-cache")
 

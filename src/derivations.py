@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize
@@ -27,8 +26,8 @@ from pdrac import (PDRACConfig, PeriodicPrimalDualRule, closed_form_update, dual
 from policy import LinearGaussianPolicy
 from problems import derive_seeds, get_problem, make_env
 from rac import RACConfig, RegularGradientStep, StepwiseActorCritic, make_rac
+from names import REPO_ROOT
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 RHOS = (0.5, 0.9, 0.95, 1.0)
 HORIZONS = (0, 1, 4, 20, 100)
 

@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from results import publish
+from names import REPO_ROOT
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 EPISODE = 1000          # InvertedPendulumBulletEnv-v0's time limit
 HORIZON = 2048          # the authors' timesteps_per_actorbatch, the test generator's segment length
 MIN_EPISODES = 5

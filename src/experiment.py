@@ -31,10 +31,10 @@ from pdrac import PDRACConfig, make_pdrac
 from ppo_linear import PPOConfig, make_ppo_linear
 from presets import PRESETS, preset_values
 from policy import FrozenLinearPolicy
-from problems import Problem, check_choice, derive_seeds, get_problem, make_env
+from names import REPO_ROOT, check_choice
+from problems import Problem, derive_seeds, get_problem, make_env
 from rac import RACConfig, make_rac
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_OUT = REPO_ROOT / "data" / "results"
 SCHEMA_VERSION = 1
 

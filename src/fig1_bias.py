@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from pdrac import PeriodicPrimalDualRule, closed_form_update
+from names import REPO_ROOT
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 ROTATION = np.deg2rad(25.0)
 _R = np.array([[np.cos(ROTATION), -np.sin(ROTATION)], [np.sin(ROTATION), np.cos(ROTATION)]])
 HESSIAN = _R @ np.diag([10.0, 1.0]) @ _R.T

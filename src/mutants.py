@@ -19,8 +19,8 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from names import REPO_ROOT
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 @dataclass(frozen=True)

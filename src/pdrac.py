@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from problems import check_choice
+from names import check_choice
 from rac import RACConfig, StepwiseActorCritic
 
 ACTOR_RULES = ("periodic", "windowed")

@@ -24,8 +24,8 @@ import numpy as np
 from experiment import RunSpec, evaluate, package_versions, run
 from problems import PROBLEMS, derive_seeds, get_problem, make_env
 from results import publish
+from names import REPO_ROOT
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 class _SB3Policy:

@@ -24,7 +24,7 @@ import numpy as np
 from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from optim import Adam, RunDiverged
 from policy import log_prob_batch
-from problems import check_choice
+from names import check_choice
 
 CLIP_SCHEDULES = ("constant", "linear")
 

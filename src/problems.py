@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from names import ChoiceError, check_choice
+
 
 @dataclass(frozen=True)
 class Problem:
@@ -58,17 +60,6 @@ PROBLEMS: dict[str, Problem] = {
                 "InvertedPendulumSwingupBulletEnv-v0", "InvertedPendulumSwingupBulletEnv-v0", "bullet"),
     )
 }
-
-
-class ChoiceError(ValueError):
-    """A name that is not one of the valid choices; the message lists them."""
-
-
-def check_choice(kind: str, value: str, valid) -> str:
-    """Return ``value`` if it is in ``valid``, else raise ChoiceError naming every valid choice."""
-    if value not in valid:
-        raise ChoiceError(f"unknown {kind} {value!r}; valid {kind}s: {', '.join(valid)}")
-    return value
 
 
 def get_problem(name: str) -> Problem:

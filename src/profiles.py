@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from names import ALGORITHM_IDS
+
 
 @dataclass(frozen=True)
 class Profile:
@@ -32,20 +34,19 @@ class Profile:
     """One line for --help."""
 
 
-ALL_ALGORITHMS = ("pdrac", "rac", "ars", "ppo_linear")
 
 PROFILES: dict[str, Profile] = {
     p.name: p
     for p in (
-        Profile("smoke", 2_000, 1_000, 1, 5, (0,), ALL_ALGORITHMS, ("paper",),
+        Profile("smoke", 2_000, 1_000, 1, 5, (0,), ALGORITHM_IDS, ("paper",),
                 "2k samples, a 1-episode test every 1k, seed 0, paper preset: seconds per run, plumbing only"),
-        Profile("quick", 150_000, 10_000, 5, 100, (0, 1, 2), ALL_ALGORITHMS, ("paper",),
+        Profile("quick", 150_000, 10_000, 5, 100, (0, 1, 2), ALGORITHM_IDS, ("paper",),
                 "150k samples, a 5-episode test every 10k, seeds 0-2, paper preset: the default of ./run_all.sh"),
-        Profile("medium", 170_000, 10_000, 5, 100, tuple(range(5)), ALL_ALGORITHMS, ("paper", "authors"),
+        Profile("medium", 170_000, 10_000, 5, 100, tuple(range(5)), ALGORITHM_IDS, ("paper", "authors"),
                 "170k samples, a 5-episode test every 10k, seeds 0-4, both presets: about 45 min on 2 cores"),
-        Profile("paper", 5_000_000, 10_000, 5, 100, tuple(range(30)), ALL_ALGORITHMS, ("paper", "authors"),
+        Profile("paper", 5_000_000, 10_000, 5, 100, tuple(range(30)), ALGORITHM_IDS, ("paper", "authors"),
                 "Sec. V-C: 5M samples, a 5-episode test every 10k, seeds 0-29, both presets"),
-        Profile("claims", 5_000_000, 10_000, 5, 100, tuple(range(10)), ALL_ALGORITHMS, ("paper", "authors"),
+        Profile("claims", 5_000_000, 10_000, 5, 100, tuple(range(10)), ALGORITHM_IDS, ("paper", "authors"),
                 "the paper's budget for the cells Sec. VI's claims stand on, accumulated in time boxes by "
                 "src/campaign.py (./run_all.sh campaign), which picks its arms"),
     )

@@ -33,7 +33,7 @@ import compiled
 from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from critic import td_error
 from optim import OPTIMIZERS, RunDiverged, make_optimizer
-from problems import check_choice
+from names import check_choice
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from results import (ALGORITHM_NAMES, add_data_arguments, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
-                     is_paper_protocol, load_runs_reporting, read_paper_table2)
+from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
+from results import (add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
+                     read_paper_table2)
 from table2 import cell_stats, claim_verdicts, comparisons
 
 PAPER_DIR = REPO_ROOT / "paper"

@@ -14,15 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from names import REPO_ROOT
+
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
 """Sec. V-C: what a group of runs must have to be labelled the paper's protocol."""
-ALGORITHM_NAMES = {"pdrac": "PD-RAC", "rac": "RAC", "ars": "ARS", "ppo_linear": "PPO-Linear"}
-PROBLEM_NAMES = {"bipedal_walker": "Bipedal Walker", "inverted_double_pendulum": "Inverted Double Pendulum",
-                 "inverted_pendulum": "Inverted Pendulum", "inverted_pendulum_swingup": "Inverted Pendulum Swingup",
-                 "lunar_lander": "Lunar Lander Continuous", "mountain_car": "Mountain Car Continuous"}
-"""Table II's column order and names."""
 REQUIRED_COLUMNS = ("samples", "eval_return_mean", "best_return_mean", "eval_returns")
 
 

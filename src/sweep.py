@@ -36,7 +36,8 @@ from experiment import (ALGORITHMS, DEFAULT_OUT, OVERRIDABLE, RunFolderError, Ru
                         check_writable, config_record, existing_run_status, git_state, parse_override,
                         resolve_config, run, run_folder, write_run)
 from presets import PRESETS
-from problems import PROBLEMS, ChoiceError, get_problem
+from names import ChoiceError
+from problems import PROBLEMS, get_problem
 from profiles import PROFILES, projected_core_hours
 
 BACKENDS = ("local", "ray")

@@ -13,9 +13,9 @@ import csv
 import sys
 from pathlib import Path
 
-from results import ALGORITHM_NAMES, DATA, REPO_ROOT, add_data_arguments, load_runs_reporting, no_runs_message, publish
+from names import ALGORITHM_NAMES, REPO_ROOT
+from results import DATA, add_data_arguments, load_runs_reporting, no_runs_message, publish
 
-BULLET = {"inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup"}
 COLUMNS = {  # Table I column -> the config field of each algorithm that holds it
     "alpha": {"rac": "alpha", "pdrac": "alpha", "ppo_linear": "alpha"},
     "beta": {"rac": "beta", "pdrac": "beta", "ppo_linear": "beta", "ars": "step_size"},
@@ -49,7 +49,7 @@ def build(runs, paper: dict) -> str:
     configs: dict[tuple[str, str, str], dict] = {}
     for run in runs:
         spec = run.meta["spec"]
-        family = "bullet" if spec["problem"] in BULLET else "gym"
+        family = run.meta["problem"]["family"]                  # recorded by the run (problems.Problem)
         configs.setdefault((spec["algo"], spec["preset"], family), run.meta["config"])
     lines = ["# Table I: hyper-parameters as run, beside the paper's", "",
              "From the resolved configs in the runs' run.json files; **bold** = differs from the paper's Table I "

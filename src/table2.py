@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from results import (ALGORITHM_NAMES, add_data_arguments, PROBLEM_NAMES, REPO_ROOT, describe_groups, group_runs,
-                     is_paper_protocol, load_runs_reporting, no_runs_message, publish, read_paper_table2)
+from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
+from results import (add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
+                     no_runs_message, publish, read_paper_table2)
 
 ALPHA = 0.05
 COMPETITORS = ("rac", "ars", "ppo_linear")

@@ -6,7 +6,8 @@ import pytest
 
 import fig3_curves
 import table2
-from results import PROBLEM_NAMES, group_runs, load_runs
+from names import PROBLEM_NAMES
+from results import group_runs, load_runs
 from table2 import (cell_stats, claim_verdicts, compare, comparisons, holm, minimum_detectable_difference,
                     tost)
 
@@ -18,6 +19,7 @@ def write_run(root, problem, algo, seed, final, preset="paper", profile="synthet
     meta = {"spec": {"problem": problem, "algo": algo, "preset": preset, "profile": profile, "seed": seed,
                      "steps": steps, "eval_every": steps // 2, "eval_episodes": 1, "overrides": {}},
             "config": {"alpha": 3e-4}, "final_performance": final, "final_performance_best": final,
+            "problem": {"name": problem, "family": "bullet" if problem.startswith("inverted") else "gym"},
             "versions": {"numpy": np.__version__}, "wall_time_s": 1.0, "train_time_s": 1.0, "cores": 2}
     (folder / "run.json").write_text(json.dumps(meta))
     rows = ["samples,eval_return_mean,best_return_mean,eval_returns"]

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from problems import (PROBLEMS, ChoiceError, RunningRewardNormaliser, TrainingRewardProcessor, derive_seeds,
-                      get_problem, make_env)
+from names import ChoiceError
+from problems import (PROBLEMS, RunningRewardNormaliser, TrainingRewardProcessor, derive_seeds, get_problem, make_env)
 
 EXPECTED_IDS = {
     "bipedal_walker": ("BipedalWalker-v3", 24, 4),
@@ -93,3 +93,13 @@ def test_reward_processor_switches():
     assert shaped(1.0, np.array([-0.55, 0.0])) == pytest.approx(1.0 - 1.0)
     both = TrainingRewardProcessor(mountain_car_shaping=True, normalise=True)
     assert both(1.0, np.array([0.45, 0.0])) == 0.0
+
+
+def test_one_list_of_algorithm_names_for_both_wings():
+    """names.py holds the ids; the training wing's registry and the presets use exactly those."""
+    from experiment import ALGORITHMS
+    from names import ALGORITHM_IDS
+    from presets import PRESETS
+
+    assert tuple(ALGORITHMS) == ALGORITHM_IDS
+    assert all(set(family) == set(ALGORITHM_IDS) for preset in PRESETS.values() for family in preset.values())

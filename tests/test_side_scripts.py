@@ -41,7 +41,7 @@ def test_benchmark_projection_hand_computed(monkeypatch):
     raw = {"p": 10_000.0}
     rates = {("p", a): 5_000.0 for a in benchmark.ALGOS}
     eval_rates = {("p", a): 20_000.0 for a in benchmark.ALGOS}
-    cost = benchmark.projected_core_hours(rates, eval_rates, raw)
+    cost = benchmark.projected_paper_cost(rates, eval_rates, raw)
     # 4 algorithms x 30 seeds: 5M / 10k s, 5M / 5k s and 2.5M / 20k s per run
     assert cost["floor"] == pytest.approx(120 * 500 / 3600)
     assert cost["training"] == pytest.approx(120 * 1000 / 3600)

@@ -1,0 +1,30 @@
+"""The names both wings share: the repository root, the algorithms' and problems' ids with their display names,
+and the check that a name is one of the valid choices. It imports nothing of the algorithms or the envs, so the
+analysis wing uses it as the training wing does; adding an algorithm means its own file, presets.py and a line here.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+"""The repository's root folder (src/, data/, paper/, tests/ are below it)."""
+
+ALGORITHM_NAMES = {"pdrac": "PD-RAC", "rac": "RAC", "ars": "ARS", "ppo_linear": "PPO-Linear"}
+"""Algorithm id (``--algo``) -> the name the paper prints, in Table II's row order."""
+ALGORITHM_IDS = tuple(ALGORITHM_NAMES)
+
+PROBLEM_NAMES = {"bipedal_walker": "Bipedal Walker", "inverted_double_pendulum": "Inverted Double Pendulum",
+                 "inverted_pendulum": "Inverted Pendulum", "inverted_pendulum_swingup": "Inverted Pendulum Swingup",
+                 "lunar_lander": "Lunar Lander Continuous", "mountain_car": "Mountain Car Continuous"}
+"""Problem id -> the name Table II prints, in Table II's column order."""
+
+
+class ChoiceError(ValueError):
+    """A name that is not one of the valid choices; the message lists them."""
+
+
+def check_choice(kind: str, value: str, valid) -> str:
+    """Return ``value`` if it is in ``valid``, else raise ChoiceError naming every valid choice."""
+    if value not in valid:
+        raise ChoiceError(f"unknown {kind} {value!r}; valid {kind}s: {', '.join(valid)}")
+    return value
