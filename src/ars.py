@@ -98,6 +98,15 @@ class RunningStateStats:
         self.m2 += delta**2 * (self.count * n / total)
         self.count = total
 
+    def add_and_apply_one(self, state: np.ndarray, compiled: bool) -> None:
+        """``add`` one state and ``apply`` at once (the authors' every-state update), in numba if ``compiled``."""
+        if compiled:
+            self.count = welford_add_one(state, self.mean, self.m2, self.count)
+            welford_apply(self.mean, self.m2, self.count, self.applied_mean, self.applied_std)
+        else:
+            self.add(state[None, :])
+            self.apply()
+
     def apply(self) -> None:
         """Make the current statistics the ones z(.) uses."""
         if self.count:
@@ -167,13 +176,7 @@ class ARS:
             self._score += self._discount * r
             self._discount *= cfg.gamma
             if cfg.state_stats_update == "every_state":
-                if cfg.learner == "compiled":
-                    stats = self.stats
-                    stats.count = welford_add_one(obs, stats.mean, stats.m2, stats.count)
-                    welford_apply(stats.mean, stats.m2, stats.count, stats.applied_mean, stats.applied_std)
-                else:
-                    self.stats.add(obs[None, :])
-                    self.stats.apply()
+                self.stats.add_and_apply_one(obs, cfg.learner == "compiled")
             else:
                 self._visited.append(obs)
             self._obs = obs

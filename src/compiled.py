@@ -127,27 +127,10 @@ def _critic_values_and_grad(params, obs_dim, h1_dim, h2_dim, z_pair, h1, h2, gra
     o_b3 = o_w3 + h2_dim
     W1 = params[:o_b1].reshape((obs_dim, h1_dim))
     W2 = params[o_W2:o_b2].reshape((h1_dim, h2_dim))
-    h1[:, :] = 0.0                                    # h1 = tanh(z W1 + b1), both rows at once
-    for j in range(obs_dim):
-        z0, z1 = z_pair[0, j], z_pair[1, j]
-        for k in range(h1_dim):
-            w = W1[j, k]
-            h1[0, k] += z0 * w
-            h1[1, k] += z1 * w
-    for k in range(h1_dim):
-        h1[0, k] = math.tanh(h1[0, k] + params[o_b1 + k])
-        h1[1, k] = math.tanh(h1[1, k] + params[o_b1 + k])
-    h2[:, :] = 0.0                                    # h2 = tanh(h1 W2 + b2)
-    for j in range(h1_dim):
-        a0, a1 = h1[0, j], h1[1, j]
-        for k in range(h2_dim):
-            w = W2[j, k]
-            h2[0, k] += a0 * w
-            h2[1, k] += a1 * w
+    _tanh_layer(z_pair, W1, params[o_b1:o_W2], h1)    # h1 = tanh(z W1 + b1)
+    _tanh_layer(h1, W2, params[o_b2:o_w3], h2)        # h2 = tanh(h1 W2 + b2)
     v_s = v_next = 0.0                                # V = h2 . w3 + b3
     for k in range(h2_dim):
-        h2[0, k] = math.tanh(h2[0, k] + params[o_b2 + k])
-        h2[1, k] = math.tanh(h2[1, k] + params[o_b2 + k])
         v_s += h2[0, k] * params[o_w3 + k]
         v_next += h2[1, k] * params[o_w3 + k]
     v_s += params[o_b3]
@@ -170,6 +153,21 @@ def _critic_values_and_grad(params, obs_dim, h1_dim, h2_dim, z_pair, h1, h2, gra
         for j in range(h1_dim):
             grad[i * h1_dim + j] = zi * d1[j]
     return v_s, v_next
+
+
+@jit
+def _tanh_layer(x_pair, W, b, out):
+    """out = tanh(x W + b) for both rows of x_pair (2, n_in); W (n_in, n_out), b (n_out,), out (2, n_out)."""
+    out[:, :] = 0.0
+    for j in range(W.shape[0]):
+        x0, x1 = x_pair[0, j], x_pair[1, j]
+        for k in range(W.shape[1]):
+            w = W[j, k]
+            out[0, k] += x0 * w
+            out[1, k] += x1 * w
+    for k in range(W.shape[1]):
+        out[0, k] = math.tanh(out[0, k] + b[k])
+        out[1, k] = math.tanh(out[1, k] + b[k])
 
 
 @jit
@@ -211,13 +209,15 @@ def _optimizer_step(kind, params, direction, scale, lr, m, v, t, eps) -> int:
 @jit
 def _windowed_apply(n, theta, window, rho, beta, m, v, ints, floats, work):
     """The authors' window step: one optimiser step on n sum_j w_j g_j / sum_j w_j, w = rho^n..rho^1."""
+    weights = np.empty(n)
     weight_sum = 0.0
     for j in range(n):
-        weight_sum += rho ** float(n - j)
+        weights[j] = rho ** float(n - j)
+        weight_sum += weights[j]
     for d in range(theta.shape[0]):
         acc = 0.0
         for j in range(n):
-            acc += rho ** float(n - j) * window[j, d]
+            acc += weights[j] * window[j, d]
         work[d] = n * acc / weight_sum
     ints[I_ACTOR_ADAM_T] = _optimizer_step(ints[I_ACTOR_OPT], theta, work, 1.0, beta, m, v,
                                            ints[I_ACTOR_ADAM_T], floats[F_ADAM_EPS])
@@ -406,14 +406,13 @@ class StepwiseState:
         empty = np.zeros(0)
         return (optimizer.m, optimizer.v) if optimizer is not None and hasattr(optimizer, "m") else (empty, empty)
 
-    def arrays(self, agent) -> dict[str, np.ndarray]:
-        """The agent's arrays the kernels update in place (empty stand-ins where a rule has none)."""
+    def arrays(self, agent) -> tuple[np.ndarray, ...]:
+        """(critic_m, critic_v, actor_m, actor_v, anchor, acc, window): the agent's arrays the kernels update
+        in place, with empty stand-ins where its optimisers or actor rule have none."""
         rule, empty = agent.actor_rule, np.zeros(0)
-        critic_m, critic_v = self._moments(agent.critic_optimizer)
-        actor_m, actor_v = self._moments(getattr(rule, "optimizer", None))
-        return {"critic_m": critic_m, "critic_v": critic_v, "actor_m": actor_m, "actor_v": actor_v,
-                "anchor": getattr(rule, "anchor", empty), "acc": getattr(rule, "acc", empty),
-                "window": getattr(rule, "buffer", np.zeros((0, 0)))}
+        return (*self._moments(agent.critic_optimizer), *self._moments(getattr(rule, "optimizer", None)),
+                getattr(rule, "anchor", empty), getattr(rule, "acc", empty),
+                getattr(rule, "buffer", np.zeros((0, 0))))
 
     def load(self, agent) -> None:
         ints, floats, rule = self.ints, self.floats, agent.actor_rule
@@ -445,13 +444,13 @@ def train_stepwise(agent, n_samples: int) -> None:
     cfg, policy, critic, env, rng = agent.config, agent.policy, agent.critic, agent.env, agent.rng
     ints, floats, noise, z_pair = state.ints, state.floats, state.noise, agent._z_pair
     a, mu, a_env, phi, work = state.a, state.mu, state.a_env, state.phi, state.work
-    arrays = state.arrays(agent)
-    critic_m, critic_v, actor_m, actor_v = (arrays[k] for k in ("critic_m", "critic_v", "actor_m", "actor_v"))
-    anchor, acc, window = arrays["anchor"], arrays["acc"], arrays["window"]
+    critic_m, critic_v, actor_m, actor_v, anchor, acc, window = state.arrays(agent)
     theta, params, grad, h1, h2 = policy.theta, critic.params, critic.grad, critic._h1, critic._h2
     low, high = agent.action_low, agent.action_high
     mask_terminal, identity_reward = cfg.terminal_mask, agent.reward_processor.is_identity
     no_noise = noise.rows[0]                 # passed, unused, when the episode ends (no next action)
+    obs_norm = agent.obs_norm
+    obs_mean, obs_std = obs_norm.mean, obs_norm.std          # replaced only by the episode-end update
     state.load(agent)
     try:
         for _ in range(n_samples):
@@ -465,13 +464,14 @@ def train_stepwise(agent, n_samples: int) -> None:
             r = float(reward if identity_reward else agent.reward_processor(reward, next_obs))
             done = bool(terminated or truncated)
             status = stepwise_sample(next_obs, r, bool(terminated and mask_terminal), done,
-                                     no_noise if done else noise.take(rng), agent.obs_norm.mean,
-                                     agent.obs_norm.std, z_pair, params, grad, h1, h2, critic_m, critic_v,
+                                     no_noise if done else noise.take(rng), obs_mean, obs_std, z_pair, params,
+                                     grad, h1, h2, critic_m, critic_v,
                                      theta, a, mu, a_env, phi, anchor, acc, window, actor_m, actor_v, work,
                                      low, high, ints, floats)
             agent.samples += 1
             if done:
-                agent.obs_norm.update(np.asarray(agent._episode_states))
+                obs_norm.update(np.asarray(agent._episode_states))
+                obs_mean, obs_std = obs_norm.mean, obs_norm.std
                 agent._episode_states.clear()
                 agent._end_episode()
                 agent.check_finite()

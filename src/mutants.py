@@ -75,8 +75,8 @@ MUTANTS = (
     Mutant("compiled-periodic-rho", "src/compiled.py", "acc[d] = acc[d] * rho + g[d]", "acc[d] = acc[d] + g[d]", COMPILED),
     Mutant("compiled-periodic-factor", "src/compiled.py", "factor = beta * (K / floats[F_WEIGHT_SUM])",
            "factor = beta", COMPILED),
-    Mutant("compiled-window-weights", "src/compiled.py", "weight_sum += rho ** float(n - j)",
-           "weight_sum += rho ** float(j)", COMPILED),
+    Mutant("compiled-window-weights", "src/compiled.py", "weights[j] = rho ** float(n - j)",
+           "weights[j] = rho ** float(j)", COMPILED),
     # Eqs. 18-19 and the authors' windowed rule (pdrac.py)
     Mutant("periodic-rho", "src/pdrac.py", "self.acc *= self.rho", "self.acc *= 1.0", PDRAC),
     Mutant("periodic-factor", "src/pdrac.py", "np.multiply(self.acc, beta * (self.K / self.weight_sum), out=theta)",
