@@ -145,4 +145,4 @@ class LinearActorCriticAgent:
         return {"theta": self.policy.theta.copy(), "W": self.policy.W.copy(), "b": self.policy.b.copy(),
                 "sigma": np.array(self.policy.sigma), "obs_mean": self.obs_norm.mean.copy(),
                 "obs_std": self.obs_norm.std.copy(), "obs_clip": np.array(self.obs_norm.clip),
-                **self.obs_norm.state_dict(), "critic_params": self.critic.params.copy()}
+                "obs_count": np.array(self.obs_norm.count), "critic_params": self.critic.params.copy()}

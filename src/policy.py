@@ -66,9 +66,6 @@ class ObservationNormaliser:
         np.maximum(z, -self.clip, out=z)
         return np.minimum(z, self.clip, out=z)
 
-    def state_dict(self) -> dict[str, np.ndarray]:
-        return {"obs_sum": self.sum, "obs_sumsq": self.sumsq, "obs_count": np.array(self.count)}
-
 
 def log_prob_batch(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray, a: np.ndarray) -> np.ndarray:
     """ln pi(a_n | z_n) of Eq. 22 for a batch: z (n, obs_dim), a (n, act_dim) -> (n,)."""

@@ -229,6 +229,23 @@ def test_the_best_policy_is_retested_on_fresh_episodes(algo):
     assert run(spec).summary["best_policy_retest_mean"] == result.summary["best_policy_retest_mean"]
 
 
+@pytest.mark.parametrize("algo", ["pdrac", "ppo_linear", "ars"])
+def test_parameters_are_a_snapshot_that_later_training_leaves_alone(algo):
+    """policy.npz's best_* arrays are the policy at the best test: agent.parameters() shares no memory
+    with the live agent (once the normaliser's running sums did, so best_obs_sum was the final sum)."""
+    from experiment import _new_agent
+    from problems import derive_seeds, get_problem, make_env
+
+    spec = RunSpec(problem="inverted_pendulum", algo=algo, steps=4000, seed=3)
+    agent = _new_agent(spec, make_env(get_problem(spec.problem)), derive_seeds(spec.seed))
+    agent.train(2000)
+    snapshot = agent.parameters()
+    copies = {k: v.copy() for k, v in snapshot.items()}
+    agent.train(2000)
+    assert all(np.array_equal(snapshot[k], copies[k]) for k in snapshot)
+    assert not all(np.array_equal(snapshot[k], v) for k, v in agent.parameters().items())
+
+
 def test_final_performance_is_the_mean_of_the_last_100_test_episodes():
     """Sec. V-C: with 21 tests x 6 episodes = 126 test episodes, the first 26 are not in the mean."""
     result = run(RunSpec(problem="inverted_pendulum", algo="rac", steps=2000, eval_every=100, eval_episodes=6,
