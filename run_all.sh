@@ -15,7 +15,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign control)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
 MAX_HOURS=""
@@ -46,6 +46,9 @@ Stages:
   campaign     the claims campaign at the paper's 5M samples (src/campaign.py), time-boxed by
                --max-hours H (running runs checkpoint and stop before H; rerun to resume), on
                --workers N (default 1); writes data/results/claims/PROGRESS.md
+  control      the matched-settings control (src/matched_control.py): PD-RAC against RAC with
+               PD-RAC's step sizes, authors preset, 6 settings x 4 arms x 10 seeds at 170k samples
+               (about 0.8 core-hours; committed); the tables stage re-reads its runs
 
 Profiles (for the train stage; defined in src/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
@@ -126,12 +129,14 @@ run_stage() {
     fig1)        "$PY" src/fig1_bias.py ;;
     notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)       "$PY" src/sweep.py --profile "$PROFILE" ;;
-    tables)      "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py ;;
+    tables)      "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py \
+                   && "$PY" src/matched_control.py --no-train --quiet >/dev/null ;;
     figures)     "$PY" src/fig3_curves.py ;;
     report)      "$PY" src/report.py ;;
     benchmark)   "$PY" src/benchmark.py ;;
     mutants)     "$PY" src/mutants.py ;;
     campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
+    control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

@@ -32,6 +32,9 @@ class Profile:
     """The presets a sweep on this profile runs by default."""
     description: str
     """One line for --help."""
+    reported: bool = True
+    """Whether Table I/II, Fig. 3 and REPORT.md read this profile's runs; False for a control experiment
+    whose own script reads them (a control's cells are not Table II's cells)."""
 
 
 
@@ -49,6 +52,9 @@ PROFILES: dict[str, Profile] = {
         Profile("claims", 5_000_000, 10_000, 5, 100, tuple(range(10)), ALGORITHM_IDS, ("paper", "authors"),
                 "the paper's budget for the cells Sec. VI's claims stand on, accumulated in time boxes by "
                 "src/campaign.py (./run_all.sh campaign), which picks its arms"),
+        Profile("control", 170_000, 10_000, 5, 100, tuple(range(10)), ("pdrac", "rac"), ("authors",),
+                "the matched-settings control (src/matched_control.py): the medium budget, seeds 0-9, PD-RAC "
+                "and RAC under the authors preset", reported=False),
     )
 }
 

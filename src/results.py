@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from names import REPO_ROOT
+from profiles import PROFILES
 
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
@@ -53,7 +54,7 @@ class Run:
         return float("nan") if value is None else float(value)
 
 
-def _read_run(folder: Path) -> Run:
+def read_run(folder: Path) -> Run:
     meta = json.loads((folder / "run.json").read_text())
     for key in ("spec", "config", "final_performance", "final_performance_best", "versions"):
         if key not in meta:
@@ -75,7 +76,7 @@ def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
     runs, problems, seen = [], [], set()
     for meta in sorted(Path(root).rglob("run.json")):
         try:
-            run = _read_run(meta.parent)
+            run = read_run(meta.parent)
         except (OSError, ValueError, KeyError, TypeError) as err:
             problems.append((meta.parent, f"{type(err).__name__}: {err}"))
             continue
@@ -93,12 +94,23 @@ def add_data_arguments(parser, profile: bool = True) -> None:
         parser.add_argument("--profile", help="use only runs of this profile")
 
 
+def is_table_run(run: Run) -> bool:
+    """A run of a Table II cell: its preset's settings (no overrides) and a reported profile.
+
+    Runs with overridden settings (the matched-settings control, the authors'-switch ablation) and runs of
+    a control profile are read by their own scripts, never mixed into a preset's cell.
+    """
+    profile = PROFILES.get(run.key[3])
+    return not run.meta["spec"].get("overrides") and (profile is None or profile.reported)
+
+
 def load_runs_reporting(root: Path, profile: str | None = None) -> list[Run]:
-    """load_runs, with every unreadable folder named on stderr, optionally only one profile's runs."""
+    """The Table II runs (is_table_run) of load_runs, with every unreadable folder named on stderr,
+    optionally only one profile's runs."""
     runs, problems = load_runs(root)
     for folder, reason in problems:
         print(f"skipped {folder}: {reason}", file=sys.stderr)
-    return [r for r in runs if profile is None or r.key[3] == profile]
+    return [r for r in runs if is_table_run(r) and (profile is None or r.key[3] == profile)]
 
 
 def no_runs_message(root: Path, profile: str | None = None) -> str:

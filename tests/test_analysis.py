@@ -7,17 +7,19 @@ import pytest
 import fig3_curves
 import table2
 from names import PROBLEM_NAMES
-from results import group_runs, load_runs
+from results import group_runs, load_runs, load_runs_reporting
 from table2 import (cell_stats, claim_verdicts, compare, comparisons, holm, minimum_detectable_difference,
                     tost)
 
 
-def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000):
+def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000, overrides=None):
     """A minimal complete run folder with the given final performance and a 3-test curve."""
-    folder = root / profile / problem / f"{algo}-{preset}" / f"seed{seed}"
+    overrides = overrides or {}
+    tag = "".join(f"-{k}{v}" for k, v in sorted(overrides.items()))
+    folder = root / profile / problem / f"{algo}-{preset}{tag}" / f"seed{seed}"
     folder.mkdir(parents=True)
     meta = {"spec": {"problem": problem, "algo": algo, "preset": preset, "profile": profile, "seed": seed,
-                     "steps": steps, "eval_every": steps // 2, "eval_episodes": 1, "overrides": {}},
+                     "steps": steps, "eval_every": steps // 2, "eval_episodes": 1, "overrides": overrides},
             "config": {"alpha": 3e-4}, "final_performance": final, "final_performance_best": final,
             "problem": {"name": problem, "family": "bullet" if problem.startswith("inverted") else "gym"},
             "versions": {"numpy": np.__version__}, "wall_time_s": 1.0, "train_time_s": 1.0, "cores": 2}
@@ -227,3 +229,15 @@ def test_table2_shows_the_retested_best_policy_and_says_when_tests_are_fewer_tha
     assert "| 85.00 ± 7.07 |" in markdown                        # mean ± std (ddof 1) of 80 and 90
     assert "only 15 test episodes in all" in markdown and "0 samples included" in markdown
     assert "Best, re-tested" in markdown
+
+
+def test_runs_with_overrides_or_of_a_control_profile_stay_out_of_table_cells(tmp_path):
+    """The matched-settings arm (RAC with PD-RAC's step sizes) shares algo and preset with RAC: without the
+    filter it would be averaged into RAC's Table II cell. Control-profile runs are read by their script."""
+    write_run(tmp_path, "inverted_pendulum", "rac", 0, 10.0, preset="authors")
+    write_run(tmp_path, "inverted_pendulum", "rac", 0, 900.0, preset="authors", overrides={"alpha": 3e-4})
+    write_run(tmp_path, "inverted_pendulum", "rac", 1, 500.0, preset="authors", profile="control")
+    assert len(load_runs(tmp_path)[0]) == 3
+    groups = group_runs(load_runs_reporting(tmp_path))
+    assert [[r.final_performance for r in g] for g in groups.values()] == [[10.0]]
+    assert load_runs_reporting(tmp_path, "control") == []

@@ -1,0 +1,336 @@
+"""Sec. VI-A, issue 11 B: the matched-settings control. Does PD-RAC beat RAC when both get the same step sizes?
+
+Table I says PD-RAC and RAC share their settings; in the authors' code PD-RAC's critic and actor step sizes
+are 6x RAC's on the Bullet problems and 2x on the Gym ones (paper/authors_code.md). This experiment separates
+the two causes of the paper's PD-RAC-over-RAC gap, four arms under the ``authors`` preset:
+
+  * ``pdrac``              PD-RAC as the authors ran it (its alpha, beta; the windowed Adam rule, rho, K);
+  * ``rac``                RAC as the authors ran it (its own, smaller alpha and beta);
+  * ``rac_matched``        RAC with PD-RAC's alpha and beta;
+  * ``rac_matched_sqrt_k`` RAC with PD-RAC's alpha and beta / sqrt(K) (an Adam step on a K-sample mean moves
+                           like RAC-Adam with a step between beta / sqrt(K) and beta / K; derivations.py).
+
+Settings: the authors' code as it ran (no terminal mask) on InvertedPendulum, InvertedDoublePendulum,
+InvertedPendulumSwingup and LunarLander, and with the terminal mask restored on InvertedPendulum and
+InvertedDoublePendulum. Runs of the ``control`` profile (profiles.py: the medium budget, seeds 0-9, paired
+by seed); with the authors' 5M-sample schedule horizon a short run is the first part of a 5M run. Per
+setting, PD-RAC against each RAC arm: Welch's t-test, Holm-corrected over all comparisons, Mann-Whitney U,
+the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of the paper's PD-RAC value.
+
+    python src/matched_control.py                 # train missing runs (2 workers), then table and figure
+    python src/matched_control.py --no-train      # table and figure from the committed runs only
+    python src/matched_control.py --profile claims --no-train   # the campaign's 5M runs of the matched arm
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
+from fig3_curves import mean_and_ci
+from names import PROBLEM_NAMES, REPO_ROOT
+from presets import preset_values
+from profiles import PROFILES
+from results import Run, publish, read_paper_table2, read_run
+from sweep import parse_seeds, print_plan, resumable_line, run_sweep
+from table2 import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
+
+PRESET = "authors"
+ARMS = {
+    "pdrac": "PD-RAC, its own step sizes",
+    "rac": "RAC, its own step sizes",
+    "rac_matched": "RAC, PD-RAC's alpha and beta",
+    "rac_matched_sqrt_k": "RAC, PD-RAC's alpha and beta/sqrt(K)",
+}
+"""Arm id -> label; the first arm is PD-RAC, the others the RAC arms it is compared with."""
+COLOURS = {"pdrac": "tab:red", "rac": "tab:blue", "rac_matched": "tab:green", "rac_matched_sqrt_k": "tab:olive"}
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One problem, with the authors' code as it ran (no terminal mask) or with the mask restored."""
+
+    problem: str
+    mask_restored: bool
+
+    @property
+    def label(self) -> str:
+        return PROBLEM_NAMES[self.problem] + (", terminal mask restored" if self.mask_restored else "")
+
+
+SETTINGS = (*(Setting(p, False) for p in ("inverted_pendulum", "inverted_double_pendulum",
+                                            "inverted_pendulum_swingup", "lunar_lander")),
+            *(Setting(p, True) for p in ("inverted_pendulum", "inverted_double_pendulum")))
+
+
+def arm_overrides(arm: str, setting: Setting) -> tuple[str, dict]:
+    """(algorithm, config overrides) of an arm in a setting; beta / sqrt(K) is rounded to 3 digits."""
+    if arm not in ARMS:
+        raise ValueError(f"unknown arm {arm!r}; valid arms: {', '.join(ARMS)}")
+    pdrac = preset_values(PRESET, setting.problem, "pdrac")
+    overrides: dict = {}
+    if arm == "rac_matched":
+        overrides = {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}
+    elif arm == "rac_matched_sqrt_k":
+        overrides = {"alpha": pdrac["alpha"], "beta": float(f"{pdrac['beta'] / math.sqrt(pdrac['K']):.3g}")}
+    if setting.mask_restored:
+        overrides["terminal_mask"] = True
+    return ("pdrac" if arm == "pdrac" else "rac"), overrides
+
+
+def control_spec(setting: Setting, arm: str, seed: int, profile: str = "control") -> RunSpec:
+    algo, overrides = arm_overrides(arm, setting)
+    budget = PROFILES[profile]
+    spec = RunSpec(problem=setting.problem, algo=algo, preset=PRESET, seed=seed, steps=budget.steps,
+                   eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
+                   best_retest_episodes=budget.best_retest_episodes, profile=budget.name, overrides=overrides)
+    resolve_config(spec)
+    return spec
+
+
+def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], list[RunSpec]]:
+    """(setting, arm) -> the runs of that cell, one per seed."""
+    return {(setting, arm): [control_spec(setting, arm, seed, profile) for seed in seeds]
+            for setting in SETTINGS for arm in ARMS}
+
+
+def load_cells(cells: dict[tuple[Setting, str], list[RunSpec]], data: Path) -> dict[tuple[Setting, str], list[Run]]:
+    """The complete runs of each cell, read from their folders; a folder holding another spec is refused."""
+    loaded = {}
+    for key, specs in cells.items():
+        runs = []
+        for spec in specs:
+            folder = run_folder(data, spec)
+            if not (folder / "run.json").exists():
+                continue
+            run = read_run(folder)
+            recorded = {k: run.meta["spec"].get(k) for k in ("problem", "algo", "preset", "seed", "steps", "overrides")}
+            expected = {"problem": spec.problem, "algo": spec.algo, "preset": spec.preset, "seed": spec.seed,
+                        "steps": spec.steps, "overrides": spec.overrides}
+            if recorded != expected:
+                raise ValueError(f"{folder}/run.json records {recorded}, not the control's {expected}")
+            runs.append(run)
+        loaded[key] = runs
+    return loaded
+
+
+def paired_difference(a: list[Run], b: list[Run]) -> tuple[int, float, tuple[float, float]]:
+    """(pairs, mean of a - b over the seeds both have, 95% paired t-interval)."""
+    by_seed = {r.meta["spec"]["seed"]: r.final_performance for r in b}
+    diffs = np.array([r.final_performance - by_seed[r.meta["spec"]["seed"]] for r in a
+                      if r.meta["spec"]["seed"] in by_seed])
+    if len(diffs) < 2:
+        return len(diffs), float(np.mean(diffs)) if len(diffs) else float("nan"), (float("nan"), float("nan"))
+    half = float(stats.t.ppf(0.975, len(diffs) - 1) * np.std(diffs, ddof=1) / np.sqrt(len(diffs)))
+    mean = float(np.mean(diffs))
+    return len(diffs), mean, (mean - half, mean + half)
+
+
+def comparisons(loaded: dict, paper: dict) -> list[dict]:
+    """PD-RAC against each RAC arm in each setting, Holm-corrected over every comparison made."""
+    rows = []
+    for setting in SETTINGS:
+        ours = loaded.get((setting, "pdrac"), [])
+        for arm in list(ARMS)[1:]:
+            theirs = loaded.get((setting, arm), [])
+            if len(ours) < 2 or len(theirs) < 2:
+                continue
+            a, b = [r.final_performance for r in ours], [r.final_performance for r in theirs]
+            margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", setting.problem), (np.nan,))[0])
+            pairs, paired_mean, paired_ci = paired_difference(ours, theirs)
+            rows.append({"setting": setting, "arm": arm, **compare(a, b), "margin": margin,
+                         "p_tost": tost(a, b, margin) if np.isfinite(margin) else float("nan"),
+                         "mdd": minimum_detectable_difference(a, b), "n": (len(a), len(b)),
+                         "pairs": pairs, "paired_mean": paired_mean, "paired_ci": paired_ci})
+    for row, adjusted in zip(rows, holm([r["p_welch"] for r in rows])):
+        row["p_holm"] = adjusted
+        row["outcome"] = outcome(row)
+    return rows
+
+
+def outcome(row: dict) -> str:
+    """One comparison's reading: PD-RAC ahead / RAC ahead (Holm p < ALPHA), equivalent (TOST), inconclusive."""
+    if row["p_holm"] < ALPHA:
+        return "PD-RAC ahead" if row["diff"] > 0 else "RAC ahead"
+    if row["p_tost"] < ALPHA:
+        return "equivalent"
+    return "inconclusive"
+
+
+def verdict(rows: list[dict], arm: str, question: str) -> str:
+    """A one-line answer to ``question`` from the comparisons of PD-RAC with ``arm`` over the settings."""
+    mine = [r for r in rows if r["arm"] == arm]
+    if not mine:
+        return f"{question} not testable: no setting has runs of both arms"
+    counts = {k: [r["setting"].label for r in mine if r["outcome"] == k]
+              for k in ("PD-RAC ahead", "RAC ahead", "equivalent", "inconclusive")}
+    detail = "; ".join(f"{k} in {len(v)} ({', '.join(v)})" for k, v in counts.items() if v)
+    n = len(mine)
+    if len(counts["PD-RAC ahead"]) == n:
+        answer = "yes"
+    elif not counts["PD-RAC ahead"]:
+        answer = "no" if not counts["inconclusive"] else "not shown"
+    else:
+        answer = "in part"
+    if counts["inconclusive"]:
+        mdd = ", ".join(f"{r['mdd']:.3g}" for r in mine if r["outcome"] == "inconclusive")
+        detail += f"; minimum detectable difference there: {mdd}"
+    return f"{question} **{answer}**: of {n} settings, {detail}"
+
+
+def verdict_lines(rows: list[dict]) -> list[str]:
+    return [verdict(rows, "rac_matched", "Does PD-RAC beat RAC when both get the same step sizes (PD-RAC's)?"),
+            verdict(rows, "rac", "Does PD-RAC beat RAC as the authors ran them (each with its own step sizes)?"),
+            verdict(rows, "rac_matched_sqrt_k", "Does PD-RAC beat RAC with PD-RAC's alpha and beta/sqrt(K)?")]
+
+
+def _fmt(x: float, digits: int = 1) -> str:
+    return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], command: str) -> str:
+    budget = PROFILES[profile]
+    runs = [r for group in loaded.values() for r in group]
+    versions = runs[0].meta["versions"] if runs else {}
+    lines = ["# The matched-settings control: PD-RAC against RAC at equal step sizes", "",
+             f"Generated by `{command}` (with `--no-train`: from the committed runs only) from the run folders of profile `{budget.name}` ({budget.steps:,} samples "
+             f"per run, a {budget.eval_episodes}-episode test every {budget.eval_every:,}, final performance = mean of "
+             f"the last 100 test episodes; seeds {seeds[0]}-{seeds[-1]} asked for, paired by seed; "
+             f"{len(runs)} runs found); `authors` preset, whose schedules decay over 5M samples, so each run is the "
+             "first part of a 5M run. "
+             + ("This is the paper's budget, not its 30 runs." if budget.steps >= 5_000_000 else
+                "NOT the paper's 5M-sample budget: a short-budget experiment.")
+             + (f" numpy {versions.get('numpy')}, gymnasium {versions.get('gymnasium')}, pybullet "
+                f"{versions.get('pybullet')}." if versions else ""), "",
+             "## Verdict", ""]
+    lines += [f"- {line}" for line in verdict_lines(rows)]
+    lines += ["", "Reading: *PD-RAC ahead* / *RAC ahead* = Welch's t-test, Holm-corrected over the "
+              f"{len(rows)} comparisons, p < {ALPHA}; *equivalent* = TOST within ±{EQUIVALENCE_MARGIN:.0%} of the "
+              "paper's PD-RAC value on the problem; otherwise *inconclusive*, with the minimum detectable difference "
+              "(Welch, power 0.8) at these n.", "",
+              "## Final performance per arm", "",
+              "| setting | arm | alpha | beta | runs | mean ± std | 95% CI | best, re-tested | per seed |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for setting in SETTINGS:
+        for arm, label in ARMS.items():
+            group = loaded.get((setting, arm), [])
+            if not group:
+                lines.append(f"| {setting.label} | {label} | | | 0 | not run | | | |")
+                continue
+            values = np.array([r.final_performance for r in group])
+            std = float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
+            half = float(stats.t.ppf(0.975, len(values) - 1) * std / np.sqrt(len(values))) if len(values) > 1 else np.nan
+            retest = np.array([r.best_policy_retest for r in group])
+            config = group[0].meta["config"]
+            lines.append(f"| {setting.label} | {label} | {config['alpha']:.3g} | {config['beta']:.3g} | {len(group)} | "
+                         f"{_fmt(values.mean())} ± {_fmt(std)} | [{_fmt(values.mean() - half)}, "
+                         f"{_fmt(values.mean() + half)}] | {_fmt(np.nanmean(retest)) if np.isfinite(retest).any() else '-'} "
+                         f"| {', '.join(f'{v:.0f}' for v in values)} |")
+    lines += ["", "## PD-RAC against each RAC arm", "",
+              "| setting | PD-RAC vs | mean difference | paired difference [95% CI] (pairs) | Welch p | Holm p | "
+              "Mann-Whitney p | TOST p (margin) | reading |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        low, high = r["paired_ci"]
+        lines.append(f"| {r['setting'].label} | {ARMS[r['arm']]} | {r['diff']:+.1f} | {r['paired_mean']:+.1f} "
+                     f"[{_fmt(low)}, {_fmt(high)}] ({r['pairs']}) | {r['p_welch']:.3g} | {r['p_holm']:.3g} | "
+                     f"{r['p_mwu']:.3g} | {r['p_tost']:.3g} (±{r['margin']:.3g}) | {r['outcome']} |")
+    lines += ["", "Figure: paper/figures/matched_control.png (test return of the current policy, mean over seeds "
+              "with its 95% t-interval)."]
+    return "\n".join(lines) + "\n"
+
+
+def make_figure(loaded: dict, profile: str):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
+    for ax, setting in zip(axes.ravel(), SETTINGS):
+        for arm, label in ARMS.items():
+            group = loaded.get((setting, arm), [])
+            if not group:
+                continue
+            n_tests = min(len(r.samples) for r in group)
+            mean, low, high = mean_and_ci(np.array([r.eval_return_mean[:n_tests] for r in group]))
+            x = group[0].samples[:n_tests]
+            ax.plot(x, mean, color=COLOURS[arm], lw=1.5, label=f"{label} ({len(group)} runs)")
+            ax.fill_between(x, low, high, color=COLOURS[arm], alpha=0.15, lw=0)
+        ax.set_title(setting.label, fontsize=10)
+        ax.set_xlabel("training samples")
+        ax.set_ylabel("test return")
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=7, loc="best")
+    budget = PROFILES[profile]
+    fig.suptitle(f"Matched-settings control, authors preset, profile {budget.name} ({budget.steps:,} samples per run): "
+                 "current policy's test return, mean over seeds and 95% CI", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    return fig
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--profile", default="control", choices=["control", "claims"],
+                        help="budget: control (170k samples) or claims (the campaign's 5M runs; --no-train)")
+    parser.add_argument("--seeds", default="0-9", help="seeds, e.g. 0-9 or 0,3,7")
+    parser.add_argument("--no-train", action="store_true", help="only read the runs already in --data")
+    parser.add_argument("--workers", type=int, default=2, help="parallel runs when training")
+    parser.add_argument("--max-hours", type=float, help="time box for training (see sweep.py --max-hours)")
+    parser.add_argument("--data", type=Path, default=DEFAULT_OUT, help="root of the run folders")
+    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper",
+                        help="tables/matched_control.md and figures/matched_control.png/.pdf go here")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    try:
+        seeds = parse_seeds(args.seeds)
+        if args.workers < 1:
+            raise ValueError(f"--workers must be >= 1, got {args.workers}")
+        if args.max_hours is not None and not args.max_hours > 0:
+            raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
+        if args.profile == "claims" and not args.no_train:
+            raise ValueError("the claims profile's runs are trained by src/campaign.py: use --no-train")
+    except ValueError as err:
+        parser.error(str(err))
+    cells = control_specs(seeds, args.profile)
+    command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
+    if not args.no_train:
+        specs = sorted((spec for group in cells.values() for spec in group), key=lambda s: s.seed)  # seed-major
+        print_plan(f"matched-settings control, seeds {args.seeds}", specs, args.data, args.workers, False)
+        outcomes = run_sweep(specs, args.data, args.workers, command=["matched_control.py", *sys.argv[1:]],
+                             show_progress=not args.quiet, max_hours=args.max_hours)
+        if resumable_line(outcomes):
+            print(resumable_line(outcomes))
+        failed = [o for o in outcomes if o.status == "failed"]
+        for o in failed:
+            print(f"  failed {run_folder(args.data, o.spec)}: {o.message}", file=sys.stderr)
+        if failed:
+            return 1
+    try:
+        loaded = load_cells(cells, args.data)
+    except (OSError, ValueError, KeyError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    if not any(loaded.values()):
+        print(f"error: no runs of the matched-settings control under {args.data / args.profile}; train them with "
+              "python src/matched_control.py (or ./run_all.sh control)", file=sys.stderr)
+        return 1
+    rows = comparisons(loaded, read_paper_table2())
+    suffix = "" if args.profile == "control" else f"_{args.profile}"
+    publish(build(loaded, rows, args.profile, seeds, command), args.out_dir / "tables" / f"matched_control{suffix}.md")
+    import matplotlib
+    matplotlib.use("Agg")
+    fig = make_figure(loaded, args.profile)
+    (args.out_dir / "figures").mkdir(parents=True, exist_ok=True)
+    for ext in ("png", "pdf"):
+        fig.savefig(args.out_dir / "figures" / f"matched_control{suffix}.{ext}", dpi=110,
+                    metadata={"CreationDate": None} if ext == "pdf" else None)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

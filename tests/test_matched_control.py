@@ -1,0 +1,88 @@
+"""matched_control.py (issue 11 B): the arms' settings, the reading of each comparison, the verdict, end to end."""
+import dataclasses
+import json
+
+import pytest
+
+import matched_control as mc
+from experiment import resolve_config
+from profiles import PROFILES
+
+
+def test_the_arms_have_the_step_sizes_of_the_authors_code():
+    """Bullet: PD-RAC 3e-4 / 3e-5 (K = 5), RAC 5e-5 / 5e-6; Gym: PD-RAC 4e-4 / 4e-5 (K = 3), RAC 2e-4 / 2e-5
+    (paper/authors_code.md). beta / sqrt(K): 3e-5 / sqrt(5) = 1.342e-5, 4e-5 / sqrt(3) = 2.309e-5."""
+    expected = {("inverted_pendulum", "pdrac"): (3e-4, 3e-5), ("inverted_pendulum", "rac"): (5e-5, 5e-6),
+                ("inverted_pendulum", "rac_matched"): (3e-4, 3e-5),
+                ("inverted_pendulum", "rac_matched_sqrt_k"): (3e-4, 1.34e-5),
+                ("lunar_lander", "pdrac"): (4e-4, 4e-5), ("lunar_lander", "rac"): (2e-4, 2e-5),
+                ("lunar_lander", "rac_matched"): (4e-4, 4e-5), ("lunar_lander", "rac_matched_sqrt_k"): (4e-4, 2.31e-5)}
+    for (problem, arm), (alpha, beta) in expected.items():
+        config = resolve_config(mc.control_spec(mc.Setting(problem, False), arm, 0))
+        assert (config.alpha, config.beta) == pytest.approx((alpha, beta), rel=1e-12), (problem, arm)
+        assert config.terminal_mask is False and config.optimizer == "adam"
+    masked = resolve_config(mc.control_spec(mc.Setting("inverted_pendulum", True), "rac_matched", 0))
+    assert masked.terminal_mask is True and masked.alpha == 3e-4
+    assert len(mc.SETTINGS) == 6 and sum(s.mask_restored for s in mc.SETTINGS) == 2
+    with pytest.raises(ValueError, match="valid arms: pdrac, rac, rac_matched, rac_matched_sqrt_k"):
+        mc.arm_overrides("ppo", mc.SETTINGS[0])
+
+
+def _row(arm, setting, p_holm, diff, p_tost=0.5, mdd=50.0):
+    row = {"arm": arm, "setting": setting, "p_holm": p_holm, "diff": diff, "p_tost": p_tost, "mdd": mdd}
+    return {**row, "outcome": mc.outcome(row)}
+
+
+def test_each_comparison_is_read_as_ahead_equivalent_or_inconclusive():
+    s = mc.SETTINGS[0]
+    assert _row("rac_matched", s, 0.01, +5.0)["outcome"] == "PD-RAC ahead"
+    assert _row("rac_matched", s, 0.01, -5.0)["outcome"] == "RAC ahead"
+    assert _row("rac_matched", s, 0.30, -5.0, p_tost=0.01)["outcome"] == "equivalent"
+    assert _row("rac_matched", s, 0.30, -5.0)["outcome"] == "inconclusive"
+
+
+def test_the_verdict_says_yes_only_when_pdrac_wins_every_setting():
+    a, b = mc.SETTINGS[:2]
+    question = "Q?"
+    yes = mc.verdict([_row("rac_matched", a, 0.01, 9.0), _row("rac_matched", b, 0.02, 3.0)], "rac_matched", question)
+    assert "**yes**" in yes and "PD-RAC ahead in 2" in yes
+    part = mc.verdict([_row("rac_matched", a, 0.01, 9.0), _row("rac_matched", b, 0.02, -3.0)], "rac_matched", question)
+    assert "**in part**" in part and "RAC ahead in 1" in part
+    no = mc.verdict([_row("rac_matched", a, 0.01, -9.0), _row("rac_matched", b, 0.4, 1.0, p_tost=0.01)],
+                    "rac_matched", question)
+    assert "**no**" in no and "equivalent in 1" in no
+    unclear = mc.verdict([_row("rac_matched", a, 0.4, 9.0, mdd=123.0)], "rac_matched", question)
+    assert "**not shown**" in unclear and "123" in unclear
+    assert "not testable" in mc.verdict([], "rac_matched", question)
+
+
+def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
+    """Train every arm of one setting for 3 seeds at 2,000 samples, then the table and the figure."""
+    monkeypatch.setattr(mc, "SETTINGS", (mc.Setting("inverted_pendulum", False),))
+    monkeypatch.setitem(PROFILES, "control", dataclasses.replace(PROFILES["control"], steps=2000, eval_every=1000,
+                                                                 eval_episodes=1, best_retest_episodes=2))
+    argv = ["--seeds", "0-2", "--workers", "1", "--data", str(tmp_path / "runs"), "--out-dir", str(tmp_path), "--quiet"]
+    assert mc.main(argv) == 0
+    table = (tmp_path / "tables" / "matched_control.md").read_text()
+    assert "NOT the paper's 5M-sample budget" in table and "Does PD-RAC beat RAC when both get the same" in table
+    assert table.count("| Inverted Pendulum | ") == 4 + 3
+    assert (tmp_path / "figures" / "matched_control.png").stat().st_size > 10_000
+    assert mc.main(argv[:2] + ["--no-train"] + argv[4:]) == 0            # the committed runs only, no training
+    assert (tmp_path / "tables" / "matched_control.md").read_text().split("\n", 3)[3] == table.split("\n", 3)[3]
+    meta = tmp_path / "runs" / "control" / "inverted_pendulum" / "rac-authors" / "seed1" / "run.json"
+    record = json.loads(meta.read_text())
+    record["spec"]["overrides"] = {"beta": 1.0}
+    meta.write_text(json.dumps(record))
+    assert mc.main(argv[:2] + ["--no-train"] + argv[4:]) == 1
+    assert "not the control's" in capsys.readouterr().err
+
+
+def test_bad_input_is_refused(tmp_path, capsys):
+    for argv, message in ((["--profile", "claims"], "trained by src/campaign.py"),
+                          (["--seeds", "x"], "malformed --seeds"), (["--workers", "0"], "--workers must be >= 1"),
+                          (["--profile", "paper", "--no-train"], "invalid choice")):
+        with pytest.raises(SystemExit) as stop:
+            mc.main(argv)
+        assert stop.value.code == 2 and message in capsys.readouterr().err
+    assert mc.main(["--no-train", "--data", str(tmp_path)]) == 1
+    assert "no runs of the matched-settings control" in capsys.readouterr().err
