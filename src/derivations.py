@@ -65,7 +65,7 @@ class Check:
     def line(self) -> str:
         relation = "<=" if self.expect == "match" else ">"
         return (f"{'PASS' if self.passed else 'FAIL'}  {self.name:<30s} {self.equation:<24s} "
-                f"max err {self.max_error:9.2e} (want {relation} {self.tolerance:.0e})  {self.note}")
+                f"max err {self.max_error:9.2e} (want {relation} {self.tolerance:.2g})  {self.note}")
 
 
 def _history(rng: np.random.Generator, t: int, d: int = 6):
@@ -255,6 +255,63 @@ def check_pdrac_is_rac_on_trajectories(steps: int = 5_000) -> tuple[Check, Check
                   f"guards the check above against passing vacuously, {where}"))
 
 
+def _theta_after(algo: str, preset: str, seed: int, steps: int, **overrides) -> np.ndarray:
+    """Policy parameters after ``steps`` samples of a run of experiment's RunSpec (compiled learner)."""
+    from experiment import RunSpec, _new_agent
+
+    spec = RunSpec(problem="inverted_pendulum", algo=algo, preset=preset, steps=steps, seed=seed, overrides=overrides)
+    env = make_env(get_problem(spec.problem))
+    agent = _new_agent(spec, env, derive_seeds(seed))
+    agent.train(steps)
+    env.close()
+    return agent.policy.theta.copy()
+
+
+def _relative_distance(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.linalg.norm(a - b) / np.linalg.norm(b))
+
+
+def check_periodic_rule_moves_like_rac(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1, 2)) -> Check:
+    """Issue 11 C in closed loop: PD-RAC(0.95, 5), a +-10% K-periodic reweighting of RAC's steps, ends no
+    farther from RAC (same seed: same init, env seeds and noise) than RAC ends from RAC with another seed.
+
+    Distances are ||theta - theta_RAC|| / ||theta_RAC|| after ``steps`` samples, means over ``seeds``; RAC
+    with beta x 1.05 (a 5% step-size change) is printed beside them for scale.
+    """
+    beta = RACConfig().beta
+    rac = {s: _theta_after("rac", "paper", s, steps) for s in seeds}
+    to_pdrac = np.mean([_relative_distance(_theta_after("pdrac", "paper", s, steps), rac[s]) for s in seeds])
+    to_beta = np.mean([_relative_distance(_theta_after("rac", "paper", s, steps, beta=1.05 * beta), rac[s])
+                       for s in seeds])
+    to_seed = np.mean([_relative_distance(rac[s], rac[t]) for s, t in zip(seeds, seeds[1:] + seeds[:1])])
+    return Check("periodic-rule-moves-like-rac", "Eqs. 18-19 ~ Eq. 5 in closed loop", float(to_pdrac),
+                 float(to_seed), "match",
+                 f"relative distance to RAC after {steps:,} samples, InvertedPendulum, paper preset, mean over "
+                 f"seeds {', '.join(map(str, seeds))}: PD-RAC(0.95, 5) {to_pdrac:.2g}, RAC with beta x 1.05 "
+                 f"{to_beta:.2g}; wanted: at most RAC's seed-to-seed distance {to_seed:.2g}")
+
+
+def check_windowed_adam_moves_like_smaller_rac_steps(steps: int = 30_000, seeds: tuple[int, ...] = (0, 1)) -> Check:
+    """Issue 11 C for the authors' rule: one Adam step on K times a rho-weighted window mean every K samples
+    moves like RAC-Adam (PD-RAC's alpha) with an actor step between beta / sqrt(K) and beta / K, not beta:
+    Adam normalises the step, so K samples buy one step of size ~beta instead of K of them."""
+    from presets import preset_values
+
+    pdrac = preset_values("authors", "inverted_pendulum", "pdrac")
+    alpha, beta, K = pdrac["alpha"], pdrac["beta"], pdrac["K"]
+    windowed = {s: _theta_after("pdrac", "authors", s, steps) for s in seeds}
+    distances = {label: np.mean([_relative_distance(windowed[s], _theta_after("rac", "authors", s, steps, alpha=alpha,
+                                                                               beta=step)) for s in seeds])
+                 for label, step in (("beta", beta), ("beta/sqrt(K)", beta / np.sqrt(K)), ("beta/K", beta / K))}
+    smaller = min(distances["beta/sqrt(K)"], distances["beta/K"])
+    return Check("windowed-adam-moves-like-smaller-rac-steps", "authors' window rule ~ RAC-Adam, beta/K..beta/sqrt(K)",
+                 float(smaller), float(distances["beta"]), "match",
+                 "relative distance of the authors' PD-RAC to RAC-Adam after "
+                 f"{steps:,} samples, InvertedPendulum, authors preset, mean over seeds {', '.join(map(str, seeds))}: "
+                 + ", ".join(f"{k} {v:.2g}" for k, v in distances.items())
+                 + "; wanted: a smaller step nearer than beta")
+
+
 # ----------------------------------------------------------------------------- Sec. II-B, V-B
 def check_compatible_features_vs_autograd(seed: int = 6) -> Check:
     """Eq. 22: the analytic Phi(s, a) = d ln pi / d theta equals torch autograd (and ln pi torch's)."""
@@ -312,13 +369,14 @@ def run_checks() -> list[Check]:
     return [check_td_error(), check_critic_vs_autograd(), check_compatible_features_vs_autograd(),
             *check_eq9_lines(), check_rho1_is_arithmetic_average(), check_eq17_is_eq11_maximiser(),
             check_eq15_as_printed(), check_periodic_rule_accumulator(), check_periodic_rule_reduces_to_rac(),
-            check_periodic_rule_is_reweighted_rac(), *check_pdrac_is_rac_on_trajectories()]
+            check_periodic_rule_is_reweighted_rac(), *check_pdrac_is_rac_on_trajectories(),
+            check_periodic_rule_moves_like_rac(), check_windowed_adam_moves_like_smaller_rac_steps()]
 
 
 def markdown_table(checks: list[Check]) -> str:
     rows = ["| result | check | equation | max error | wanted | what |", "|---|---|---|---|---|---|"]
     for c in checks:
-        wanted = f"{'<=' if c.expect == 'match' else '>'} {c.tolerance:.0e}"
+        wanted = f"{'<=' if c.expect == 'match' else '>'} {c.tolerance:.2g}"
         rows.append(f"| {'PASS' if c.passed else 'FAIL'} | `{c.name}` | {c.equation} | {c.bound} "
                     f"| {wanted} | {c.note} |")
     return ("# Derivation checks (Sec. III)\n\nGenerated by `python src/derivations.py` "

@@ -30,14 +30,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
+from controls import control_spec as budget_spec
+from controls import finals, load_cells, mean_ci, paired_difference, save_figure
 from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
 from fig3_curves import mean_and_ci
 from names import PROBLEM_NAMES, REPO_ROOT
 from presets import preset_values
 from profiles import PROFILES
-from results import Run, publish, read_paper_table2, read_run
+from results import publish, read_paper_table2
 from sweep import parse_seeds, print_plan, resumable_line, run_sweep
 from table2 import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
 
@@ -86,10 +87,7 @@ def arm_overrides(arm: str, setting: Setting) -> tuple[str, dict]:
 
 def control_spec(setting: Setting, arm: str, seed: int, profile: str = "control") -> RunSpec:
     algo, overrides = arm_overrides(arm, setting)
-    budget = PROFILES[profile]
-    spec = RunSpec(problem=setting.problem, algo=algo, preset=PRESET, seed=seed, steps=budget.steps,
-                   eval_every=budget.eval_every, eval_episodes=budget.eval_episodes,
-                   best_retest_episodes=budget.best_retest_episodes, profile=budget.name, overrides=overrides)
+    spec = budget_spec(setting.problem, algo, PRESET, seed, overrides, PROFILES[profile])
     resolve_config(spec)
     return spec
 
@@ -98,38 +96,6 @@ def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], 
     """(setting, arm) -> the runs of that cell, one per seed."""
     return {(setting, arm): [control_spec(setting, arm, seed, profile) for seed in seeds]
             for setting in SETTINGS for arm in ARMS}
-
-
-def load_cells(cells: dict[tuple[Setting, str], list[RunSpec]], data: Path) -> dict[tuple[Setting, str], list[Run]]:
-    """The complete runs of each cell, read from their folders; a folder holding another spec is refused."""
-    loaded = {}
-    for key, specs in cells.items():
-        runs = []
-        for spec in specs:
-            folder = run_folder(data, spec)
-            if not (folder / "run.json").exists():
-                continue
-            run = read_run(folder)
-            recorded = {k: run.meta["spec"].get(k) for k in ("problem", "algo", "preset", "seed", "steps", "overrides")}
-            expected = {"problem": spec.problem, "algo": spec.algo, "preset": spec.preset, "seed": spec.seed,
-                        "steps": spec.steps, "overrides": spec.overrides}
-            if recorded != expected:
-                raise ValueError(f"{folder}/run.json records {recorded}, not the control's {expected}")
-            runs.append(run)
-        loaded[key] = runs
-    return loaded
-
-
-def paired_difference(a: list[Run], b: list[Run]) -> tuple[int, float, tuple[float, float]]:
-    """(pairs, mean of a - b over the seeds both have, 95% paired t-interval)."""
-    by_seed = {r.meta["spec"]["seed"]: r.final_performance for r in b}
-    diffs = np.array([r.final_performance - by_seed[r.meta["spec"]["seed"]] for r in a
-                      if r.meta["spec"]["seed"] in by_seed])
-    if len(diffs) < 2:
-        return len(diffs), float(np.mean(diffs)) if len(diffs) else float("nan"), (float("nan"), float("nan"))
-    half = float(stats.t.ppf(0.975, len(diffs) - 1) * np.std(diffs, ddof=1) / np.sqrt(len(diffs)))
-    mean = float(np.mean(diffs))
-    return len(diffs), mean, (mean - half, mean + half)
 
 
 def comparisons(loaded: dict, paper: dict) -> list[dict]:
@@ -141,9 +107,9 @@ def comparisons(loaded: dict, paper: dict) -> list[dict]:
             theirs = loaded.get((setting, arm), [])
             if len(ours) < 2 or len(theirs) < 2:
                 continue
-            a, b = [r.final_performance for r in ours], [r.final_performance for r in theirs]
+            a, b = finals(ours), finals(theirs)
             margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", setting.problem), (np.nan,))[0])
-            pairs, paired_mean, paired_ci = paired_difference(ours, theirs)
+            pairs, paired_mean, *paired_ci = paired_difference(ours, theirs)
             rows.append({"setting": setting, "arm": arm, **compare(a, b), "margin": margin,
                          "p_tost": tost(a, b, margin) if np.isfinite(margin) else float("nan"),
                          "mdd": minimum_detectable_difference(a, b), "n": (len(a), len(b)),
@@ -223,14 +189,13 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
             if not group:
                 lines.append(f"| {setting.label} | {label} | | | 0 | not run | | | |")
                 continue
-            values = np.array([r.final_performance for r in group])
+            values = finals(group)
+            mean, low, high = mean_ci(values)
             std = float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
-            half = float(stats.t.ppf(0.975, len(values) - 1) * std / np.sqrt(len(values))) if len(values) > 1 else np.nan
             retest = np.array([r.best_policy_retest for r in group])
             config = group[0].meta["config"]
             lines.append(f"| {setting.label} | {label} | {config['alpha']:.3g} | {config['beta']:.3g} | {len(group)} | "
-                         f"{_fmt(values.mean())} ± {_fmt(std)} | [{_fmt(values.mean() - half)}, "
-                         f"{_fmt(values.mean() + half)}] | {_fmt(np.nanmean(retest)) if np.isfinite(retest).any() else '-'} "
+                         f"{_fmt(mean)} ± {_fmt(std)} | [{_fmt(low)}, {_fmt(high)}] | {_fmt(np.nanmean(retest)) if np.isfinite(retest).any() else '-'} "
                          f"| {', '.join(f'{v:.0f}' for v in values)} |")
     lines += ["", "## PD-RAC against each RAC arm", "",
               "| setting | PD-RAC vs | mean difference | paired difference [95% CI] (pairs) | Welch p | Holm p | "
@@ -324,11 +289,7 @@ def main(argv: list[str] | None = None) -> int:
     publish(build(loaded, rows, args.profile, seeds, command), args.out_dir / "tables" / f"matched_control{suffix}.md")
     import matplotlib
     matplotlib.use("Agg")
-    fig = make_figure(loaded, args.profile)
-    (args.out_dir / "figures").mkdir(parents=True, exist_ok=True)
-    for ext in ("png", "pdf"):
-        fig.savefig(args.out_dir / "figures" / f"matched_control{suffix}.{ext}", dpi=110,
-                    metadata={"CreationDate": None} if ext == "pdf" else None)
+    save_figure(make_figure(loaded, args.profile), args.out_dir / "figures", f"matched_control{suffix}")
     return 0
 
 

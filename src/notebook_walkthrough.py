@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from pathlib import Path
 
 import nbformat
+from jupyter_client.manager import KernelManager
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
@@ -33,10 +35,20 @@ def _merge_streams(nb: nbformat.NotebookNode) -> None:
 
 
 def execute(path: Path = NOTEBOOK, timeout: int = 600) -> nbformat.NotebookNode:
-    """Run every cell of the notebook in a fresh kernel of this interpreter; raises on a cell error."""
+    """Run every cell of the notebook in a fresh kernel of this interpreter; raises on a cell error.
+
+    The kernel talks over local IPC sockets in a temporary folder, not TCP on localhost (which the kernel
+    warns is unencrypted): nothing leaves the process's machine, and no socket files are left behind.
+    """
     nb = nbformat.read(path, as_version=4)
-    NotebookClient(nb, timeout=timeout, kernel_name="python3", record_timing=False,
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    with tempfile.TemporaryDirectory(prefix="pdrac-kernel-") as sockets:
+        kernel = KernelManager(kernel_name="python3", transport="ipc", ip=str(Path(sockets) / "kernel"))
+        try:
+            NotebookClient(nb, km=kernel, timeout=timeout, record_timing=False,
+                           resources={"metadata": {"path": str(path.parent)}}).execute()
+        finally:
+            if kernel.has_kernel:                 # a kernel we passed in is ours to stop
+                kernel.shutdown_kernel()
     _merge_streams(nb)
     return nb
 

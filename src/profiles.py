@@ -53,8 +53,8 @@ PROFILES: dict[str, Profile] = {
                 "the paper's budget for the cells Sec. VI's claims stand on, accumulated in time boxes by "
                 "src/campaign.py (./run_all.sh campaign), which picks its arms"),
         Profile("control", 170_000, 10_000, 5, 100, tuple(range(10)), ("pdrac", "rac"), ("authors",),
-                "the matched-settings control (src/matched_control.py): the medium budget, seeds 0-9, PD-RAC "
-                "and RAC under the authors preset", reported=False),
+                "the control experiments' budget (src/matched_control.py, src/rho_k_sweep.py): the medium "
+                "budget, seeds 0-9; their own scripts read these runs", reported=False),
     )
 }
 

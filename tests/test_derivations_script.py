@@ -7,10 +7,10 @@ def test_every_check_passes_and_the_table_is_written(tmp_path, monkeypatch, caps
     monkeypatch.setattr(derivations, "REPO_ROOT", tmp_path)
     assert derivations.main([]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[-1].startswith("13 of 13 derivation checks passed")
+    assert out[-1].startswith("15 of 15 derivation checks passed")
     assert all(line.startswith("PASS") for line in out[:-1])
     table = (tmp_path / "paper" / "tables" / "derivations.md").read_text()
-    assert table.count("| PASS |") == 13
+    assert table.count("| PASS |") == 15
     assert "| `fig2-critic-vs-autograd` | Fig. 2 / Eq. 4: dV/dv | < 1e-" in table     # a decade, not BLAS digits
 
 

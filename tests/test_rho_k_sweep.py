@@ -1,0 +1,52 @@
+"""rho_k_sweep.py (issue 11 D): the grid, the exact-RAC lines of the grid, end to end on a tiny budget."""
+import dataclasses
+
+import pytest
+
+import rho_k_sweep as rk
+from experiment import RunSpec, format_curve, resolve_config, run
+
+
+def test_the_grid_names_rho_and_k_in_every_cell_and_keeps_the_paper_preset_otherwise():
+    cells = rk.grid_specs([0, 1])
+    assert len(cells) == 3 * 4 * 4 and all(len(v) == 2 for v in cells.values())
+    config = resolve_config(cells[("inverted_pendulum", 0.95, 5)][0])
+    default = resolve_config(RunSpec(problem="inverted_pendulum", algo="pdrac"))
+    assert config == default                         # Table I's rho = 0.95, K = 5: only the folder name differs
+    assert resolve_config(cells[("inverted_pendulum", 0.5, 10)][0]).K == 10
+
+
+def test_k_equal_1_is_rac_to_the_bit_whatever_rho():
+    """With K = 1 the period's weight is 1 (acc = g, S = 1), so Eq. 18 lands where Eq. 19 did: the K = 1
+    column of the grid is RAC's run, bit for bit, for every rho (a single-line bug in the rule breaks this)."""
+    kwargs = dict(problem="inverted_pendulum", steps=3000, eval_every=1000, eval_episodes=1, best_retest_episodes=0,
+                  seed=4)
+    rac = format_curve(run(RunSpec(algo="rac", **kwargs)).curve)
+    for rho in (0.5, 1.0):
+        assert format_curve(run(RunSpec(algo="pdrac", overrides={"rho": rho, "K": 1}, **kwargs)).curve) == rac
+    assert format_curve(run(RunSpec(algo="pdrac", overrides={"rho": 0.5, "K": 3}, **kwargs)).curve) != rac
+
+
+def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch):
+    monkeypatch.setattr(rk, "PROBLEMS", ("inverted_pendulum",))
+    monkeypatch.setattr(rk, "RHOS", (0.95, 1.0))
+    monkeypatch.setattr(rk, "KS", (1, 5))
+    monkeypatch.setattr(rk, "PROFILE", dataclasses.replace(rk.PROFILE, steps=2000, eval_every=1000, eval_episodes=1,
+                                                           best_retest_episodes=0))
+    argv = ["--seeds", "0-1", "--workers", "1", "--data", str(tmp_path / "runs"), "--out-dir", str(tmp_path), "--quiet"]
+    assert rk.main(argv) == 0
+    text = (tmp_path / "tables" / "rho_k.md").read_text()
+    assert text.count("(n=2)") == 4 and text.count("vs rho=1:") == 2 and "NOT the paper's 5M-sample budget" in text
+    assert "vs rho=1: +0.0 [+0.0, +0.0]" in text       # the K = 1 column: rho = 0.95 is RAC, as is rho = 1
+    assert (tmp_path / "figures" / "rho_k.pdf").exists()
+    assert rk.main(argv[:2] + ["--no-train"] + argv[4:]) == 0
+    assert (tmp_path / "tables" / "rho_k.md").read_text() == text
+
+
+@pytest.mark.parametrize("argv,message", [(["--seeds", "1-0"], "malformed --seeds"),
+                                          (["--workers", "0"], "--workers must be >= 1"),
+                                          (["--max-hours", "-1"], "--max-hours must be > 0")])
+def test_bad_input_is_refused(argv, message, capsys):
+    with pytest.raises(SystemExit) as stop:
+        rk.main(argv)
+    assert stop.value.code == 2 and message in capsys.readouterr().err
