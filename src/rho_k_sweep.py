@@ -20,6 +20,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from controls import control_spec, finals, load_cells, mean_ci, paired_difference, save_figure
 from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
@@ -27,6 +28,7 @@ from names import PROBLEM_NAMES, REPO_ROOT
 from profiles import PROFILES
 from results import publish
 from sweep import parse_seeds, print_plan, resumable_line, run_sweep
+from table2 import ALPHA, holm
 
 PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup")
 RHOS = (0.5, 0.8, 0.95, 1.0)
@@ -48,6 +50,48 @@ def grid_specs(seeds) -> dict[tuple[str, float, int], list[RunSpec]]:
     return cells
 
 
+def paired_tests(loaded: dict) -> list[dict]:
+    """Each cell that is not RAC in exact arithmetic (rho < 1, K > 1) against rho = 1 at the same K, paired by
+    seed: the mean difference, a paired t-test, Holm-corrected over every comparison made."""
+    rows = []
+    for problem in PROBLEMS:
+        for rho in RHOS:
+            for K in KS:
+                cell, rac = loaded.get((problem, rho, K), []), loaded.get((problem, 1.0, K), [])
+                if rho == 1.0 or K == 1 or not cell or not rac:
+                    continue
+                by_seed = {r.meta["spec"]["seed"]: r.final_performance for r in rac}
+                pairs = [(r.final_performance, by_seed[r.meta["spec"]["seed"]]) for r in cell
+                         if r.meta["spec"]["seed"] in by_seed]
+                if len(pairs) < 2:
+                    continue
+                a, b = np.array(pairs).T
+                diffs = a - b
+                p = 1.0 if np.ptp(diffs) == 0 and diffs[0] == 0 else float(stats.ttest_rel(a, b).pvalue)
+                rows.append({"problem": problem, "rho": rho, "K": K, "diff": float(np.mean(diffs)), "p": p,
+                             "n": len(pairs)})
+    for row, adjusted in zip(rows, holm([r["p"] for r in rows])):
+        row["p_holm"] = adjusted
+    return rows
+
+
+def verdict_lines(rows: list[dict]) -> list[str]:
+    """Per problem: which (rho, K) cells differ from RAC (rho = 1, same K) at Holm p < ALPHA."""
+    lines = []
+    for problem in PROBLEMS:
+        mine = [r for r in rows if r["problem"] == problem]
+        if not mine:
+            lines.append(f"{PROBLEM_NAMES[problem]}: not run")
+            continue
+        significant = [f"rho {r['rho']}, K {r['K']} ({r['diff']:+.0f})" for r in mine if r["p_holm"] < ALPHA]
+        best = max(mine, key=lambda r: r["diff"])
+        lines.append(f"{PROBLEM_NAMES[problem]}: " + (
+            f"{len(significant)} of {len(mine)} cells differ from RAC: {', '.join(significant)}" if significant else
+            f"no cell differs significantly from RAC (0 of {len(mine)} at Holm p < {ALPHA}, n = {mine[0]['n']}); "
+            f"the largest mean gain is rho {best['rho']}, K {best['K']}: {best['diff']:+.0f}"))
+    return lines
+
+
 def table(loaded: dict, seeds: list[int]) -> str:
     runs = [r for group in loaded.values() for r in group]
     versions = runs[0].meta["versions"] if runs else {}
@@ -59,7 +103,12 @@ def table(loaded: dict, seeds: list[int]) -> str:
              "NOT the paper's 5M-sample budget."
              + (f" numpy {versions.get('numpy')}, pybullet {versions.get('pybullet')}." if versions else ""), "",
              "rho = 1 and K = 1 are RAC in exact arithmetic: their spread is the noise floor. *Paired difference*: "
-             "the cell minus rho = 1 at the same K, per seed, mean and 95% paired t-interval.", ""]
+             "the cell minus rho = 1 at the same K, per seed, mean and 95% paired t-interval.", "",
+             "## Verdict: does PD-RAC's rho / K matter at this budget?", "",
+             f"Paired t-test of each cell with rho < 1 and K > 1 against rho = 1 at the same K, Holm-corrected over "
+             f"all of them, alpha {ALPHA}.", ""]
+    lines += [f"- {line}" for line in verdict_lines(paired_tests(loaded))]
+    lines += [""]
     for problem in PROBLEMS:
         lines += [f"## {PROBLEM_NAMES[problem]}", "", "| rho \\ K | " + " | ".join(f"K = {k}" for k in KS) + " |",
                   "|---|" + "---|" * len(KS)]

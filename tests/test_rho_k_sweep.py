@@ -39,6 +39,7 @@ def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch):
     assert text.count("(n=2)") == 4 and text.count("vs rho=1:") == 2 and "NOT the paper's 5M-sample budget" in text
     assert "vs rho=1: +0.0 [+0.0, +0.0]" in text       # the K = 1 column: rho = 0.95 is RAC, as is rho = 1
     assert (tmp_path / "figures" / "rho_k.pdf").exists()
+    assert "- Inverted Pendulum: " in text and ("(0 of 1 at Holm p" in text or "of 1 cells differ" in text)
     assert rk.main(argv[:2] + ["--no-train"] + argv[4:]) == 0
     assert (tmp_path / "tables" / "rho_k.md").read_text() == text
 
@@ -50,3 +51,14 @@ def test_bad_input_is_refused(argv, message, capsys):
     with pytest.raises(SystemExit) as stop:
         rk.main(argv)
     assert stop.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_the_verdict_names_the_cells_that_differ_from_rac(monkeypatch):
+    monkeypatch.setattr(rk, "PROBLEMS", ("inverted_pendulum", "lunar_lander"))
+    rows = [{"problem": "inverted_pendulum", "rho": 0.5, "K": 3, "diff": -120.0, "p_holm": 0.01, "n": 5},
+            {"problem": "inverted_pendulum", "rho": 0.8, "K": 3, "diff": 10.0, "p_holm": 0.6, "n": 5}]
+    ip, ll = rk.verdict_lines(rows)
+    assert ip == "Inverted Pendulum: 1 of 2 cells differ from RAC: rho 0.5, K 3 (-120)"
+    assert ll.endswith("not run")
+    rows[0]["p_holm"] = 0.2
+    assert rk.verdict_lines(rows)[0].startswith("Inverted Pendulum: no cell differs significantly from RAC (0 of 2")
