@@ -15,7 +15,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign control)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign control rho_k render)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
 MAX_HOURS=""
@@ -49,6 +49,11 @@ Stages:
   control      the matched-settings control (src/matched_control.py): PD-RAC against RAC with
                PD-RAC's step sizes, authors preset, 6 settings x 4 arms x 10 seeds at 170k samples
                (about 0.8 core-hours; committed); the tables stage re-reads its runs
+  rho_k        PD-RAC's rho x K sensitivity (src/rho_k_sweep.py): paper preset, rho in
+               {0.5, 0.8, 0.95, 1} x K in {1, 3, 5, 10}, three Bullet problems, seeds 0-4
+               (about 1 core-hour; committed); the tables stage re-reads its runs
+  render       GIFs of the best committed policy per problem and algorithm
+               (src/render_policies.py -> paper/figures/policies/)
 
 Profiles (for the train stage; defined in src/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
@@ -137,6 +142,8 @@ run_stage() {
     mutants)     "$PY" src/mutants.py ;;
     campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
+    rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
+    render)      "$PY" src/render_policies.py ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
 }

@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import RunSpec, package_versions, resolve_config, run
+from experiment import RunSpec, resolve_config, run
+from records import package_versions
 from results import publish
 from names import REPO_ROOT
 

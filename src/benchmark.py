@@ -290,7 +290,7 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
     """The markdown of paper/tables/benchmark.md."""
     from importlib.metadata import version
 
-    from experiment import package_versions
+    from records import package_versions
 
     versions = {**package_versions(), "numba": version("numba"), "stable_baselines3": version("stable_baselines3")}
     cpu = platform.processor()

@@ -26,7 +26,8 @@ import json
 import sys
 from pathlib import Path
 
-from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
+from experiment import DEFAULT_OUT, RunSpec, resolve_config
+from records import run_folder
 from presets import preset_values
 from profiles import PROFILES, projected_core_hours
 from results import publish

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from records import atomic_write_bytes
+
 SCHEMA_VERSION = 1
 SKIPPED = frozenset({"env", "config"})
 """Attributes rebuilt from the spec, not saved."""
@@ -133,15 +135,15 @@ def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoin
     return live
 
 
-def save(path: Path, header: dict, objects: dict[str, object], write_bytes) -> None:
-    """Write ``objects`` (name -> object) and ``header`` as one .npz through ``write_bytes(path, data)``."""
+def save(path: Path, header: dict, objects: dict[str, object]) -> None:
+    """Write ``objects`` (name -> object) and ``header`` as one .npz, atomically (records.atomic_write_bytes)."""
     arrays: dict[str, np.ndarray] = {}
     seen: dict[int, str] = {}                  # shared across the objects: the book refers to agent arrays
     trees = {name: capture(obj, name, arrays, seen) for name, obj in objects.items()}
     text = json.dumps({"schema_version": SCHEMA_VERSION, **header, "objects": trees}, sort_keys=True)
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **{_HEADER: np.frombuffer(text.encode(), dtype=np.uint8)}, **arrays)
-    write_bytes(path, buffer.getvalue())
+    atomic_write_bytes(path, buffer.getvalue())
 
 
 def load(path: Path) -> tuple[dict, dict[str, np.ndarray]]:

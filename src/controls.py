@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from experiment import RunSpec, run_folder
+from experiment import RunSpec
+from records import run_folder
 from results import Run, read_run
 
 SPEC_FIELDS = ("problem", "algo", "preset", "seed", "steps", "overrides")

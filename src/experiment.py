@@ -2,24 +2,17 @@
 
 A run is a pure function of its RunSpec (problem, algorithm, preset, seed, budget, overrides):
 ``run(spec)`` trains, tests the deterministic (mean-action) policy every ``eval_every`` samples in a
-separate evaluation env, and returns the curve, the final parameters and a summary. ``write_run``
-stores them atomically (write, then rename; run.json last, so a folder with a run.json is complete).
+separate evaluation env, and returns the curve, the final parameters and a summary. records.py
+stores them in a run folder (run.json last, so a folder with a run.json is complete).
 
 Sweeps of many runs, their command line and their backends are in sweep.py.
 """
 from __future__ import annotations
 
 import dataclasses
-import datetime as dt
 import hashlib
-import io
 import json
-import os
-import platform
-import socket
-import subprocess
 import time
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,9 +27,9 @@ from policy import FrozenLinearPolicy
 from names import REPO_ROOT, check_choice
 from problems import Problem, derive_seeds, get_problem, make_env
 from rac import RACConfig, make_rac
+from records import RunFolderError
 
 DEFAULT_OUT = REPO_ROOT / "data" / "results"
-SCHEMA_VERSION = 1
 
 ALGORITHMS = {
     "pdrac": (PDRACConfig, make_pdrac),
@@ -45,16 +38,6 @@ ALGORITHMS = {
     "ppo_linear": (PPOConfig, make_ppo_linear),
 }
 """Algorithm name -> (config dataclass, factory(env, config, rng, env_seed, total_steps) -> agent)."""
-
-CURVE_COLUMNS = ("samples", "train_episodes", "train_return_mean", "eval_return_mean", "eval_return_std",
-                 "eval_return_min", "eval_return_max", "eval_length_mean", "best_return_mean", "best_samples",
-                 "eval_returns", "eval_lengths")
-VERSIONED_PACKAGES = ("numpy", "scipy", "gymnasium", "Box2D", "pybullet", "pybullet_envs_gymnasium", "torch")
-
-
-class RunFolderError(RuntimeError):
-    """The output folder cannot be used without losing or mislabelling data."""
-
 
 class RunPaused(Exception):
     """A run stopped on request (a time box) after writing its checkpoint; rerunning resumes it."""
@@ -222,7 +205,7 @@ def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book
     """checkpoints.save: the agent and the bookkeeping as data, the envs by their RNG states (between episodes)."""
     header = {"config_hash": config_record(spec)["config_hash"], "train_env_rng": _env_rng_state(train_env),
               "eval_env_rng": _env_rng_state(eval_env)}
-    checkpoints.save(path, header, {"agent": agent, "book": book}, _atomic_write_bytes)
+    checkpoints.save(path, header, {"agent": agent, "book": book})
 
 
 def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
@@ -324,124 +307,3 @@ def retest_best_policy(best_parameters: dict, problem: Problem, seed: int, episo
 
 
 # ----------------------------------------------------------------------------- the run folder
-def run_folder(out: Path, spec: RunSpec) -> Path:
-    """out / profile / problem / algo-preset[-overrides] / seed<N>."""
-    tag = "".join(f"-{k}{v}" for k, v in sorted(spec.overrides.items()))
-    return Path(out) / spec.profile / spec.problem / f"{spec.algo}-{spec.preset}{tag}" / f"seed{spec.seed}"
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def format_curve(curve: list[dict]) -> str:
-    """curve.csv: one row per test, floats in shortest round-trip form (byte-stable across reruns)."""
-    lines = [",".join(CURVE_COLUMNS)]
-    for row in curve:
-        cells = [";".join(repr(x) for x in row[c]) if c in ("eval_returns", "eval_lengths") else repr(row[c])
-                 for c in CURVE_COLUMNS]
-        lines.append(",".join(cells))
-    return "\n".join(lines) + "\n"
-
-
-def git_state() -> tuple[str, bool | None]:
-    """(commit, whether tracked files differ from it) of this checkout; ("unknown", None) outside git."""
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
-                                text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO_ROOT,
-                               capture_output=True, text=True, check=True).stdout.strip() != ""
-        return commit, dirty
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown", None
-
-
-def package_versions() -> dict[str, str]:
-    from importlib.metadata import PackageNotFoundError, version
-    versions = {"python": platform.python_version()}
-    for name in VERSIONED_PACKAGES:
-        try:
-            versions[name] = version(name)
-        except PackageNotFoundError:
-            versions[name] = "not installed"
-    return versions
-
-
-def existing_run_status(folder: Path, config_hash: str) -> str:
-    """``absent``, ``incomplete`` or ``complete``; raises RunFolderError on a foreign or corrupt run."""
-    meta = folder / "run.json"
-    if not meta.exists():
-        return "incomplete" if folder.exists() else "absent"
-    try:
-        recorded = json.loads(meta.read_text())["config_hash"]
-    except (OSError, ValueError, KeyError, TypeError) as err:
-        raise RunFolderError(f"{meta} is corrupt or not a run record ({err}); not overwriting it. "
-                             "Move it away or choose another --out.") from None
-    if recorded != config_hash:
-        raise RunFolderError(f"{folder} holds a run with a different config (hash {recorded}, this run "
-                             f"{config_hash}); not overwriting it. Choose another --out or remove it.")
-    return "complete"
-
-
-def check_writable(out: Path) -> None:
-    """Fail early, before any training, if ``out`` cannot be created or written."""
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / f".write-probe-{os.getpid()}"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as err:
-        raise RunFolderError(f"cannot write to output folder {out}: {err.strerror or err}") from None
-
-
-def write_run(folder: Path, spec: RunSpec, result: RunResult, started: dt.datetime, wall_time: float,
-              command: list[str], code_state: tuple[str, bool | None] | None = None) -> None:
-    """Write curve.csv, policy.npz and finally run.json, each atomically."""
-    folder.mkdir(parents=True, exist_ok=True)
-    _atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
-    buffer = io.BytesIO()
-    np.savez(buffer, **result.parameters)
-    _atomic_write_bytes(folder / "policy.npz", buffer.getvalue())
-    commit, dirty = code_state or git_state()      # a sweep passes the state it started from
-    problem: Problem = get_problem(spec.problem)
-    meta = {"schema_version": SCHEMA_VERSION, **config_record(spec),
-            "problem": dataclasses.asdict(problem), **result.summary,
-            "n_tests": len(result.curve), "versions": package_versions(),
-            "git_commit": commit, "git_dirty": dirty, "host": socket.gethostname(),
-            "cores": os.cpu_count(), "platform": platform.platform(),
-            "started_at": started.isoformat(timespec="seconds"), "wall_time_s": wall_time,
-            "command": command}
-    _atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
-
-
-# ----------------------------------------------------------------------------- overrides
-OVERRIDABLE = ("alpha", "beta", "gamma", "sigma", "rho", "K")
-"""Hyper-parameters with a flag of their own; every other config field is set with --set FIELD=VALUE."""
-
-
-def parse_override(algo: str, text: str) -> tuple[str, object]:
-    """``FIELD=VALUE`` -> (field, value typed like the field of the algorithm's config)."""
-    config_cls, _ = ALGORITHMS[algo]
-    name, sep, raw = text.partition("=")
-    types = typing.get_type_hints(config_cls)
-    if not sep or name not in types:
-        raise ValueError(f"--set takes FIELD=VALUE with FIELD one of {algo}'s hyper-parameters: "
-                         f"{', '.join(f.name for f in dataclasses.fields(config_cls))}; got {text!r}")
-    kind = types[name]
-    try:
-        if kind is bool:
-            if raw.lower() not in ("true", "false", "1", "0"):
-                raise ValueError("expected true or false")
-            return name, raw.lower() in ("true", "1")
-        if kind == (int | None):
-            return name, None if raw.lower() == "none" else int(raw)
-        if kind == tuple[int, int]:
-            return name, tuple(int(x) for x in raw.split(","))
-        return name, kind(raw)
-    except ValueError as err:
-        raise ValueError(f"--set {name}: cannot read {raw!r} as {getattr(kind, '__name__', kind)} ({err})") from None

@@ -33,7 +33,8 @@ import numpy as np
 
 from controls import control_spec as budget_spec
 from controls import finals, load_cells, mean_ci, paired_difference, save_figure
-from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
+from experiment import DEFAULT_OUT, RunSpec, resolve_config
+from records import run_folder
 from fig3_curves import mean_and_ci
 from names import PROBLEM_NAMES, REPO_ROOT
 from presets import preset_values

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import RunSpec, evaluate, package_versions, run
+from experiment import RunSpec, evaluate, run
+from records import package_versions
 from problems import PROBLEMS, derive_seeds, get_problem, make_env
 from results import publish
 from names import REPO_ROOT

@@ -23,7 +23,8 @@ import numpy as np
 from scipy import stats
 
 from controls import control_spec, finals, load_cells, mean_ci, paired_difference, save_figure
-from experiment import DEFAULT_OUT, RunSpec, resolve_config, run_folder
+from experiment import DEFAULT_OUT, RunSpec, resolve_config
+from records import run_folder
 from names import PROBLEM_NAMES, REPO_ROOT
 from profiles import PROFILES
 from results import publish

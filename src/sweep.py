@@ -15,6 +15,7 @@ or ``--env-id`` for any gymnasium environment with a continuous action space.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as dt
 import json
 import multiprocessing
@@ -26,15 +27,16 @@ import sys
 import tempfile
 import time
 import traceback
+import typing
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from experiment import (ALGORITHMS, DEFAULT_OUT, OVERRIDABLE, RunFolderError, RunPaused, RunSpec, _atomic_write_bytes,
-                        check_writable, config_record, existing_run_status, git_state, parse_override,
-                        resolve_config, run, run_folder, write_run)
+from experiment import ALGORITHMS, DEFAULT_OUT, RunPaused, RunSpec, config_record, resolve_config, run
+from records import (RunFolderError, atomic_write_bytes, check_writable, existing_run_status, git_state, run_folder,
+                     write_run)
 from presets import PRESETS
 from names import ChoiceError
 from problems import PROBLEMS, get_problem
@@ -105,10 +107,10 @@ def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=No
     if result == PAUSED:
         return Outcome(spec, "paused", samples=started, message="paused by the time box; rerun to resume")
     if result is None:
-        _atomic_write_bytes(folder / ERROR_FILE, started.encode())
+        atomic_write_bytes(folder / ERROR_FILE, started.encode())
         last = started.strip().splitlines()[-1] if started.strip() else "unknown error"
         return Outcome(spec, "failed", message=f"{last} (traceback in {folder / ERROR_FILE})")
-    write_run(folder, spec, result, started, wall, command, code_state)
+    write_run(folder, config_record(spec), result, started, wall, command, code_state)
     for stale in (CHECKPOINT, ERROR_FILE):
         (folder / stale).unlink(missing_ok=True)
     return Outcome(spec, "complete", result.summary["final_performance"])
@@ -262,6 +264,33 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
 
 
 # ----------------------------------------------------------------------------- the command line
+OVERRIDABLE = ("alpha", "beta", "gamma", "sigma", "rho", "K")
+"""Hyper-parameters with a flag of their own; every other config field is set with --set FIELD=VALUE."""
+
+
+def parse_override(algo: str, text: str) -> tuple[str, object]:
+    """``FIELD=VALUE`` -> (field, value typed like the field of the algorithm's config)."""
+    config_cls, _ = ALGORITHMS[algo]
+    name, sep, raw = text.partition("=")
+    types = typing.get_type_hints(config_cls)
+    if not sep or name not in types:
+        raise ValueError(f"--set takes FIELD=VALUE with FIELD one of {algo}'s hyper-parameters: "
+                         f"{', '.join(f.name for f in dataclasses.fields(config_cls))}; got {text!r}")
+    kind = types[name]
+    try:
+        if kind is bool:
+            if raw.lower() not in ("true", "false", "1", "0"):
+                raise ValueError("expected true or false")
+            return name, raw.lower() in ("true", "1")
+        if kind == (int | None):
+            return name, None if raw.lower() == "none" else int(raw)
+        if kind == tuple[int, int]:
+            return name, tuple(int(x) for x in raw.split(","))
+        return name, kind(raw)
+    except ValueError as err:
+        raise ValueError(f"--set {name}: cannot read {raw!r} as {getattr(kind, '__name__', kind)} ({err})") from None
+
+
 def parse_seeds(text: str) -> list[int]:
     """``0-29``, ``0,3,7`` or ``0-4,10`` -> sorted distinct seeds."""
     seeds: set[int] = set()
@@ -355,6 +384,9 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
     if profile.name == "claims":
         raise ValueError("the claims profile is run by src/campaign.py (./run_all.sh campaign), which picks its "
                          "algorithms, presets and the matched-settings control per problem")
+    if profile.name == "control":
+        raise ValueError("the control profile is run by its experiments: src/matched_control.py "
+                         "(./run_all.sh control) and src/rho_k_sweep.py (./run_all.sh rho_k)")
     if problem is not None:
         problems = [problem]
     elif args.env_id:

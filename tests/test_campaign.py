@@ -4,7 +4,7 @@ import json
 import pytest
 
 import campaign
-from experiment import run_folder
+from records import run_folder
 from sweep import main as sweep_main
 
 
@@ -44,3 +44,9 @@ def test_the_sweep_leaves_the_claims_profile_to_the_campaign(capsys):
     with pytest.raises(SystemExit):
         sweep_main(["--profile", "claims", "--dry-run"])
     assert "run by src/campaign.py" in capsys.readouterr().err
+
+
+def test_the_sweep_leaves_the_control_profile_to_its_experiments(capsys):
+    with pytest.raises(SystemExit):
+        sweep_main(["--profile", "control", "--dry-run"])
+    assert "src/matched_control.py" in capsys.readouterr().err

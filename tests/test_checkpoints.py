@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import checkpoints
-from experiment import RunFolderError, RunPaused, RunSpec, format_curve, run
+from experiment import RunPaused, RunSpec, run
+from records import RunFolderError, format_curve
 
 
 def _paused_run(spec: RunSpec, path, after_asks: int = 3):

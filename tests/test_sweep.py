@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from experiment import RunSpec, run_folder
+from experiment import RunSpec
+from records import run_folder
 from sweep import main, parse_seeds, run_sweep
 
 SWEEP = [sys.executable, str(REPO_ROOT / "src" / "sweep.py")]
@@ -170,7 +171,8 @@ def test_parse_seeds():
 
 def test_a_time_boxed_run_pauses_at_an_episode_boundary_and_resumes_bit_identically(tmp_path):
     """Issue 12: should_pause (what --max-hours asks) stops a run with a checkpoint; resuming ends as one whole run."""
-    from experiment import RunPaused, format_curve, run
+    from experiment import RunPaused, run
+    from records import format_curve
 
     spec = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=12_000, eval_every=2_000, eval_episodes=1,
                    best_retest_episodes=2)

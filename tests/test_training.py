@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from experiment import CURVE_COLUMNS, RunSpec, format_curve, run, run_folder
+from experiment import RunSpec, run
+from records import CURVE_COLUMNS, format_curve, run_folder
 from problems import PROBLEMS
 from sweep import main as sweep_main
 
@@ -127,7 +128,7 @@ def test_incomplete_folder_is_rerun(tmp_path):
     (["--workers", "0"], "--workers must be >= 1"),
     (["--backend", "slurm"], "invalid choice: slurm (choose from local, ray)"),
     (["--address", "127.0.0.1:6379"], "--address goes with --backend ray"),
-    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, medium, paper, claims)"),
+    (["--profile", "huge"], "invalid choice: huge (choose from smoke, quick, medium, paper, claims, control)"),
     (["--rho", "1.5"], "rho must lie in (0, 1]"),
     (["--rho", "0"], "rho must lie in (0, 1]"),
     (["--K", "0"], "K must be an integer >= 1"),
@@ -260,7 +261,8 @@ def test_final_performance_is_the_mean_of_the_last_100_test_episodes():
 def test_a_committed_run_reruns_byte_identically_from_its_spec(tmp_path, folder):
     """data/results/ is reproducible: a shipped run, rerun from its run.json spec with this code, gives the same
     curve.csv and policy.npz byte for byte (MountainCar runs take seconds; every shipped run is made the same way)."""
-    from experiment import write_run
+    from experiment import config_record
+    from records import write_run
 
     shipped = REPO_ROOT / "data" / "results" / folder
     if not (shipped / "run.json").exists():
@@ -268,6 +270,6 @@ def test_a_committed_run_reruns_byte_identically_from_its_spec(tmp_path, folder)
     spec = RunSpec(**json.loads((shipped / "run.json").read_text())["spec"])
     import datetime as dt
 
-    write_run(tmp_path, spec, run(spec), dt.datetime.now(dt.timezone.utc), 0.0, [])
+    write_run(tmp_path, config_record(spec), run(spec), dt.datetime.now(dt.timezone.utc), 0.0, [])
     for name in ("curve.csv", "policy.npz"):
         assert (tmp_path / name).read_bytes() == (shipped / name).read_bytes(), name

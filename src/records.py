@@ -1,0 +1,135 @@
+"""Sec. V-C's run folders: where a run's records live, how they are written, and what they record.
+
+A run folder (data/README.md) holds curve.csv (one row per test, CURVE_COLUMNS), policy.npz (the final
+and the best-so-far policy) and run.json (spec, resolved config, summary, versions, commit, host), written
+in that order, each atomically, so a folder with a run.json is complete. Checkpoints (checkpoints.py)
+use the same atomic write. This module imports no algorithm: both wings may use it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+import io
+import json
+import os
+import platform
+import socket
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from names import REPO_ROOT
+from problems import get_problem
+
+SCHEMA_VERSION = 1
+"""Version of run.json's layout."""
+CURVE_COLUMNS = ("samples", "train_episodes", "train_return_mean", "eval_return_mean", "eval_return_std",
+                 "eval_return_min", "eval_return_max", "eval_length_mean", "best_return_mean", "best_samples",
+                 "eval_returns", "eval_lengths")
+VERSIONED_PACKAGES = ("numpy", "scipy", "gymnasium", "Box2D", "pybullet", "pybullet_envs_gymnasium", "torch")
+
+
+class RunFolderError(RuntimeError):
+    """The output folder cannot be used without losing or mislabelling data."""
+
+
+def run_folder(out: Path, spec) -> Path:
+    """out / profile / problem / algo-preset[-overrides] / seed<N>."""
+    tag = "".join(f"-{k}{v}" for k, v in sorted(spec.overrides.items()))
+    return Path(out) / spec.profile / spec.problem / f"{spec.algo}-{spec.preset}{tag}" / f"seed{spec.seed}"
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that a reader sees the old file or the whole new one, never a part:
+    a temporary file beside it, flushed to disk, then renamed over it."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def format_curve(curve: list[dict]) -> str:
+    """curve.csv: one row per test, floats in shortest round-trip form (byte-stable across reruns)."""
+    lines = [",".join(CURVE_COLUMNS)]
+    for row in curve:
+        cells = [";".join(repr(x) for x in row[c]) if c in ("eval_returns", "eval_lengths") else repr(row[c])
+                 for c in CURVE_COLUMNS]
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def git_state() -> tuple[str, bool | None]:
+    """(commit, whether tracked files differ from it) of this checkout; ("unknown", None) outside git."""
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
+                                text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO_ROOT,
+                               capture_output=True, text=True, check=True).stdout.strip() != ""
+        return commit, dirty
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown", None
+
+
+def package_versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+    versions = {"python": platform.python_version()}
+    for name in VERSIONED_PACKAGES:
+        try:
+            versions[name] = version(name)
+        except PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def existing_run_status(folder: Path, config_hash: str) -> str:
+    """``absent``, ``incomplete`` or ``complete``; raises RunFolderError on a foreign or corrupt run."""
+    meta = folder / "run.json"
+    if not meta.exists():
+        return "incomplete" if folder.exists() else "absent"
+    try:
+        recorded = json.loads(meta.read_text())["config_hash"]
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise RunFolderError(f"{meta} is corrupt or not a run record ({err}); not overwriting it. "
+                             "Move it away or choose another --out.") from None
+    if recorded != config_hash:
+        raise RunFolderError(f"{folder} holds a run with a different config (hash {recorded}, this run "
+                             f"{config_hash}); not overwriting it. Choose another --out or remove it.")
+    return "complete"
+
+
+def check_writable(out: Path) -> None:
+    """Fail early, before any training, if ``out`` cannot be created or written."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write-probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        raise RunFolderError(f"cannot write to output folder {out}: {err.strerror or err}") from None
+
+
+def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_time: float, command: list[str],
+              code_state: tuple[str, bool | None] | None = None) -> None:
+    """Write curve.csv, policy.npz and finally run.json, each atomically (a folder with a run.json is complete).
+
+    ``record`` is experiment.config_record(spec) (spec, resolved config, env id, config hash); ``result`` an
+    experiment.RunResult (curve, parameters, summary).
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
+    buffer = io.BytesIO()
+    np.savez(buffer, **result.parameters)
+    atomic_write_bytes(folder / "policy.npz", buffer.getvalue())
+    commit, dirty = code_state or git_state()      # a sweep passes the state it started from
+    problem = get_problem(record["spec"]["problem"])
+    meta = {"schema_version": SCHEMA_VERSION, **record,
+            "problem": dataclasses.asdict(problem), **result.summary,
+            "n_tests": len(result.curve), "versions": package_versions(),
+            "git_commit": commit, "git_dirty": dirty, "host": socket.gethostname(),
+            "cores": os.cpu_count(), "platform": platform.platform(),
+            "started_at": started.isoformat(timespec="seconds"), "wall_time_s": wall_time,
+            "command": command}
+    atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
