@@ -5,8 +5,10 @@ A grid rho in {0.5, 0.8, 0.95, 1.0} x K in {1, 3, 5, 10} of PD-RAC under the ``p
 the periodic rule of Eqs. 18-19) on the three Bullet problems, every cell with the same seeds (paired), runs
 of the ``control`` profile (profiles.py: 170k samples, a 5-episode test every 10,000). Two lines of the
 grid are RAC in exact arithmetic (derivations.py, periodic-rule-is-reweighted-rac): rho = 1 (the weights
-K rho^(K-1-j) / sum_m rho^m are all 1) and K = 1 (one weight, 1); their spread is the rounding-and-chaos
-noise floor a real rho / K effect must clear. Outputs: paper/figures/rho_k.png/.pdf (a heat map of the mean
+K rho^(K-1-j) / sum_m rho^m are all 1) and K = 1 (one weight, 1). With K = 1 the rule is RAC to the bit
+whatever rho (tests/test_rho_k_sweep.py), so that column is run once, at rho = 1, and shown for every rho;
+the rho = 1 row is RAC only up to rounding, and its spread is the rounding-and-chaos noise floor a real
+rho / K effect must clear. Outputs: paper/figures/rho_k.png/.pdf (a heat map of the mean
 final performance per problem) and paper/tables/rho_k.md (mean, 95% CI, and the paired difference of each
 cell to rho = 1 at the same K, with its 95% paired t-interval).
 
@@ -39,16 +41,34 @@ PROFILE = PROFILES["control"]
 DEFAULT_SEEDS = "0-4"
 
 
+def is_rac_to_the_bit(rho: float, K: int) -> bool:
+    """K = 1 with rho < 1: the same run as rho = 1, K = 1 (acc = g, S = 1: Eq. 18 lands where Eq. 19 did)."""
+    return K == 1 and rho != 1.0
+
+
 def grid_specs(seeds) -> dict[tuple[str, float, int], list[RunSpec]]:
-    """(problem, rho, K) -> the cell's runs, one per seed (rho and K always named in the overrides)."""
+    """(problem, rho, K) -> the cell's runs, one per seed (rho and K always named in the overrides); the
+    cells that are RAC to the bit are left out (with_identical_cells fills them in)."""
     cells = {}
     for problem in PROBLEMS:
         for rho in RHOS:
             for K in KS:
+                if is_rac_to_the_bit(rho, K):
+                    continue
                 specs = [control_spec(problem, "pdrac", PRESET, seed, {"rho": rho, "K": K}, PROFILE) for seed in seeds]
                 resolve_config(specs[0])
                 cells[(problem, rho, K)] = specs
     return cells
+
+
+def with_identical_cells(loaded: dict) -> dict:
+    """The loaded cells plus each K = 1, rho < 1 cell, which is the rho = 1, K = 1 cell's runs."""
+    filled = dict(loaded)
+    for problem in PROBLEMS:
+        for rho in RHOS:
+            if is_rac_to_the_bit(rho, 1) and 1 in KS:
+                filled[(problem, rho, 1)] = loaded.get((problem, 1.0, 1), [])
+    return filled
 
 
 def paired_tests(loaded: dict) -> list[dict]:
@@ -103,7 +123,8 @@ def table(loaded: dict, seeds: list[int]) -> str:
              f"the last 100 test episodes), seeds {seeds[0]}-{seeds[-1]} in every cell ({len(runs)} runs found). "
              "NOT the paper's 5M-sample budget."
              + (f" numpy {versions.get('numpy')}, pybullet {versions.get('pybullet')}." if versions else ""), "",
-             "rho = 1 and K = 1 are RAC in exact arithmetic: their spread is the noise floor. *Paired difference*: "
+             "rho = 1 and K = 1 are RAC in exact arithmetic; K = 1 is RAC to the bit for every rho, so it is run once "
+             "(at rho = 1); the rho = 1 row's spread is the noise floor. *Paired difference*: "
              "the cell minus rho = 1 at the same K, per seed, mean and 95% paired t-interval.", "",
              "## Verdict: does PD-RAC's rho / K matter at this budget?", "",
              f"Paired t-test of each cell with rho < 1 and K > 1 against rho = 1 at the same K, Holm-corrected over "
@@ -122,7 +143,9 @@ def table(loaded: dict, seeds: list[int]) -> str:
                     continue
                 mean, low, high = mean_ci(finals(group))
                 text = f"{mean:.1f} [{low:.1f}, {high:.1f}] (n={len(group)})"
-                if rho != 1.0 and loaded.get((problem, 1.0, K)):
+                if is_rac_to_the_bit(rho, K):
+                    text = "= rho 1 (RAC to the bit)"
+                elif rho != 1.0 and loaded.get((problem, 1.0, K)):
                     pairs, diff, dlow, dhigh = paired_difference(group, loaded[(problem, 1.0, K)])
                     text += f"<br>vs rho=1: {diff:+.1f} [{dlow:+.1f}, {dhigh:+.1f}]"
                 cells.append(text)
@@ -200,7 +223,7 @@ def main(argv: list[str] | None = None) -> int:
         if failed:
             return 1
     try:
-        loaded = load_cells(cells, args.data)
+        loaded = with_identical_cells(load_cells(cells, args.data))
     except (OSError, ValueError, KeyError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1

@@ -10,7 +10,7 @@ from records import format_curve
 
 def test_the_grid_names_rho_and_k_in_every_cell_and_keeps_the_paper_preset_otherwise():
     cells = rk.grid_specs([0, 1])
-    assert len(cells) == 3 * 4 * 4 and all(len(v) == 2 for v in cells.values())
+    assert len(cells) == 3 * (4 * 4 - 3) and all(len(v) == 2 for v in cells.values())   # K = 1 run at rho = 1 only
     config = resolve_config(cells[("inverted_pendulum", 0.95, 5)][0])
     default = resolve_config(RunSpec(problem="inverted_pendulum", algo="pdrac"))
     assert config == default                         # Table I's rho = 0.95, K = 5: only the folder name differs
@@ -37,8 +37,8 @@ def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch):
     argv = ["--seeds", "0-1", "--workers", "1", "--data", str(tmp_path / "runs"), "--out-dir", str(tmp_path), "--quiet"]
     assert rk.main(argv) == 0
     text = (tmp_path / "tables" / "rho_k.md").read_text()
-    assert text.count("(n=2)") == 4 and text.count("vs rho=1:") == 2 and "NOT the paper's 5M-sample budget" in text
-    assert "vs rho=1: +0.0 [+0.0, +0.0]" in text       # the K = 1 column: rho = 0.95 is RAC, as is rho = 1
+    assert text.count("(n=2)") == 3 and text.count("vs rho=1:") == 1 and "NOT the paper's 5M-sample budget" in text
+    assert "= rho 1 (RAC to the bit)" in text          # the K = 1 column: rho = 0.95 is the rho = 1 run
     assert (tmp_path / "figures" / "rho_k.pdf").exists()
     assert "- Inverted Pendulum: " in text and ("(0 of 1 at Holm p" in text or "of 1 cells differ" in text)
     assert rk.main(argv[:2] + ["--no-train"] + argv[4:]) == 0
