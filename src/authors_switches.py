@@ -86,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     from tqdm import tqdm
     results: dict[tuple[str, str], list[tuple[float, float]]] = {}
     with ProcessPoolExecutor(args.workers) as pool:
-        for algo, label, seed, best, last in tqdm(pool.map(_one, jobs), total=len(jobs), desc="runs",
+        for algo, label, _seed, best, last in tqdm(pool.map(_one, jobs), total=len(jobs), desc="runs",
                                                   file=sys.stderr):
             results.setdefault((algo, label), []).append((best, last))
     versions = package_versions()
@@ -98,14 +98,15 @@ def main(argv: list[str] | None = None) -> int:
              f"samples (max 1000). gymnasium {versions['gymnasium']}, pybullet {versions['pybullet']}, "
              f"numpy {versions['numpy']}. A short experiment, not the paper's 5M-sample protocol.",
              "",
-             "| algorithm | configuration | best test return (mean over seeds) | last test return (mean) | per seed (best / last) |",
+             "| algorithm | configuration | best test return (mean over seeds) | last test return (mean) "
+             "| per seed (best / last) |",
              "|---|---|---|---|---|"]
     for algo in args.algos:
         for label, _, _ in configurations(algo):
             values = results[(algo, label)]
-            per_seed = ", ".join(f"{b:.0f} / {l:.0f}" for b, l in values)
+            per_seed = ", ".join(f"{best:.0f} / {last:.0f}" for best, last in values)
             lines.append(f"| {algo} | {label} | {np.mean([b for b, _ in values]):.1f} | "
-                         f"{np.mean([l for _, l in values]):.1f} | {per_seed} |")
+                         f"{np.mean([last for _, last in values]):.1f} | {per_seed} |")
     publish("\n".join(lines) + "\n", args.out)
     return 0
 

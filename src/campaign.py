@@ -89,7 +89,8 @@ def ledger(specs: list[RunSpec], out: Path) -> str:
              f"{PROFILE.eval_every:,}; *running* = paused with a committed checkpoint. Core-hours spent: {spent:,.1f} "
              f"(complete runs' wall time); left: about {left:,.1f} at the rates in profiles.py. Runs completed at "
              f"commits: {', '.join(sorted(commits)) or 'none yet'}.", "",
-             "| cell (problem / algorithm-preset[-overrides]) | seeds | complete | running | left |", "|---|---|---|---|---|"]
+             "| cell (problem / algorithm-preset[-overrides]) | seeds | complete | running | left |",
+             "|---|---|---|---|---|"]
     for name, cell in cells.items():
         seeds = sorted(cell["seeds"])
         lines.append(f"| {name} | {seeds[0]}-{seeds[-1]} | {cell['complete']} | {cell['running']} | {cell['left']} |")
@@ -107,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-hours", type=float, help="time box (see sweep.py --max-hours)")
     parser.add_argument("--workers", type=int, default=1,
                         help="parallel runs (default 1: one worker while you use the other core)")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"root of the run folders (default {DEFAULT_OUT})")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                        help=f"root of the run folders (default {DEFAULT_OUT})")
     parser.add_argument("--dry-run", action="store_true", help="print the runs and their projected cost only")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)

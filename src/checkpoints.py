@@ -155,6 +155,7 @@ def load(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, UnicodeDecodeError, EOFError) as err:
         raise CheckpointError(f"{path} is corrupt or not a checkpoint ({type(err).__name__})") from None
     if not isinstance(header, dict) or header.get("schema_version") != SCHEMA_VERSION:
-        raise CheckpointError(f"{path} has checkpoint schema {header.get('schema_version') if isinstance(header, dict) else '?'}, "
+        found = header.get("schema_version") if isinstance(header, dict) else "?"
+        raise CheckpointError(f"{path} has checkpoint schema {found}, "
                               f"this code reads {SCHEMA_VERSION}")
     return header, arrays

@@ -43,7 +43,7 @@ if "NUMBA_CACHE_DIR" not in os.environ:       # must be set before numba is impo
     os.environ["NUMBA_CACHE_DIR"] = str(_venv / "numba-cache" if _venv.is_dir()
                                         else Path(tempfile.gettempdir()) / "pdrac-numba-cache")
 
-import numba  # noqa: E402
+import numba
 
 LEARNERS = ("compiled", "reference")
 """Values of the config field ``learner``: this module's path, or the numpy reference."""

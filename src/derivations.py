@@ -98,7 +98,7 @@ def check_eq17_is_eq11_maximiser(beta: float = 0.1, seed: int = 0) -> Check:
             thetas, grads, J = _history(rng, t)
             theta0 = thetas[0]
             mu = dual_mu(t, rho, beta)
-            found = _numerical_maximiser(lambda th: dual_objective(th, theta0, thetas, grads, J, rho, mu),
+            found = _numerical_maximiser(lambda th: dual_objective(th, theta0, thetas, grads, J, rho, mu),  # noqa: B023
                                          theta0 + rng.standard_normal(theta0.shape))
             err = max(err, _relative_error(found, closed_form_update(theta0, grads, rho, beta)))
     return Check("eq17-maximises-eq11", "Eq. 11 -> Eq. 17", err, 1e-5, "match",
@@ -132,7 +132,7 @@ def check_rho1_is_arithmetic_average(beta: float = 0.1, seed: int = 2) -> Check:
         scale = abs(dual_objective(probe, x0, xs, grads, f, 1.0, dual_mu(t, 1.0, beta))) + 1.0
         err = max(err, abs(dual_objective(probe, x0, xs, grads, f, 1.0, dual_mu(t, 1.0, beta))
                            - (t + 1) * _eq8_objective(probe, x0, xs, grads, f, mu8)) / scale)
-        found = _numerical_maximiser(lambda x: _eq8_objective(x, x0, xs, grads, f, mu8), x0 + probe)
+        found = _numerical_maximiser(lambda x: _eq8_objective(x, x0, xs, grads, f, mu8), x0 + probe)  # noqa: B023
         expected = closed_form_update(x0, grads, 1.0, beta)
         err = max(err, _relative_error(found, expected), _relative_error(x0 + beta * grads.sum(0), expected))
     return Check("rho1-is-eq8-average", "Eq. 17 (rho=1) = Eq. 8", err, 1e-5, "match",

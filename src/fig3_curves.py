@@ -43,7 +43,7 @@ def make_figure(groups: dict, paper: dict):
     fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
     for ax, problem in zip(axes.ravel(), PROBLEM_NAMES):
         reaches_5m = False
-        for (prob, algo, preset, profile, steps), group in groups.items():
+        for (prob, algo, preset, _profile, _steps), group in groups.items():
             if prob != problem:
                 continue
             n_tests = min(len(r.samples) for r in group)

@@ -53,16 +53,16 @@ MUTANTS = (
     Mutant("policy-sigma-dropped", "src/policy.py", "return mu + self.sigma * rng.standard_normal(self.act_dim), mu",
            "return mu + rng.standard_normal(self.act_dim), mu", POLICY),
     Mutant("phi-variance", "src/policy.py", "/ self.sigma**2", "/ self.sigma", POLICY),
-    Mutant("normaliser-mean", "src/policy.py", "self.mean = self.sum / self.count", "self.mean = self.sum / (self.count + 1)",
-           POLICY),
+    Mutant("normaliser-mean", "src/policy.py", "self.mean = self.sum / self.count",
+           "self.mean = self.sum / (self.count + 1)", POLICY),
     # Fig. 2 and Eq. 3 (critic.py)
     Mutant("critic-tanh-derivative", "src/critic.py", "np.subtract(1.0, t2, out=t2)", "np.subtract(2.0, t2, out=t2)",
            CRITIC),
     Mutant("td-terminal-mask", "src/critic.py", "return reward + (0.0 if terminated else gamma * v_next) - v_s",
            "return reward + gamma * v_next - v_s", CRITIC),
     # the compiled learner (compiled.py)
-    Mutant("compiled-normaliser", "src/compiled.py", "z = (state[j] - mean[j]) / std[j]", "z = (state[j] - mean[j]) * std[j]",
-           COMPILED),
+    Mutant("compiled-normaliser", "src/compiled.py", "z = (state[j] - mean[j]) / std[j]",
+           "z = (state[j] - mean[j]) * std[j]", COMPILED),
     Mutant("compiled-sigma", "src/compiled.py", "a[i] = mu[i] + sigma * eps[i]", "a[i] = mu[i] + eps[i]", COMPILED),
     Mutant("compiled-critic-backward", "src/compiled.py", "grad[o_b1 + j] = _dot4(W2[j], d2) * (1.0 - hj * hj)",
            "grad[o_b1 + j] = _dot4(W2[j], d2) * (1.0 - hj)", COMPILED),
@@ -72,7 +72,8 @@ MUTANTS = (
     Mutant("compiled-phi-variance", "src/compiled.py", "u = (a[i] - mu[i]) / variance", "u = (a[i] - mu[i])", COMPILED),
     Mutant("compiled-adam-eps", "src/compiled.py", "params[i] += m[i] / (math.sqrt(v[i]) + eps) * step",
            "params[i] += m[i] / math.sqrt(v[i] + eps) * step", COMPILED),
-    Mutant("compiled-periodic-rho", "src/compiled.py", "acc[d] = acc[d] * rho + g[d]", "acc[d] = acc[d] + g[d]", COMPILED),
+    Mutant("compiled-periodic-rho", "src/compiled.py", "acc[d] = acc[d] * rho + g[d]", "acc[d] = acc[d] + g[d]",
+           COMPILED),
     Mutant("compiled-periodic-factor", "src/compiled.py", "factor = beta * (K / floats[F_WEIGHT_SUM])",
            "factor = beta", COMPILED),
     Mutant("compiled-window-weights", "src/compiled.py", "weights[j] = rho ** float(n - j)",
@@ -87,14 +88,17 @@ MUTANTS = (
     Mutant("ppo-value-factor", "src/ppo_linear.py", "critic.backward(cache, -2.0 * cfg.vf_coef",
            "critic.backward(cache, -1.0 * cfg.vf_coef", PPO),
     Mutant("ppo-value-target", "src/ppo_linear.py", "returns = adv + values", "returns = adv", PPO),
-    Mutant("ppo-clip-branch", "src/ppo_linear.py", "weight = np.where(unclipped <= clipped, ratio * adv, 0.0) / len(adv)",
-           "weight = ratio * adv / len(adv)", PPO),
+    Mutant("ppo-clip-branch", "src/ppo_linear.py",
+           "weight = np.where(unclipped <= clipped, ratio * adv, 0.0) / len(adv)", "weight = ratio * adv / len(adv)",
+           PPO),
     # ARS (ars.py)
     Mutant("ars-discount", "src/ars.py", "self._discount *= cfg.gamma", "self._discount *= 1.0", ARS),
-    Mutant("ars-sigma-r", "src/ars.py", 'sigma_r = float(np.std(scores[top] if cfg.reward_std_over == "selected" else scores))',
+    Mutant("ars-sigma-r", "src/ars.py",
+           'sigma_r = float(np.std(scores[top] if cfg.reward_std_over == "selected" else scores))',
            'sigma_r = float(np.std(scores))', ARS),
-    Mutant("ars-top-directions", "src/ars.py", "top = np.argsort(-scores.max(axis=1), kind=\"stable\")[: cfg.top_directions]",
-           "top = np.argsort(scores.max(axis=1), kind=\"stable\")[: cfg.top_directions]", ARS),
+    Mutant("ars-top-directions", "src/ars.py",
+           'top = np.argsort(-scores.max(axis=1), kind="stable")[: cfg.top_directions]',
+           'top = np.argsort(scores.max(axis=1), kind="stable")[: cfg.top_directions]', ARS),
     # optimisers (optim.py)
     Mutant("adam-eps-inside-sqrt", "src/optim.py", "np.sqrt(self.v, out=self._buf)\n        self._buf += self.eps",
            "np.sqrt(self.v + self.eps, out=self._buf)", OPTIM),
@@ -167,7 +171,8 @@ def main(argv: list[str] | None = None) -> int:
             root = Path(tmp) / f"check-{mutant.name}"
             killed = not _tests_pass(root, mutant.tests)
             survived += [] if killed else [mutant.name]
-            print(f"[{i}/{len(chosen)}] {'killed  ' if killed else 'SURVIVED'} {mutant.name}: {mutant.path}", flush=True)
+            verdict = "killed  " if killed else "SURVIVED"
+            print(f"[{i}/{len(chosen)}] {verdict} {mutant.name}: {mutant.path}", flush=True)
     print(f"{len(chosen) - len(survived)} of {len(chosen)} mutants killed"
           + (f"; survived: {', '.join(survived)}" if survived else ""))
     return 1 if survived else 0

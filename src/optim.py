@@ -24,7 +24,7 @@ class RunDiverged(ArithmeticError):
     """A run's action or parameters stopped being finite: the step sizes are too large for the problem."""
 
     @classmethod
-    def at(cls, samples: int, what: str, config) -> "RunDiverged":
+    def at(cls, samples: int, what: str, config) -> RunDiverged:
         sizes = ", ".join(f"{name}={getattr(config, name):g}" for name in STEP_SIZE_FIELDS
                           if hasattr(config, name))
         return cls(f"diverged at sample {samples}: non-finite {what} ({sizes})")

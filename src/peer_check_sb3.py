@@ -124,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
              f"one core; stable-baselines3 {version('stable_baselines3')}, torch {v['torch']}, "
              f"gymnasium {v['gymnasium']}. Final performance = mean of the last 100 test episodes (fewer in "
              "short runs). A short check, not the paper's protocol.", "",
-             "| seed | ours: final performance | ours: samples/s | SB3: final performance | SB3: samples/s | speed ratio |",
+             "| seed | ours: final performance | ours: samples/s | SB3: final performance | SB3: samples/s "
+             "| speed ratio |",
              "|---|---|---|---|---|---|"]
     lines += [f"| {s} | {a:.1f} | {b:.0f} | {c:.1f} | {d:.0f} | {b / d:.1f}x |" for s, a, b, c, d in rows]
     lines.append(f"| mean | {ours_perf.mean():.1f} | {ours_rate.mean():.0f} | {sb3_perf.mean():.1f} | "

@@ -34,14 +34,14 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")   # before gymnasium's 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")          # no window, no audio device, no greeting
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
-import numpy as np  # noqa: E402
-from PIL import Image, ImageDraw, ImageFont  # noqa: E402
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
 
-from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT, ChoiceError, check_choice  # noqa: E402
-from policy import FrozenLinearPolicy  # noqa: E402
-from problems import Problem, get_problem, make_env  # noqa: E402
-from profiles import PROFILES  # noqa: E402
-from results import DATA, Run, load_runs_reporting, no_runs_message  # noqa: E402
+from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT, ChoiceError, check_choice
+from policy import FrozenLinearPolicy
+from problems import Problem, get_problem, make_env
+from profiles import PROFILES
+from results import DATA, Run, load_runs_reporting, no_runs_message
 
 OUT = REPO_ROOT / "paper" / "figures" / "policies"
 SHIPPED_PROFILES = ("quick", "medium")

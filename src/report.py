@@ -48,16 +48,18 @@ def what_was_run(runs) -> str:
 
 def claim_rows(runs) -> list[tuple[str, str, str]]:
     """(claim, status, evidence) for every claim of the paper."""
-    derivations = (PAPER_DIR / "tables" / "derivations.md").read_text() if (PAPER_DIR / "tables" / "derivations.md").exists() else ""
+    derivations_md = PAPER_DIR / "tables" / "derivations.md"
+    derivations = derivations_md.read_text() if derivations_md.exists() else ""
 
     def check(name: str) -> str:
-        row = next((l for l in derivations.splitlines() if f"`{name}`" in l), None)
+        row = next((line for line in derivations.splitlines() if f"`{name}`" in line), None)
         return "reproduced" if row and "| PASS |" in row else ("not reproduced" if row else "not yet checked")
 
     rows = [
         ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
          "derivations: eq17-maximises-eq11 (with mu_t from the text after Eq. 16; Eq. 15 as printed is wrong, E3)"),
-        ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's", check("rho1-is-eq8-average"),
+        ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's",
+         check("rho1-is-eq8-average"),
          "derivations: rho1-is-eq8-average (Eq. 9 as printed is wrong, E1)"),
         ("With rho = 1, Eqs. 18-19 are equivalent to Eq. 5 (PD-RAC generalises RAC)", check("pdrac-rho1-is-rac"),
          "derivations: eq18-rho1-is-eq5 and pdrac-rho1-is-rac (real trajectories, 1e-8)"),
@@ -94,8 +96,68 @@ def claim_rows(runs) -> list[tuple[str, str, str]]:
             rows.append((claim, status, f"{preset} preset, profile {profile} ({steps:,} samples): {verdict}"))
     rows.append(("Table II: PPO-Linear 931.19 ± 3.56 on Inverted Pendulum (below PD-RAC's 1000)",
                  "explained (a measurement artifact)",
-                 "a perfect policy reads ~928 under the authors' PPO/RAC test protocol (paper/tables/eval_protocol.md)"))
+                 "a perfect policy reads ~928 under the authors' PPO/RAC test protocol "
+                 "(paper/tables/eval_protocol.md)"))
     return rows
+
+
+def _verdict_bullets(path: Path) -> list[str]:
+    """The bullet lines of a generated table's "## Verdict" section (empty when the table is missing)."""
+    if not path.exists():
+        return []
+    lines, inside = [], False
+    for line in path.read_text().splitlines():
+        if line.startswith("## "):
+            inside = line.startswith("## Verdict")
+        elif inside and line.startswith("- "):
+            lines.append(line[2:])
+    return lines
+
+
+def _derivation_row(name: str) -> str:
+    """'PASS: <what it measured>' of one derivation check from paper/tables/derivations.md."""
+    path = PAPER_DIR / "tables" / "derivations.md"
+    row = next((line for line in path.read_text().splitlines() if f"`{name}`" in line), None) if path.exists() else None
+    if row is None:
+        return f"`{name}`: not yet checked"
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    return f"`{name}` {cells[0]}: {cells[-1]}"
+
+
+def verdict_section(runs) -> list[str]:
+    """Per claim of Sec. VI one row with the evidence at each budget, then what explains the PD-RAC-RAC gap."""
+    groups = group_runs(runs)
+    budgets = sorted({k[2:] for k in groups}, key=lambda b: (b[2], b[1], b[0] != "paper"))
+    columns, verdicts = [], {}
+    for preset, profile, steps in budgets:
+        cell_groups = [g for k, g in groups.items() if k[2:] == (preset, profile, steps)]
+        seeds = max(len(g) for g in cell_groups)
+        columns.append(f"{preset} preset, {profile} ({steps:,} samples, up to {seeds} seed{'s' * (seeds != 1)})")
+        tests = comparisons(groups, preset, profile, steps)
+        for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps):
+            verdicts.setdefault(claim, []).append(verdict.split(";")[0])
+    lines = ["## Verdicts at a glance", "",
+             "Each claim of Sec. VI at each budget of the data (Table II's tests: Holm-corrected Welch, TOST for no "
+             "difference; *supported* needs the claimed direction at Holm p < 0.05). None of these budgets is the "
+             "paper's 30 runs of 5M samples.", "",
+             "| claim of Sec. VI | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
+    lines += [f"| {claim} | " + " | ".join(cells) + " |" for claim, cells in verdicts.items()]
+    lines += ["", "Why the paper's PD-RAC beats its RAC:", ""]
+    control = _verdict_bullets(PAPER_DIR / "tables" / "matched_control.md")
+    lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): {v}"
+               for v in control] or ["- Matched-settings control: not yet run (`./run_all.sh control`)"])
+    lines += [f"- Derivation {_derivation_row(name)}" for name in
+              ("periodic-rule-is-reweighted-rac", "periodic-rule-moves-like-rac",
+               "windowed-adam-moves-like-smaller-rac-steps")]
+    rho_k = _verdict_bullets(PAPER_DIR / "tables" / "rho_k.md")
+    lines += ([f"- rho x K sensitivity ([tables/rho_k.md](tables/rho_k.md)), {v}" for v in rho_k]
+              or ["- rho x K sensitivity: not yet run (`./run_all.sh rho_k`)"])
+    progress = REPO_ROOT / "data" / "results" / "claims" / "PROGRESS.md"
+    done = next((line for line in progress.read_text().splitlines() if line.endswith("runs complete.")),
+                None) if progress.exists() else None
+    lines += ["", f"At the paper's budget: the claims campaign ([PROGRESS.md](../data/results/claims/PROGRESS.md)): "
+              f"{done or 'not started'}", ""]
+    return lines
 
 
 def build(runs) -> str:
@@ -106,6 +168,7 @@ def build(runs) -> str:
              "and the generated tables in paper/tables/. Every number says which profile, "
              "seeds and samples produced it; nothing here is the paper's 5M-sample, 30-run protocol unless it says "
              "so.", "",
+             *verdict_section(runs),
              "## What was run", "", what_was_run(runs),
              "## Claims of the paper", "", "| claim | status | evidence |", "|---|---|---|"]
     parts += [f"| {c} | {s} | {e} |" for c, s, e in claim_rows(runs)]

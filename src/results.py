@@ -147,11 +147,17 @@ def read_paper_table2(path: Path = DATA / "paper" / "table2_final_performance.cs
         return {(r["algorithm"], r["problem"]): (float(r["mean"]), float(r["std"])) for r in rows}
 
 
+FIGURE_MIN_RUNS = 3
+"""A group with fewer runs yields to a shorter-budget group that has this many (a band needs a few seeds)."""
+
+
 def largest_groups(groups: dict) -> dict:
-    """Per (problem, algorithm, preset) only the group with the most samples per run (then the most runs)."""
+    """Per (problem, algorithm, preset) only the group with the most samples per run (then the most runs),
+    among groups of at least FIGURE_MIN_RUNS runs where the cell has one (a 5M campaign cell with one seed
+    so far does not replace a 5-seed short-budget cell)."""
     best: dict[tuple, tuple] = {}
     for key, group in groups.items():
-        cell, size = key[:3], (key[4], len(group))
+        cell, size = key[:3], (len(group) >= FIGURE_MIN_RUNS, key[4], len(group))
         if cell not in best or size > best[cell][1]:
             best[cell] = (key, size)
     return {key: groups[key] for key, _ in sorted(best.values())}

@@ -146,7 +146,7 @@ def table(loaded: dict, seeds: list[int]) -> str:
                 if is_rac_to_the_bit(rho, K):
                     text = "= rho 1 (RAC to the bit)"
                 elif rho != 1.0 and loaded.get((problem, 1.0, K)):
-                    pairs, diff, dlow, dhigh = paired_difference(group, loaded[(problem, 1.0, K)])
+                    _, diff, dlow, dhigh = paired_difference(group, loaded[(problem, 1.0, K)])
                     text += f"<br>vs rho=1: {diff:+.1f} [{dlow:+.1f}, {dhigh:+.1f}]"
                 cells.append(text)
             lines.append(f"| rho = {rho} | " + " | ".join(cells) + " |")

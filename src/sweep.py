@@ -70,7 +70,7 @@ def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress
             deadline: float | None = None):
     """The worker's part: run (or resume) one spec; returns (result, started, wall), (None, traceback, 0),
     or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch)."""
-    started = dt.datetime.now(dt.timezone.utc)
+    started = dt.datetime.now(dt.UTC)
     t0 = time.perf_counter()
     progress = None
     if progress_queue is not None:
@@ -81,7 +81,7 @@ def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress
         result = run(spec, progress, Path(checkpoint_path), checkpoint_every, should_pause)
     except RunPaused as paused:
         return PAUSED, paused.samples, 0.0
-    except Exception:  # noqa: BLE001 - any crash of a run is recorded, and the sweep goes on
+    except Exception:
         return None, traceback.format_exc(), 0.0
     return result, started, time.perf_counter() - t0
 
@@ -141,7 +141,7 @@ def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: in
                 spec = futures[future]
                 try:
                     computed = future.result()
-                except Exception:  # noqa: BLE001 - a worker process that died
+                except Exception:
                     computed = (None, traceback.format_exc(), 0.0)
                 on_done(record(spec, out, computed, command, code_state))
     except KeyboardInterrupt:
@@ -195,7 +195,7 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
             spec = refs[done[0]]
             try:
                 computed = ray.get(done[0])
-            except Exception:  # noqa: BLE001 - a task whose worker died
+            except Exception:
                 computed = (None, traceback.format_exc(), 0.0)
             on_progress((spec.problem, spec.algo, spec.preset, spec.seed), spec.steps)
             on_done(record(spec, out, computed, command, code_state))
@@ -357,7 +357,8 @@ def build_parser(problem: str | None) -> argparse.ArgumentParser:
     parser.add_argument("--address", help="with --backend ray: a running cluster's address (host:port)")
     parser.add_argument("--checkpoint-every", type=int, default=100_000,
                         help="write a resumable checkpoint every N samples (0 = never; default 100000)")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"root of the run folders (default {DEFAULT_OUT})")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                        help=f"root of the run folders (default {DEFAULT_OUT})")
     parser.add_argument("--max-hours", type=float,
                         help="time box: shortly before H hours, running runs checkpoint at an episode boundary and "
                              "stop, the rest wait; exit 0 and say what is left (rerun the same command to resume; "

@@ -249,7 +249,8 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
                   f"[{_fmt(s['ci95'][0])}, {_fmt(s['ci95'][1])}] | {_fmt(s['iqm'])} "
                   f"[{_fmt(s['iqm_ci'][0])}, {_fmt(s['iqm_ci'][1])}] | {retest_text} | {ref_text} |")
         ref_tex = f"${ref[0]:.2f} \\pm {ref[1]:.2f}$" if ref else "-"
-        tex.append(f"{PROBLEM_NAMES.get(problem, problem)} & {ALGORITHM_NAMES.get(algo, algo)} & {preset} & {profile} & "
+        tex.append(f"{PROBLEM_NAMES.get(problem, problem)} & {ALGORITHM_NAMES.get(algo, algo)} & {preset} & "
+                   f"{profile} & "
                    f"{s['n']} & ${_fmt(s['mean'])} \\pm {_fmt(s['std'])}$ & {_fmt(s['iqm'])} & {ref_tex} \\\\")
     tex += [r"\hline", r"\end{tabular}"]
     md.append("")
@@ -262,11 +263,13 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
                "Mann-Whitney U as a robustness check.", "",
                "| problem | PD-RAC vs | mean difference | Welch p | Holm p | significant | Mann-Whitney p |",
                "|---|---|---|---|---|---|---|"]
-        md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]} | {t['diff']:+.2f} | {t['p_welch']:.3g} "
-               f"| {t['p_holm']:.3g} | {'yes' if t['significant'] else 'no'} | {t['p_mwu']:.3g} |" for t in tests]
-        md += ["", "Verdicts: *supported* needs the claimed direction at Holm p < 0.05, or for a claim of no difference "
-               f"an equivalence test (TOST, margin {EQUIVALENCE_MARGIN:.0%} of the paper's PD-RAC value); *not "
-               "supported* needs a significant difference against the claim; otherwise *inconclusive*, with the "
+        md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]} | {t['diff']:+.2f} | "
+               f"{t['p_welch']:.3g} | {t['p_holm']:.3g} | {'yes' if t['significant'] else 'no'} | "
+               f"{t['p_mwu']:.3g} |" for t in tests]
+        md += ["", "Verdicts: *supported* needs the claimed direction at Holm p < 0.05, or for a claim of no "
+               f"difference an equivalence test (TOST, margin {EQUIVALENCE_MARGIN:.0%} of the paper's PD-RAC "
+               "value); *not supported* needs a significant difference against the claim; otherwise *inconclusive*, "
+               "with the "
                f"minimum detectable difference (Welch, alpha {ALPHA}, power {POWER}) at this n.", ""]
         md += ["| claim of the paper | verdict on this data |", "|---|---|"]
         md += [f"| {claim} | {verdict} |" for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps,

@@ -1,4 +1,7 @@
-"""Sec. V-A / V-C: train and test runs on InvertedPendulumBulletEnv-v0 (problem 'inverted_pendulum'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on InvertedPendulumBulletEnv-v0 (problem 'inverted_pendulum').
+
+See --help for every flag.
+"""
 import sys
 
 from sweep import main

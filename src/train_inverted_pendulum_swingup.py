@@ -1,4 +1,7 @@
-"""Sec. V-A / V-C: train and test runs on InvertedPendulumSwingupBulletEnv-v0 (problem 'inverted_pendulum_swingup'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on InvertedPendulumSwingupBulletEnv-v0 (problem 'inverted_pendulum_swingup').
+
+See --help for every flag.
+"""
 import sys
 
 from sweep import main

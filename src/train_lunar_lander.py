@@ -1,4 +1,7 @@
-"""Sec. V-A / V-C: train and test runs on LunarLanderContinuous-v3 (problem 'lunar_lander'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on LunarLanderContinuous-v3 (problem 'lunar_lander').
+
+See --help for every flag.
+"""
 import sys
 
 from sweep import main

@@ -1,4 +1,7 @@
-"""Sec. V-A / V-C: train and test runs on MountainCarContinuous-v0 (problem 'mountain_car'). See --help for every flag."""
+"""Sec. V-A / V-C: train and test runs on MountainCarContinuous-v0 (problem 'mountain_car').
+
+See --help for every flag.
+"""
 import sys
 
 from sweep import main

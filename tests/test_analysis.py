@@ -177,7 +177,7 @@ def test_table1_marks_what_differs_from_the_paper(tmp_path):
     meta["spec"]["preset"] = "authors"
     (folder / "run.json").write_text(json.dumps(meta))
     assert table1.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "t1.md")]) == 0
-    row = next(l for l in (tmp_path / "t1.md").read_text().splitlines() if "| authors | gym |" in l)
+    row = next(line for line in (tmp_path / "t1.md").read_text().splitlines() if "| authors | gym |" in line)
     assert "**0.0004**" in row and "| 3e-05 |" in row and "**3**" in row and "optimizer=adam" in row
 
 
@@ -217,6 +217,9 @@ def test_paper_layout_cells_and_largest_groups(tmp_path):
     from results import largest_groups
     largest = largest_groups(groups)
     assert {k[2:] for k in largest} == {("paper", "long", 40_000), ("authors", "short", 10_000)}
+    write_run(data, "mountain_car", "pdrac", 2, 30.0, profile="short", steps=10_000)   # now 3 short runs
+    largest = largest_groups(group_runs(load_runs(data)[0]))
+    assert {k[2:] for k in largest} == {("paper", "short", 10_000), ("authors", "short", 10_000)}
 
 
 def test_table2_shows_the_retested_best_policy_and_says_when_tests_are_fewer_than_100(tmp_path):
@@ -241,3 +244,22 @@ def test_runs_with_overrides_or_of_a_control_profile_stay_out_of_table_cells(tmp
     groups = group_runs(load_runs_reporting(tmp_path))
     assert [[r.final_performance for r in g] for g in groups.values()] == [[10.0]]
     assert load_runs_reporting(tmp_path, "control") == []
+
+
+def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
+    """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
+    verdict lines of the matched-settings control and the rho x K sweep, read from their generated tables."""
+    import report
+
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=4)
+    tables = tmp_path / "paper" / "tables"
+    tables.mkdir(parents=True)
+    (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
+                                               "## Final performance per arm\n\n- not a verdict\n")
+    monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
+    text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data")))
+    assert "| paper preset, synthetic (20,000 samples, up to 4 seeds) |" in text
+    assert "| Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems | supported:" in text
+    assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
+           "**no**: of 6 ..." in text and "not a verdict" not in text
+    assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text

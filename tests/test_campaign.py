@@ -14,7 +14,8 @@ def test_arms_per_problem_and_the_matched_control_gets_pdracs_step_sizes():
     assert [s.seed for s in specs[:14]] == [0] * 14                      # seed-major: a stage fills cell by cell
     assert all(s.steps == 5_000_000 and s.eval_every == 10_000 and s.profile == "claims" for s in specs)
     matched = {s.problem: s.overrides for s in specs if s.algo == "rac" and s.overrides}
-    assert matched == {"inverted_pendulum": {"alpha": 3e-4, "beta": 3e-5}, "lunar_lander": {"alpha": 4e-4, "beta": 4e-5}}
+    assert matched == {"inverted_pendulum": {"alpha": 3e-4, "beta": 3e-5},
+                       "lunar_lander": {"alpha": 4e-4, "beta": 4e-5}}
     assert {(s.algo, s.preset) for s in specs if not s.overrides} == {
         ("pdrac", "paper"), ("rac", "paper"), ("pdrac", "authors"), ("rac", "authors"), ("ppo_linear", "paper"),
         ("ars", "paper")}
@@ -25,7 +26,8 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
     out = capsys.readouterr().out
     assert "resumable: 35 runs left" in out
     progress = (tmp_path / "claims" / "PROGRESS.md").read_text()
-    assert "0 of 35 runs complete." in progress and "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-0 | 0 | 0 | 1 |" in progress
+    assert "0 of 35 runs complete." in progress
+    assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-0 | 0 | 0 | 1 |" in progress
 
 
 def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
@@ -36,7 +38,8 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     paused.mkdir(parents=True)
     (paused / "checkpoint.npz").write_bytes(b"")
     text = campaign.ledger(specs, tmp_path)
-    assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text and "| mountain_car/rac-paper | 0-1 | 0 | 0 | 2 |" in text
+    assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text
+    assert "| mountain_car/rac-paper | 0-1 | 0 | 0 | 2 |" in text
     assert "Core-hours spent: 2.0" in text and "abcdef1" in text and "1 of 14 runs complete." in text
 
 

@@ -27,7 +27,8 @@ def _paused_run(spec: RunSpec, path, after_asks: int = 3):
 @pytest.mark.parametrize("algo,preset,learner", [("rac", "paper", "compiled"), ("pdrac", "paper", "compiled"),
                                                  ("pdrac", "authors", "compiled"), ("pdrac", "paper", "reference"),
                                                  ("rac", "authors", "reference"), ("ars", "paper", "compiled"),
-                                                 ("ars", "authors", "reference"), ("ppo_linear", "authors", "compiled")])
+                                                 ("ars", "authors", "reference"),
+                                                 ("ppo_linear", "authors", "compiled")])
 def test_every_algorithm_resumes_from_a_data_checkpoint_bit_identically(tmp_path, algo, preset, learner):
     overrides = {"learner": learner, **({"n_directions": 4, "top_directions": 2} if algo == "ars" else {}),
                  **({"horizon": 512, "minibatch_size": 64} if algo == "ppo_linear" else {})}

@@ -37,6 +37,7 @@ def plain_train(agent, n_samples: int) -> None:
     """The step-wise loop of rac.py written plainly: np.clip, fresh arrays, mu recomputed."""
     cfg, policy, critic = agent.config, agent.policy, agent.critic
     plain_steps = isinstance(agent.critic_optimizer, PlainStep)
+    z_next = None                      # z(s') of the previous sample, the next sample's z(s)
     for _ in range(n_samples):
         if agent._obs is None:
             agent._begin_episode()

@@ -1,8 +1,8 @@
 """Learning checks (deterministic seeds, so not flaky): InvertedPendulum under the paper preset.
 
 RAC, PD-RAC and PPO-Linear must reach a test return of 900+ within 100k samples; ARS must clearly
-beat a random policy (~25). Both learner paths (compiled.py and the numpy reference) must pass. If one fails because an algorithm is broken, fix the algorithm, not the
-threshold.
+beat a random policy (~25). Both learner paths (compiled.py and the numpy reference) must pass. If one
+fails because an algorithm is broken, fix the algorithm, not the threshold.
 """
 import numpy as np
 import pytest

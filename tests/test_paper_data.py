@@ -27,10 +27,11 @@ def _paper_text():
 
 def test_table2_matches_the_paper_cell_by_cell():
     text = _paper_text()
-    data = {(r["algorithm"], r["problem"]): (float(r["mean"]), float(r["std"])) for r in _rows("table2_final_performance.csv")}
+    data = {(r["algorithm"], r["problem"]): (float(r["mean"]), float(r["std"]))
+            for r in _rows("table2_final_performance.csv")}
     assert len(data) == 24
     for paper_name, algo in PAPER_ALGORITHMS.items():
-        line = next(l for l in text.splitlines() if l.startswith(paper_name + "\t") and "±" in l)
+        line = next(row for row in text.splitlines() if row.startswith(paper_name + "\t") and "±" in row)
         cells = re.findall(r"(-?[\d.]+)±([\d.]+)", line)
         assert len(cells) == 6
         for problem, (mean, std) in zip(TABLE2_COLUMNS, cells):
@@ -42,7 +43,7 @@ def test_table1_matches_the_paper():
     rows = {r["algorithm"]: r for r in _rows("table1_hyperparameters.csv")}
     columns = ["alpha", "beta", "gamma", "kappa", "rho", "K", "sigma"]
     for paper_name, algo in PAPER_ALGORITHMS.items():
-        line = next(l for l in text.splitlines() if l.startswith(paper_name + "\t") and "±" not in l)
+        line = next(row for row in text.splitlines() if row.startswith(paper_name + "\t") and "±" not in row)
         cells = line.split("\t")[1:]
         assert len(cells) == 7
         for column, cell in zip(columns, cells):
@@ -59,4 +60,5 @@ def test_the_paper_preset_is_the_table1_csv():
             assert paper[algo]["alpha"] == float(rows[algo]["alpha"])
             assert paper[algo]["beta"] == float(rows[algo]["beta"])
         assert (paper["pdrac"]["rho"], paper["pdrac"]["K"]) == (float(rows["pdrac"]["rho"]), int(rows["pdrac"]["K"]))
-        assert (paper["ars"]["step_size"], paper["ars"]["noise"]) == (float(rows["ars"]["beta"]), float(rows["ars"]["sigma"]))
+        assert (paper["ars"]["step_size"], paper["ars"]["noise"]) == (float(rows["ars"]["beta"]),
+                                                                      float(rows["ars"]["sigma"]))

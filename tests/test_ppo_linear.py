@@ -3,7 +3,6 @@ import numpy as np
 import pytest
 import torch
 
-from critic import MLPCritic
 from ppo_linear import PPOConfig, clipped_surrogate, gae, log_prob_batch
 
 

@@ -23,7 +23,7 @@ def test_six_problems_map_to_todays_ids():
 
 @pytest.mark.parametrize("name", sorted(EXPECTED_IDS))
 def test_env_builds_with_expected_spaces(name):
-    env_id, obs_dim, act_dim = EXPECTED_IDS[name]
+    _, obs_dim, act_dim = EXPECTED_IDS[name]
     env = make_env(get_problem(name))
     assert env.observation_space.shape == (obs_dim,)
     assert env.action_space.shape == (act_dim,)

@@ -47,7 +47,7 @@ def test_gifs_show_the_episode_the_policy_plays_without_rendering(data, tmp_path
                                  "--width", str(width)]) == 0
     index = (out / "README.md").read_text()
     for run, frame_height in zip(RUNS, (round(width * 400 / 600), round(width * 3 / 4))):
-        _, problem, algo_preset, _ = run.split("/")
+        _, problem, _, _ = run.split("/")
         path = out / render_policies.gif_name(problem, "pdrac")
         caption = render_policies.read_caption(path)
         expected = unrendered_return(data / run)

@@ -37,7 +37,8 @@ def _wait_for(path, process, timeout=120.0):
 
 def test_a_killed_run_resumes_bit_identically(tmp_path):
     args = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seed", "0", "--steps", "40000",
-            "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "3", "--workers", "1", "--checkpoint-every", "3000",
+            "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "3", "--workers", "1",
+            "--checkpoint-every", "3000",
             "--quiet"]
     folder = tmp_path / "killed" / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed0"
     process = subprocess.Popen([*SWEEP, *args, "--out", str(tmp_path / "killed")], env=ENV,
@@ -61,7 +62,8 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
 
 def test_ctrl_c_keeps_completed_runs_and_exits_130(tmp_path):
     args = ["--problem", "inverted_pendulum", "--algo", "rac", "--seeds", "0-1", "--steps", "60000",
-            "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "3", "--workers", "1", "--checkpoint-every", "3000",
+            "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "3", "--workers", "1",
+            "--checkpoint-every", "3000",
             "--quiet", "--out", str(tmp_path)]
     first = tmp_path / "custom" / "inverted_pendulum" / "rac-paper" / "seed0"
     second = tmp_path / "custom" / "inverted_pendulum" / "rac-paper" / "seed1"

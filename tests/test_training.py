@@ -190,7 +190,8 @@ def test_curve_format_is_stable():
 
 def test_run_folder_layout():
     spec = RunSpec(problem="mountain_car", algo="rac", seed=4, profile="quick", overrides={"beta": 1e-4})
-    assert run_folder(REPO_ROOT, spec).relative_to(REPO_ROOT).as_posix() == "quick/mountain_car/rac-paper-beta0.0001/seed4"
+    folder = run_folder(REPO_ROOT, spec).relative_to(REPO_ROOT).as_posix()
+    assert folder == "quick/mountain_car/rac-paper-beta0.0001/seed4"
 
 
 def test_script_help_and_end_to_end(tmp_path):
@@ -199,8 +200,8 @@ def test_script_help_and_end_to_end(tmp_path):
     help_text = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True,
                                check=True, env=env).stdout
     for flag in ("--algo", "--preset", "--profile", "--seed", "--seeds", "--steps", "--eval-every",
-                 "--eval-episodes", "--best-retest-episodes", "--workers", "--backend", "--address", "--checkpoint-every", "--out",
-                 "--rho", "--K", "--set"):
+                 "--eval-episodes", "--best-retest-episodes", "--workers", "--backend", "--address",
+                 "--checkpoint-every", "--out", "--rho", "--K", "--set"):
         assert flag in help_text
     done = subprocess.run([sys.executable, str(script), "--algo", "rac", "--seed", "0", "--out", str(tmp_path), *SMALL],
                           capture_output=True, text=True, env=env)
@@ -270,6 +271,6 @@ def test_a_committed_run_reruns_byte_identically_from_its_spec(tmp_path, folder)
     spec = RunSpec(**json.loads((shipped / "run.json").read_text())["spec"])
     import datetime as dt
 
-    write_run(tmp_path, config_record(spec), run(spec), dt.datetime.now(dt.timezone.utc), 0.0, [])
+    write_run(tmp_path, config_record(spec), run(spec), dt.datetime.now(dt.UTC), 0.0, [])
     for name in ("curve.csv", "policy.npz"):
         assert (tmp_path / name).read_bytes() == (shipped / name).read_bytes(), name
