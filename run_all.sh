@@ -15,7 +15,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign control rho_k render)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign control rho_k rescore render)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
 MAX_HOURS=""
@@ -52,6 +52,8 @@ Stages:
   rho_k        PD-RAC's rho x K sensitivity (src/rho_k_sweep.py): paper preset, rho in
                {0.5, 0.8, 0.95, 1} x K in {1, 3, 5, 10}, three Bullet problems, seeds 0-4
                (about 1 core-hour; committed); the tables stage re-reads its runs
+  rescore      the committed policies re-scored under every evaluation scheme of the authors
+               (src/eval_protocol.py --rescore; about 10 minutes)
   render       GIFs of the best committed policy per problem and algorithm
                (src/render_policies.py -> paper/figures/policies/)
 
@@ -143,6 +145,7 @@ run_stage() {
     campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
+    rescore)     "$PY" src/eval_protocol.py --rescore ;;
     render)      "$PY" src/render_policies.py ;;
     test)        "$PY" -m pytest tests/ ;;
   esac
