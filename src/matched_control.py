@@ -15,7 +15,8 @@ InvertedPendulumSwingup and LunarLander, and with the terminal mask restored on 
 InvertedDoublePendulum. Runs of the ``control`` profile (profiles.py: the medium budget, seeds 0-9, paired
 by seed); with the authors' 5M-sample schedule horizon a short run is the first part of a 5M run. Per
 setting, PD-RAC against each RAC arm: Welch's t-test, Holm-corrected over all comparisons, Mann-Whitney U,
-the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of the paper's PD-RAC value.
+the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of PD-RAC's mean in that
+setting (the paper's values are 5M-sample scores, out of scale at a short budget).
 
     python src/matched_control.py                 # train missing runs (2 workers), then table and figure
     python src/matched_control.py --no-train      # table and figure from the committed runs only
@@ -39,7 +40,7 @@ from fig3_curves import mean_and_ci
 from names import PROBLEM_NAMES, REPO_ROOT
 from presets import preset_values
 from profiles import PROFILES
-from results import publish, read_paper_table2
+from results import publish
 from sweep import parse_seeds, print_plan, resumable_line, run_sweep
 from table2 import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
 
@@ -99,7 +100,7 @@ def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], 
             for setting in SETTINGS for arm in ARMS}
 
 
-def comparisons(loaded: dict, paper: dict) -> list[dict]:
+def comparisons(loaded: dict) -> list[dict]:
     """PD-RAC against each RAC arm in each setting, Holm-corrected over every comparison made."""
     rows = []
     for setting in SETTINGS:
@@ -109,7 +110,7 @@ def comparisons(loaded: dict, paper: dict) -> list[dict]:
             if len(ours) < 2 or len(theirs) < 2:
                 continue
             a, b = finals(ours), finals(theirs)
-            margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", setting.problem), (np.nan,))[0])
+            margin = EQUIVALENCE_MARGIN * abs(float(np.mean(a)))      # 10% of PD-RAC's own level here
             pairs, paired_mean, *paired_ci = paired_difference(ours, theirs)
             rows.append({"setting": setting, "arm": arm, **compare(a, b), "margin": margin,
                          "p_tost": tost(a, b, margin) if np.isfinite(margin) else float("nan"),
@@ -180,7 +181,7 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
     lines += [f"- {line}" for line in verdict_lines(rows)]
     lines += ["", "Reading: *PD-RAC ahead* / *RAC ahead* = Welch's t-test, Holm-corrected over the "
               f"{len(rows)} comparisons, p < {ALPHA}; *equivalent* = TOST within ±{EQUIVALENCE_MARGIN:.0%} of the "
-              "paper's PD-RAC value on the problem; otherwise *inconclusive*, with the minimum detectable difference "
+              "PD-RAC arm's mean in the setting; otherwise *inconclusive*, with the minimum detectable difference "
               "(Welch, power 0.8) at these n.", "",
               "## Final performance per arm", "",
               "| setting | arm | alpha | beta | runs | mean ± std | 95% CI | best, re-tested | per seed |",
@@ -287,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: no runs of the matched-settings control under {args.data / args.profile}; train them with "
               "python src/matched_control.py (or ./run_all.sh control)", file=sys.stderr)
         return 1
-    rows = comparisons(loaded, read_paper_table2())
+    rows = comparisons(loaded)
     suffix = "" if args.profile == "control" else f"_{args.profile}"
     publish(build(loaded, rows, args.profile, seeds, command), args.out_dir / "tables" / f"matched_control{suffix}.md")
     import matplotlib
