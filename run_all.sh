@@ -142,7 +142,8 @@ run_stage() {
     report)      "$PY" src/report.py ;;
     benchmark)   "$PY" src/benchmark.py ;;
     mutants)     "$PY" src/mutants.py ;;
-    campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
+    campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
+                   && "$PY" src/matched_control.py --profile claims --no-train --quiet >/dev/null ;;
     control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rescore)     "$PY" src/eval_protocol.py --rescore ;;

@@ -42,11 +42,11 @@ class Mutant:
 POLICY = ("tests/test_policy_critic.py",)
 CRITIC = ("tests/test_policy_critic.py", "tests/test_hot_loop.py::test_plain_critic_pass_equals_the_buffered_one")
 COMPILED = ("tests/test_compiled.py::test_compiled_learner_equals_the_reference_on_replayed_trajectories",)
-PDRAC = ("tests/test_pdrac.py", "tests/test_derivations_script.py")
+PDRAC = ("tests/test_pdrac.py", "tests/test_derivations.py")
 PPO = ("tests/test_ppo_linear.py",)
 ARS = ("tests/test_ars.py",)
 OPTIM = ("tests/test_optim.py",)
-TABLE2 = ("tests/test_analysis.py",)
+TABLE2 = ("tests/test_table2.py",)
 
 MUTANTS = (
     # Eq. 22 and Phi (policy.py)
@@ -108,7 +108,7 @@ MUTANTS = (
            "scale = lr / (1.0 - self.beta1**self.t)", OPTIM),
     # the protocol of Sec. V-C (experiment.py) and GAE (ppo_linear.py)
     Mutant("final-performance-window", "src/experiment.py", "book.test_returns[-100:]", "book.test_returns[-50:]",
-           ("tests/test_training.py",)),
+           ("tests/test_experiment.py",)),
     Mutant("gae-lambda", "src/ppo_linear.py", "running = deltas[t] + gamma * lam * (1.0 - episode_ended[t]) * running",
            "running = deltas[t] + gamma * (1.0 - episode_ended[t]) * running", PPO),
     Mutant("compiled-adam-bias-correction", "src/compiled.py",

@@ -24,6 +24,7 @@ def _paused_run(spec: RunSpec, path, after_asks: int = 3):
     return paused.value.samples
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo,preset,learner", [("rac", "paper", "compiled"), ("pdrac", "paper", "compiled"),
                                                  ("pdrac", "authors", "compiled"), ("pdrac", "paper", "reference"),
                                                  ("rac", "authors", "reference"), ("ars", "paper", "compiled"),

@@ -87,6 +87,7 @@ def assert_same_learning(compiled, reference) -> None:
     np.testing.assert_allclose(compiled.finished_episode_returns, reference.finished_episode_returns, rtol=1e-10)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("problem", sorted(PROBLEMS))
 @pytest.mark.parametrize("algo,preset,overrides", CASES)
 def test_compiled_learner_equals_the_reference_on_replayed_trajectories(problem, algo, preset, overrides):
@@ -100,6 +101,7 @@ def test_compiled_learner_equals_the_reference_on_replayed_trajectories(problem,
     assert_same_learning(compiled, reference)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("problem", sorted(PROBLEMS))
 @pytest.mark.parametrize("algo,preset,overrides", CASES[:4])
 def test_compiled_learner_equals_the_reference_in_closed_loop(problem, algo, preset, overrides):
@@ -130,6 +132,7 @@ def test_the_gap_grows_from_rounding_level(mode, problem):
     assert gaps[0] < 1e-13 and gaps[-1] > 100 * gaps[0], gaps
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo,preset", [("ars", "paper"), ("ars", "authors")])
 @pytest.mark.parametrize("problem", ["inverted_pendulum", "mountain_car", "lunar_lander"])
 def test_compiled_ars_steps_equal_the_reference(problem, algo, preset):

@@ -107,6 +107,7 @@ def test_plain_critic_pass_equals_the_buffered_one():
             assert np.array_equal(critic.grad, grad_plain)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("problem", sorted(PROBLEMS))
 @pytest.mark.parametrize("preset", ["paper", "authors"])
 @pytest.mark.parametrize("algo", ["rac", "pdrac", "ars"])

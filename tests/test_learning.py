@@ -28,6 +28,7 @@ def best_test_return(algo: str, threshold: float, learner: str, seed: int = 0, b
     return best, agent.samples
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("learner", ["compiled", "reference"])
 @pytest.mark.parametrize("algo", ["rac", "pdrac", "ppo_linear"])
 def test_stepwise_and_ppo_solve_inverted_pendulum_within_100k(algo, learner):

@@ -56,6 +56,7 @@ def test_the_verdict_says_yes_only_when_pdrac_wins_every_setting():
     assert "not testable" in mc.verdict([], "rac_matched", question)
 
 
+@pytest.mark.slow
 def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     """Train every arm of one setting for 3 seeds at 2,000 samples, then the table and the figure."""
     monkeypatch.setattr(mc, "SETTINGS", (mc.Setting("inverted_pendulum", False),))

@@ -3,6 +3,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from conftest import REPO_ROOT
 
 EXECUTE_AND_PRINT = """
@@ -12,6 +14,7 @@ print("".join(o.get("text", "") for cell in nb.cells if cell.cell_type == "code"
 """
 
 
+@pytest.mark.slow
 def test_notebook_executes_without_error_or_kernel_warnings():
     """The kernel talks over IPC (no "running over TCP without encryption" warning) and is shut down by
     us (no "parent appears to have exited"); every check printed in the notebook passes."""

@@ -1,14 +1,12 @@
-"""Sec. III: the PD-RAC actor rule (Eqs. 17-19, Algorithm 1), its configs, and rho = 1 => RAC."""
+"""src/pdrac.py (Sec. III): the PD-RAC actor rule (Eqs. 15-19, Algorithm 1), the authors' windowed rule and
+PD-RAC's config (Table I). The derivation checks (Eqs. 8-19, rho = 1 => RAC) are in test_derivations.py."""
 import numpy as np
 import pytest
 
-from derivations import (check_eq9_lines, check_eq15_as_printed, check_eq17_is_eq11_maximiser,
-                         check_pdrac_is_rac_on_trajectories, check_periodic_rule_accumulator,
-                         check_periodic_rule_reduces_to_rac, check_rho1_is_arithmetic_average, train_theta)
+from optim import PlainStep
 from pdrac import (PDRACConfig, PeriodicPrimalDualRule, WindowedMeanRule, closed_form_update, dual_mu,
                    exponential_weights)
-from optim import PlainStep
-from rac import RACConfig, RegularGradientStep
+from rac import RACConfig
 
 
 def test_exponential_weights_and_mu_hand_computed():
@@ -43,12 +41,6 @@ def test_episode_end_re_anchors_mid_period():
     assert theta[0] == pytest.approx(0.1 + 0.1 * (2 / 1.5) * 3.0)   # 0.5, not the step-wise 0.4
 
 
-def test_rac_rule_is_eq5():
-    theta = np.array([1.0, -1.0])
-    RegularGradientStep(PlainStep(2)).step(theta, np.array([2.0, 4.0]), beta=0.5)
-    np.testing.assert_allclose(theta, [2.0, 1.0])
-
-
 @pytest.mark.parametrize("kwargs, message", [
     ({"rho": 0.0}, "rho must lie in (0, 1]"), ({"rho": 1.5}, "rho must lie in (0, 1]"),
     ({"rho": -0.1}, "rho must lie in (0, 1]"), ({"K": 0}, "K must be an integer >= 1"),
@@ -65,33 +57,6 @@ def test_bad_hyper_parameters_are_rejected_with_the_valid_range(kwargs, message)
 def test_table1_defaults():
     assert (RACConfig().alpha, RACConfig().beta, RACConfig().gamma, RACConfig().sigma) == (3e-4, 3e-5, 0.99, 1.0)
     assert (PDRACConfig().rho, PDRACConfig().K) == (0.95, 5)
-
-
-@pytest.mark.parametrize("check", [check_eq17_is_eq11_maximiser, check_rho1_is_arithmetic_average,
-                                   check_eq15_as_printed, check_periodic_rule_accumulator,
-                                   check_periodic_rule_reduces_to_rac])
-def test_derivation_check(check):
-    result = check()
-    assert result.passed, result.line()
-
-
-def test_eq9_lines_as_printed_disagree_with_eq8():
-    for result in check_eq9_lines():
-        assert result.passed, result.line()
-
-
-def test_pdrac_with_rho1_or_K1_is_rac_on_real_trajectories():
-    equal, differs = check_pdrac_is_rac_on_trajectories(steps=4_000)
-    assert equal.passed, equal.line()
-    assert differs.passed, differs.line()
-
-
-def test_same_seed_same_parameters_different_seed_different():
-    a = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=3)
-    b = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=3)
-    c = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=4)
-    np.testing.assert_array_equal(a, b)
-    assert not np.array_equal(a, c)
 
 
 @pytest.mark.parametrize("off_by_one, expected", [

@@ -35,6 +35,7 @@ def _wait_for(path, process, timeout=120.0):
         time.sleep(0.05)
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_bit_identically(tmp_path):
     args = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seed", "0", "--steps", "40000",
             "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "3", "--workers", "1",
@@ -60,6 +61,7 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
     assert _policies_equal(folder, uninterrupted)
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_completed_runs_and_exits_130(tmp_path):
     args = ["--problem", "inverted_pendulum", "--algo", "rac", "--seeds", "0-1", "--steps", "60000",
             "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "3", "--workers", "1",
@@ -115,6 +117,7 @@ def test_the_cli_exits_non_zero_and_names_the_failed_runs(tmp_path, capsys):
     assert "1 failed" in err and "rac-paper/seed0" in err and "error.txt" in err
 
 
+@pytest.mark.slow
 def test_ray_backend_writes_the_same_files_as_the_local_one(tmp_path):
     pytest.importorskip("ray")
     args = ["--problem", "inverted_pendulum,mountain_car", "--algo", "pdrac", "--seed", "0", "--steps", "1500",

@@ -1,43 +1,16 @@
-"""Sec. VI generators (results, Table II, Fig. 3) on synthetic data sets whose statistics are known."""
+"""src/table2.py (Sec. VI): Table II's statistics (Welch, Mann-Whitney, Holm, t and IQM intervals, TOST, the
+minimum detectable difference) on synthetic data sets whose statistics are known, the claim verdicts, and
+the script's files and labels."""
 import json
 
 import numpy as np
 import pytest
 
-import fig3_curves
 import table2
-from names import PROBLEM_NAMES
-from results import group_runs, load_runs, load_runs_reporting
+from results import group_runs, load_runs
+from synthetic_runs import synthetic, write_run
 from table2 import (cell_stats, claim_verdicts, compare, comparisons, holm, minimum_detectable_difference,
                     tost)
-
-
-def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000, overrides=None):
-    """A minimal complete run folder with the given final performance and a 3-test curve."""
-    overrides = overrides or {}
-    tag = "".join(f"-{k}{v}" for k, v in sorted(overrides.items()))
-    folder = root / profile / problem / f"{algo}-{preset}{tag}" / f"seed{seed}"
-    folder.mkdir(parents=True)
-    meta = {"spec": {"problem": problem, "algo": algo, "preset": preset, "profile": profile, "seed": seed,
-                     "steps": steps, "eval_every": steps // 2, "eval_episodes": 1, "overrides": overrides},
-            "config": {"alpha": 3e-4}, "final_performance": final, "final_performance_best": final,
-            "problem": {"name": problem, "family": "bullet" if problem.startswith("inverted") else "gym"},
-            "versions": {"numpy": np.__version__}, "wall_time_s": 1.0, "train_time_s": 1.0, "cores": 2}
-    (folder / "run.json").write_text(json.dumps(meta))
-    rows = ["samples,eval_return_mean,best_return_mean,eval_returns"]
-    rows += [f"{s},{v},{max(v, final / 2)},{v}" for s, v in [(0, 0.0), (steps // 2, final / 2), (steps, final)]]
-    (folder / "curve.csv").write_text("\n".join(rows) + "\n")
-    return folder
-
-
-def synthetic(root, gaps, n=10, seed=0):
-    """PD-RAC ~ N(100 + gap, 5) and every competitor ~ N(100, 5) on every problem."""
-    rng = np.random.default_rng(seed)
-    for problem in PROBLEM_NAMES:
-        for algo in ("pdrac", "rac", "ars", "ppo_linear"):
-            for s in range(n):
-                shift = gaps.get(algo, 0.0)
-                write_run(root, problem, algo, s, float(100 + shift + rng.normal(0, 5)))
 
 
 def test_a_chosen_mean_gap_is_found_and_identical_groups_are_not():
@@ -142,67 +115,6 @@ def test_table2_refuses_to_call_short_runs_the_paper_protocol(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_empty_data_is_a_clear_message_not_a_traceback(tmp_path, capsys):
-    assert table2.main(["--data", str(tmp_path), "--out-dir", str(tmp_path / "out")]) == 1
-    assert fig3_curves.main(["--data", str(tmp_path), "--out-dir", str(tmp_path / "out")]) == 1
-    assert "no complete runs under" in capsys.readouterr().err
-
-
-def test_a_corrupt_run_is_named_and_skipped(tmp_path, capsys):
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
-    broken = tmp_path / "data" / "synthetic" / "lunar_lander" / "rac-paper" / "seed1"
-    (broken / "run.json").write_text("{ truncated")
-    bad_curve = tmp_path / "data" / "synthetic" / "mountain_car" / "ars-paper" / "seed0"
-    (bad_curve / "curve.csv").write_text("samples\n0\n")
-    runs, problems = load_runs(tmp_path / "data")
-    assert {p for p, _ in problems} == {broken, bad_curve} and len(runs) == 46
-    assert table2.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
-    err = capsys.readouterr().err
-    assert f"skipped {broken}" in err and f"skipped {bad_curve}" in err
-
-
-def test_fig3_writes_png_and_pdf(tmp_path):
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
-    assert fig3_curves.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
-    assert (tmp_path / "out" / "fig3.png").stat().st_size > 20_000
-    assert (tmp_path / "out" / "fig3.pdf").exists()
-
-
-def test_table1_marks_what_differs_from_the_paper(tmp_path):
-    import table1
-    folder = write_run(tmp_path / "data", "lunar_lander", "pdrac", 0, 10.0)
-    meta = json.loads((folder / "run.json").read_text())
-    meta["config"] = {"alpha": 4e-4, "beta": 3e-5, "gamma": 0.99, "rho": 0.95, "K": 3, "sigma": 1.05,
-                      "optimizer": "adam", "lr_schedule": "linear"}
-    meta["spec"]["preset"] = "authors"
-    (folder / "run.json").write_text(json.dumps(meta))
-    assert table1.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "t1.md")]) == 0
-    row = next(line for line in (tmp_path / "t1.md").read_text().splitlines() if "| authors | gym |" in line)
-    assert "**0.0004**" in row and "| 3e-05 |" in row and "**3**" in row and "optimizer=adam" in row
-
-
-def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
-    import report
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=3)
-    assert report.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "REPORT.md")]) == 0
-    text = (tmp_path / "REPORT.md").read_text()
-    assert text.count("| Table II: ") == 25                 # 24 cells and the PPO-Linear artifact
-    assert "not yet run at the paper's scale" in text and "| reproduced |" not in text.split("Table II: ARS")[1]
-    assert "Sec. VI-A: PD-RAC performed clearly better than RAC" in text
-    assert report.main(["--data", str(tmp_path / "empty"), "--out", str(tmp_path / "R2.md")]) == 0
-    assert "No training data yet" in (tmp_path / "R2.md").read_text()
-
-
-def test_a_run_found_twice_counts_once(tmp_path):
-    for copy in ("committed", "local"):
-        folder = write_run(tmp_path / copy, "inverted_pendulum", "rac", 0, 5.0)
-        meta = json.loads((folder / "run.json").read_text())
-        meta["config_hash"] = "same-run"
-        (folder / "run.json").write_text(json.dumps(meta))
-    runs, problems = load_runs(tmp_path)
-    assert len(runs) == 1 and not problems
-
-
 def test_paper_layout_cells_and_largest_groups(tmp_path):
     data = tmp_path / "data"
     for seed, final in enumerate((10.0, 20.0)):
@@ -232,34 +144,3 @@ def test_table2_shows_the_retested_best_policy_and_says_when_tests_are_fewer_tha
     assert "| 85.00 ± 7.07 |" in markdown                        # mean ± std (ddof 1) of 80 and 90
     assert "only 15 test episodes in all" in markdown and "0 samples included" in markdown
     assert "Best, re-tested" in markdown
-
-
-def test_runs_with_overrides_or_of_a_control_profile_stay_out_of_table_cells(tmp_path):
-    """The matched-settings arm (RAC with PD-RAC's step sizes) shares algo and preset with RAC: without the
-    filter it would be averaged into RAC's Table II cell. Control-profile runs are read by their script."""
-    write_run(tmp_path, "inverted_pendulum", "rac", 0, 10.0, preset="authors")
-    write_run(tmp_path, "inverted_pendulum", "rac", 0, 900.0, preset="authors", overrides={"alpha": 3e-4})
-    write_run(tmp_path, "inverted_pendulum", "rac", 1, 500.0, preset="authors", profile="control")
-    assert len(load_runs(tmp_path)[0]) == 3
-    groups = group_runs(load_runs_reporting(tmp_path))
-    assert [[r.final_performance for r in g] for g in groups.values()] == [[10.0]]
-    assert load_runs_reporting(tmp_path, "control") == []
-
-
-def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
-    """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
-    verdict lines of the matched-settings control and the rho x K sweep, read from their generated tables."""
-    import report
-
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=4)
-    tables = tmp_path / "paper" / "tables"
-    tables.mkdir(parents=True)
-    (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
-                                               "## Final performance per arm\n\n- not a verdict\n")
-    monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
-    text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data")))
-    assert "| paper preset, synthetic (20,000 samples, up to 4 seeds) |" in text
-    assert "| Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems | supported:" in text
-    assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
-           "**no**: of 6 ..." in text and "not a verdict" not in text
-    assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text

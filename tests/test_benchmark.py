@@ -1,25 +1,9 @@
-"""The experiment scripts outside the main job still run end to end (tiny budgets; the real runs take minutes)."""
+"""src/benchmark.py (side stage): throughput against raw env stepping and stable-baselines3 (a tiny run), and
+the projected cost of the paper's 5M-sample protocol, hand computed."""
 import pytest
 
-import authors_switches
-import peer_check_sb3
 
-
-def test_authors_switches_writes_its_table(tmp_path):
-    out = tmp_path / "switches.md"
-    assert authors_switches.main(["--steps", "10000", "--seeds", "0", "--algos", "ars", "--workers", "1",
-                                  "--out", str(out)]) == 0
-    text = out.read_text()
-    assert "| ars | authors preset |" in text and "| ars | paper preset |" in text
-    assert text.count("| ars |") == 2 + len(authors_switches.SWITCHES["ars"])
-
-
-def test_peer_check_runs_both_implementations(tmp_path):
-    out = tmp_path / "peer.md"
-    assert peer_check_sb3.main(["--steps", "2048", "--eval-every", "1024", "--seeds", "0", "--out", str(out)]) == 0
-    assert "| 0 |" in out.read_text() and "speed ratio" in out.read_text()
-
-
+@pytest.mark.slow
 def test_benchmark_reports_ratios(tmp_path):
     import benchmark
     out = tmp_path / "bench.md"
@@ -46,20 +30,3 @@ def test_benchmark_projection_hand_computed(monkeypatch):
     assert cost["floor"] == pytest.approx(120 * 500 / 3600)
     assert cost["training"] == pytest.approx(120 * 1000 / 3600)
     assert cost["tests"] == pytest.approx(120 * 125 / 3600)
-
-
-def test_every_mutant_still_finds_its_line():
-    """The curated mutants of src/mutants.py name lines that exist exactly once (they follow the code)."""
-    import mutants
-    from conftest import REPO_ROOT
-
-    for mutant in mutants.MUTANTS:
-        assert (REPO_ROOT / mutant.path).read_text().count(mutant.original) == 1, mutant.name
-        assert all((REPO_ROOT / t.split("::")[0]).exists() for t in mutant.tests), mutant.name
-
-
-def test_the_mutation_check_kills_a_mutant_end_to_end(capsys):
-    import mutants
-
-    assert mutants.main(["--only", "adam-eps-ignored"]) == 0
-    assert "1 of 1 mutants killed" in capsys.readouterr().out

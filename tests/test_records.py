@@ -1,0 +1,102 @@
+"""src/records.py (Sec. V-C): what a run folder holds (curve.csv, run.json, policy.npz), its layout and
+curve format, and when an existing folder is skipped, rerun or refused (foreign config, corrupt run.json,
+unwritable output)."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from conftest import REPO_ROOT
+from experiment import RunSpec
+from records import CURVE_COLUMNS, format_curve, run_folder
+from training_runs import SMALL, _folder, _train, main
+
+
+@pytest.mark.parametrize("algo", ["pdrac", "rac"])
+def test_run_folder_contents(tmp_path, algo):
+    assert _train(tmp_path, "--algo", algo) == 0
+    folder = _folder(tmp_path, algo)
+    rows = list(csv.DictReader(open(folder / "curve.csv")))
+    assert list(rows[0]) == list(CURVE_COLUMNS)
+    assert [int(r["samples"]) for r in rows] == [0, 600, 1200]          # a test at 0 and every 600 samples
+    assert all(len(r["eval_returns"].split(";")) == 2 and len(r["eval_lengths"].split(";")) == 2 for r in rows)
+    meta = json.loads((folder / "run.json").read_text())
+    assert meta["spec"]["algo"] == algo and meta["spec"]["seed"] == 0 and meta["spec"]["steps"] == 1200
+    assert meta["env_id"] == "InvertedPendulumBulletEnv-v0"
+    assert meta["config"]["alpha"] == 3e-4 and meta["config"]["beta"] == 3e-5
+    if algo == "pdrac":
+        assert meta["config"]["rho"] == 0.95 and meta["config"]["K"] == 5
+    returns = [float(x) for r in rows for x in r["eval_returns"].split(";")]
+    assert meta["final_performance"] == pytest.approx(np.mean(returns[-100:]))
+    for key in ("versions", "git_commit", "wall_time_s", "samples_per_second", "host", "cores", "config_hash"):
+        assert key in meta
+    assert meta["versions"]["gymnasium"] == "1.4.0"
+    policy = np.load(folder / "policy.npz")
+    assert policy["W"].shape == (1, 5) and policy["b"].shape == (1,)
+    assert not any(p.name.startswith(".") for p in folder.iterdir())    # no temporary files left
+
+
+def test_complete_run_is_skipped_and_a_different_config_is_refused(tmp_path, capsys):
+    assert _train(tmp_path) == 0
+    folder = _folder(tmp_path)
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert _train(tmp_path) == 0
+    assert "1 were already" in capsys.readouterr().out
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+    # Same folder, another evaluation schedule (part of the config, not of the folder name): refused.
+    assert main("inverted_pendulum", ["--out", str(tmp_path), "--algo", "pdrac", "--seed", "0", "--steps", "1200",
+                                      "--eval-every", "400", "--eval-episodes", "2", "--quiet"]) == 1
+    assert "different config" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_foreign_config_hash_is_refused(tmp_path, capsys):
+    assert _train(tmp_path) == 0
+    folder = _folder(tmp_path)
+    meta = json.loads((folder / "run.json").read_text())
+    meta["config_hash"] = "0123456789abcdef"
+    (folder / "run.json").write_text(json.dumps(meta))
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert _train(tmp_path) == 1
+    assert "different config" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
+def test_corrupt_run_json_is_named_and_kept(tmp_path, capsys):
+    assert _train(tmp_path) == 0
+    meta_path = _folder(tmp_path) / "run.json"
+    meta_path.write_text("{ not json")
+    assert _train(tmp_path) == 1
+    err = capsys.readouterr().err
+    assert str(meta_path) in err and "corrupt" in err
+    assert meta_path.read_text() == "{ not json"
+
+
+def test_incomplete_folder_is_rerun(tmp_path):
+    folder = _folder(tmp_path)
+    folder.mkdir(parents=True)
+    (folder / "curve.csv").write_text("half a file")
+    assert _train(tmp_path) == 0
+    assert (folder / "run.json").exists()
+    assert (folder / "curve.csv").read_text().startswith("samples,")
+
+
+def test_unwritable_output_folder_fails_before_training(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    assert main("inverted_pendulum", ["--out", str(blocker / "runs"), "--seed", "0", *SMALL]) == 1
+    assert "cannot write to output folder" in capsys.readouterr().err
+    assert blocker.read_text() == "not a folder"
+
+
+def test_curve_format_is_stable():
+    row = {c: 0 for c in CURVE_COLUMNS}
+    row.update(samples=10, eval_return_mean=0.1, eval_returns=[0.1, 1e-17], eval_lengths=[3, 1000])
+    assert format_curve([row]).splitlines()[1] == "10,0,0,0.1,0,0,0,0,0,0,0.1;1e-17,3;1000"
+
+
+def test_run_folder_layout():
+    spec = RunSpec(problem="mountain_car", algo="rac", seed=4, profile="quick", overrides={"beta": 1e-4})
+    folder = run_folder(REPO_ROOT, spec).relative_to(REPO_ROOT).as_posix()
+    assert folder == "quick/mountain_car/rac-paper-beta0.0001/seed4"

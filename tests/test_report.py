@@ -1,0 +1,35 @@
+"""src/report.py (Sec. VI): paper/REPORT.md has one row per claim labelled with its scale, and opens with the
+verdicts per budget and the controls' verdict lines."""
+from results import load_runs_reporting
+from synthetic_runs import synthetic
+
+
+def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
+    import report
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=3)
+    assert report.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "REPORT.md")]) == 0
+    text = (tmp_path / "REPORT.md").read_text()
+    assert text.count("| Table II: ") == 25                 # 24 cells and the PPO-Linear artifact
+    assert "not yet run at the paper's scale" in text and "| reproduced |" not in text.split("Table II: ARS")[1]
+    assert "Sec. VI-A: PD-RAC performed clearly better than RAC" in text
+    assert report.main(["--data", str(tmp_path / "empty"), "--out", str(tmp_path / "R2.md")]) == 0
+    assert "No training data yet" in (tmp_path / "R2.md").read_text()
+
+
+def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
+    """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
+    verdict lines of the matched-settings control and the rho x K sweep, read from their generated tables."""
+    import report
+
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=4)
+    tables = tmp_path / "paper" / "tables"
+    tables.mkdir(parents=True)
+    (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
+                                               "## Final performance per arm\n\n- not a verdict\n")
+    monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
+    text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data")))
+    assert "| paper preset, synthetic (20,000 samples, up to 4 seeds) |" in text
+    assert "| Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems | supported:" in text
+    assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
+           "**no**: of 6 ..." in text and "not a verdict" not in text
+    assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text
