@@ -6,14 +6,18 @@ A control experiment is a set of cells, each a list of RunSpecs (one per seed) o
 """
 from __future__ import annotations
 
+import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
-from experiment import RunSpec
+from experiment import DEFAULT_OUT, RunSpec
+from names import REPO_ROOT
 from records import run_folder
 from results import Run, read_run
+from sweep import parse_seeds, print_plan, resumable_line, run_sweep
 
 SPEC_FIELDS = ("problem", "algo", "preset", "seed", "steps", "overrides")
 """The fields of a run.json spec that must equal the control's spec for the run to count."""
@@ -73,3 +77,51 @@ def control_spec(problem: str, algo: str, preset: str, seed: int, overrides: dic
     return RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=profile.steps,
                    eval_every=profile.eval_every, eval_episodes=profile.eval_episodes,
                    best_retest_episodes=profile.best_retest_episodes, profile=profile.name, overrides=overrides)
+
+
+def add_arguments(parser: argparse.ArgumentParser, default_seeds: str, outputs: str) -> None:
+    """The command-line flags every control experiment has."""
+    parser.add_argument("--seeds", default=default_seeds, help="seeds of every cell, e.g. 0-4 or 0,3,7")
+    parser.add_argument("--no-train", action="store_true", help="only read the runs already in --data")
+    parser.add_argument("--workers", type=int, default=2, help="parallel runs when training")
+    parser.add_argument("--max-hours", type=float, help="time box for training (see sweep.py --max-hours)")
+    parser.add_argument("--data", type=Path, default=DEFAULT_OUT, help="root of the run folders")
+    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper", help=f"{outputs} go here")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def checked_seeds(args: argparse.Namespace) -> list[int]:
+    """The seeds of ``--seeds``; ValueError naming the flag on bad --seeds, --workers or --max-hours."""
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.max_hours is not None and not args.max_hours > 0:
+        raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
+    return parse_seeds(args.seeds)
+
+
+def train_missing(cells: dict, args: argparse.Namespace, label: str, script: str) -> bool:
+    """Run every cell's runs not yet complete in --data, seed-major (a time box leaves whole seeds);
+    False (failures named on stderr) if any run failed."""
+    specs = sorted((spec for group in cells.values() for spec in group), key=lambda s: s.seed)
+    print_plan(f"{label}, seeds {args.seeds}", specs, args.data, args.workers, False)
+    outcomes = run_sweep(specs, args.data, args.workers, command=[script, *sys.argv[1:]],
+                         show_progress=not args.quiet, max_hours=args.max_hours)
+    if resumable_line(outcomes):
+        print(resumable_line(outcomes))
+    failed = [o for o in outcomes if o.status == "failed"]
+    for o in failed:
+        print(f"  failed {run_folder(args.data, o.spec)}: {o.message}", file=sys.stderr)
+    return not failed
+
+
+def load_or_explain(cells: dict, data: Path, what: str, how: str) -> dict | None:
+    """load_cells, or None with the reason on stderr (a foreign folder, or no runs at all yet)."""
+    try:
+        loaded = load_cells(cells, data)
+    except (OSError, ValueError, KeyError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return None
+    if not any(loaded.values()):
+        print(f"error: no runs of {what} under {data}; train them with {how}", file=sys.stderr)
+        return None
+    return loaded

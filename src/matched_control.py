@@ -28,20 +28,18 @@ import argparse
 import math
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from controls import control_spec as budget_spec
-from controls import finals, load_cells, mean_ci, paired_difference, save_figure
-from experiment import DEFAULT_OUT, RunSpec, resolve_config
-from records import run_folder
+from controls import (add_arguments, checked_seeds, finals, load_or_explain, mean_ci, paired_difference, save_figure,
+                      train_missing)
+from experiment import RunSpec, resolve_config
 from fig3_curves import mean_and_ci
-from names import PROBLEM_NAMES, REPO_ROOT
+from names import PROBLEM_NAMES
 from presets import preset_values
 from profiles import PROFILES
 from results import publish
-from sweep import parse_seeds, print_plan, resumable_line, run_sweep
 from table2 import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
 
 PRESET = "authors"
@@ -246,51 +244,25 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--profile", default="control", choices=["control", "claims"],
                         help="budget: control (170k samples) or claims (the campaign's 5M runs; --no-train)")
-    parser.add_argument("--seeds", default="0-9", help="seeds, e.g. 0-9 or 0,3,7")
-    parser.add_argument("--no-train", action="store_true", help="only read the runs already in --data")
-    parser.add_argument("--workers", type=int, default=2, help="parallel runs when training")
-    parser.add_argument("--max-hours", type=float, help="time box for training (see sweep.py --max-hours)")
-    parser.add_argument("--data", type=Path, default=DEFAULT_OUT, help="root of the run folders")
-    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper",
-                        help="tables/matched_control.md and figures/matched_control.png/.pdf go here")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_arguments(parser, "0-9", "tables/matched_control.md and figures/matched_control.png/.pdf")
     args = parser.parse_args(argv)
     try:
-        seeds = parse_seeds(args.seeds)
-        if args.workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {args.workers}")
-        if args.max_hours is not None and not args.max_hours > 0:
-            raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
+        seeds = checked_seeds(args)
         if args.profile == "claims" and not args.no_train:
             raise ValueError("the claims profile's runs are trained by src/campaign.py: use --no-train")
     except ValueError as err:
         parser.error(str(err))
     cells = control_specs(seeds, args.profile)
+    if not args.no_train and not train_missing(cells, args, "matched-settings control", "matched_control.py"):
+        return 1
+    loaded = load_or_explain(cells, args.data, "the matched-settings control",
+                             "python src/matched_control.py (or ./run_all.sh control)")
+    if loaded is None:
+        return 1
     command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
-    if not args.no_train:
-        specs = sorted((spec for group in cells.values() for spec in group), key=lambda s: s.seed)  # seed-major
-        print_plan(f"matched-settings control, seeds {args.seeds}", specs, args.data, args.workers, False)
-        outcomes = run_sweep(specs, args.data, args.workers, command=["matched_control.py", *sys.argv[1:]],
-                             show_progress=not args.quiet, max_hours=args.max_hours)
-        if resumable_line(outcomes):
-            print(resumable_line(outcomes))
-        failed = [o for o in outcomes if o.status == "failed"]
-        for o in failed:
-            print(f"  failed {run_folder(args.data, o.spec)}: {o.message}", file=sys.stderr)
-        if failed:
-            return 1
-    try:
-        loaded = load_cells(cells, args.data)
-    except (OSError, ValueError, KeyError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 1
-    if not any(loaded.values()):
-        print(f"error: no runs of the matched-settings control under {args.data / args.profile}; train them with "
-              "python src/matched_control.py (or ./run_all.sh control)", file=sys.stderr)
-        return 1
-    rows = comparisons(loaded)
     suffix = "" if args.profile == "control" else f"_{args.profile}"
-    publish(build(loaded, rows, args.profile, seeds, command), args.out_dir / "tables" / f"matched_control{suffix}.md")
+    publish(build(loaded, comparisons(loaded), args.profile, seeds, command),
+            args.out_dir / "tables" / f"matched_control{suffix}.md")
     import matplotlib
     matplotlib.use("Agg")
     save_figure(make_figure(loaded, args.profile), args.out_dir / "figures", f"matched_control{suffix}")

@@ -19,18 +19,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
-from controls import control_spec, finals, load_cells, mean_ci, paired_difference, save_figure
-from experiment import DEFAULT_OUT, RunSpec, resolve_config
-from records import run_folder
-from names import PROBLEM_NAMES, REPO_ROOT
+from controls import (add_arguments, checked_seeds, control_spec, finals, load_or_explain, mean_ci,
+                      paired_difference, save_figure, train_missing)
+from experiment import RunSpec, resolve_config
+from names import PROBLEM_NAMES
 from profiles import PROFILES
 from results import publish
-from sweep import parse_seeds, print_plan, resumable_line, run_sweep
 from table2 import ALPHA, holm
 
 PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup")
@@ -192,45 +190,19 @@ def heat_map(loaded: dict):
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--seeds", default=DEFAULT_SEEDS, help="seeds of every cell, e.g. 0-4 or 0,3,7")
-    parser.add_argument("--no-train", action="store_true", help="only read the runs already in --data")
-    parser.add_argument("--workers", type=int, default=2, help="parallel runs when training")
-    parser.add_argument("--max-hours", type=float, help="time box for training (see sweep.py --max-hours)")
-    parser.add_argument("--data", type=Path, default=DEFAULT_OUT, help="root of the run folders")
-    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper",
-                        help="tables/rho_k.md and figures/rho_k.png/.pdf go here")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_arguments(parser, DEFAULT_SEEDS, "tables/rho_k.md and figures/rho_k.png/.pdf")
     args = parser.parse_args(argv)
     try:
-        seeds = parse_seeds(args.seeds)
-        if args.workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {args.workers}")
-        if args.max_hours is not None and not args.max_hours > 0:
-            raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
+        seeds = checked_seeds(args)
     except ValueError as err:
         parser.error(str(err))
     cells = grid_specs(seeds)
-    if not args.no_train:
-        specs = sorted((spec for group in cells.values() for spec in group), key=lambda s: s.seed)  # seed-major
-        print_plan(f"rho x K sweep, seeds {args.seeds}", specs, args.data, args.workers, False)
-        outcomes = run_sweep(specs, args.data, args.workers, command=["rho_k_sweep.py", *sys.argv[1:]],
-                             show_progress=not args.quiet, max_hours=args.max_hours)
-        if resumable_line(outcomes):
-            print(resumable_line(outcomes))
-        failed = [o for o in outcomes if o.status == "failed"]
-        for o in failed:
-            print(f"  failed {run_folder(args.data, o.spec)}: {o.message}", file=sys.stderr)
-        if failed:
-            return 1
-    try:
-        loaded = with_identical_cells(load_cells(cells, args.data))
-    except (OSError, ValueError, KeyError) as err:
-        print(f"error: {err}", file=sys.stderr)
+    if not args.no_train and not train_missing(cells, args, "rho x K sweep", "rho_k_sweep.py"):
         return 1
-    if not any(loaded.values()):
-        print(f"error: no runs of the rho x K sweep under {args.data / PROFILE.name}; train them with "
-              "python src/rho_k_sweep.py (or ./run_all.sh rho_k)", file=sys.stderr)
+    loaded = load_or_explain(cells, args.data, "the rho x K sweep", "python src/rho_k_sweep.py (or ./run_all.sh rho_k)")
+    if loaded is None:
         return 1
+    loaded = with_identical_cells(loaded)
     publish(table(loaded, seeds), args.out_dir / "tables" / "rho_k.md")
     import matplotlib
     matplotlib.use("Agg")
