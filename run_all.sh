@@ -34,8 +34,9 @@ Stages:
                (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
   train        Sec. V-C: the profile's sweep (src/sweep.py): all six problems x the four
                algorithms x the profile's presets and seeds; complete runs are skipped
-  tables       Sec. V-B/VI: Table I, Table II with statistics and claim verdicts, and the
-               evaluation-protocol finding, from data/ (src/table1.py, table2.py, eval_protocol.py)
+  tables       Sec. V-B/VI: Table I, Table II with statistics and claim verdicts, the
+               evaluation-protocol finding and the two controls' tables and figures, from data/
+               (src/table1.py, table2.py, eval_protocol.py, matched_control.py, rho_k_sweep.py)
   figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
   report       paper/REPORT.md from data/ and paper/tables/ (src/report.py)
   test         the test suite (pytest tests/)
@@ -137,7 +138,8 @@ run_stage() {
     notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)       "$PY" src/sweep.py --profile "$PROFILE" ;;
     tables)      "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py \
-                   && "$PY" src/matched_control.py --no-train --quiet >/dev/null ;;
+                   && "$PY" src/matched_control.py --no-train --quiet >/dev/null \
+                   && "$PY" src/rho_k_sweep.py --no-train --quiet >/dev/null ;;
     figures)     "$PY" src/fig3_curves.py ;;
     report)      "$PY" src/report.py ;;
     benchmark)   "$PY" src/benchmark.py ;;
