@@ -156,7 +156,7 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tu
         ("z(s') = clip((s' - m) / sd)", lambda: obs_norm(state, out=z_pair[1])),
         ("critic V(s), V(s') and dV(s)/dv, Fig. 2", lambda: critic.values_and_grad(z_pair)),
         ("  of which dV/dW2 = h1 d2^T (64 x 64)",
-         lambda: np.multiply(critic._h1_0_col, critic._gb2_row, out=critic._gW2)),
+         lambda: critic._h1[0][:, None] * critic._gb2[None, :]),
         ("critic step, Eq. 4 (delta dV, alpha x, +=)",
          lambda: (np.multiply(critic.grad, 0.1, out=critic_step), critic_opt.step(critic.params, critic_step, 3e-4))),
         ("g = delta Phi(s, a)", lambda: np.multiply(policy.compatible_features(z_pair[0], a, mu), 0.1, out=g)),

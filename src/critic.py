@@ -35,14 +35,13 @@ class MLPCritic:
         self.W2[...] = normc(rng, h2, h1, 1.0).T
         self.w3[...] = normc(rng, 1, h2, output_init_std)[0]
 
-    _VIEWS = ("W1", "b1", "W2", "b2", "w3", "b3", "_gW1", "_gb1", "_gW2", "_gb2", "_gw3", "_gb3",
-              "_h1", "_h2", "_v", "_t1", "_u1", "_t2", "_h1_0", "_h1_0_col", "_h2_0", "_gb1_row", "_gb2_row")
+    _VIEWS = ("W1", "b1", "W2", "b2", "w3", "b3", "_gW1", "_gb1", "_gW2", "_gb2", "_gw3", "_gb3", "_h1", "_h2")
 
     def _bind_views(self) -> None:
         """The layer matrices (and their gradients) are views into the flat params (and grad).
 
-        Also allocates the work buffers of ``values_and_grad``, so that the per-step call allocates
-        nothing; they are scratch, not state (checkpoints.py skips every name in ``_VIEWS``).
+        Also allocates the activation buffers the compiled learner writes into (compiled.py); they are
+        scratch, not state (checkpoints.py skips every name in ``_VIEWS``).
         """
         sizes = [int(np.prod(s)) for s in self._shapes]
         offsets = np.cumsum([0] + sizes)
@@ -50,46 +49,30 @@ class MLPCritic:
             self.params[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, self._shapes))
         (self._gW1, self._gb1, self._gW2, self._gb2, self._gw3, self._gb3) = (
             self.grad[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, self._shapes))
-        h1, h2 = self._shapes[1][0], self._shapes[3][0]
-        self._h1, self._h2, self._v = np.empty((2, h1)), np.empty((2, h2)), np.empty(2)
-        self._t1, self._u1, self._t2 = np.empty(h1), np.empty(h1), np.empty(h2)
-        self._h1_0, self._h1_0_col, self._h2_0 = self._h1[0], self._h1[0][:, None], self._h2[0]
-        self._gb1_row, self._gb2_row = self._gb1[None, :], self._gb2[None, :]
+        self._h1, self._h2 = np.empty((2, self._shapes[1][0])), np.empty((2, self._shapes[3][0]))
 
     def values(self, z: np.ndarray) -> np.ndarray:
         """V for a batch of normalised states: (n, obs_dim) -> (n,)."""
         return self.forward(z)[0]
 
     def values_and_grad(self, z_pair: np.ndarray) -> tuple[float, float]:
-        """V(s), V(s') for z_pair = [z(s), z(s')], shape (2, obs_dim) -> two floats.
+        """V(s), V(s') for z_pair = [z(s), z(s')], shape (2, obs_dim) -> two floats; ``self.grad`` <- dV(s)/d params.
 
-        One batched forward pass; as a side effect ``self.grad`` holds dV(s)/d params (row 0 only).
-        The per-step hot path of RAC and PD-RAC: every operation writes into a preallocated
-        buffer (the same floating-point operations, in the same order, as ``forward``/``backward``).
+        The per-step call of RAC and PD-RAC on the reference path: Fig. 2's forward pass for both rows, the
+        backward pass for row 0 (the compiled learner fuses the same steps, compiled.py).
         """
-        h1, h2, v, t1, u1, t2 = self._h1, self._h2, self._v, self._t1, self._u1, self._t2
-        np.matmul(z_pair, self.W1, out=h1)          # h1 = tanh(z W1 + b1)
-        h1 += self.b1
-        np.tanh(h1, out=h1)
-        np.matmul(h1, self.W2, out=h2)              # h2 = tanh(h1 W2 + b2)
-        h2 += self.b2
-        np.tanh(h2, out=h2)
-        np.matmul(h2, self.w3, out=v)               # V = h2 . w3 + b3
-        v += self.b3[0]
-        # Backward pass for V(s) = row 0.
-        self._gw3[...] = self._h2_0                 # dV/dw3 = h2
+        h1 = np.tanh(z_pair @ self.W1 + self.b1)                 # (2, 64)
+        h2 = np.tanh(h1 @ self.W2 + self.b2)                     # (2, 64)
+        v = h2 @ self.w3 + self.b3[0]                            # V = h2 . w3 + b3
+        d2 = self.w3 * (1.0 - h2[0] * h2[0])                     # dV/db2 = w3 (1 - h2^2)
+        d1 = (self.W2 @ d2) * (1.0 - h1[0] * h1[0])              # dV/db1 = (W2 d2) (1 - h1^2)
+        self._gW1[...] = z_pair[0][:, None] * d1[None, :]        # dV/dW1 = z d1^T
+        self._gb1[...] = d1
+        self._gW2[...] = h1[0][:, None] * d2[None, :]            # dV/dW2 = h1 d2^T
+        self._gb2[...] = d2
+        self._gw3[...] = h2[0]                                   # dV/dw3 = h2
         self._gb3[0] = 1.0
-        np.multiply(self._h2_0, self._h2_0, out=t2)  # d2 = w3 (1 - h2^2) = dV/db2
-        np.subtract(1.0, t2, out=t2)
-        np.multiply(self.w3, t2, out=self._gb2)
-        np.multiply(self._h1_0_col, self._gb2_row, out=self._gW2)   # dV/dW2 = h1 d2^T
-        np.matmul(self.W2, self._gb2, out=t1)       # d1 = (W2 d2) (1 - h1^2) = dV/db1
-        np.multiply(self._h1_0, self._h1_0, out=u1)
-        np.subtract(1.0, u1, out=u1)
-        np.multiply(t1, u1, out=self._gb1)
-        np.multiply(z_pair[0][:, None], self._gb1_row, out=self._gW1)  # dV/dW1 = z d1^T
-        v_s, v_next = v.tolist()
-        return v_s, v_next
+        return float(v[0]), float(v[1])
 
     def forward(self, z: np.ndarray) -> tuple[np.ndarray, tuple]:
         """V for a batch (n, obs_dim) -> (n,), and the activations ``backward`` needs."""

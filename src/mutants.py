@@ -56,7 +56,8 @@ MUTANTS = (
     Mutant("normaliser-mean", "src/policy.py", "self.mean = self.sum / self.count",
            "self.mean = self.sum / (self.count + 1)", POLICY),
     # Fig. 2 and Eq. 3 (critic.py)
-    Mutant("critic-tanh-derivative", "src/critic.py", "np.subtract(1.0, t2, out=t2)", "np.subtract(2.0, t2, out=t2)",
+    Mutant("critic-tanh-derivative", "src/critic.py", "d2 = self.w3 * (1.0 - h2[0] * h2[0])",
+           "d2 = self.w3 * (2.0 - h2[0] * h2[0])",
            CRITIC),
     Mutant("td-terminal-mask", "src/critic.py", "return reward + (0.0 if terminated else gamma * v_next) - v_s",
            "return reward + gamma * v_next - v_s", CRITIC),
