@@ -58,11 +58,17 @@ def mean_ci(values: np.ndarray) -> tuple[float, float, float]:
     return mean, mean - half, mean + half
 
 
+def paired_finals(a: list[Run], b: list[Run]) -> tuple[np.ndarray, np.ndarray]:
+    """The final performances of the seeds both cells have, in a's order: (a's, b's)."""
+    by_seed = {r.meta["spec"]["seed"]: r.final_performance for r in b}
+    pairs = [(r.final_performance, by_seed[r.meta["spec"]["seed"]]) for r in a if r.meta["spec"]["seed"] in by_seed]
+    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+
+
 def paired_difference(a: list[Run], b: list[Run]) -> tuple[int, float, float, float]:
     """(pairs, mean of a - b over the seeds both cells have, its 95% paired t-interval)."""
-    by_seed = {r.meta["spec"]["seed"]: r.final_performance for r in b}
-    diffs = [r.final_performance - by_seed[r.meta["spec"]["seed"]] for r in a if r.meta["spec"]["seed"] in by_seed]
-    return (len(diffs), *mean_ci(np.array(diffs)))
+    ours, theirs = paired_finals(a, b)
+    return (len(ours), *mean_ci(ours - theirs))
 
 
 def save_figure(fig, folder: Path, name: str) -> None:
@@ -72,7 +78,7 @@ def save_figure(fig, folder: Path, name: str) -> None:
         fig.savefig(folder / f"{name}.{ext}", dpi=110, metadata={"CreationDate": None} if ext == "pdf" else None)
 
 
-def control_spec(problem: str, algo: str, preset: str, seed: int, overrides: dict, profile) -> RunSpec:
+def budget_spec(problem: str, algo: str, preset: str, seed: int, overrides: dict, profile) -> RunSpec:
     """A RunSpec of ``profile``'s budget (a profiles.Profile)."""
     return RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=profile.steps,
                    eval_every=profile.eval_every, eval_episodes=profile.eval_episodes,

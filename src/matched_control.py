@@ -31,9 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controls import control_spec as budget_spec
-from controls import (add_arguments, checked_seeds, finals, load_or_explain, mean_ci, paired_difference, save_figure,
-                      train_missing)
+from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
+                      save_figure, train_missing)
 from experiment import RunSpec, resolve_config
 from fig3_curves import mean_and_ci
 from names import PROBLEM_NAMES

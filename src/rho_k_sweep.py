@@ -23,8 +23,8 @@ import sys
 import numpy as np
 from scipy import stats
 
-from controls import (add_arguments, checked_seeds, control_spec, finals, load_or_explain, mean_ci,
-                      paired_difference, save_figure, train_missing)
+from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
+                      paired_finals, save_figure, train_missing)
 from experiment import RunSpec, resolve_config
 from names import PROBLEM_NAMES
 from profiles import PROFILES
@@ -53,7 +53,7 @@ def grid_specs(seeds) -> dict[tuple[str, float, int], list[RunSpec]]:
             for K in KS:
                 if is_rac_to_the_bit(rho, K):
                     continue
-                specs = [control_spec(problem, "pdrac", PRESET, seed, {"rho": rho, "K": K}, PROFILE) for seed in seeds]
+                specs = [budget_spec(problem, "pdrac", PRESET, seed, {"rho": rho, "K": K}, PROFILE) for seed in seeds]
                 resolve_config(specs[0])
                 cells[(problem, rho, K)] = specs
     return cells
@@ -79,16 +79,13 @@ def paired_tests(loaded: dict) -> list[dict]:
                 cell, rac = loaded.get((problem, rho, K), []), loaded.get((problem, 1.0, K), [])
                 if rho == 1.0 or K == 1 or not cell or not rac:
                     continue
-                by_seed = {r.meta["spec"]["seed"]: r.final_performance for r in rac}
-                pairs = [(r.final_performance, by_seed[r.meta["spec"]["seed"]]) for r in cell
-                         if r.meta["spec"]["seed"] in by_seed]
-                if len(pairs) < 2:
+                a, b = paired_finals(cell, rac)
+                if len(a) < 2:
                     continue
-                a, b = np.array(pairs).T
                 diffs = a - b
                 p = 1.0 if np.ptp(diffs) == 0 and diffs[0] == 0 else float(stats.ttest_rel(a, b).pvalue)
                 rows.append({"problem": problem, "rho": rho, "K": K, "diff": float(np.mean(diffs)), "p": p,
-                             "n": len(pairs)})
+                             "n": len(a)})
     for row, adjusted in zip(rows, holm([r["p"] for r in rows])):
         row["p_holm"] = adjusted
     return rows
