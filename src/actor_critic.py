@@ -134,9 +134,13 @@ class LinearActorCriticAgent:
             return self._test_action
         return self.clip_action(self.policy.mean(self.obs_norm(obs)))
 
-    def check_finite(self) -> None:
-        """Stop a diverged run (checked once per episode): RunDiverged if a parameter is not finite."""
-        for what, values in (("policy parameters", self.policy.theta), ("critic parameters", self.critic.params)):
+    def check_finite(self, theta: np.ndarray | None = None, critic_params: np.ndarray | None = None) -> None:
+        """Stop a diverged run (checked once per episode): RunDiverged if a parameter is not finite.
+
+        ``theta`` and ``critic_params`` default to the agent's own (the compiled path passes its working copies)."""
+        theta = self.policy.theta if theta is None else theta
+        critic_params = self.critic.params if critic_params is None else critic_params
+        for what, values in (("policy parameters", theta), ("critic parameters", critic_params)):
             if not np.isfinite(values).all():
                 raise RunDiverged.at(self.samples, what, self.config)
 

@@ -201,17 +201,20 @@ def projected_paper_cost(rates: dict, eval_rates: dict, raw: dict, algos=ALGOS, 
     """Core-hours of one preset of the paper profile (the paper's protocol: 4 x 6 x 30 runs of 5M samples).
 
     ``floor``: 5M env steps per run at the raw env rate, nothing else (45 to 95 core-hours on this
-    project's machines); ``training``: at our measured training rates;
-    ``tests``: the tests' upper bound at our measured test-time rates.
+    project's machines); ``test_floor``: the tests' env steps (upper bound) at the raw env rate, which
+    the protocol needs on top; ``training``: at our measured training rates; ``tests``: the tests'
+    upper bound at our measured test-time rates.
     """
-    floor = training = tests = 0.0
+    floor = test_floor = training = tests = 0.0
     for problem in raw:
         n_test = test_steps_per_run(problem)
         for algo in algos:
             floor += seeds * 5_000_000 / raw[problem]
+            test_floor += seeds * n_test / raw[problem]
             training += seeds * 5_000_000 / rates[(problem, algo)]
             tests += seeds * n_test / eval_rates[(problem, algo)]
-    return {"floor": floor / 3600.0, "training": training / 3600.0, "tests": tests / 3600.0}
+    return {"floor": floor / 3600.0, "test_floor": test_floor / 3600.0, "training": training / 3600.0,
+            "tests": tests / 3600.0}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -352,8 +355,9 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
                       "720 runs of 5M samples and a 5-episode test every 10k), in core-hours (the authors preset at "
                       "the paper preset's rates where it was not measured):", "",
                   "| preset | env-stepping floor (5M raw steps per run) | training | tests (upper bound: full-length "
-                  f"episodes) | total | total / floor | target ({COST_TARGET}x floor) |",
-                  "|---|---|---|---|---|---|---|"]
+                  f"episodes) | total | total / floor | target ({COST_TARGET}x floor) | the tests' env steps at raw "
+                  "speed | total / (floor + tests' steps) |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         totals = []
         for preset in sorted({p for _, p in variants}, key=("paper", "authors").index):
             pick = {(problem, algo): (problem, algo, preset, "compiled")
@@ -365,7 +369,12 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
             totals.append(total)
             met = mark(total <= COST_TARGET * cost["floor"])
             lines.append(f"| {preset} | {cost['floor']:,.0f} | {cost['training']:,.0f} | {cost['tests']:,.0f} | "
-                         f"{total:,.0f} | {total / cost['floor']:.2f}x | {met} |")
+                         f"{total:,.0f} | {total / cost['floor']:.2f}x | {met} | {cost['test_floor']:,.0f} | "
+                         f"{total / (cost['floor'] + cost['test_floor']):.2f}x |")
+        lines += ["", "The target's floor counts the training samples only; the protocol's test episodes step the "
+                      "env too (up to 0.5x as many steps again, 0.8x on BipedalWalker, with full-length episodes), "
+                      "so no implementation can go below the last column's 1.0x, while the target's ratio cannot go "
+                      "below 1 + tests / floor."]
         both = sum(totals) if len(totals) == 2 else 2 * totals[0]
         lines += ["", f"Our `paper` profile runs both presets: about {both:,.0f} core-hours on this machine, "
                       f"{both / 32:,.1f} h on a 32-core machine like it."]

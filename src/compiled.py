@@ -18,6 +18,16 @@ What one call of ``stepwise_sample`` does, after env.step returned (s', r) for t
 What stays in Python: env.step, the training-reward layer (problems.py), the state normaliser's
 episode-end update and the step-size schedule (rac.py), and refilling the noise block.
 
+Arguments: every array of the step lives in one float64 arena (``ArenaLayout``), so a call passes two
+arrays and five scalars; during a ``train_stepwise`` call the arena holds working copies of the agent's
+arrays, copied in before and back after it (``StepwiseState``).
+
+Frozen numerics: the committed runs, and the campaign's 5M runs that accumulate over many sessions,
+must rerun byte-identically, so a change here may change speed but not one bit of the results;
+tests/compiled_fingerprints.py holds hashes of short runs made by the code that made those runs.
+What bounds the speed at these sizes (paper/tables/benchmark.md): the 256 libm tanh calls of the
+critic's two forward passes, and under Adam one square root and one division per parameter.
+
 Noise: the standard-normal draws come from the run's own numpy Generator in blocks of NOISE_BLOCK
 rows, so row t of the blocks is exactly what the reference draws at sample t; a block's unused rest
 is part of the agent (and so of a checkpoint). Floating point: no fastmath, so every sum runs in loop
@@ -58,6 +68,14 @@ RULE_RAC, RULE_PERIODIC, RULE_WINDOWED = 0, 1, 2
 # ... and of the float ones (one float64 array, ``floats``).
 (F_ALPHA, F_BETA, F_GAMMA, F_LOSS_SCALE, F_SIGMA, F_RHO, F_ADAM_EPS, F_OBS_CLIP, F_WEIGHT_SUM,
  N_FLOATS) = range(10)
+# The arrays of the compiled step, in their order in the arena (StepwiseState, ArenaLayout).
+SEGMENTS = ("floats", "a", "mu", "a_env", "phi", "work", "noise", "theta", "params", "grad", "h1", "h2",
+            "critic_m", "critic_v", "actor_m", "actor_v", "anchor", "acc", "window", "z_pair", "obs_mean",
+            "obs_std", "low", "high")
+(SEG_FLOATS, SEG_A, SEG_MU, SEG_A_ENV, SEG_PHI, SEG_WORK, SEG_NOISE, SEG_THETA, SEG_PARAMS, SEG_GRAD, SEG_H1,
+ SEG_H2, SEG_CRITIC_M, SEG_CRITIC_V, SEG_ACTOR_M, SEG_ACTOR_V, SEG_ANCHOR, SEG_ACC, SEG_WINDOW, SEG_Z_PAIR,
+ SEG_OBS_MEAN, SEG_OBS_STD, SEG_LOW, SEG_HIGH) = range(len(SEGMENTS))
+N_SEGMENTS = len(SEGMENTS)
 ADAM_BETA1, ADAM_BETA2 = 0.9, 0.999
 
 jit = numba.njit(cache=True, nogil=True, error_model="numpy")   # IEEE division: no Python checks
@@ -282,29 +300,57 @@ def _actor_rule_end_episode(theta, anchor, acc, window, m, v, ints, floats, work
 
 # ----------------------------------------------------------------------------- entry points
 @jit
-def stepwise_first_action(theta, z_pair, eps, low, high, a, mu, a_env, floats) -> bool:
-    """The episode's first action from z(s_0) = z_pair[0]; False if it is not finite."""
-    act_dim, obs_dim = a.shape[0], z_pair.shape[1]
-    return _sample_action(theta, act_dim, obs_dim, z_pair[0], floats[F_SIGMA], eps, low, high, a, mu, a_env)
+def _segment(arena, meta, k):
+    """Segment k of the arena (see ``ArenaLayout``): arena[start_k : start_{k+1}]."""
+    return arena[meta[N_INTS + k]:meta[N_INTS + k + 1]]
 
 
 @jit
-def stepwise_sample(next_obs, reward, terminated, done, eps, obs_mean, obs_std, z_pair,
-                    params, critic_grad, h1, h2, critic_m, critic_v,
-                    theta, a, mu, a_env, phi, anchor, acc, window, actor_m, actor_v, work,
-                    low, high, ints, floats) -> int:
-    """Learn from the transition (s, a, r, s') and, unless ``done``, draw the next action.
+def _rows(arena, meta, k, n_rows):
+    """Segment k as a C-ordered (n_rows, len / n_rows) matrix."""
+    flat = _segment(arena, meta, k)
+    return flat.reshape((n_rows, flat.shape[0] // n_rows if n_rows else 0))
+
+
+@jit
+def stepwise_first_action(noise_row, arena, meta) -> bool:
+    """The episode's first action from z(s_0) = z_pair[0] and noise row ``noise_row``; False if not finite."""
+    z_pair = _rows(arena, meta, SEG_Z_PAIR, 2)
+    a = _segment(arena, meta, SEG_A)
+    floats = _segment(arena, meta, SEG_FLOATS)
+    eps = _rows(arena, meta, SEG_NOISE, NOISE_BLOCK)[noise_row]
+    return _sample_action(_segment(arena, meta, SEG_THETA), a.shape[0], z_pair.shape[1], z_pair[0],
+                          floats[F_SIGMA], eps, _segment(arena, meta, SEG_LOW), _segment(arena, meta, SEG_HIGH),
+                          a, _segment(arena, meta, SEG_MU), _segment(arena, meta, SEG_A_ENV))
+
+
+@jit
+def stepwise_sample(next_obs, reward, terminated, done, noise_row, arena, meta) -> int:
+    """Learn from the transition (s, a, r, s') and, unless ``done``, draw the next action with noise row
+    ``noise_row``.
 
     ``terminated`` is already combined with the terminal-mask switch. Returns 0, or 1 if the next
-    action is not finite (the run has diverged). Arrays are updated in place (see the module docstring).
+    action is not finite (the run has diverged). Every array lives in ``arena``, laid out by ``meta``
+    (``ArenaLayout``), and is updated in place (see the module docstring).
     """
+    ints, floats = meta[:N_INTS], _segment(arena, meta, SEG_FLOATS)
+    z_pair = _rows(arena, meta, SEG_Z_PAIR, 2)
+    h1, h2 = _rows(arena, meta, SEG_H1, 2), _rows(arena, meta, SEG_H2, 2)
+    params, critic_grad = _segment(arena, meta, SEG_PARAMS), _segment(arena, meta, SEG_GRAD)
+    theta, a, mu = _segment(arena, meta, SEG_THETA), _segment(arena, meta, SEG_A), _segment(arena, meta, SEG_MU)
+    phi, work = _segment(arena, meta, SEG_PHI), _segment(arena, meta, SEG_WORK)
+    anchor, acc = _segment(arena, meta, SEG_ANCHOR), _segment(arena, meta, SEG_ACC)
+    window = _rows(arena, meta, SEG_WINDOW, meta[N_INTS + N_SEGMENTS + 1])
+    actor_m, actor_v = _segment(arena, meta, SEG_ACTOR_M), _segment(arena, meta, SEG_ACTOR_V)
     obs_dim, act_dim = z_pair.shape[1], a.shape[0]
     h1_dim, h2_dim = h1.shape[1], h2.shape[1]
-    _normalise(next_obs, obs_mean, obs_std, floats[F_OBS_CLIP], z_pair[1])
+    _normalise(next_obs, _segment(arena, meta, SEG_OBS_MEAN), _segment(arena, meta, SEG_OBS_STD),
+               floats[F_OBS_CLIP], z_pair[1])
     v_s, v_next = _critic_values_and_grad(params, obs_dim, h1_dim, h2_dim, z_pair, h1, h2, critic_grad)
     delta = reward + (0.0 if terminated else floats[F_GAMMA] * v_next) - v_s          # Eq. 3
     ints[I_CRITIC_ADAM_T] = _optimizer_step(ints[I_CRITIC_OPT], params, critic_grad,            # Eq. 4
-                                            floats[F_LOSS_SCALE] * delta, floats[F_ALPHA], critic_m, critic_v,
+                                            floats[F_LOSS_SCALE] * delta, floats[F_ALPHA],
+                                            _segment(arena, meta, SEG_CRITIC_M), _segment(arena, meta, SEG_CRITIC_V),
                                             ints[I_CRITIC_ADAM_T], floats[F_ADAM_EPS])
     variance = floats[F_SIGMA] * floats[F_SIGMA]
     for i in range(act_dim):                                                             # g = delta Phi
@@ -317,7 +363,10 @@ def stepwise_sample(next_obs, reward, terminated, done, eps, obs_mean, obs_std, 
         _actor_rule_end_episode(theta, anchor, acc, window, actor_m, actor_v, ints, floats, work)
         return 0
     z_pair[0, :] = z_pair[1, :]
-    finite = _sample_action(theta, act_dim, obs_dim, z_pair[0], floats[F_SIGMA], eps, low, high, a, mu, a_env)
+    eps = _rows(arena, meta, SEG_NOISE, NOISE_BLOCK)[noise_row]
+    finite = _sample_action(theta, act_dim, obs_dim, z_pair[0], floats[F_SIGMA], eps,
+                            _segment(arena, meta, SEG_LOW), _segment(arena, meta, SEG_HIGH), a, mu,
+                            _segment(arena, meta, SEG_A_ENV))
     return 0 if finite else 1
 
 
@@ -358,11 +407,11 @@ class NoiseBlock:
     """Standard-normal action noise, drawn from the run's Generator NOISE_BLOCK rows at a time.
 
     Row t is exactly the reference's ``rng.standard_normal(act_dim)`` at sample t, because numpy draws
-    a block in the same order as one row after another.
+    a block in the same order as one row after another. ``rows`` may be a view (the arena's).
     """
 
-    def __init__(self, act_dim: int) -> None:
-        self.rows = np.zeros((NOISE_BLOCK, act_dim))
+    def __init__(self, act_dim: int, rows: np.ndarray | None = None) -> None:
+        self.rows = np.zeros((NOISE_BLOCK, act_dim)) if rows is None else rows
         self.next = NOISE_BLOCK          # nothing drawn yet
 
     def take(self, rng: np.random.Generator) -> np.ndarray:
@@ -374,27 +423,64 @@ class NoiseBlock:
         return row
 
 
-class StepwiseState:
-    """The compiled path's arrays for one RAC / PD-RAC agent (the agent keeps all learned state).
+class ArenaLayout:
+    """Where each array of the compiled step lives in one float64 ``arena`` (so a kernel call takes 2
+    arrays, not 25: numba's per-argument dispatch cost was a tenth of a sample).
 
-    ``ints`` and ``floats`` carry the settings and the scalar state of the optimisers and the actor
-    rule during a ``train_stepwise`` call; ``load`` reads that scalar state from the agent's Python
-    objects before it and ``store`` writes it back after it, so checkpoints and ``parameters()`` see
-    one truth. The arrays (parameters, Adam moments, anchor, accumulator, window) are the agent's own.
+    ``meta`` (int64) holds the integer settings and state ``ints`` (N_INTS entries), then the start of
+    each of the SEGMENTS and the arena's end, then the number of rows of the actor rule's window.
     """
 
+    def __init__(self, sizes: dict[str, int], window_rows: int) -> None:
+        starts = np.concatenate([[0], np.cumsum([sizes[name] for name in SEGMENTS])])
+        self.meta = np.zeros(N_INTS + N_SEGMENTS + 2, dtype=np.int64)
+        self.meta[N_INTS:N_INTS + N_SEGMENTS + 1] = starts
+        self.meta[N_INTS + N_SEGMENTS + 1] = window_rows
+        self.arena = np.zeros(int(starts[-1]))
+        self._starts = {name: (int(starts[k]), int(starts[k + 1])) for k, name in enumerate(SEGMENTS)}
+
+    def view(self, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
+        start, stop = self._starts[name]
+        flat = self.arena[start:stop]
+        return flat if shape is None else flat.reshape(shape)
+
+
+class StepwiseState:
+    """The compiled path's arrays for one RAC / PD-RAC agent.
+
+    Between ``train_stepwise`` calls the agent's own objects hold all learned state (checkpoints,
+    ``parameters()`` and the test episodes read them). During a call the kernels work on copies in
+    one arena: ``load`` copies the agent's arrays and the scalar state of its optimisers and actor
+    rule in, ``store`` copies them back, so there is one truth at any time outside a call. The
+    step's own arrays (the pending action, its noise block, the settings) live in the arena
+    throughout, as views; ``ints`` and ``floats`` carry the settings and the scalar state.
+    """
+
+    _VIEWS = ("layout", "_agent_arrays")
+
     def __init__(self, agent) -> None:
-        cfg, policy = agent.config, agent.policy
+        cfg, policy, critic, rule = agent.config, agent.policy, agent.critic, agent.actor_rule
         act_dim, size = policy.act_dim, policy.theta.size
-        self.noise = NoiseBlock(act_dim)
-        self.a, self.mu, self.a_env = np.zeros(act_dim), np.zeros(act_dim), np.zeros(act_dim)
-        self.phi, self.work = np.zeros(size), np.zeros(size)
-        self.ints = np.zeros(N_INTS, dtype=np.int64)
-        self.floats = np.zeros(N_FLOATS)
+        critic_m, critic_v = self._moments(agent.critic_optimizer)
+        actor_m, actor_v = self._moments(getattr(rule, "optimizer", None))
+        window = getattr(rule, "buffer", np.zeros((0, size)))
+        self._agent_arrays = {       # segment -> the agent's array it mirrors during a call
+            "theta": policy.theta, "params": critic.params, "grad": critic.grad, "h1": critic._h1,
+            "h2": critic._h2, "critic_m": critic_m, "critic_v": critic_v, "actor_m": actor_m,
+            "actor_v": actor_v, "anchor": getattr(rule, "anchor", np.zeros(0)),
+            "acc": getattr(rule, "acc", np.zeros(0)), "window": window, "z_pair": agent._z_pair,
+            "obs_mean": agent.obs_norm.mean, "obs_std": agent.obs_norm.std,
+            "low": agent.action_low, "high": agent.action_high}
+        sizes = {"floats": N_FLOATS, "a": act_dim, "mu": act_dim, "a_env": act_dim, "phi": size, "work": size,
+                 "noise": NOISE_BLOCK * act_dim, **{name: array.size for name, array in self._agent_arrays.items()}}
+        self.layout = ArenaLayout(sizes, window.shape[0])
+        view = self.layout.view
+        self.noise = NoiseBlock(act_dim, view("noise", (NOISE_BLOCK, act_dim)))
+        self.a, self.mu, self.a_env, self.phi, self.work = (view(n) for n in ("a", "mu", "a_env", "phi", "work"))
+        self.ints, self.floats = self.layout.meta[:N_INTS], view("floats")
         self.ints[I_CRITIC_OPT] = self.ints[I_ACTOR_OPT] = OPT_ADAM if cfg.optimizer == "adam" else OPT_SGD
-        rule = type(agent.actor_rule).__name__
         self.ints[I_RULE] = {"RegularGradientStep": RULE_RAC, "PeriodicPrimalDualRule": RULE_PERIODIC,
-                             "WindowedMeanRule": RULE_WINDOWED}[rule]
+                             "WindowedMeanRule": RULE_WINDOWED}[type(rule).__name__]
         self.ints[I_K] = getattr(cfg, "K", 1)
         self.ints[I_OFF_BY_ONE] = int(getattr(cfg, "window_off_by_one", False))
         self.floats[F_GAMMA], self.floats[F_LOSS_SCALE] = cfg.gamma, cfg.critic_loss_scale
@@ -406,15 +492,12 @@ class StepwiseState:
         empty = np.zeros(0)
         return (optimizer.m, optimizer.v) if optimizer is not None and hasattr(optimizer, "m") else (empty, empty)
 
-    def arrays(self, agent) -> tuple[np.ndarray, ...]:
-        """(critic_m, critic_v, actor_m, actor_v, anchor, acc, window): the agent's arrays the kernels update
-        in place, with empty stand-ins where its optimisers or actor rule have none."""
-        rule, empty = agent.actor_rule, np.zeros(0)
-        return (*self._moments(agent.critic_optimizer), *self._moments(getattr(rule, "optimizer", None)),
-                getattr(rule, "anchor", empty), getattr(rule, "acc", empty),
-                getattr(rule, "buffer", np.zeros((0, 0))))
-
     def load(self, agent) -> None:
+        """The agent's arrays and scalar state into the arena (the normaliser's arrays are read afresh:
+        its episode-end update replaces them)."""
+        self._agent_arrays["obs_mean"], self._agent_arrays["obs_std"] = agent.obs_norm.mean, agent.obs_norm.std
+        for name, array in self._agent_arrays.items():
+            self.layout.view(name, array.shape)[...] = array
         ints, floats, rule = self.ints, self.floats, agent.actor_rule
         ints[I_CRITIC_ADAM_T] = getattr(agent.critic_optimizer, "t", 0)
         ints[I_ACTOR_ADAM_T] = getattr(getattr(rule, "optimizer", None), "t", 0)
@@ -423,7 +506,16 @@ class StepwiseState:
         if not agent.at_episode_boundary:
             floats[F_ALPHA], floats[F_BETA] = agent._alpha, agent._beta
 
+    def load_normaliser(self, obs_norm) -> None:
+        """The state normaliser's new mean and std (after its episode-end update) into the arena."""
+        self.layout.view("obs_mean")[...] = obs_norm.mean
+        self.layout.view("obs_std")[...] = obs_norm.std
+
     def store(self, agent) -> None:
+        """The arena's learned arrays and scalar state back into the agent's objects."""
+        for name, array in self._agent_arrays.items():
+            if name not in ("obs_mean", "obs_std", "low", "high"):     # read only by the kernels
+                array[...] = self.layout.view(name, array.shape)
         ints, floats, rule = self.ints, self.floats, agent.actor_rule
         if hasattr(agent.critic_optimizer, "t"):
             agent.critic_optimizer.t = int(ints[I_CRITIC_ADAM_T])
@@ -437,73 +529,92 @@ class StepwiseState:
 
 
 def train_stepwise(agent, n_samples: int) -> None:
-    """rac.StepwiseActorCritic.train on the compiled path: the same loop, one kernel call per sample."""
+    """rac.StepwiseActorCritic.train on the compiled path: the same loop, one kernel call per sample.
+
+    The per-sample Python is kept to env.step, the reward layer and the kernel call; the counters
+    live in locals and are written back to the agent where Python code reads them (episode ends, the
+    loop's end).
+    """
     from optim import RunDiverged
 
     state: StepwiseState = agent.compiled
-    cfg, policy, critic, env, rng = agent.config, agent.policy, agent.critic, agent.env, agent.rng
-    ints, floats, noise, z_pair = state.ints, state.floats, state.noise, agent._z_pair
-    a, mu, a_env, phi, work = state.a, state.mu, state.a_env, state.phi, state.work
-    critic_m, critic_v, actor_m, actor_v, anchor, acc, window = state.arrays(agent)
-    theta, params, grad, h1, h2 = policy.theta, critic.params, critic.grad, critic._h1, critic._h2
-    low, high = agent.action_low, agent.action_high
-    mask_terminal, identity_reward = cfg.terminal_mask, agent.reward_processor.is_identity
-    no_noise = noise.rows[0]                 # passed, unused, when the episode ends (no next action)
-    obs_norm = agent.obs_norm
-    obs_mean, obs_std = obs_norm.mean, obs_norm.std          # replaced only by the episode-end update
+    cfg, env, rng, obs_norm = agent.config, agent.env, agent.rng, agent.obs_norm
+    arena, meta, floats, noise = state.layout.arena, state.layout.meta, state.floats, state.noise
+    a_env, z_pair, theta, params = state.a_env, state.layout.view("z_pair", (2, -1)), *(
+        state.layout.view(name) for name in ("theta", "params"))
+    mask_terminal, identity_reward, reward_processor = cfg.terminal_mask, agent.reward_processor.is_identity, \
+        agent.reward_processor
     state.load(agent)
+    samples, row, episode_return = agent.samples, noise.next, agent._episode_return
+    states, next_obs = agent._episode_states, None
     try:
         for _ in range(n_samples):
-            if agent._obs is None:
-                agent._begin_episode()           # env reset, z(s_0) into z_pair[0], the episode's step sizes
+            if next_obs is None and agent._obs is None:
+                agent.samples = samples          # the episode's step sizes follow the sample count
+                agent._begin_episode()           # env reset, z(s_0), the episode's step sizes
+                states, episode_return = agent._episode_states, 0.0
+                z_pair[0] = agent._z_pair[0]
                 floats[F_ALPHA], floats[F_BETA] = agent._alpha, agent._beta
-                if not stepwise_first_action(theta, z_pair, noise.take(rng), low, high, a, mu, a_env, floats):
-                    raise RunDiverged.at(agent.samples, "action", cfg)
+                if row == NOISE_BLOCK:
+                    rng.standard_normal(out=noise.rows)
+                    row = 0
+                finite = stepwise_first_action(row, arena, meta)
+                row += 1
+                if not finite:
+                    raise RunDiverged.at(samples, "action", cfg)
             next_obs, reward, terminated, truncated, _ = env.step(a_env)
-            agent._episode_return += reward
-            r = float(reward if identity_reward else agent.reward_processor(reward, next_obs))
+            episode_return += reward
+            r = float(reward if identity_reward else reward_processor(reward, next_obs))
             done = bool(terminated or truncated)
-            status = stepwise_sample(next_obs, r, bool(terminated and mask_terminal), done,
-                                     no_noise if done else noise.take(rng), obs_mean, obs_std, z_pair, params,
-                                     grad, h1, h2, critic_m, critic_v,
-                                     theta, a, mu, a_env, phi, anchor, acc, window, actor_m, actor_v, work,
-                                     low, high, ints, floats)
-            agent.samples += 1
+            if not done and row == NOISE_BLOCK:
+                rng.standard_normal(out=noise.rows)
+                row = 0
+            status = stepwise_sample(next_obs, r, bool(terminated and mask_terminal), done, row, arena, meta)
+            samples += 1
             if done:
-                obs_norm.update(np.asarray(agent._episode_states))
-                obs_mean, obs_std = obs_norm.mean, obs_norm.std
-                agent._episode_states.clear()
+                agent.samples, agent._episode_return = samples, episode_return
+                obs_norm.update(np.asarray(states))
+                state.load_normaliser(obs_norm)
+                states.clear()
                 agent._end_episode()
-                agent.check_finite()
+                next_obs = None
+                agent.check_finite(theta, params)
             else:
-                agent._obs = next_obs
-                agent._episode_states.append(next_obs)
+                row += 1
+                states.append(next_obs)
                 if status:
-                    raise RunDiverged.at(agent.samples, "action", cfg)
+                    raise RunDiverged.at(samples, "action", cfg)
     finally:
+        agent.samples, noise.next = samples, row
+        if next_obs is not None:                 # mid-episode: the env's current state
+            agent._obs, agent._episode_return = next_obs, episode_return
         state.store(agent)
 
 
 def warm_up() -> None:
     """Run every kernel once on small inputs (float32 and float64 states): compiles them, or loads them
     from the JIT cache, so that a process pays this once before its first sample (see the benchmark)."""
-    obs_dim, act_dim, hidden = 3, 2, 4
-    size, n_params = act_dim * obs_dim + act_dim, obs_dim * hidden + hidden * hidden + 3 * hidden + 1
-    ints, floats = np.zeros(N_INTS, dtype=np.int64), np.zeros(N_FLOATS)
+    obs_dim, act_dim, hidden, size = 3, 2, 4, 8
+    sizes = {"floats": N_FLOATS, "noise": NOISE_BLOCK * act_dim, "params": obs_dim * hidden + hidden * hidden
+             + 3 * hidden + 1, "h1": 2 * hidden, "h2": 2 * hidden, "window": 3 * size, "z_pair": 2 * obs_dim}
+    sizes["grad"] = sizes["critic_m"] = sizes["critic_v"] = sizes["params"]
+    for name in ("a", "mu", "a_env", "low", "high"):
+        sizes[name] = act_dim
+    for name in ("phi", "work", "theta", "actor_m", "actor_v", "anchor", "acc"):
+        sizes[name] = size
+    sizes["obs_mean"] = sizes["obs_std"] = obs_dim
+    layout = ArenaLayout(sizes, 3)
+    ints, floats = layout.meta[:N_INTS], layout.view("floats")
     ints[I_K], floats[F_SIGMA], floats[F_OBS_CLIP], floats[F_RHO] = 2, 1.0, 5.0, 0.5
+    layout.view("obs_std")[:] = layout.view("high")[:] = 1.0
+    layout.view("low")[:] = -1.0
     ones, vec = np.ones(obs_dim), np.zeros(act_dim)
-    z_pair, theta = np.zeros((2, obs_dim)), np.zeros(size)
     for dtype in (np.float32, np.float64):
         state = np.ones(obs_dim, dtype=dtype)
-        stepwise_first_action(theta, z_pair, vec, -ones[:act_dim], ones[:act_dim], vec.copy(), vec.copy(),
-                              vec.copy(), floats)
+        stepwise_first_action(0, layout.arena, layout.meta)
         for rule in (RULE_RAC, RULE_PERIODIC, RULE_WINDOWED):
             ints[I_RULE] = rule
-            stepwise_sample(state, 0.0, False, False, vec, np.zeros(obs_dim), ones, z_pair, np.zeros(n_params),
-                            np.zeros(n_params), np.zeros((2, hidden)), np.zeros((2, hidden)), np.zeros(n_params),
-                            np.zeros(n_params), theta, vec.copy(), vec.copy(), vec.copy(), np.zeros(size),
-                            np.zeros(size), np.zeros(size), np.zeros((3, size)), np.zeros(size), np.zeros(size),
-                            np.zeros(size), -ones[:act_dim], ones[:act_dim], ints, floats)
+            stepwise_sample(state, 0.0, False, False, 0, layout.arena, layout.meta)
         linear_policy_action(state, np.zeros(obs_dim), ones, 5.0, np.zeros((act_dim, obs_dim)), vec,
                              -ones[:act_dim], ones[:act_dim], vec.copy())
         count = welford_add_one(state, np.zeros(obs_dim), np.zeros(obs_dim), 0)

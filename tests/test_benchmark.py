@@ -30,3 +30,4 @@ def test_benchmark_projection_hand_computed(monkeypatch):
     assert cost["floor"] == pytest.approx(120 * 500 / 3600)
     assert cost["training"] == pytest.approx(120 * 1000 / 3600)
     assert cost["tests"] == pytest.approx(120 * 125 / 3600)
+    assert cost["test_floor"] == pytest.approx(120 * 250 / 3600)       # the tests' 2.5M steps at raw speed

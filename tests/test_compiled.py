@@ -18,6 +18,10 @@ loop, and on InvertedDoublePendulum under the paper preset the plain-SGD learnin
 even on a replayed trajectory. Those comparisons stop where both paths are still at rounding level
 (SHORTER), and test_the_gap_grows_from_rounding_level shows that the gap starts at 1e-16 and grows,
 which a bug (a gap that is large from the start) would not do.
+
+A third check holds the compiled path to itself: the committed runs and the campaign's 5M runs must
+rerun byte-identically, so test_the_compiled_numerics_are_those_of_the_committed_runs compares short
+runs on every problem with hashes recorded from the code that made them (compiled_fingerprints.py).
 """
 import dataclasses
 
@@ -25,6 +29,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from compiled_fingerprints import FINGERPRINTS, fingerprint
 from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
 from problems import PROBLEMS, derive_seeds, get_problem, make_env
 
@@ -164,3 +169,10 @@ def test_a_diverging_run_stops_with_a_clear_error(problem, learner):
     agent = _agent(make_env(get_problem(problem)), problem, "rac", "paper", learner, {"alpha": 1e10, "beta": 1e300})
     with pytest.raises(RunDiverged, match=r"diverged at sample \d+: non-finite .*alpha=1e\+10, beta=1e\+300"):
         agent.train(STEPS)
+
+
+@pytest.mark.parametrize("problem,algo,preset,overrides", sorted(FINGERPRINTS))
+def test_the_compiled_numerics_are_those_of_the_committed_runs(problem, algo, preset, overrides):
+    """A speed-up of compiled.py may not change one bit: the fingerprints were recorded from the code
+    that made the committed runs and the campaign's started 5M runs (tests/compiled_fingerprints.py)."""
+    assert fingerprint(problem, algo, preset, overrides) == FINGERPRINTS[(problem, algo, preset, overrides)]
