@@ -11,7 +11,8 @@ and SB3 PPO with a linear actor and a 64-64 critic on the same problem and the s
 of its 2048-step rollout, rated by its own ``num_timesteps``): its samples per second and our PPO-Linear's
 ratio to it. Medians over ``--repeats``. Then the JIT compile time (cold cache, and a warm cache as every
 later worker process sees it), the projected core-hours of the paper profile per preset against the
-env-stepping floor, and the time of each piece of a reference-path learner step. Writes
+env-stepping floor (and against the floor with the tests' own env steps), the time of each piece of a
+reference-path learner step and of the compiled step, and where a run's memory goes. Writes
 paper/tables/benchmark.md with the machine, versions and date. Compare ratios, taken in one run.
 
     python src/benchmark.py                               # ./run_all.sh benchmark
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import json
 import multiprocessing
 import os
 import platform
@@ -58,6 +60,13 @@ TEST_TARGET, SB3_TARGET, COST_TARGET, MEMORY_TARGET_MB = 0.9, 5.0, 1.3, 200.0
 
 
 def _peak_mb() -> float:
+    """This process's peak resident MB: VmHWM (Linux; getrusage's ru_maxrss would carry the parent's peak
+    across fork and exec), else ru_maxrss."""
+    status = Path("/proc/self/status")
+    if status.exists():
+        for line in status.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return float(line.split()[1]) / 1024.0
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
@@ -182,6 +191,153 @@ def breakdown_section() -> list[str]:
     return lines
 
 
+def compiled_breakdown(obs_dim: int, act_dim: int, number: int = 20_000) -> list[tuple[str, float]]:
+    """Microseconds of the compiled step and of its costliest pieces (best of 5), RAC, paper preset.
+
+    The pieces run in compiled loops, so they exclude the Python call; the whole step is timed both ways,
+    and the difference is what one call from Python costs.
+    """
+    import math
+
+    import numba
+
+    import compiled as c
+
+    hidden = 64
+    sizes = {"floats": c.N_FLOATS, "a": act_dim, "mu": act_dim, "a_env": act_dim, "low": act_dim, "high": act_dim,
+             "noise": c.NOISE_BLOCK * act_dim, "h1": 2 * hidden, "h2": 2 * hidden, "z_pair": 2 * obs_dim,
+             "obs_mean": obs_dim, "obs_std": obs_dim, "critic_m": 0, "critic_v": 0, "window": 0,
+             "params": obs_dim * hidden + hidden * hidden + 3 * hidden + 1}
+    sizes["grad"] = sizes["params"]
+    for name in ("phi", "work", "theta", "actor_m", "actor_v", "anchor", "acc"):
+        sizes[name] = act_dim * obs_dim + act_dim
+    layout, rng = c.ArenaLayout(sizes, 0), np.random.default_rng(0)
+    floats = layout.view("floats")
+    floats[c.F_SIGMA], floats[c.F_OBS_CLIP], floats[c.F_GAMMA], floats[c.F_LOSS_SCALE] = 1.0, 5.0, 0.99, 1.0
+    floats[c.F_ALPHA], floats[c.F_BETA], floats[c.F_RHO] = 1e-9, 1e-9, 1.0
+    from critic import MLPCritic
+
+    net = MLPCritic(obs_dim, rng)                            # the run's initialisation (normc)
+    layout.view("params")[:] = net.params
+    z_rows = np.clip(rng.standard_normal((2, obs_dim)), -5.0, 5.0)
+    layout.view("z_pair", (2, obs_dim))[:] = z_rows
+    pre1 = z_rows @ net.W1 + net.b1                          # the tanh units' inputs, as in a real step
+    pre2 = np.tanh(pre1) @ net.W2 + net.b2
+    layout.view("obs_std")[:], layout.view("high")[:], layout.view("low")[:] = 1.0, 1.0, -1.0
+    layout.view("noise")[:] = rng.standard_normal(sizes["noise"])
+    arena, meta, state = layout.arena, layout.meta, rng.standard_normal(obs_dim)
+    params, grad = layout.view("params"), layout.view("grad")
+    z_pair, h1, h2 = (layout.view(n, (2, -1)) for n in ("z_pair", "h1", "h2"))
+    moments = np.zeros((2, params.size))
+
+    @numba.njit
+    def whole(n, state, arena, meta):
+        for _ in range(n):
+            c.stepwise_sample(state, 0.0, False, False, 0, arena, meta)
+
+    @numba.njit
+    def critic(n, params, obs_dim, z_pair, h1, h2, grad):
+        for _ in range(n):
+            c._critic_values_and_grad(params, obs_dim, 64, 64, z_pair, h1, h2, grad)
+
+    @numba.njit
+    def tanh_calls(n, pre, out):
+        for _ in range(n):
+            for k in range(pre.shape[0]):
+                out[k] = math.tanh(pre[k])
+
+    @numba.njit
+    def critic_step(n, kind, params, grad, m, v):
+        for _ in range(n):
+            c._optimizer_step(kind, params, grad, 1e-9, 1e-9, m, v, 1, 1e-5)
+
+    def from_python(n):
+        for _ in range(n):
+            c.stepwise_sample(state, 0.0, False, False, 0, arena, meta)
+
+    pieces = [("one step, called from Python (stepwise_sample)", from_python, ()),
+              ("one step, inside a compiled loop", whole, (state, arena, meta)),
+              ("  of which V(s), V(s'), dV(s)/dv (Fig. 2)", critic, (params, obs_dim, z_pair, h1, h2, grad)),
+              ("    of which its 256 libm tanh calls", tanh_calls,
+               (np.concatenate([pre1.ravel(), pre2.ravel()]), np.zeros(4 * hidden))),
+              ("  of which the plain critic step (Eq. 4)", critic_step, (c.OPT_SGD, params, grad, *moments)),
+              ("an Adam critic step instead (authors preset)", critic_step, (c.OPT_ADAM, params, grad, *moments))]
+    out = []
+    for name, function, args in pieces:
+        function(10, *args)                                    # compile outside the clock
+        best = min(_seconds(function, number, args) for _ in range(5))
+        out.append((name, best / number * 1e6))
+    return out
+
+
+def _seconds(function, number: int, args: tuple) -> float:
+    start = time.perf_counter()
+    function(number, *args)
+    return time.perf_counter() - start
+
+
+def compiled_breakdown_section() -> list[str]:
+    """Where the compiled step's microseconds go, for the smallest and the largest problem."""
+    shapes = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
+    rows = {name: compiled_breakdown(*dims) for name, dims in shapes.items()}
+    lines = ["", "## Where the compiled step spends its time", "",
+             "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop (best of "
+             "5), in µs; the first two rows' difference is the cost of one call from Python. The numerics are frozen "
+             "(the committed runs must rerun bit for bit), so the critic's tanh stays libm's, one call per unit, and "
+             "Adam's square root and division per parameter stay as they are.", "",
+             "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
+    for i, (piece, _) in enumerate(next(iter(rows.values()))):
+        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.2f}" for n in shapes) + " |")
+    return lines
+
+
+_MEMORY_PROBE = """
+import json, sys
+sys.path.insert(0, "src")
+def peak():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return float(line.split()[1]) / 1024.0
+import gymnasium
+steps = [("python, numpy, gymnasium", peak())]
+import numba
+steps.append(("+ numba (LLVM)", peak()))
+import compiled
+compiled.warm_up()
+steps.append(("+ the compiled kernels, loaded from the JIT cache", peak()))
+from problems import get_problem, make_env
+envs = []
+for name in ("+ the training env", "+ the separate test env"):
+    envs.append(make_env(get_problem(sys.argv[1])))
+    envs[-1].reset(seed=0)
+    steps.append((name, peak()))
+print(json.dumps(steps))
+"""
+"""Run in a new interpreter (not a spawned worker, which would import this module and numba first)."""
+
+
+def memory_breakdown(problem_name: str) -> list[tuple[str, float]]:
+    """Peak resident MB of a new process after each thing a run loads, in the order a run loads them."""
+    done = subprocess.run([sys.executable, "-c", _MEMORY_PROBE, problem_name], cwd=REPO_ROOT, capture_output=True,
+                          text=True, check=True)
+    return [tuple(step) for step in json.loads(done.stdout.strip().splitlines()[-1])]
+
+
+def memory_section() -> list[str]:
+    """Where a run's peak memory comes from, for a Box2D and a Bullet problem (Linux only: VmHWM)."""
+    if not Path("/proc/self/status").exists():
+        return []
+    problems = ("lunar_lander", "inverted_pendulum")
+    rows = {p: memory_breakdown(p) for p in problems}
+    lines = ["", "## Where a run's memory goes", "",
+             "Peak resident MB (VmHWM) of a new process after each thing a run loads (cumulative; shared library "
+             "pages count in every process that maps them, though the OS keeps one copy for all workers).", "",
+             "| loaded | " + " | ".join(problems) + " |", "|---|" + "---|" * len(problems)]
+    for i, (step, _) in enumerate(rows[problems[0]]):
+        lines.append(f"| {step} | " + " | ".join(f"{rows[p][i][1]:.0f}" for p in problems) + " |")
+    return lines
+
+
 def _in_fresh_process(function, *args) -> tuple:
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
         return pool.submit(function, *args).result()
@@ -243,6 +399,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.rollouts < 1 or args.repeats < 1:
         parser.error("--rollouts and --repeats must be >= 1")
     args.steps = args.rollouts * SB3_ROLLOUT
+    args.load_at_start = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     variants = [(a, p) for p in presets for a in algos if p == "paper" or a in AUTHORS_MEASURED]
     timed = [(a, p, learner) for a, p in variants for learner in LEARNER_VARIANTS[a]]
 
@@ -280,7 +437,8 @@ def main(argv: list[str] | None = None) -> int:
     bar.close()
     text = report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates, sb3, compile_s)
     if not args.no_breakdown:
-        text += "\n".join(_in_fresh_process(breakdown_section)) + "\n"
+        text += "\n".join(_in_fresh_process(breakdown_section) + _in_fresh_process(compiled_breakdown_section)
+                           + memory_section()) + "\n"
     print(text)
     from results import publish
     publish(text, args.out)
@@ -309,7 +467,9 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
              f"{platform.platform()}; python {versions['python']}, numpy {versions['numpy']}, "
              f"numba {versions['numba']}, "
              f"gymnasium {versions['gymnasium']}, pybullet {versions['pybullet']}, torch {versions['torch']}, "
-             f"stable-baselines3 {versions['stable_baselines3']}. One fresh process per measurement with one BLAS "
+             f"stable-baselines3 {versions['stable_baselines3']}; 1-minute load average at the start "
+             f"{args.load_at_start:.1f} (other processes then running count in it). One fresh process per "
+             "measurement with one BLAS "
              f"thread, medians of {args.repeats} interleaved repeats; {args.steps:,} training samples each "
              f"({args.rollouts} x SB3's {SB3_ROLLOUT}-sample rollout; tests excluded). Absolute rates depend on the "
              "machine (3-4x between machines of this project); compare the ratios, which are taken in one run.", "",

@@ -407,20 +407,19 @@ class NoiseBlock:
     """Standard-normal action noise, drawn from the run's Generator NOISE_BLOCK rows at a time.
 
     Row t is exactly the reference's ``rng.standard_normal(act_dim)`` at sample t, because numpy draws
-    a block in the same order as one row after another. ``rows`` may be a view (the arena's).
+    a block in the same order as one row after another. ``rows`` may be a view (the arena's). ``next``
+    is the next unused row between ``train_stepwise`` calls (its loop counts in a local meanwhile); a
+    new block is drawn only when a row is needed and none is left, as the reference draws.
     """
 
     def __init__(self, act_dim: int, rows: np.ndarray | None = None) -> None:
         self.rows = np.zeros((NOISE_BLOCK, act_dim)) if rows is None else rows
         self.next = NOISE_BLOCK          # nothing drawn yet
 
-    def take(self, rng: np.random.Generator) -> np.ndarray:
-        if self.next == NOISE_BLOCK:
-            rng.standard_normal(out=self.rows)
-            self.next = 0
-        row = self.rows[self.next]
-        self.next += 1
-        return row
+    def refill(self, rng: np.random.Generator) -> int:
+        """Draw the next NOISE_BLOCK rows; returns the first row's index, 0."""
+        rng.standard_normal(out=self.rows)
+        return 0
 
 
 class ArenaLayout:
@@ -539,11 +538,11 @@ def train_stepwise(agent, n_samples: int) -> None:
 
     state: StepwiseState = agent.compiled
     cfg, env, rng, obs_norm = agent.config, agent.env, agent.rng, agent.obs_norm
-    arena, meta, floats, noise = state.layout.arena, state.layout.meta, state.floats, state.noise
-    a_env, z_pair, theta, params = state.a_env, state.layout.view("z_pair", (2, -1)), *(
-        state.layout.view(name) for name in ("theta", "params"))
-    mask_terminal, identity_reward, reward_processor = cfg.terminal_mask, agent.reward_processor.is_identity, \
-        agent.reward_processor
+    arena, meta, floats, noise, a_env = state.layout.arena, state.layout.meta, state.floats, state.noise, state.a_env
+    view = state.layout.view
+    z_pair, theta, params = view("z_pair", (2, -1)), view("theta"), view("params")     # the working copies
+    reward_processor = agent.reward_processor
+    mask_terminal, identity_reward = cfg.terminal_mask, reward_processor.is_identity
     state.load(agent)
     samples, row, episode_return = agent.samples, noise.next, agent._episode_return
     states, next_obs = agent._episode_states, None
@@ -556,8 +555,7 @@ def train_stepwise(agent, n_samples: int) -> None:
                 z_pair[0] = agent._z_pair[0]
                 floats[F_ALPHA], floats[F_BETA] = agent._alpha, agent._beta
                 if row == NOISE_BLOCK:
-                    rng.standard_normal(out=noise.rows)
-                    row = 0
+                    row = noise.refill(rng)
                 finite = stepwise_first_action(row, arena, meta)
                 row += 1
                 if not finite:
@@ -567,8 +565,7 @@ def train_stepwise(agent, n_samples: int) -> None:
             r = float(reward if identity_reward else reward_processor(reward, next_obs))
             done = bool(terminated or truncated)
             if not done and row == NOISE_BLOCK:
-                rng.standard_normal(out=noise.rows)
-                row = 0
+                row = noise.refill(rng)
             status = stepwise_sample(next_obs, r, bool(terminated and mask_terminal), done, row, arena, meta)
             samples += 1
             if done:

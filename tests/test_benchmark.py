@@ -17,6 +17,22 @@ def test_benchmark_reports_ratios(tmp_path):
     assert rows[1].rstrip(" |").endswith("x")                       # PPO-Linear's ratio to SB3
     assert "JIT compile time" in text and "with an empty cache" in text
     assert "## Why the learner is compiled" in text and "| **sum** |" in text
+    assert "## Where the compiled step spends its time" in text and "256 libm tanh calls" in text
+    assert "## Where a run's memory goes" in text and "+ numba (LLVM)" in text
+
+
+def test_peak_memory_is_this_process_own():
+    """A new interpreter starts near 10 MB, whatever its parent's peak (getrusage would report the parent's)."""
+    import subprocess
+    import sys
+
+    import benchmark
+    ballast = bytearray(300 * 2**20)          # this process: at least 300 MB resident
+    ballast[::4096] = b"x" * len(ballast[::4096])
+    code = "import sys; sys.path.insert(0, 'src'); import benchmark; print(benchmark._peak_mb())"
+    done = subprocess.run([sys.executable, "-c", code], cwd=benchmark.REPO_ROOT, capture_output=True, text=True,
+                          check=True)
+    assert benchmark._peak_mb() > 300 and float(done.stdout.split()[-1]) < 250
 
 
 def test_benchmark_projection_hand_computed(monkeypatch):
