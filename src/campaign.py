@@ -26,11 +26,15 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from experiment import DEFAULT_OUT, RunSpec, resolve_config
 from records import run_folder
 from presets import preset_values
 from profiles import PROFILES, projected_core_hours
-from results import publish
+from names import ALGORITHM_NAMES, PROBLEM_NAMES
+from results import publish, read_paper_table2
+from table2 import cell_stats
 from sweep import CHECKPOINT, parse_seeds, print_plan, resumable_line, run_sweep
 
 PROFILE = PROFILES["claims"]
@@ -48,20 +52,99 @@ def matched_overrides(problem: str, preset: str) -> dict:
     return {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}
 
 
+def arm_spec(problem: str, arm: tuple, seed: int) -> RunSpec:
+    """The campaign's run of one arm (an entry of ARMS) on one problem and seed."""
+    algo, preset, *matched = arm
+    spec = RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=PROFILE.steps,
+                   eval_every=PROFILE.eval_every, eval_episodes=PROFILE.eval_episodes,
+                   best_retest_episodes=PROFILE.best_retest_episodes, profile=PROFILE.name,
+                   overrides=matched_overrides(problem, preset) if matched else {})
+    resolve_config(spec)
+    return spec
+
+
 def claim_specs(problems, seeds) -> list[RunSpec]:
     """Every run of the campaign for these problems and seeds, seed-major (a stage completes cell by cell)."""
-    specs = []
-    for seed in seeds:
-        for problem in problems:
-            for algo, preset, *matched in ARMS:
-                overrides = matched_overrides(problem, preset) if matched else {}
-                spec = RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=PROFILE.steps,
-                               eval_every=PROFILE.eval_every, eval_episodes=PROFILE.eval_episodes,
-                               best_retest_episodes=PROFILE.best_retest_episodes, profile=PROFILE.name,
-                               overrides=overrides)
-                resolve_config(spec)
-                specs.append(spec)
-    return specs
+    return [arm_spec(problem, arm, seed) for seed in seeds for problem in problems for arm in ARMS]
+
+
+def arm_name(arm: tuple) -> str:
+    algo, preset, *matched = arm
+    return (f"RAC with PD-RAC's alpha, beta ({preset})" if matched
+            else f"{ALGORITHM_NAMES[algo]} ({preset})")
+
+
+STAGE_ONE = tuple(range(5))
+"""The first stage's seeds: the issue's unit of a verdict at 5M."""
+REACHED_1000 = 999.0
+"""A final performance at least this counts as InvertedPendulum's maximum, 1000 (the paper's "1000 +- 0")."""
+
+
+def stage_one_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
+    """(problem, arm) -> {seed: final performance} of the stage-one runs complete under ``root``."""
+    finals: dict[tuple[str, tuple], dict[int, float]] = {}
+    for problem in FIRST_PROBLEMS:
+        for arm in ARMS:
+            cell = finals.setdefault((problem, arm), {})
+            for seed in STAGE_ONE:
+                meta = run_folder(root, arm_spec(problem, arm, seed)) / "run.json"
+                if meta.exists():
+                    cell[seed] = float(json.loads(meta.read_text())["final_performance"])
+    return finals
+
+
+def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
+    """Does the authors' PD-RAC reach 1000 +- 0 and their RAC 215 +- 356 at 5M samples (Table II's InvertedPendulum)?"""
+    pd = list(finals[("inverted_pendulum", ("pdrac", "authors"))].values())
+    rac = list(finals[("inverted_pendulum", ("rac", "authors"))].values())
+    (pd_mean, pd_std), (rac_mean, rac_std) = paper[("pdrac", "inverted_pendulum")], paper[("rac", "inverted_pendulum")]
+    head = (f"**InvertedPendulum, the paper's headline** (Table II, 30 runs: PD-RAC {pd_mean:.0f} ± {pd_std:.0f}, "
+            f"RAC {rac_mean:.0f} ± {rac_std:.0f}), as the authors' code runs them (`authors` preset) at 5M samples: ")
+    if not pd or not rac:
+        return head + "no run complete yet."
+    reached = sum(v >= REACHED_1000 for v in pd)
+    text = (f"their PD-RAC reaches 1000 in {reached} of {len(pd)} seeds ({_values(pd)}); their RAC ends at "
+            f"{np.mean(rac):.1f}" + (f" ± {np.std(rac, ddof=1):.1f}" if len(rac) > 1 else "") + f" ({_values(rac)}). ")
+    if min(len(pd), len(rac)) < len(STAGE_ONE):
+        return head + text + f"So far {min(len(pd), len(rac))} of stage one's {len(STAGE_ONE)} seeds: not a verdict."
+    low, high = cell_stats(np.array(rac))["ci95"]
+    pd_verdict = "reproduced" if reached == len(pd) else "not reproduced"
+    rac_verdict = "consistent with the paper" if low <= rac_mean <= high else "not consistent with the paper"
+    return (head + text + f"Verdict (paper budget (5M), {len(pd)} seeds): PD-RAC's 1000 ± 0 {pd_verdict}; RAC's "
+            f"{rac_mean:.0f}: {rac_verdict} (our 95% CI [{low:.1f}, {high:.1f}]).")
+
+
+def _values(values: list[float]) -> str:
+    return ", ".join(f"{v:.1f}" for v in values)
+
+
+def results_section(root: Path) -> list[str]:
+    """The campaign's results so far, for REPORT.md: every stage-one cell by seed beside the paper's Table II."""
+    finals, paper = stage_one_finals(root), read_paper_table2()
+    done = sum(len(cell) for cell in finals.values())
+    lines = ["## At the paper's budget (5M samples): the claims campaign so far", "",
+             f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
+             f"every {PROFILE.eval_every:,}; stage one = seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, {done} of "
+             f"{len(finals) * len(STAGE_ONE)} runs complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
+             "`./run_all.sh campaign --max-hours H`). Final performance = mean return of the last 100 test episodes "
+             "(Sec. V-C). Fewer than 5 seeds in a cell is not a verdict.", "",
+             inverted_pendulum_answer(finals, paper), ""]
+    if not done:
+        return lines
+    lines += ["| problem | arm | seeds complete | final performance by seed | mean ± std | paper (Table II, 30 runs) |",
+              "|---|---|---|---|---|---|"]
+    for (problem, arm), cell in finals.items():
+        if not cell:
+            continue
+        values = list(cell.values())
+        spread = f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}" if len(values) > 1 else f"{values[0]:.1f}"
+        reference = paper.get((arm[0], problem)) if len(arm) == 2 else None
+        lines.append(f"| {PROBLEM_NAMES[problem]} | {arm_name(arm)} | {', '.join(map(str, cell))} | {_values(values)} "
+                     f"| {spread} | {f'{reference[0]:.1f} ± {reference[1]:.1f}' if reference else '-'} |")
+    waiting = [f"{PROBLEM_NAMES[p]} / {arm_name(a)}" for (p, a), cell in finals.items() if not cell]
+    if waiting:
+        lines += ["", f"Not started yet: {len(waiting)} cells ({'; '.join(waiting)})."]
+    return lines + [""]
 
 
 def ledger(specs: list[RunSpec], out: Path) -> str:

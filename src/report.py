@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
+from campaign import results_section
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import (add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
+from results import (DATA, add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
                      read_paper_table2)
 from table2 import cell_stats, claim_verdicts, comparisons
 
@@ -160,7 +161,7 @@ def verdict_section(runs) -> list[str]:
     return lines
 
 
-def build(runs) -> str:
+def build(runs, results_root: Path = DATA / "results") -> str:
     latest = max((str(r.meta.get("started_at", ""))[:10] for r in runs), default="")
     dated = f" (runs started up to {latest})" if latest else ""
     parts = ["# PD-RAC reproduction report", "",
@@ -168,6 +169,7 @@ def build(runs) -> str:
              "and the generated tables in paper/tables/. Every number says which profile, "
              "seeds and samples produced it; nothing here is the paper's 5M-sample, 30-run protocol unless it says "
              "so.", "",
+             *results_section(results_root),
              *verdict_section(runs),
              "## What was run", "", what_was_run(runs),
              "## Claims of the paper", "", "| claim | status | evidence |", "|---|---|---|"]
@@ -211,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=PAPER_DIR / "REPORT.md")
     args = parser.parse_args(argv)
     runs = load_runs_reporting(args.data)
-    args.out.write_text(build(runs))
+    args.out.write_text(build(runs, args.data / "results"))
     print(f"wrote {args.out} ({len(runs)} runs)")
     return 0
 

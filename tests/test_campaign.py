@@ -53,3 +53,35 @@ def test_the_sweep_leaves_the_control_profile_to_its_experiments(capsys):
     with pytest.raises(SystemExit):
         sweep_main(["--profile", "control", "--dry-run"])
     assert "src/matched_control.py" in capsys.readouterr().err
+
+
+def _complete(root, problem, arm, finals):
+    """Minimal complete campaign runs (run.json with a final performance) for seeds 0, 1, ..."""
+    for seed, value in enumerate(finals):
+        folder = run_folder(root, campaign.arm_spec(problem, arm, seed))
+        folder.mkdir(parents=True)
+        (folder / "run.json").write_text(json.dumps({"final_performance": value}))
+
+
+@pytest.mark.parametrize("pdrac,rac,expected", [
+    ([1000.0, 1000.0], [15.0, 400.0], "So far 2 of stage one's 5 seeds: not a verdict"),
+    ([1000.0] * 5, [0.0, 100.0, 200.0, 300.0, 400.0],
+     "PD-RAC's 1000 ± 0 reproduced; RAC's 215: consistent with the paper (our 95% CI [3.7, 396.3])"),
+    ([1000.0, 999.5, 76.0, 1000.0, 1000.0], [15.0, 16.0, 17.0, 18.0, 19.0],
+     "PD-RAC's 1000 ± 0 not reproduced; RAC's 215: not consistent with the paper"),
+])
+def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
+    """Issue 12's direct question, answered from the runs: does the authors' PD-RAC reach 1000 +- 0 and their
+    RAC 215 +- 356 at 5M? A verdict only with all five stage-one seeds (95% t-interval hand-checked)."""
+    _complete(tmp_path, "inverted_pendulum", ("pdrac", "authors"), pdrac)
+    _complete(tmp_path, "inverted_pendulum", ("rac", "authors"), rac)
+    text = "\n".join(campaign.results_section(tmp_path))
+    reached = sum(v >= 999.0 for v in pdrac)
+    assert f"their PD-RAC reaches 1000 in {reached} of {len(pdrac)} seeds" in text
+    assert expected in text
+    assert "| Inverted Pendulum | RAC (authors) | " + ", ".join(map(str, range(len(rac)))) + " |" in text
+
+
+def test_the_campaign_section_before_any_run(tmp_path):
+    text = "\n".join(campaign.results_section(tmp_path))
+    assert "0 of 175 runs complete" in text and "no run complete yet" in text and "| problem |" not in text
