@@ -174,19 +174,29 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tu
     return [(name, min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e6) for name, fn in pieces]
 
 
+BREAKDOWN_SHAPES = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
+"""The smallest and the largest problem's (obs, act) dimensions, for the two per-piece breakdowns."""
+
+
+def _breakdown_table(title: str, intro: str, measure, digits: int) -> tuple[list[str], dict]:
+    """A per-piece breakdown section: ``measure(obs_dim, act_dim)`` -> [(piece, µs)] for each of BREAKDOWN_SHAPES."""
+    rows = {name: measure(*dims) for name, dims in BREAKDOWN_SHAPES.items()}
+    lines = ["", title, "", intro, "", "| piece | " + " | ".join(BREAKDOWN_SHAPES) + " |",
+             "|---|" + "---|" * len(BREAKDOWN_SHAPES)]
+    for i, (piece, _) in enumerate(next(iter(rows.values()))):
+        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.{digits}f}" for n in BREAKDOWN_SHAPES) + " |")
+    return lines, rows
+
+
 def breakdown_section() -> list[str]:
     """Where the reference path's microseconds go, for the smallest and the largest problem."""
-    shapes = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
-    rows = {name: learner_breakdown(*dims) for name, dims in shapes.items()}
-    lines = ["", "## Why the learner is compiled: where a reference-path learner step spends its time", "",
-             "Each numpy call of the reference per-sample loop (rac.py, `learner=reference`) timed alone with timeit "
-             "(best of 5), in µs. The critic's forward/backward pass is 20 numpy calls and each other piece 2-4; at "
-             "these sizes most of a call is numpy's fixed per-call cost, not arithmetic. The compiled path "
-             "(compiled.py) does all of it in one call per sample.", "",
-             "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
-    for i, (piece, _) in enumerate(next(iter(rows.values()))):
-        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.1f}" for n in shapes) + " |")
-    totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in shapes]
+    lines, rows = _breakdown_table(
+        "## Why the learner is compiled: where a reference-path learner step spends its time",
+        "Each numpy call of the reference per-sample loop (rac.py, `learner=reference`) timed alone with timeit "
+        "(best of 5), in µs. The critic's forward/backward pass is 20 numpy calls and each other piece 2-4; at "
+        "these sizes most of a call is numpy's fixed per-call cost, not arithmetic. The compiled path "
+        "(compiled.py) does all of it in one call per sample.", learner_breakdown, 1)
+    totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in BREAKDOWN_SHAPES]
     lines.append("| **sum** | " + " | ".join(f"**{t:.1f}**" for t in totals) + " |")
     return lines
 
@@ -278,17 +288,12 @@ def _seconds(function, number: int, args: tuple) -> float:
 
 def compiled_breakdown_section() -> list[str]:
     """Where the compiled step's microseconds go, for the smallest and the largest problem."""
-    shapes = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
-    rows = {name: compiled_breakdown(*dims) for name, dims in shapes.items()}
-    lines = ["", "## Where the compiled step spends its time", "",
-             "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop (best of "
-             "5), in µs; the first two rows' difference is the cost of one call from Python. The numerics are frozen "
-             "(the committed runs must rerun bit for bit), so the critic's tanh stays libm's, one call per unit, and "
-             "Adam's square root and division per parameter stay as they are.", "",
-             "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
-    for i, (piece, _) in enumerate(next(iter(rows.values()))):
-        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.2f}" for n in shapes) + " |")
-    return lines
+    return _breakdown_table(
+        "## Where the compiled step spends its time",
+        "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop (best of "
+        "5), in µs; the first two rows' difference is the cost of one call from Python. The numerics are frozen "
+        "(the committed runs must rerun bit for bit), so the critic's tanh stays libm's, one call per unit, and "
+        "Adam's square root and division per parameter stay as they are.", compiled_breakdown, 2)[0]
 
 
 _MEMORY_PROBE = """
