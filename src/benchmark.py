@@ -214,14 +214,7 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int = 20_000) -> list
     import compiled as c
 
     hidden = 64
-    sizes = {"floats": c.N_FLOATS, "a": act_dim, "mu": act_dim, "a_env": act_dim, "low": act_dim, "high": act_dim,
-             "noise": c.NOISE_BLOCK * act_dim, "h1": 2 * hidden, "h2": 2 * hidden, "z_pair": 2 * obs_dim,
-             "obs_mean": obs_dim, "obs_std": obs_dim, "critic_m": 0, "critic_v": 0, "window": 0,
-             "params": obs_dim * hidden + hidden * hidden + 3 * hidden + 1}
-    sizes["grad"] = sizes["params"]
-    for name in ("phi", "work", "theta", "actor_m", "actor_v", "anchor", "acc"):
-        sizes[name] = act_dim * obs_dim + act_dim
-    layout, rng = c.ArenaLayout(sizes, 0), np.random.default_rng(0)
+    layout, rng = c.ArenaLayout.for_dimensions(obs_dim, act_dim, (hidden, hidden)), np.random.default_rng(0)
     floats = layout.view("floats")
     floats[c.F_SIGMA], floats[c.F_OBS_CLIP], floats[c.F_GAMMA], floats[c.F_LOSS_SCALE] = 1.0, 5.0, 0.99, 1.0
     floats[c.F_ALPHA], floats[c.F_BETA], floats[c.F_RHO] = 1e-9, 1e-9, 1.0
@@ -234,7 +227,7 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int = 20_000) -> list
     pre1 = z_rows @ net.W1 + net.b1                          # the tanh units' inputs, as in a real step
     pre2 = np.tanh(pre1) @ net.W2 + net.b2
     layout.view("obs_std")[:], layout.view("high")[:], layout.view("low")[:] = 1.0, 1.0, -1.0
-    layout.view("noise")[:] = rng.standard_normal(sizes["noise"])
+    layout.view("noise")[:] = rng.standard_normal(layout.view("noise").size)
     arena, meta, state = layout.arena, layout.meta, rng.standard_normal(obs_dim)
     params, grad = layout.view("params"), layout.view("grad")
     z_pair, h1, h2 = (layout.view(n, (2, -1)) for n in ("z_pair", "h1", "h2"))

@@ -438,6 +438,21 @@ class ArenaLayout:
         self.arena = np.zeros(int(starts[-1]))
         self._starts = {name: (int(starts[k]), int(starts[k + 1])) for k, name in enumerate(SEGMENTS)}
 
+    @classmethod
+    def for_dimensions(cls, obs_dim: int, act_dim: int, hidden: tuple[int, int], window_rows: int = 0,
+                       adam: bool = False) -> ArenaLayout:
+        """A zeroed arena for a policy (obs_dim, act_dim) and a critic of these hidden widths, with an actor
+        window of ``window_rows`` rows and, with ``adam``, room for both optimisers' moments."""
+        size, (h1, h2) = act_dim * obs_dim + act_dim, hidden
+        n_params = obs_dim * h1 + h1 + h1 * h2 + 2 * h2 + 1
+        sizes = {"floats": N_FLOATS, "noise": NOISE_BLOCK * act_dim, "params": n_params, "grad": n_params,
+                 "critic_m": n_params * adam, "critic_v": n_params * adam, "actor_m": size * adam,
+                 "actor_v": size * adam, "h1": 2 * h1, "h2": 2 * h2, "window": window_rows * size,
+                 "z_pair": 2 * obs_dim, "obs_mean": obs_dim, "obs_std": obs_dim,
+                 **dict.fromkeys(("a", "mu", "a_env", "low", "high"), act_dim),
+                 **dict.fromkeys(("phi", "work", "theta", "anchor", "acc"), size)}
+        return cls(sizes, window_rows)
+
     def view(self, name: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
         start, stop = self._starts[name]
         flat = self.arena[start:stop]
@@ -463,17 +478,18 @@ class StepwiseState:
         critic_m, critic_v = self._moments(agent.critic_optimizer)
         actor_m, actor_v = self._moments(getattr(rule, "optimizer", None))
         window = getattr(rule, "buffer", np.zeros((0, size)))
-        self._agent_arrays = {       # segment -> the agent's array it mirrors during a call
+        self._agent_arrays = {       # segment -> the agent's array it mirrors during a call (copied both ways)
             "theta": policy.theta, "params": critic.params, "grad": critic.grad, "h1": critic._h1,
             "h2": critic._h2, "critic_m": critic_m, "critic_v": critic_v, "actor_m": actor_m,
             "actor_v": actor_v, "anchor": getattr(rule, "anchor", np.zeros(0)),
-            "acc": getattr(rule, "acc", np.zeros(0)), "window": window, "z_pair": agent._z_pair,
-            "obs_mean": agent.obs_norm.mean, "obs_std": agent.obs_norm.std,
-            "low": agent.action_low, "high": agent.action_high}
+            "acc": getattr(rule, "acc", np.zeros(0)), "window": window, "z_pair": agent._z_pair}
+        obs_dim = policy.obs_dim
         sizes = {"floats": N_FLOATS, "a": act_dim, "mu": act_dim, "a_env": act_dim, "phi": size, "work": size,
-                 "noise": NOISE_BLOCK * act_dim, **{name: array.size for name, array in self._agent_arrays.items()}}
+                 "noise": NOISE_BLOCK * act_dim, "obs_mean": obs_dim, "obs_std": obs_dim, "low": act_dim,
+                 "high": act_dim, **{name: array.size for name, array in self._agent_arrays.items()}}
         self.layout = ArenaLayout(sizes, window.shape[0])
         view = self.layout.view
+        view("low")[...], view("high")[...] = agent.action_low, agent.action_high      # fixed by the env
         self.noise = NoiseBlock(act_dim, view("noise", (NOISE_BLOCK, act_dim)))
         self.a, self.mu, self.a_env, self.phi, self.work = (view(n) for n in ("a", "mu", "a_env", "phi", "work"))
         self.ints, self.floats = self.layout.meta[:N_INTS], view("floats")
@@ -492,11 +508,10 @@ class StepwiseState:
         return (optimizer.m, optimizer.v) if optimizer is not None and hasattr(optimizer, "m") else (empty, empty)
 
     def load(self, agent) -> None:
-        """The agent's arrays and scalar state into the arena (the normaliser's arrays are read afresh:
-        its episode-end update replaces them)."""
-        self._agent_arrays["obs_mean"], self._agent_arrays["obs_std"] = agent.obs_norm.mean, agent.obs_norm.std
+        """The agent's arrays, its state normaliser and its scalar state into the arena."""
         for name, array in self._agent_arrays.items():
             self.layout.view(name, array.shape)[...] = array
+        self.load_normaliser(agent.obs_norm)
         ints, floats, rule = self.ints, self.floats, agent.actor_rule
         ints[I_CRITIC_ADAM_T] = getattr(agent.critic_optimizer, "t", 0)
         ints[I_ACTOR_ADAM_T] = getattr(getattr(rule, "optimizer", None), "t", 0)
@@ -506,15 +521,15 @@ class StepwiseState:
             floats[F_ALPHA], floats[F_BETA] = agent._alpha, agent._beta
 
     def load_normaliser(self, obs_norm) -> None:
-        """The state normaliser's new mean and std (after its episode-end update) into the arena."""
+        """The state normaliser's mean and std into the arena (read only by the kernels; its episode-end
+        update replaces the arrays, so they are read afresh, not mirrored)."""
         self.layout.view("obs_mean")[...] = obs_norm.mean
         self.layout.view("obs_std")[...] = obs_norm.std
 
     def store(self, agent) -> None:
         """The arena's learned arrays and scalar state back into the agent's objects."""
         for name, array in self._agent_arrays.items():
-            if name not in ("obs_mean", "obs_std", "low", "high"):     # read only by the kernels
-                array[...] = self.layout.view(name, array.shape)
+            array[...] = self.layout.view(name, array.shape)
         ints, floats, rule = self.ints, self.floats, agent.actor_rule
         if hasattr(agent.critic_optimizer, "t"):
             agent.critic_optimizer.t = int(ints[I_CRITIC_ADAM_T])
@@ -591,16 +606,8 @@ def train_stepwise(agent, n_samples: int) -> None:
 def warm_up() -> None:
     """Run every kernel once on small inputs (float32 and float64 states): compiles them, or loads them
     from the JIT cache, so that a process pays this once before its first sample (see the benchmark)."""
-    obs_dim, act_dim, hidden, size = 3, 2, 4, 8
-    sizes = {"floats": N_FLOATS, "noise": NOISE_BLOCK * act_dim, "params": obs_dim * hidden + hidden * hidden
-             + 3 * hidden + 1, "h1": 2 * hidden, "h2": 2 * hidden, "window": 3 * size, "z_pair": 2 * obs_dim}
-    sizes["grad"] = sizes["critic_m"] = sizes["critic_v"] = sizes["params"]
-    for name in ("a", "mu", "a_env", "low", "high"):
-        sizes[name] = act_dim
-    for name in ("phi", "work", "theta", "actor_m", "actor_v", "anchor", "acc"):
-        sizes[name] = size
-    sizes["obs_mean"] = sizes["obs_std"] = obs_dim
-    layout = ArenaLayout(sizes, 3)
+    obs_dim, act_dim = 3, 2
+    layout = ArenaLayout.for_dimensions(obs_dim, act_dim, (4, 4), window_rows=3, adam=True)
     ints, floats = layout.meta[:N_INTS], layout.view("floats")
     ints[I_K], floats[F_SIGMA], floats[F_OBS_CLIP], floats[F_RHO] = 2, 1.0, 5.0, 0.5
     layout.view("obs_std")[:] = layout.view("high")[:] = 1.0
