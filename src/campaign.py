@@ -22,6 +22,7 @@ commits the runs started from.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import sys
 from pathlib import Path
@@ -31,13 +32,13 @@ import numpy as np
 from experiment import DEFAULT_OUT, RunSpec, resolve_config
 from records import run_folder
 from presets import preset_values
-from profiles import PROFILES, projected_core_hours
-from names import ALGORITHM_NAMES, PROBLEM_NAMES
+from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
+from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from results import publish, read_paper_table2
-from table2 import cell_stats
+from table2 import ALPHA, cell_stats, compare, holm
 from sweep import CHECKPOINT, parse_seeds, print_plan, resumable_line, run_sweep
 
-PROFILE = PROFILES["claims"]
+PROFILE = PROFILES[CAMPAIGN_PROFILE]
 FIRST_PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup", "lunar_lander",
                   "mountain_car")
 LAST_PROBLEMS = ("bipedal_walker",)
@@ -76,21 +77,40 @@ def arm_name(arm: tuple) -> str:
 
 STAGE_ONE = tuple(range(5))
 """The first stage's seeds: the issue's unit of a verdict at 5M."""
+FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
+"""Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
 REACHED_1000 = 999.0
 """A final performance at least this counts as InvertedPendulum's maximum, 1000 (the paper's "1000 +- 0")."""
 
 
-def stage_one_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
-    """(problem, arm) -> {seed: final performance} of the stage-one runs complete under ``root``."""
-    finals: dict[tuple[str, tuple], dict[int, float]] = {}
+def _stage_one_runs(root: Path):
+    """(problem, arm, seed, folder) of every stage-one run complete under ``root`` (its run.json exists)."""
     for problem in FIRST_PROBLEMS:
         for arm in ARMS:
-            cell = finals.setdefault((problem, arm), {})
             for seed in STAGE_ONE:
-                meta = run_folder(root, arm_spec(problem, arm, seed)) / "run.json"
-                if meta.exists():
-                    cell[seed] = float(json.loads(meta.read_text())["final_performance"])
+                folder = run_folder(root, arm_spec(problem, arm, seed))
+                if (folder / "run.json").exists():
+                    yield problem, arm, seed, folder
+
+
+def stage_one_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
+    """(problem, arm) -> {seed: final performance} of the stage-one runs complete under ``root``."""
+    finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in FIRST_PROBLEMS for a in ARMS}
+    for problem, arm, seed, folder in _stage_one_runs(root):
+        finals[problem, arm][seed] = float(json.loads((folder / "run.json").read_text())["final_performance"])
     return finals
+
+
+def stage_one_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.ndarray, np.ndarray]]]:
+    """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the stage-one
+    runs complete under ``root``, one entry per test."""
+    curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in FIRST_PROBLEMS for a in ARMS}
+    for problem, arm, seed, folder in _stage_one_runs(root):
+        with open(folder / "curve.csv") as f:
+            rows = list(csv.DictReader(f))
+        curves[problem, arm][seed] = (np.array([float(r["samples"]) for r in rows]),
+                                      np.array([float(r["eval_return_mean"]) for r in rows]))
+    return curves
 
 
 def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
@@ -116,6 +136,77 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
 
 def _values(values: list[float]) -> str:
     return ", ".join(f"{v:.1f}" for v in values)
+
+
+CURVE_COMPARISONS = ((("pdrac", "paper"), ("rac", "paper")), (("pdrac", "authors"), ("rac", "authors")),
+                     (("pdrac", "paper"), ("ars", "paper")), (("pdrac", "authors"), ("ars", "paper")),
+                     (("pdrac", "paper"), ("ppo_linear", "paper")))
+"""Sec. VI-A reads Fig. 3: PD-RAC's curve "clearly better than RAC" and above ARS "on all six problems" (each preset
+of PD-RAC against RAC of the same preset and the paper preset's ARS); PPO-Linear ("competitive" on some) last."""
+
+
+def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
+    """Mean test return over training: the area under the learning curve (trapezoid rule) over the samples it spans."""
+    return float(np.trapezoid(returns, samples) / (samples[-1] - samples[0]))
+
+
+def _curve_comparison(ours: dict, theirs: dict) -> tuple[str, float | None, float]:
+    """One problem's cell of the curve table (two arms' {seed: (samples, returns)}), the Welch p of the curve
+    areas (None below five seeds on a side) and the difference of their means."""
+    areas_ours = [curve_area(*curve) for curve in ours.values()]
+    areas_theirs = [curve_area(*curve) for curve in theirs.values()]
+    n_tests = min(len(returns) for _, returns in (*ours.values(), *theirs.values()))
+    mean_ours = np.mean([returns[:n_tests] for _, returns in ours.values()], axis=0)
+    mean_theirs = np.mean([returns[:n_tests] for _, returns in theirs.values()], axis=0)
+    ahead, behind = float(np.mean(mean_ours > mean_theirs)), float(np.mean(mean_ours < mean_theirs))
+    diff = float(np.mean(areas_ours) - np.mean(areas_theirs))
+    p = compare(areas_ours, areas_theirs)["p_welch"] if min(len(ours), len(theirs)) >= len(STAGE_ONE) else None
+    return (f"{diff:+.1f} (ahead at {ahead:.0%}, behind at {behind:.0%} of tests; n = {len(ours)}/{len(theirs)})",
+            p, diff)
+
+
+def curve_shape_section(curves: dict) -> list[str]:
+    """Sec. VI-A's reading of Fig. 3 checked on the 5M curves: per comparison and problem the difference of the
+    curve areas (curve_area, mean over seeds), the shares of tests where the seed-mean curve is ahead and
+    behind, and with five seeds on both sides Welch's test Holm-corrected over the problems."""
+    head = [PROBLEM_NAMES[p] for p in FIRST_PROBLEMS]
+    lines = ["The paper reads Fig. 3 as \"PD-RAC performed clearly better than RAC across all six problems\" and "
+             "\"PD-RAC outperform[s] ARS on all six problems\" (Sec. VI-A). Per problem: PD-RAC's curve area (its "
+             "mean test return over the 5M samples) minus the competitor's, the shares of tests at which PD-RAC's "
+             "seed-mean curve is ahead and behind (the rest are ties, e.g. both at InvertedPendulum's 1000), and the "
+             "seeds on each side; with five seeds on each side, Welch's test on the curve areas, Holm-corrected over "
+             "the problems of the row.", "",
+             "| comparison | " + " | ".join(head) + " | verdict |", "|---|" + "---|" * (len(head) + 1)]
+    for ours, theirs in CURVE_COMPARISONS:
+        cells, tested = [], []
+        for problem in FIRST_PROBLEMS:
+            a, b = curves[problem, ours], curves[problem, theirs]
+            if not a or not b:
+                cells.append("-")
+                continue
+            text, p, diff = _curve_comparison(a, b)
+            cells.append(text)
+            if p is not None:
+                tested.append((len(cells) - 1, p, diff))
+        adjusted = holm([p for _, p, _ in tested])
+        for (i, _, diff), p_holm in zip(tested, adjusted):
+            cells[i] += ("; **ahead**" if diff > 0 else "; **behind**") if p_holm < ALPHA else "; no sig. difference"
+        behind = [head[i] for i, _, _ in tested if cells[i].endswith("**behind**")]
+        ahead = sum(cells[i].endswith("**ahead**") for i, _, _ in tested)
+        if len(tested) < len(FIRST_PROBLEMS):
+            verdict = f"not a verdict: {len(tested)} of {len(FIRST_PROBLEMS)} problems with five seeds each"
+        elif behind:
+            verdict = f"not supported: behind on {', '.join(behind)}"
+        else:
+            verdict = "supported: ahead on every problem" if ahead == len(tested) else \
+                f"inconclusive: ahead on {ahead} of {len(tested)}"
+        lines.append(f"| {arm_name(ours)} vs {arm_name(theirs)} | " + " | ".join(cells) + f" | {verdict} |")
+    ars = curves["mountain_car", ("ars", "paper")]
+    if ars:
+        low, high = (0.0 + bound(float(bound(c[1])) for c in ars.values()) for bound in (min, max))
+        lines += ["", f"ARS on Mountain Car (the paper's footnote 3: its curve \"overlaps with X-axis\", final 0): "
+                  f"our paper-preset ARS's test returns span [{low:.3g}, {high:.3g}] over {len(ars)} seed(s)."]
+    return lines + [""]
 
 
 def results_section(root: Path) -> list[str]:
@@ -144,7 +235,11 @@ def results_section(root: Path) -> list[str]:
     waiting = [f"{PROBLEM_NAMES[p]} / {arm_name(a)}" for (p, a), cell in finals.items() if not cell]
     if waiting:
         lines += ["", f"Not started yet: {len(waiting)} cells ({'; '.join(waiting)})."]
-    return lines + [""]
+    lines += ["", "### The learning curves at 5M samples (Fig. 3, Sec. VI-A)", ""]
+    if FIG3_CLAIMS.exists():
+        lines += [f"![Fig. 3 at 5M samples](figures/{FIG3_CLAIMS.name}) (`python src/fig3_curves.py`: the campaign's "
+                  "Table II arms, mean over the seeds complete, 95% CI where there are two or more)", ""]
+    return lines + curve_shape_section(stage_one_curves(root))
 
 
 def ledger(specs: list[RunSpec], out: Path) -> str:

@@ -5,24 +5,28 @@ preset) the mean over runs with a shaded 95% t-interval; the best-so-far curve (
 best policy learned so far", Sec. V-C) as a thin dotted second variant; the paper's final Table II
 value as a marker at 5M samples when the x-range reaches it. Reads data/ only.
 
-    python src/fig3_curves.py                     # paper/figures/fig3.png and fig3.pdf
-    python src/fig3_curves.py --profile quick     # only one profile's runs
+    python src/fig3_curves.py                     # paper/figures/fig3.png and .pdf, and fig3_claims.png and .pdf
+    python src/fig3_curves.py --profile quick     # only one profile's runs, as fig3.png and .pdf
 
 Without --profile each (problem, algorithm, preset) is drawn from its longest runs only (the largest
-profile present), so that one panel does not mix budgets.
+profile present), so that one panel does not mix budgets; and when the claims campaign (src/campaign.py) has
+complete runs, fig3_claims shows them alone: Fig. 3 over the paper's 5M samples, with however many seeds each
+curve has so far (its legend says).
 """
 from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import (add_data_arguments, describe_groups, group_runs, largest_groups, load_runs_reporting,
-                     no_runs_message, read_paper_table2)
+from profiles import CAMPAIGN_PROFILE
+from results import (FIGURE_MIN_RUNS, add_data_arguments, describe_groups, group_runs, largest_groups,
+                     load_runs_reporting, no_runs_message, read_paper_table2)
 
 COLOURS = {"pdrac": "tab:red", "rac": "tab:blue", "ars": "tab:green", "ppo_linear": "tab:purple"}
 PRESET_STYLES = {"paper": "-", "authors": "--"}
@@ -37,7 +41,7 @@ def mean_and_ci(curves: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return mean, mean - half, mean + half
 
 
-def make_figure(groups: dict, paper: dict):
+def make_figure(groups: dict, paper: dict, title: str = "Fig. 3 from our runs"):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
@@ -52,9 +56,10 @@ def make_figure(groups: dict, paper: dict):
             best = np.array([r.best_return_mean[:n_tests] for r in group])
             mean, low, high = mean_and_ci(current)
             colour, style = COLOURS.get(algo, "k"), PRESET_STYLES.get(preset, ":")
-            label = f"{ALGORITHM_NAMES.get(algo, algo)} ({preset}, {len(group)} runs)"
+            label = f"{ALGORITHM_NAMES.get(algo, algo)} ({preset}, {len(group)} run{'s' * (len(group) != 1)})"
             ax.plot(x, mean, style, color=colour, lw=1.5, label=label)
-            ax.fill_between(x, low, high, color=colour, alpha=0.15, lw=0)
+            if len(group) >= FIGURE_MIN_RUNS:         # with 2 runs the t-interval is +-12.7 std: no information
+                ax.fill_between(x, low, high, color=colour, alpha=0.15, lw=0)
             ax.plot(x, best.mean(axis=0), ":", color=colour, lw=0.9)
             reaches_5m |= x[-1] >= 5_000_000
         if reaches_5m:
@@ -67,9 +72,12 @@ def make_figure(groups: dict, paper: dict):
         ax.grid(alpha=0.3)
         if ax.lines:
             ax.legend(fontsize=7, loc="best")
-    fig.suptitle("Fig. 3 from our runs: " + describe_groups(groups) + ". Solid/dashed = current policy (mean, "
-                 "95% CI); dotted = best-so-far policy; diamonds = the paper's Table II at 5M samples.",
-                 fontsize=9)
+        else:
+            ax.text(0.5, 0.5, "no runs", transform=ax.transAxes, ha="center", va="center", color="0.5")
+    caption = (f"{title}: {describe_groups(groups)}. Solid/dashed = current policy (mean; shaded: 95% CI where "
+               f"a curve has {FIGURE_MIN_RUNS} or more runs); dotted = best-so-far policy; diamonds = the paper's "
+               "Table II at 5M samples.")
+    fig.suptitle("\n".join(textwrap.wrap(caption, 200)), fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
     return fig
 
@@ -87,12 +95,22 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     import matplotlib
     matplotlib.use("Agg")
-    fig = make_figure(groups, read_paper_table2())
+    paper = read_paper_table2()
+    figures = {"fig3": make_figure(groups, paper)}
+    campaign_groups = {k: g for k, g in group_runs(runs).items() if k[3] == CAMPAIGN_PROFILE}
+    if args.profile is None and campaign_groups:
+        figures["fig3_claims"] = make_figure(campaign_groups, paper, "Fig. 3 at the paper's budget, the claims "
+                                             "campaign so far")
     args.out_dir.mkdir(parents=True, exist_ok=True)
-    for ext in ("png", "pdf"):
-        fig.savefig(args.out_dir / f"fig3.{ext}", dpi=120, metadata={"CreationDate": None} if ext == "pdf" else None)
+    for name, fig in figures.items():
+        for ext in ("png", "pdf"):
+            fig.savefig(args.out_dir / f"{name}.{ext}", dpi=120,
+                        metadata={"CreationDate": None} if ext == "pdf" else None)
     print(f"wrote {args.out_dir / 'fig3.png'} and .pdf ({sum(len(g) for g in groups.values())} runs: "
           f"{describe_groups(groups)})")
+    if "fig3_claims" in figures:
+        print(f"wrote {args.out_dir / 'fig3_claims.png'} and .pdf "
+              f"({describe_groups(campaign_groups)})")
     return 0
 
 

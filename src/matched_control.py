@@ -37,7 +37,7 @@ from experiment import RunSpec, resolve_config
 from fig3_curves import mean_and_ci
 from names import PROBLEM_NAMES
 from presets import preset_values
-from profiles import PROFILES
+from profiles import CAMPAIGN_PROFILE, PROFILES
 from results import publish
 from table2 import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
 
@@ -241,13 +241,13 @@ def make_figure(loaded: dict, profile: str):
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--profile", default="control", choices=["control", "claims"],
+    parser.add_argument("--profile", default="control", choices=["control", CAMPAIGN_PROFILE],
                         help="budget: control (170k samples) or claims (the campaign's 5M runs; --no-train)")
     add_arguments(parser, "0-9", "tables/matched_control.md and figures/matched_control.png/.pdf")
     args = parser.parse_args(argv)
     try:
         seeds = checked_seeds(args)
-        if args.profile == "claims" and not args.no_train:
+        if args.profile == CAMPAIGN_PROFILE and not args.no_train:
             raise ValueError("the claims profile's runs are trained by src/campaign.py: use --no-train")
     except ValueError as err:
         parser.error(str(err))

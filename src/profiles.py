@@ -58,6 +58,10 @@ PROFILES: dict[str, Profile] = {
     )
 }
 
+CAMPAIGN_PROFILE = "claims"
+"""The profile of the paper-budget campaign (src/campaign.py): its runs are read by campaign.py's own report
+section, fig3_curves.py's fig3_claims and matched_control.py --profile claims."""
+
 TRAINING_SAMPLES_PER_SECOND = {
     "bipedal_walker": {"pdrac": 2500, "rac": 1620, "ars": 2670, "ppo_linear": 2420},
     "lunar_lander": {"pdrac": 14460, "rac": 13950, "ars": 23540, "ppo_linear": 9960},

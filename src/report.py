@@ -18,8 +18,9 @@ import numpy as np
 
 from campaign import results_section
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import (DATA, add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
-                     read_paper_table2)
+from profiles import CAMPAIGN_PROFILE
+from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_protocol,
+                     load_runs_reporting, read_paper_table2)
 from table2 import cell_stats, claim_verdicts, comparisons
 
 PAPER_DIR = REPO_ROOT / "paper"
@@ -133,7 +134,10 @@ def verdict_section(runs) -> list[str]:
     for preset, profile, steps in budgets:
         cell_groups = [g for k, g in groups.items() if k[2:] == (preset, profile, steps)]
         seeds = max(len(g) for g in cell_groups)
-        columns.append(f"{preset} preset, {profile} ({steps:,} samples, up to {seeds} seed{'s' * (seeds != 1)})")
+        plural = "s" * (seeds != 1)
+        columns.append(f"{preset} preset, paper budget (5M), up to {seeds} seed{plural} (profile {profile})"
+                       if steps == PAPER_PROTOCOL["steps"] else
+                       f"{preset} preset, {profile} ({steps:,} samples, up to {seeds} seed{plural})")
         tests = comparisons(groups, preset, profile, steps)
         for claim, verdict in claim_verdicts(groups, tests, preset, profile, steps):
             verdicts.setdefault(claim, []).append(verdict.split(";")[0])
@@ -153,7 +157,7 @@ def verdict_section(runs) -> list[str]:
     rho_k = _verdict_bullets(PAPER_DIR / "tables" / "rho_k.md")
     lines += ([f"- rho x K sensitivity ([tables/rho_k.md](tables/rho_k.md)), {v}" for v in rho_k]
               or ["- rho x K sensitivity: not yet run (`./run_all.sh rho_k`)"])
-    progress = REPO_ROOT / "data" / "results" / "claims" / "PROGRESS.md"
+    progress = REPO_ROOT / "data" / "results" / CAMPAIGN_PROFILE / "PROGRESS.md"
     done = next((line for line in progress.read_text().splitlines() if line.endswith("runs complete.")),
                 None) if progress.exists() else None
     lines += ["", f"At the paper's budget: the claims campaign ([PROGRESS.md](../data/results/claims/PROGRESS.md)): "

@@ -165,5 +165,6 @@ def largest_groups(groups: dict) -> dict:
 
 def describe_groups(groups: dict) -> str:
     """A one-line label of what the data is: profiles, seeds and samples per run."""
-    parts = sorted({f"profile {k[3]} ({len(g)} seeds, {g[0].steps:,} samples per run)" for k, g in groups.items()})
+    parts = sorted({f"profile {k[3]} ({len(g)} seed{'s' * (len(g) != 1)}, {g[0].steps:,} samples per run)"
+                    for k, g in groups.items()})
     return "; ".join(parts) if parts else "no runs"

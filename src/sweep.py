@@ -40,7 +40,7 @@ from records import (RunFolderError, atomic_write_bytes, check_writable, existin
 from presets import PRESETS
 from names import ChoiceError
 from problems import PROBLEMS, get_problem
-from profiles import PROFILES, projected_core_hours
+from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
 
 BACKENDS = ("local", "ray")
 CHECKPOINT = "checkpoint.npz"
@@ -382,7 +382,7 @@ def build_parser(problem: str | None) -> argparse.ArgumentParser:
 def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSpec]:
     """Every RunSpec the command line asks for, validated before anything runs."""
     profile = PROFILES[args.profile]
-    if profile.name == "claims":
+    if profile.name == CAMPAIGN_PROFILE:
         raise ValueError("the claims profile is run by src/campaign.py (./run_all.sh campaign), which picks its "
                          "algorithms, presets and the matched-settings control per problem")
     if profile.name == "control":

@@ -1,6 +1,7 @@
 """Issue 12: the claims campaign at the paper's budget, its arms, its time box and its ledger."""
 import json
 
+import numpy as np
 import pytest
 
 import campaign
@@ -56,11 +57,12 @@ def test_the_sweep_leaves_the_control_profile_to_its_experiments(capsys):
 
 
 def _complete(root, problem, arm, finals):
-    """Minimal complete campaign runs (run.json with a final performance) for seeds 0, 1, ..."""
+    """Minimal complete campaign runs (run.json with a final performance, a flat two-test curve) for seeds 0, 1, ..."""
     for seed, value in enumerate(finals):
         folder = run_folder(root, campaign.arm_spec(problem, arm, seed))
         folder.mkdir(parents=True)
         (folder / "run.json").write_text(json.dumps({"final_performance": value}))
+        (folder / "curve.csv").write_text(f"samples,eval_return_mean\n0,{value}\n10000,{value}\n")
 
 
 @pytest.mark.parametrize("pdrac,rac,expected", [
@@ -85,3 +87,49 @@ def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
 def test_the_campaign_section_before_any_run(tmp_path):
     text = "\n".join(campaign.results_section(tmp_path))
     assert "0 of 175 runs complete" in text and "no run complete yet" in text and "| problem |" not in text
+
+
+def test_the_curve_area_is_the_mean_test_return_over_training():
+    """Trapezoid by hand: (0 + 10) / 2 * 10 + (10 + 30) / 2 * 10 = 250 over 20 samples."""
+    assert campaign.curve_area(np.array([0.0, 10.0, 20.0]), np.array([0.0, 10.0, 30.0])) == 12.5
+
+
+def _curves(level: dict, seeds: int = 5) -> dict:
+    """Hand-made stage-one curves: every arm flat at 0 on every problem except the (problem, arm) -> level given,
+    each seed shifted by a multiple of its index (so that the areas vary, and differ between arms)."""
+    samples = np.arange(0.0, 50_000.0, 10_000.0)
+    return {(p, a): {s: (samples, np.full(5, level.get((p, a), 0.0) + s * (1 + i / 10))) for s in range(seeds)}
+            for p in campaign.FIRST_PROBLEMS for i, a in enumerate(campaign.ARMS)}
+
+
+def _row(text: str, label: str) -> list[str]:
+    return next(line for line in text.splitlines() if line.startswith(f"| {label} |")).strip("|").split(" | ")
+
+
+def test_the_curve_verdicts_need_five_seeds_and_name_where_pdrac_is_behind():
+    pd_authors, rac_authors = ("pdrac", "authors"), ("rac", "authors")
+    ahead = {(p, pd_authors): 50.0 for p in campaign.FIRST_PROBLEMS}
+    text = "\n".join(campaign.curve_shape_section(_curves(ahead)))
+    row = _row(text, "PD-RAC (authors) vs RAC (authors)")
+    assert row[1] == "+49.8 (ahead at 100%, behind at 0% of tests; n = 5/5); **ahead**"  # 50 - 2 x (1.3 - 1.2)
+    assert row[-1].strip() == "supported: ahead on every problem"
+    assert _row(text, "PD-RAC (paper) vs RAC (paper)")[-1].strip() == "inconclusive: ahead on 0 of 5"
+
+    behind = {**ahead, ("mountain_car", rac_authors): 100.0}
+    row = _row("\n".join(campaign.curve_shape_section(_curves(behind))), "PD-RAC (authors) vs RAC (authors)")
+    assert row[5].endswith("**behind**") and row[-1].strip() == "not supported: behind on Mountain Car Continuous"
+
+    row = _row("\n".join(campaign.curve_shape_section(_curves(ahead, seeds=4))), "PD-RAC (authors) vs RAC (authors)")
+    assert row[1].startswith("+49.8") and row[1].endswith("; n = 4/4)")  # 50 - 1.5 x 0.1
+    assert row[-1].strip() == "not a verdict: 0 of 5 problems with five seeds each"
+
+
+def test_the_campaign_section_reads_the_runs_curves(tmp_path):
+    arm = ("ars", "paper")
+    _complete(tmp_path, "mountain_car", arm, [0.0])
+    folder = run_folder(tmp_path, campaign.arm_spec("mountain_car", arm, 0))
+    (folder / "curve.csv").write_text("samples,eval_return_mean\n0,-0.5\n10000,0.25\n")
+    curves = campaign.stage_one_curves(tmp_path)
+    samples, returns = curves["mountain_car", arm][0]
+    assert samples.tolist() == [0.0, 10_000.0] and returns.tolist() == [-0.5, 0.25]
+    assert "ARS's test returns span [-0.5, 0.25] over 1 seed(s)" in "\n".join(campaign.results_section(tmp_path))

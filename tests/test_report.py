@@ -1,7 +1,7 @@
 """src/report.py (Sec. VI): paper/REPORT.md has one row per claim labelled with its scale, and opens with the
 verdicts per budget and the controls' verdict lines."""
 from results import load_runs_reporting
-from synthetic_runs import synthetic
+from synthetic_runs import synthetic, write_run
 
 
 def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
@@ -22,6 +22,8 @@ def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, mo
     import report
 
     synthetic(tmp_path / "data", {"pdrac": 30.0}, n=4)
+    write_run(tmp_path / "data", "inverted_pendulum", "pdrac", 0, 1000.0, preset="authors", profile="claims",
+              steps=5_000_000)
     tables = tmp_path / "paper" / "tables"
     tables.mkdir(parents=True)
     (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
@@ -29,6 +31,7 @@ def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, mo
     monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
     text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data")))
     assert "| paper preset, synthetic (20,000 samples, up to 4 seeds) |" in text
+    assert "| authors preset, paper budget (5M), up to 1 seed (profile claims) |" in text
     assert "| Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems | supported:" in text
     assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
            "**no**: of 6 ..." in text and "not a verdict" not in text
