@@ -79,6 +79,9 @@ STAGE_ONE = tuple(range(5))
 """The first stage's seeds: the issue's unit of a verdict at 5M."""
 FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 """Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
+AUTHORS_SWITCHES_IP = REPO_ROOT / "paper" / "tables" / "authors_switches_ip.md"
+"""src/authors_switches.py's table: each switch of the authors preset alone on InvertedPendulum (150k samples)."""
+MASK_ROW = "| pdrac | authors, no terminal mask -> mask |"
 REACHED_1000 = 999.0
 """A final performance at least this counts as InvertedPendulum's maximum, 1000 (the paper's "1000 +- 0")."""
 
@@ -125,6 +128,8 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
     reached = sum(v >= REACHED_1000 for v in pd)
     text = (f"their PD-RAC reaches 1000 in {reached} of {len(pd)} seeds ({_values(pd)}); their RAC ends at "
             f"{np.mean(rac):.1f}" + (f" ± {np.std(rac, ddof=1):.1f}" if len(rac) > 1 else "") + f" ({_values(rac)}). ")
+    if reached < len(pd):
+        text += _mask_cause()
     if min(len(pd), len(rac)) < len(STAGE_ONE):
         return head + text + f"So far {min(len(pd), len(rac))} of stage one's {len(STAGE_ONE)} seeds: not a verdict."
     low, high = cell_stats(np.array(rac))["ci95"]
@@ -132,6 +137,18 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
     rac_verdict = "consistent with the paper" if low <= rac_mean <= high else "not consistent with the paper"
     return (head + text + f"Verdict (paper budget (5M), {len(pd)} seeds): PD-RAC's 1000 ± 0 {pd_verdict}; RAC's "
             f"{rac_mean:.0f}: {rac_verdict} (our 95% CI [{low:.1f}, {high:.1f}]).")
+
+
+def _mask_cause(table: Path = AUTHORS_SWITCHES_IP) -> str:
+    """What the authors'-switch experiment measured for their PD-RAC with the terminal mask restored, if it ran."""
+    row = next((line for line in table.read_text().splitlines() if line.startswith(MASK_ROW)), None) \
+        if table.exists() else None
+    if row is None:
+        return ""
+    best, last = row[len(MASK_ROW):].strip(" |").split(" | ")[:2]
+    return (f"The cause measured at 150k samples ([tables/{table.name}](tables/{table.name}), errata E9): the "
+            f"authors' code has no terminal mask; restoring it alone takes their PD-RAC to {last} at the last test "
+            f"(best {best}; means over that table's seeds). ")
 
 
 def _values(values: list[float]) -> str:

@@ -133,3 +133,13 @@ def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     samples, returns = curves["mountain_car", arm][0]
     assert samples.tolist() == [0.0, 10_000.0] and returns.tolist() == [-0.5, 0.25]
     assert "ARS's test returns span [-0.5, 0.25] over 1 seed(s)" in "\n".join(campaign.results_section(tmp_path))
+
+
+def test_the_inverted_pendulum_answer_cites_the_measured_cause(tmp_path):
+    """When the authors' PD-RAC misses 1000, the answer quotes the authors'-switch table's terminal-mask row."""
+    table = tmp_path / "authors_switches_ip.md"
+    table.write_text("| algorithm | configuration | best | last | per seed |\n|---|---|---|---|---|\n"
+                     "| pdrac | authors preset | 40.5 | 23.7 | 37 / 22, 44 / 25 |\n"
+                     "| pdrac | authors, no terminal mask -> mask | 990.0 | 980.5 | 1000 / 1000, 980 / 961 |\n")
+    assert "restoring it alone takes their PD-RAC to 980.5 at the last test (best 990.0;" in campaign._mask_cause(table)
+    assert campaign._mask_cause(tmp_path / "missing.md") == ""
