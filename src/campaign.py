@@ -34,7 +34,7 @@ from records import run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import publish, read_paper_table2
+from results import FIGURE_MIN_RUNS, publish, read_paper_table2
 from table2 import ALPHA, cell_stats, compare, holm
 from sweep import CHECKPOINT, parse_seeds, print_plan, resumable_line, run_sweep
 
@@ -255,7 +255,7 @@ def results_section(root: Path) -> list[str]:
     lines += ["", "### The learning curves at 5M samples (Fig. 3, Sec. VI-A)", ""]
     if FIG3_CLAIMS.exists():
         lines += [f"![Fig. 3 at 5M samples](figures/{FIG3_CLAIMS.name}) (`python src/fig3_curves.py`: the campaign's "
-                  "Table II arms, mean over the seeds complete, 95% CI where there are two or more)", ""]
+                  f"Table II arms, mean over the seeds complete, 95% CI where there are {FIGURE_MIN_RUNS} or more)", ""]
     return lines + curve_shape_section(stage_one_curves(root))
 
 
