@@ -26,18 +26,21 @@ from results import publish
 from names import REPO_ROOT
 
 PROBLEM = "inverted_pendulum"
+TABLE = REPO_ROOT / "paper" / "tables" / "authors_switches_ip.md"
+TERMINAL_MASK = "no terminal mask -> mask"
+"""The switch that restores the terminal mask (errata E9); campaign.py quotes its PD-RAC row."""
 
 SWITCHES: dict[str, list[tuple[str, tuple[str, ...]]]] = {
     "pdrac": [("step rule: Adam + windowed -> plain steps + Eqs. 18-19", ("optimizer", "actor_rule")),
               ("learning-rate decay -> constant", ("lr_schedule",)),
-              ("no terminal mask -> mask", ("terminal_mask",)),
+              (TERMINAL_MASK, ("terminal_mask",)),
               ("sigma e^0.05 -> 1", ("sigma",)),
               ("critic loss (V-y)^2 -> 0.5 (V-y)^2", ("critic_loss_scale",)),
               ("window off-by-one -> none", ("window_off_by_one",))],
     "rac": [("Adam -> plain steps", ("optimizer",)),
             ("step sizes 5e-5/5e-6 -> Table I 3e-4/3e-5", ("alpha", "beta")),
             ("learning-rate decay -> constant", ("lr_schedule",)),
-            ("no terminal mask -> mask", ("terminal_mask",)),
+            (TERMINAL_MASK, ("terminal_mask",)),
             ("sigma e^0.05 -> 1", ("sigma",))],
     "ppo_linear": [("step sizes 1e-5 -> Table I 3e-4", ("alpha", "beta")),
                    ("learning-rate decay -> constant", ("lr_schedule",)),
@@ -77,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1], help="run seeds")
     parser.add_argument("--algos", nargs="+", default=list(SWITCHES), choices=list(SWITCHES))
     parser.add_argument("--workers", type=int, default=2, help="worker processes")
-    parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "authors_switches_ip.md")
+    parser.add_argument("--out", type=Path, default=TABLE)
     args = parser.parse_args(argv)
     if args.steps < 10_000 or args.workers < 1:
         parser.error("--steps must be >= 10000 and --workers >= 1")

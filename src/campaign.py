@@ -22,19 +22,19 @@ commits the runs started from.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
+import authors_switches
 from experiment import DEFAULT_OUT, RunSpec, resolve_config
 from records import run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import FIGURE_MIN_RUNS, publish, read_paper_table2
+from results import FIGURE_MIN_RUNS, publish, read_curve, read_paper_table2
 from table2 import ALPHA, cell_stats, compare, holm
 from sweep import CHECKPOINT, parse_seeds, print_plan, resumable_line, run_sweep
 
@@ -79,9 +79,8 @@ STAGE_ONE = tuple(range(5))
 """The first stage's seeds: the issue's unit of a verdict at 5M."""
 FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 """Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
-AUTHORS_SWITCHES_IP = REPO_ROOT / "paper" / "tables" / "authors_switches_ip.md"
-"""src/authors_switches.py's table: each switch of the authors preset alone on InvertedPendulum (150k samples)."""
-MASK_ROW = "| pdrac | authors, no terminal mask -> mask |"
+MASK_ROW = f"| pdrac | authors, {authors_switches.TERMINAL_MASK} |"
+"""authors_switches.TABLE's row of the authors' PD-RAC with the terminal mask restored."""
 REACHED_1000 = 999.0
 """A final performance at least this counts as InvertedPendulum's maximum, 1000 (the paper's "1000 +- 0")."""
 
@@ -109,10 +108,8 @@ def stage_one_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.n
     runs complete under ``root``, one entry per test."""
     curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in FIRST_PROBLEMS for a in ARMS}
     for problem, arm, seed, folder in _stage_one_runs(root):
-        with open(folder / "curve.csv") as f:
-            rows = list(csv.DictReader(f))
-        curves[problem, arm][seed] = (np.array([float(r["samples"]) for r in rows]),
-                                      np.array([float(r["eval_return_mean"]) for r in rows]))
+        curve = read_curve(folder)
+        curves[problem, arm][seed] = (curve["samples"], curve["eval_return_mean"])
     return curves
 
 
@@ -139,7 +136,7 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
             f"{rac_mean:.0f}: {rac_verdict} (our 95% CI [{low:.1f}, {high:.1f}]).")
 
 
-def _mask_cause(table: Path = AUTHORS_SWITCHES_IP) -> str:
+def _mask_cause(table: Path = authors_switches.TABLE) -> str:
     """What the authors'-switch experiment measured for their PD-RAC with the terminal mask restored, if it ran."""
     row = next((line for line in table.read_text().splitlines() if line.startswith(MASK_ROW)), None) \
         if table.exists() else None
@@ -205,11 +202,12 @@ def curve_shape_section(curves: dict) -> list[str]:
             cells.append(text)
             if p is not None:
                 tested.append((len(cells) - 1, p, diff))
-        adjusted = holm([p for _, p, _ in tested])
-        for (i, _, diff), p_holm in zip(tested, adjusted):
-            cells[i] += ("; **ahead**" if diff > 0 else "; **behind**") if p_holm < ALPHA else "; no sig. difference"
-        behind = [head[i] for i, _, _ in tested if cells[i].endswith("**behind**")]
-        ahead = sum(cells[i].endswith("**ahead**") for i, _, _ in tested)
+        outcome = {i: ("ahead" if diff > 0 else "behind") if p_holm < ALPHA else None
+                   for (i, _, diff), p_holm in zip(tested, holm([p for _, p, _ in tested]))}
+        for i, result in outcome.items():
+            cells[i] += f"; **{result}**" if result else "; no sig. difference"
+        behind = [head[i] for i, result in outcome.items() if result == "behind"]
+        ahead = sum(result == "ahead" for result in outcome.values())
         if len(tested) < len(FIRST_PROBLEMS):
             verdict = f"not a verdict: {len(tested)} of {len(FIRST_PROBLEMS)} problems with five seeds each"
         elif behind:
@@ -220,7 +218,8 @@ def curve_shape_section(curves: dict) -> list[str]:
         lines.append(f"| {arm_name(ours)} vs {arm_name(theirs)} | " + " | ".join(cells) + f" | {verdict} |")
     ars = curves["mountain_car", ("ars", "paper")]
     if ars:
-        low, high = (0.0 + bound(float(bound(c[1])) for c in ars.values()) for bound in (min, max))
+        returns = np.concatenate([r for _, r in ars.values()])
+        low, high = float(returns.min()) + 0.0, float(returns.max()) + 0.0      # + 0.0: no "-0"
         lines += ["", f"ARS on Mountain Car (the paper's footnote 3: its curve \"overlaps with X-axis\", final 0): "
                   f"our paper-preset ARS's test returns span [{low:.3g}, {high:.3g}] over {len(ars)} seed(s)."]
     return lines + [""]

@@ -88,8 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     add_data_arguments(parser)
     parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "figures")
     args = parser.parse_args(argv)
-    runs = load_runs_reporting(args.data, args.profile)
-    groups = largest_groups(group_runs(runs))
+    all_groups = group_runs(load_runs_reporting(args.data, args.profile))
+    groups = largest_groups(all_groups)
     if not groups:
         print(no_runs_message(args.data, args.profile), file=sys.stderr)
         return 1
@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")
     paper = read_paper_table2()
     figures = {"fig3": make_figure(groups, paper)}
-    campaign_groups = {k: g for k, g in group_runs(runs).items() if k[3] == CAMPAIGN_PROFILE}
+    campaign_groups = {k: g for k, g in all_groups.items() if k[3] == CAMPAIGN_PROFILE}
     if args.profile is None and campaign_groups:
         figures["fig3_claims"] = make_figure(campaign_groups, paper, "Fig. 3 at the paper's budget, the claims "
                                              "campaign so far")

@@ -160,7 +160,7 @@ def verdict_section(runs) -> list[str]:
     progress = REPO_ROOT / "data" / "results" / CAMPAIGN_PROFILE / "PROGRESS.md"
     done = next((line for line in progress.read_text().splitlines() if line.endswith("runs complete.")),
                 None) if progress.exists() else None
-    lines += ["", f"At the paper's budget: the claims campaign ([PROGRESS.md](../data/results/claims/PROGRESS.md)): "
+    lines += ["", f"At the paper's budget: the claims campaign ([PROGRESS.md](../{progress.relative_to(REPO_ROOT)})): "
               f"{done or 'not started'}", ""]
     return lines
 

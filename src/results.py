@@ -54,16 +54,21 @@ class Run:
         return float("nan") if value is None else float(value)
 
 
+def read_curve(folder: Path) -> dict[str, np.ndarray]:
+    """A run folder's curve.csv: samples, eval_return_mean and best_return_mean, one entry per test."""
+    with open(folder / "curve.csv") as f:
+        rows = list(csv.DictReader(f))
+    if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
+        raise ValueError(f"curve.csv lacks one of the columns {', '.join(REQUIRED_COLUMNS)}")
+    return {c: np.array([float(r[c]) for r in rows]) for c in ("samples", "eval_return_mean", "best_return_mean")}
+
+
 def read_run(folder: Path) -> Run:
     meta = json.loads((folder / "run.json").read_text())
     for key in ("spec", "config", "final_performance", "final_performance_best", "versions"):
         if key not in meta:
             raise ValueError(f"run.json has no {key!r}")
-    with open(folder / "curve.csv") as f:
-        rows = list(csv.DictReader(f))
-    if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
-        raise ValueError(f"curve.csv lacks one of the columns {', '.join(REQUIRED_COLUMNS)}")
-    columns = {c: np.array([float(r[c]) for r in rows]) for c in ("samples", "eval_return_mean", "best_return_mean")}
+    columns = read_curve(folder)
     return Run(folder, meta, columns["samples"], columns["eval_return_mean"], columns["best_return_mean"])
 
 

@@ -6,6 +6,7 @@ import pytest
 
 import campaign
 from records import run_folder
+from results import REQUIRED_COLUMNS
 from sweep import main as sweep_main
 
 
@@ -56,13 +57,16 @@ def test_the_sweep_leaves_the_control_profile_to_its_experiments(capsys):
     assert "src/matched_control.py" in capsys.readouterr().err
 
 
+CURVE_HEAD = ",".join(REQUIRED_COLUMNS)
+
+
 def _complete(root, problem, arm, finals):
     """Minimal complete campaign runs (run.json with a final performance, a flat two-test curve) for seeds 0, 1, ..."""
     for seed, value in enumerate(finals):
         folder = run_folder(root, campaign.arm_spec(problem, arm, seed))
         folder.mkdir(parents=True)
         (folder / "run.json").write_text(json.dumps({"final_performance": value}))
-        (folder / "curve.csv").write_text(f"samples,eval_return_mean\n0,{value}\n10000,{value}\n")
+        (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,{value},{value},{value}\n10000,{value},{value},{value}\n")
 
 
 @pytest.mark.parametrize("pdrac,rac,expected", [
@@ -128,7 +132,7 @@ def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     arm = ("ars", "paper")
     _complete(tmp_path, "mountain_car", arm, [0.0])
     folder = run_folder(tmp_path, campaign.arm_spec("mountain_car", arm, 0))
-    (folder / "curve.csv").write_text("samples,eval_return_mean\n0,-0.5\n10000,0.25\n")
+    (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,-0.5,-0.5,-0.5\n10000,0.25,0.25,0.25\n")
     curves = campaign.stage_one_curves(tmp_path)
     samples, returns = curves["mountain_car", arm][0]
     assert samples.tolist() == [0.0, 10_000.0] and returns.tolist() == [-0.5, 0.25]
