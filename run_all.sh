@@ -39,7 +39,7 @@ Stages:
                (src/table1.py, table2.py, eval_protocol.py, matched_control.py, rho_k_sweep.py)
   figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
   report       paper/REPORT.md from data/ and paper/tables/ (src/report.py)
-  test         the test suite (pytest tests/)
+  test         the test suite on both cores (pytest -n 2 tests/)
   benchmark    throughput against raw env stepping and stable-baselines3 (src/benchmark.py;
                not part of the main job: it takes a while and wants a quiet machine)
   mutants      the mutation check: single-line bugs in the equations' code, each run against the
@@ -150,7 +150,7 @@ run_stage() {
     rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rescore)     "$PY" src/eval_protocol.py --rescore ;;
     render)      "$PY" src/render_policies.py ;;
-    test)        "$PY" -m pytest tests/ ;;
+    test)        "$PY" -m pytest -n 2 tests/ ;;
   esac
 }
 

@@ -1,26 +1,35 @@
 """src/derivations.py (Sec. III-A/B): the numerical checks of Eqs. 8-19 (Eq. 17 maximises Eq. 11, Eq. 9's
 lines as printed, the periodic rule's accumulator, rho = 1 or K = 1 => RAC on real trajectories) and the
 derivation-check script (one line per check, non-zero exit when any check fails)."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import derivations
+from conftest import REPO_ROOT
 from derivations import (Check, check_eq9_lines, check_eq15_as_printed, check_eq17_is_eq11_maximiser,
                          check_pdrac_is_rac_on_trajectories, check_periodic_rule_accumulator,
                          check_periodic_rule_reduces_to_rac, check_rho1_is_arithmetic_average, train_theta)
 from pdrac import PDRACConfig
 
 
+TABLE = Path("paper") / "tables" / "derivations.md"
+
+
 @pytest.mark.slow
-def test_every_check_passes_and_the_table_is_written(tmp_path, monkeypatch, capsys):
+def test_every_check_passes_and_the_table_is_the_committed_one(tmp_path, monkeypatch, capsys):
+    """The main job's derivations stage: this test stands for it in tests/test_fresh_clone.py, so the table
+    it writes must be the committed one to the byte (no timings, no machine-dependent digits)."""
     monkeypatch.setattr(derivations, "REPO_ROOT", tmp_path)
     assert derivations.main([]) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[-1].startswith("15 of 15 derivation checks passed")
     assert all(line.startswith("PASS") for line in out[:-1])
-    table = (tmp_path / "paper" / "tables" / "derivations.md").read_text()
+    table = (tmp_path / TABLE).read_text()
     assert table.count("| PASS |") == 15
     assert "| `fig2-critic-vs-autograd` | Fig. 2 / Eq. 4: dV/dv | < 1e-" in table     # a decade, not BLAS digits
+    assert table == (REPO_ROOT / TABLE).read_text(), f"{TABLE} is stale: run ./run_all.sh derivations and commit it"
 
 
 def test_a_failing_check_fails_the_script(monkeypatch, capsys):

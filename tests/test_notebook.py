@@ -1,4 +1,5 @@
-"""The Sec. III walkthrough notebook executes headless without an error, and its checks pass."""
+"""The Sec. III walkthrough notebook executes headless without an error, its checks pass, and the outputs it
+saves are the committed ones."""
 import os
 import subprocess
 import sys
@@ -6,21 +7,30 @@ import sys
 import pytest
 
 from conftest import REPO_ROOT
+from notebook_walkthrough import NOTEBOOK
 
-EXECUTE_AND_PRINT = """
+EXECUTE_SAVE_AND_PRINT = """
+import sys
+import nbformat
 from notebook_walkthrough import execute
 nb = execute()
+nbformat.write(nb, sys.argv[1])
 print("".join(o.get("text", "") for cell in nb.cells if cell.cell_type == "code" for o in cell.outputs))
 """
 
 
 @pytest.mark.slow
-def test_notebook_executes_without_error_or_kernel_warnings():
+def test_notebook_executes_without_error_or_kernel_warnings_into_the_committed_outputs(tmp_path):
     """The kernel talks over IPC (no "running over TCP without encryption" warning) and is shut down by
-    us (no "parent appears to have exited"); every check printed in the notebook passes."""
-    done = subprocess.run([sys.executable, "-c", EXECUTE_AND_PRINT], capture_output=True, text=True,
-                          cwd=REPO_ROOT / "src", env={**os.environ, "MPLBACKEND": "Agg"})
+    us (no "parent appears to have exited"); every check printed in the notebook passes. This test stands for
+    the main job's notebook stage in tests/test_fresh_clone.py, so the saved notebook must be the committed
+    one to the byte."""
+    saved = tmp_path / NOTEBOOK.name
+    done = subprocess.run([sys.executable, "-c", EXECUTE_SAVE_AND_PRINT, str(saved)], capture_output=True,
+                          text=True, cwd=REPO_ROOT / "src", env={**os.environ, "MPLBACKEND": "Agg"})
     assert done.returncode == 0, done.stderr
     assert "WARNING" not in done.stderr, done.stderr
     assert "FAIL" not in done.stdout
     assert done.stdout.count("PASS") >= 9
+    assert saved.read_bytes() == NOTEBOOK.read_bytes(), \
+        f"{NOTEBOOK.relative_to(REPO_ROOT)} is stale: run ./run_all.sh notebook and commit it"
