@@ -221,7 +221,8 @@ def curve_shape_section(curves: dict) -> list[str]:
         returns = np.concatenate([r for _, r in ars.values()])
         low, high = float(returns.min()) + 0.0, float(returns.max()) + 0.0      # + 0.0: no "-0"
         lines += ["", f"ARS on Mountain Car (the paper's footnote 3: its curve \"overlaps with X-axis\", final 0): "
-                  f"our paper-preset ARS's test returns span [{low:.3g}, {high:.3g}] over {len(ars)} seed(s)."]
+                  f"our paper-preset ARS's test returns span [{low:.3g}, {high:.3g}] over {len(ars)} "
+                  f"seed{'s' * (len(ars) != 1)}."]
     return lines + [""]
 
 

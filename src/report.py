@@ -83,7 +83,7 @@ def claim_rows(runs) -> list[tuple[str, str, str]]:
                          f"{s['ci95'][1]:.2f}] over {s['n']} runs"))
         else:
             seen = "; ".join(f"{k[3]}/{k[2]}: {np.mean([r.final_performance for r in g]):.2f} "
-                             f"({len(g)} runs x {k[4]:,} samples)" for k, g in cells.items())
+                             f"({len(g)} run{'s' * (len(g) != 1)} x {k[4]:,} samples)" for k, g in cells.items())
             rows.append((claim, "not yet run at the paper's scale", seen or "no runs"))
     for preset, profile, steps in sorted({k[2:] for k in groups}):
         cell_groups = [g for k, g in groups.items() if k[2:] == (preset, profile, steps)]

@@ -136,7 +136,7 @@ def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     curves = campaign.stage_one_curves(tmp_path)
     samples, returns = curves["mountain_car", arm][0]
     assert samples.tolist() == [0.0, 10_000.0] and returns.tolist() == [-0.5, 0.25]
-    assert "ARS's test returns span [-0.5, 0.25] over 1 seed(s)" in "\n".join(campaign.results_section(tmp_path))
+    assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign.results_section(tmp_path))
 
 
 def test_the_inverted_pendulum_answer_cites_the_measured_cause(tmp_path):
