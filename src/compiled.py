@@ -1,4 +1,5 @@
-"""The compiled learner: one numba call per training sample of RAC / PD-RAC and per test or ARS step.
+"""The compiled learner: one numba call per training sample of RAC / PD-RAC and per test or ARS step,
+and PPO-Linear's batch passes (values, log-probabilities, the epochs of minibatch steps).
 
 The code a reader follows for the maths is the numpy reference in rac.py, pdrac.py, critic.py,
 policy.py and optim.py (Eqs. 3-5, 17-19, 22 and Fig. 2). This module computes the same steps in the
@@ -402,6 +403,170 @@ def welford_apply(mean, m2, count, applied_mean, applied_std):
         applied_std[j] = math.sqrt(max(m2[j] / count, 1e-2))
 
 
+# ----------------------------------------------------------------------------- PPO-Linear's batch passes
+# ppo_linear.py's numpy passes call BLAS and numpy's SIMD tanh / exp, whose kernels are chosen at run time
+# by the CPU (numpy's X86_V3 / X86_V4 dispatch, OpenBLAS's core type), so that path's bits depend on the
+# machine. These loops fix every sum's order and take tanh / exp / log from libm, so the compiled path
+# gives the same bits on every x86-64 machine (tests/test_compiled.py checks it under other dispatch).
+@jit
+def _dense(x, W, out):
+    """out = x W for a batch x (n, d_in), W (d_in, d_out); each entry summed over the inner index in order,
+    written as rows times a scalar so that the compiler can vectorise across the outputs."""
+    for r in range(x.shape[0]):
+        for j in range(W.shape[1]):
+            out[r, j] = 0.0
+        for k in range(x.shape[1]):
+            xk = x[r, k]
+            for j in range(W.shape[1]):
+                out[r, j] += xk * W[k, j]
+
+
+@jit
+def _critic_views(params, obs_dim, h1_dim, h2_dim):
+    """W1 (obs, h1), b1, W2 (h1, h2), b2, w3 (h2,), b3 (1,): critic.py's flat layout, as views."""
+    o_b1 = obs_dim * h1_dim
+    o_W2 = o_b1 + h1_dim
+    o_b2 = o_W2 + h1_dim * h2_dim
+    o_w3 = o_b2 + h2_dim
+    o_b3 = o_w3 + h2_dim
+    return (params[:o_b1].reshape((obs_dim, h1_dim)), params[o_b1:o_W2],
+            params[o_W2:o_b2].reshape((h1_dim, h2_dim)), params[o_b2:o_w3], params[o_w3:o_b3], params[o_b3:])
+
+
+@jit
+def _critic_forward(params, obs_dim, h1_dim, h2_dim, z, h1, h2, v):
+    """critic.MLPCritic.forward for a batch z (n, obs_dim): h1, h2 (n, h) and v (n,) written in place."""
+    W1, b1, W2, b2, w3, b3 = _critic_views(params, obs_dim, h1_dim, h2_dim)
+    _dense(z, W1, h1)
+    for r in range(z.shape[0]):
+        for j in range(h1_dim):
+            h1[r, j] = math.tanh(h1[r, j] + b1[j])            # h1 = tanh(z W1 + b1)
+    _dense(h1, W2, h2)
+    for r in range(z.shape[0]):
+        for j in range(h2_dim):
+            h2[r, j] = math.tanh(h2[r, j] + b2[j])            # h2 = tanh(h1 W2 + b2)
+        v[r] = _dot4(h2[r], w3) + b3[0]                       # V = h2 . w3 + b3
+
+
+@jit
+def _critic_backward(params, obs_dim, h1_dim, h2_dim, z, h1, h2, dv, grad):
+    """critic.MLPCritic.backward: grad <- sum_r dv_r dV(z_r)/d params, from critic_forward's h1, h2."""
+    _, _, W2, _, w3, _ = _critic_views(params, obs_dim, h1_dim, h2_dim)
+    gW1, gb1, gW2, gb2, gw3, gb3 = _critic_views(grad, obs_dim, h1_dim, h2_dim)
+    n = z.shape[0]
+    d2 = np.empty((n, h2_dim))
+    d1 = np.empty((n, h1_dim))
+    W2T = W2.T.copy()
+    grad[:] = 0.0
+    for r in range(n):
+        gb3[0] += dv[r]
+        for j in range(h2_dim):
+            gw3[j] += dv[r] * h2[r, j]                                # dV/dw3 = h2
+            d2[r, j] = (dv[r] * w3[j]) * (1.0 - h2[r, j] * h2[r, j])  # dV/db2 = w3 (1 - h2^2)
+    _dense(d2, W2T, d1)
+    for r in range(n):
+        for k in range(h1_dim):
+            d1[r, k] *= 1.0 - h1[r, k] * h1[r, k]                     # dV/db1 = (W2 d2) (1 - h1^2)
+        for k in range(h1_dim):
+            hk = h1[r, k]
+            for j in range(h2_dim):
+                gW2[k, j] += hk * d2[r, j]                            # dV/dW2 = h1 d2^T
+        for i in range(obs_dim):
+            zi = z[r, i]
+            for k in range(h1_dim):
+                gW1[i, k] += zi * d1[r, k]                            # dV/dW1 = z d1^T
+        for j in range(h2_dim):
+            gb2[j] += d2[r, j]
+        for k in range(h1_dim):
+            gb1[k] += d1[r, k]
+
+
+@jit
+def _gaussian_action(W, b, sigma, z, eps, out):
+    """out = W z + b + sigma eps   (Eq. 22: policy.LinearGaussianPolicy.sample with the draws eps)."""
+    _linear_action(W, b, z, out)
+    for i in range(out.shape[0]):
+        out[i] += sigma * eps[i]
+
+
+@jit
+def _log_prob_rows(W, b, sigma, z, a, out):
+    """policy.log_prob_batch: out_r = ln pi(a_r | z_r) of Eq. 22, z (n, obs), a (n, act)."""
+    act_dim = W.shape[0]
+    log_norm = act_dim * math.log(sigma * math.sqrt(2.0 * math.pi))
+    mu = np.empty(act_dim)
+    for r in range(z.shape[0]):
+        _linear_action(W, b, z[r], mu)
+        acc = 0.0
+        for i in range(act_dim):
+            u = (a[r, i] - mu[i]) / sigma
+            acc += u * u
+        out[r] = -0.5 * acc - log_norm
+
+
+@jit
+def _surrogate_gradient(W, b, sigma, z, a, logp_old, adv, clip, direction):
+    """ppo_linear.clipped_surrogate's dL/dW, dL/db, written into direction = [dW (act, obs) flat, db]."""
+    act_dim, obs_dim = W.shape
+    n = z.shape[0]
+    direction[:] = 0.0
+    gW = direction[:act_dim * obs_dim].reshape((act_dim, obs_dim))
+    gb = direction[act_dim * obs_dim:]
+    mu = np.empty(act_dim)
+    log_norm = act_dim * math.log(sigma * math.sqrt(2.0 * math.pi))
+    for r in range(n):
+        _linear_action(W, b, z[r], mu)
+        acc = 0.0
+        for i in range(act_dim):
+            u = (a[r, i] - mu[i]) / sigma
+            acc += u * u
+        ratio = math.exp((-0.5 * acc - log_norm) - logp_old[r])     # r = pi(a|z) / pi_old(a|z)
+        clipped = min(max(ratio, 1.0 - clip), 1.0 + clip)
+        if ratio * adv[r] > clipped * adv[r]:                       # the clipped term is the min: no gradient
+            continue
+        weight = ratio * adv[r] / n
+        for i in range(act_dim):
+            wu = weight * ((a[r, i] - mu[i]) / sigma**2)            # d ln pi / dW = u z^T, u = (a - mu)/sigma^2
+            gb[i] += wu
+            for j in range(obs_dim):
+                gW[i, j] += wu * z[r, j]
+
+
+@jit
+def _ppo_epochs(orders, minibatch, z, actions, logp_old, adv, returns, clip, vf_coef, sigma, beta, alpha, eps,
+               theta, act_dim, actor_m, actor_v, actor_t,
+               params, obs_dim, h1_dim, h2_dim, critic_m, critic_v, critic_t):
+    """ppo_linear.PPOLinear._learn's loop: for each epoch's order (epochs, H) and each whole minibatch of it,
+    one Adam ascent step on the clipped surrogate (step size beta), then one on the value loss
+    -vf_coef mean((V - R)^2) (step size alpha). Returns the two Adam step counts."""
+    n_w = act_dim * obs_dim
+    W, b = theta[:n_w].reshape((act_dim, obs_dim)), theta[n_w:]
+    actor_direction = np.empty(theta.shape[0])
+    critic_grad = np.empty(params.shape[0])
+    zb = np.empty((minibatch, obs_dim))
+    ab = np.empty((minibatch, act_dim))
+    h1 = np.empty((minibatch, h1_dim))
+    h2 = np.empty((minibatch, h2_dim))
+    v = np.empty(minibatch)
+    dv = np.empty(minibatch)
+    lb, advb, rb = np.empty(minibatch), np.empty(minibatch), np.empty(minibatch)
+    H = orders.shape[1]
+    for e in range(orders.shape[0]):
+        for start in range(0, H - minibatch + 1, minibatch):
+            for r in range(minibatch):
+                t = orders[e, start + r]
+                zb[r], ab[r] = z[t], actions[t]
+                lb[r], advb[r], rb[r] = logp_old[t], adv[t], returns[t]
+            _surrogate_gradient(W, b, sigma, zb, ab, lb, advb, clip, actor_direction)
+            actor_t = _optimizer_step(OPT_ADAM, theta, actor_direction, 1.0, beta, actor_m, actor_v, actor_t, eps)
+            _critic_forward(params, obs_dim, h1_dim, h2_dim, zb, h1, h2, v)
+            for r in range(minibatch):
+                dv[r] = -2.0 * vf_coef * (v[r] - rb[r]) / minibatch     # ascent on -loss
+            _critic_backward(params, obs_dim, h1_dim, h2_dim, zb, h1, h2, dv, critic_grad)
+            critic_t = _optimizer_step(OPT_ADAM, params, critic_grad, 1.0, alpha, critic_m, critic_v, critic_t, eps)
+    return actor_t, critic_t
+
+
 # ----------------------------------------------------------------------------- the Python side
 class NoiseBlock:
     """Standard-normal action noise, drawn from the run's Generator NOISE_BLOCK rows at a time.
@@ -603,6 +768,43 @@ def train_stepwise(agent, n_samples: int) -> None:
         state.store(agent)
 
 
+
+def gaussian_action(policy, z: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """policy.sample(z, rng) on the compiled path: the same draw from ``rng``, W z + b summed in order."""
+    out = np.empty(policy.act_dim)
+    _gaussian_action(policy.W, policy.b, policy.sigma, z, rng.standard_normal(policy.act_dim), out)
+    return out
+
+
+def critic_values(critic, z: np.ndarray) -> np.ndarray:
+    """critic.values(z) on the compiled path: V for a batch (n, obs_dim) -> (n,)."""
+    n, h1_dim, h2_dim = z.shape[0], critic.b1.shape[0], critic.b2.shape[0]
+    v = np.empty(n)
+    _critic_forward(critic.params, z.shape[1], h1_dim, h2_dim, np.ascontiguousarray(z, dtype=np.float64),
+                    np.empty((n, h1_dim)), np.empty((n, h2_dim)), v)
+    return v
+
+
+def log_probs(policy, z: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """policy.log_prob_batch(W, b, sigma, z, a) on the compiled path: (n, obs), (n, act) -> (n,)."""
+    out = np.empty(z.shape[0])
+    _log_prob_rows(policy.W, policy.b, policy.sigma, z, a, out)
+    return out
+
+
+def ppo_update(agent, orders: np.ndarray, z: np.ndarray, actions: np.ndarray, logp_old: np.ndarray,
+               adv: np.ndarray, returns: np.ndarray, clip: float, alpha: float, beta: float) -> None:
+    """The epochs of ppo_linear.PPOLinear._learn on the compiled path, in place on the agent's policy,
+    critic and both Adam states; ``orders`` (epochs, H) are the epochs' shuffles, drawn by the caller."""
+    cfg, policy, critic = agent.config, agent.policy, agent.critic
+    actor_adam, critic_adam = agent.actor_optimizer, agent.critic_optimizer
+    actor_adam.t, critic_adam.t = _ppo_epochs(
+        orders, cfg.minibatch_size, z, actions, logp_old, adv, returns, clip, cfg.vf_coef, policy.sigma, beta,
+        alpha, cfg.adam_eps, policy.theta, policy.act_dim, actor_adam.m, actor_adam.v, actor_adam.t,
+        critic.params, policy.obs_dim, critic.b1.shape[0], critic.b2.shape[0], critic_adam.m, critic_adam.v,
+        critic_adam.t)
+
+
 def warm_up() -> None:
     """Run every kernel once on small inputs (float32 and float64 states): compiles them, or loads them
     from the JIT cache, so that a process pays this once before its first sample (see the benchmark)."""
@@ -623,3 +825,14 @@ def warm_up() -> None:
                              -ones[:act_dim], ones[:act_dim], vec.copy())
         count = welford_add_one(state, np.zeros(obs_dim), np.zeros(obs_dim), 0)
         welford_apply(np.zeros(obs_dim), np.zeros(obs_dim), count, np.zeros(obs_dim), np.ones(obs_dim))
+    # PPO-Linear's batch passes (its states are always float64: the normaliser's output).
+    n_params = obs_dim * 4 + 4 + 4 * 4 + 4 + 4 + 1
+    params, theta = np.zeros(n_params), np.zeros(act_dim * obs_dim + act_dim)
+    z, actions, rows = np.ones((2, obs_dim)), np.zeros((2, act_dim)), np.zeros(2)
+    W, b = theta[:act_dim * obs_dim].reshape((act_dim, obs_dim)), theta[act_dim * obs_dim:]
+    _gaussian_action(W, b, 1.0, z[0], vec, vec.copy())
+    _critic_forward(params, obs_dim, 4, 4, z, np.empty((2, 4)), np.empty((2, 4)), rows.copy())
+    _log_prob_rows(W, b, 1.0, z, actions, rows.copy())
+    _ppo_epochs(np.zeros((1, 2), dtype=np.int64), 2, z, actions, rows, rows, rows, 0.2, 0.5, 1.0, 1e-4, 1e-4, 1e-5,
+                theta, act_dim, np.zeros_like(theta), np.zeros_like(theta), 0, params, obs_dim, 4, 4,
+                np.zeros(n_params), np.zeros(n_params), 0)

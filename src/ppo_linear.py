@@ -13,6 +13,9 @@ One iteration:
      (advantages standardised over the batch) and one on the value loss -c mean((V - R)^2).
 All passes are hand-written numpy (tests check both gradients against torch autograd); the
 ``authors`` preset adds the linear decay of the step sizes and of eps (paper/authors_code.md §5).
+The compiled learner (the default) computes the same passes in compiled.py with every sum in a fixed
+order and libm's tanh and exp, because numpy's BLAS and SIMD kernels, chosen by the CPU at run time,
+make this numpy path's last bits differ between machines (tests/test_compiled.py).
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+import compiled
 from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from optim import Adam, RunDiverged
 from policy import log_prob_batch
@@ -137,7 +141,9 @@ class PPOLinear(LinearActorCriticAgent):
             t = self._t
             if t == 0:
                 self._decay = self.lr_multiplier()
-            a = self.policy.sample(self.obs_norm(self._obs), self.rng)
+            z = self.obs_norm(self._obs)
+            a = (compiled.gaussian_action(self.policy, z, self.rng) if self.config.learner == "compiled"
+                 else self.policy.sample(z, self.rng))
             if not np.isfinite(a).all():
                 raise RunDiverged.at(self.samples, "action", self.config)
             next_obs, reward, term, trunc, _ = self.env.step(self.clip_action(a))
@@ -160,18 +166,26 @@ class PPOLinear(LinearActorCriticAgent):
                 self.check_finite()
 
     def _learn(self, states, actions, rewards, next_states, terminated, ended, decay: float) -> None:
+        """Steps 2-4 of the module docstring on one batch (on the compiled path: compiled.py's passes)."""
         cfg, policy, critic = self.config, self.policy, self.critic
+        fast = cfg.learner == "compiled"
         self.obs_norm.update(states)
         z, z_next = self.obs_norm(states), self.obs_norm(next_states)
-        values, next_values = critic.values(z), critic.values(z_next)
+        values_of = (lambda x: compiled.critic_values(critic, x)) if fast else critic.values
+        values, next_values = values_of(z), values_of(z_next)
         adv = gae(rewards, values, next_values, terminated, ended, cfg.gamma, cfg.gae_lambda)
         returns = adv + values
         if cfg.standardise_advantages:
             adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-        logp_old = log_prob_batch(policy.W, policy.b, policy.sigma, z, actions)
+        logp_old = (compiled.log_probs(policy, z, actions) if fast
+                    else log_prob_batch(policy.W, policy.b, policy.sigma, z, actions))
         clip = cfg.clip * (decay if cfg.clip_schedule == "linear" else 1.0)
         alpha, beta = cfg.alpha * decay, cfg.beta * decay
         H, mb = cfg.horizon, cfg.minibatch_size
+        if fast:
+            orders = np.stack([self.rng.permutation(H) for _ in range(cfg.epochs)])
+            compiled.ppo_update(self, orders, z, actions, logp_old, adv, returns, clip, alpha, beta)
+            return
         for _ in range(cfg.epochs):
             order = self.rng.permutation(H)
             for start in range(0, H - mb + 1, mb):
@@ -184,7 +198,6 @@ class PPOLinear(LinearActorCriticAgent):
                 v, cache = critic.forward(z[idx])
                 critic.backward(cache, -2.0 * cfg.vf_coef * (v - returns[idx]) / mb)  # ascent on -loss
                 self.critic_optimizer.step(critic.params, critic.grad, alpha)
-
 
 def make_ppo_linear(env: gym.Env, config: PPOConfig, rng: np.random.Generator, env_seed: int,
                     total_steps: int) -> PPOLinear:

@@ -20,9 +20,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
 SAMPLES = 3_000
 CASES = [("rac", "paper", ()), ("rac", "authors", ()), ("pdrac", "paper", ()), ("pdrac", "authors", ()),
          ("pdrac", "authors", (("window_off_by_one", False),)), ("ars", "paper", ()), ("ars", "authors", ()),
-         ("ppo_linear", "paper", ())]
+         ("ppo_linear", "paper", ()), ("ppo_linear", "authors", ())]
 """(algorithm, preset, overrides): each actor rule, both optimisers, ARS's compiled bookkeeping, and
-PPO-Linear (numpy training; its test episode runs on the compiled path)."""
+PPO-Linear's compiled batch passes under both presets (the authors' schedules and value loss)."""
 
 
 def fingerprint(problem: str, algo: str, preset: str, overrides: tuple = ()) -> str:
@@ -54,7 +54,8 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
     ('bipedal_walker', 'pdrac', 'authors', (('window_off_by_one', False),)): '2da6a49dcfc1fd1e',
     ('bipedal_walker', 'ars', 'paper', ()): '55c1fc090e2a98ca',
     ('bipedal_walker', 'ars', 'authors', ()): '428dabe7574d6f6e',
-    ('bipedal_walker', 'ppo_linear', 'paper', ()): 'a2610cdcf86b8972',
+    ('bipedal_walker', 'ppo_linear', 'paper', ()): '8ce7bd0561d72dc1',
+    ('bipedal_walker', 'ppo_linear', 'authors', ()): '1623a3d1d71e369b',
     ('inverted_double_pendulum', 'rac', 'paper', ()): '39328eb318aafe77',
     ('inverted_double_pendulum', 'rac', 'authors', ()): 'e62572d1c72d68e8',
     ('inverted_double_pendulum', 'pdrac', 'paper', ()): '2da529eb1bc0460a',
@@ -62,7 +63,8 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
     ('inverted_double_pendulum', 'pdrac', 'authors', (('window_off_by_one', False),)): '644c18b2c47f5943',
     ('inverted_double_pendulum', 'ars', 'paper', ()): '08ad0037123eb272',
     ('inverted_double_pendulum', 'ars', 'authors', ()): '0ea0af679e10a39b',
-    ('inverted_double_pendulum', 'ppo_linear', 'paper', ()): 'e878054acb06f784',
+    ('inverted_double_pendulum', 'ppo_linear', 'paper', ()): '84ddc55b6dfeba33',
+    ('inverted_double_pendulum', 'ppo_linear', 'authors', ()): '5fd7690742840d74',
     ('inverted_pendulum', 'rac', 'paper', ()): 'd1edcb5b06dd5c87',
     ('inverted_pendulum', 'rac', 'authors', ()): '77702fd7db7abc0d',
     ('inverted_pendulum', 'pdrac', 'paper', ()): '89091b151bf14fc0',
@@ -70,7 +72,8 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
     ('inverted_pendulum', 'pdrac', 'authors', (('window_off_by_one', False),)): 'c3cb3ea7f304158c',
     ('inverted_pendulum', 'ars', 'paper', ()): '98886240df970124',
     ('inverted_pendulum', 'ars', 'authors', ()): '7d1707e0862dcc59',
-    ('inverted_pendulum', 'ppo_linear', 'paper', ()): '57c32aefe6e63c32',
+    ('inverted_pendulum', 'ppo_linear', 'paper', ()): 'd7335e91a8e61678',
+    ('inverted_pendulum', 'ppo_linear', 'authors', ()): 'addb96ceb01bc055',
     ('inverted_pendulum_swingup', 'rac', 'paper', ()): 'b558a39286e2aec6',
     ('inverted_pendulum_swingup', 'rac', 'authors', ()): '6e48a9317f3a8eb0',
     ('inverted_pendulum_swingup', 'pdrac', 'paper', ()): '1b43fbaf653df651',
@@ -78,7 +81,8 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
     ('inverted_pendulum_swingup', 'pdrac', 'authors', (('window_off_by_one', False),)): 'ed1e4e0d83781006',
     ('inverted_pendulum_swingup', 'ars', 'paper', ()): 'ffc6e83aa55cc380',
     ('inverted_pendulum_swingup', 'ars', 'authors', ()): '79ebd0ca2707bc0b',
-    ('inverted_pendulum_swingup', 'ppo_linear', 'paper', ()): '494211ebda4c7142',
+    ('inverted_pendulum_swingup', 'ppo_linear', 'paper', ()): '8e635fbcb974d213',
+    ('inverted_pendulum_swingup', 'ppo_linear', 'authors', ()): 'd637d5947c2750de',
     ('lunar_lander', 'rac', 'paper', ()): 'c35301782bc6781d',
     ('lunar_lander', 'rac', 'authors', ()): '4d8ec088cd4c64b8',
     ('lunar_lander', 'pdrac', 'paper', ()): '6090840f4efe83cc',
@@ -86,7 +90,8 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
     ('lunar_lander', 'pdrac', 'authors', (('window_off_by_one', False),)): '9ed07e494cb7c81f',
     ('lunar_lander', 'ars', 'paper', ()): '74a84cd8a23be166',
     ('lunar_lander', 'ars', 'authors', ()): '9fdb7b2021aaa6ee',
-    ('lunar_lander', 'ppo_linear', 'paper', ()): 'd0f90555c6946069',
+    ('lunar_lander', 'ppo_linear', 'paper', ()): '9d43e252c425659e',
+    ('lunar_lander', 'ppo_linear', 'authors', ()): '32b8dc3109414b30',
     ('mountain_car', 'rac', 'paper', ()): 'bbcdcef99a2b1ec1',
     ('mountain_car', 'rac', 'authors', ()): 'bbfb3e5b92038dc1',
     ('mountain_car', 'pdrac', 'paper', ()): '0c23ca1b7669176d',
@@ -94,7 +99,8 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
     ('mountain_car', 'pdrac', 'authors', (('window_off_by_one', False),)): '9d0b6a6702cb57ad',
     ('mountain_car', 'ars', 'paper', ()): '4d7d6079087e70ab',
     ('mountain_car', 'ars', 'authors', ()): 'e97bbad86440274f',
-    ('mountain_car', 'ppo_linear', 'paper', ()): '3d7f5f13323a64a5',
+    ('mountain_car', 'ppo_linear', 'paper', ()): 'd50e3df4e547d808',
+    ('mountain_car', 'ppo_linear', 'authors', ()): 'e68bce03363d92de',
 }
 
 

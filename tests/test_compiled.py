@@ -21,9 +21,15 @@ which a bug (a gap that is large from the start) would not do.
 
 A third check holds the compiled path to itself: the committed runs and the campaign's 5M runs must
 rerun byte-identically, so test_the_compiled_numerics_are_those_of_the_committed_runs compares short
-runs on every problem with hashes recorded from the code that made them (compiled_fingerprints.py).
+runs on every problem with hashes recorded from the code that made them (compiled_fingerprints.py),
+and test_the_compiled_numerics_do_not_depend_on_the_cpu asks for the same hashes with numpy's,
+OpenBLAS's and numba's CPU-specific kernels switched off (the machines of a campaign differ).
 """
 import dataclasses
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -118,6 +124,21 @@ def test_compiled_learner_equals_the_reference_in_closed_loop(problem, algo, pre
     assert_same_learning(*agents)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("problem", sorted(PROBLEMS))
+@pytest.mark.parametrize("preset", ["paper", "authors"])
+def test_compiled_ppo_linear_equals_the_reference_on_replayed_trajectories(problem, preset):
+    """compiled.py's batch passes (values, log-probabilities, the epochs of Adam steps) against
+    ppo_linear.py's numpy: four batches of 2,048 samples, 1,280 minibatch steps of each optimiser."""
+    recorder = Recorder(make_env(get_problem(problem)))
+    reference = _agent(recorder, problem, "ppo_linear", preset, "reference", {})
+    reference.train(STEPS)
+    compiled = _agent(Replayer(recorder), problem, "ppo_linear", preset, "compiled", {})
+    compiled.train(STEPS // 3)
+    compiled.train(STEPS - STEPS // 3)
+    assert_same_learning(compiled, reference)
+
+
 @pytest.mark.parametrize("mode,problem", [("closed", "inverted_pendulum_swingup"),
                                           ("replay", "inverted_double_pendulum")])
 def test_the_gap_grows_from_rounding_level(mode, problem):
@@ -176,3 +197,34 @@ def test_the_compiled_numerics_are_those_of_the_committed_runs(problem, algo, pr
     """A speed-up of compiled.py may not change one bit: the fingerprints were recorded from the code
     that made the committed runs and the campaign's started 5M runs (tests/compiled_fingerprints.py)."""
     assert fingerprint(problem, algo, preset, overrides) == FINGERPRINTS[(problem, algo, preset, overrides)]
+
+
+def _numerics_elsewhere() -> dict[str, str]:
+    """Environment variables that make this machine compute as an older one would: numpy without its
+    run-time SIMD kernels (X86_V3 = AVX2, X86_V4 = AVX-512, ...), OpenBLAS with its Prescott (SSE3)
+    kernels, numba compiling for a generic x86-64 instead of this CPU."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+
+    found = [feature for feature in __cpu_dispatch__ if __cpu_features__.get(feature)]
+    return {"NPY_DISABLE_CPU_FEATURES": " ".join(found), "OPENBLAS_CORETYPE": "Prescott",
+            "NUMBA_CPU_NAME": "generic"}
+
+
+@pytest.mark.slow
+def test_the_compiled_numerics_do_not_depend_on_the_cpu(tmp_path):
+    """The committed runs were made on several machines and are rerun on others: the compiled path's
+    bits must not depend on the CPU's instruction set. A run under _numerics_elsewhere must give the
+    recorded fingerprints: one case per algorithm and optimiser (the numpy reference path fails this:
+    its BLAS and numpy's SIMD tanh and exp change with the CPU)."""
+    cases = [("lunar_lander", "rac", "authors", ()), ("mountain_car", "pdrac", "paper", ()),
+             ("inverted_pendulum", "ars", "paper", ()), ("inverted_pendulum", "ppo_linear", "paper", ()),
+             ("bipedal_walker", "ppo_linear", "authors", ())]
+    script = ("import sys; sys.path[:0] = [sys.argv[1], sys.argv[2]]\n"
+              "from compiled_fingerprints import fingerprint\n"
+              f"print(' '.join(fingerprint(*case) for case in {cases!r}))\n")
+    tests = Path(__file__).resolve().parent
+    env = {**os.environ, **_numerics_elsewhere(), "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
+    done = subprocess.run([sys.executable, "-c", script, str(tests), str(tests.parent / "src")], env=env,
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert done.stdout.split() == [FINGERPRINTS[case] for case in cases]
