@@ -36,7 +36,7 @@ from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from results import FIGURE_MIN_RUNS, publish, read_curve, read_paper_table2
 from table2 import ALPHA, cell_stats, compare, holm
-from sweep import CHECKPOINT, parse_seeds, print_plan, resumable_line, run_sweep
+from sweep import CHECKPOINT, parse_names, parse_seeds, print_plan, resumable_line, run_sweep
 
 PROFILE = PROFILES[CAMPAIGN_PROFILE]
 FIRST_PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup", "lunar_lander",
@@ -300,6 +300,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", default="0-4", help="seeds (default 0-4, the first stage; 5-9 is the second)")
     parser.add_argument("--with-bipedal-walker", action="store_true",
                         help="also BipedalWalker (the slowest problem; the issue runs it last)")
+    parser.add_argument("--algo", default="all",
+                        help="run only the arms of these algorithms, e.g. ppo_linear after a change to its "
+                             "numerics (default all; the ledger always covers every cell)")
     parser.add_argument("--max-hours", type=float, help="time box (see sweep.py --max-hours)")
     parser.add_argument("--workers", type=int, default=1,
                         help="parallel runs (default 1: one worker while you use the other core)")
@@ -310,6 +313,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         seeds = parse_seeds(args.seeds)
+        algos = parse_names("algorithm", args.algo, sorted({arm[0] for arm in ARMS}))
         if args.max_hours is not None and not args.max_hours > 0:
             raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
         if args.workers < 1:
@@ -318,11 +322,13 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(str(err))
     problems = FIRST_PROBLEMS + (LAST_PROBLEMS if args.with_bipedal_walker else ())
     specs = claim_specs(problems, seeds)
-    print_plan(f"claims campaign on {', '.join(problems)}, seeds {args.seeds}", specs, args.out, args.workers,
+    chosen = [spec for spec in specs if spec.algo in algos]
+    print_plan(f"claims campaign on {', '.join(problems)}, seeds {args.seeds}"
+               + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
                args.dry_run)
     if args.dry_run:
         return 0
-    outcomes = run_sweep(specs, args.out, args.workers, checkpoint_every=100_000,
+    outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
     publish(ledger(specs, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")

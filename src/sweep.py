@@ -432,10 +432,13 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
 
 
 def print_plan(label: str, specs: list[RunSpec], out: Path, workers: int, list_runs: bool) -> None:
-    """The runs' projected core-hours (and, with ``list_runs``, their folders): what --dry-run prints."""
-    hours = projected_core_hours(specs)
-    print(f"{label}: {len(specs)} runs x {specs[0].steps:,} samples; projected {hours:,.1f} core-hours "
-          f"({hours / workers:,.1f} h on {workers} workers), from the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
+    """How many runs are complete already and the rest's projected core-hours (and, with ``list_runs``,
+    every run's folder): what --dry-run prints."""
+    left = [spec for spec in specs if not (run_folder(out, spec) / "run.json").exists()]
+    hours = projected_core_hours(left)
+    print(f"{label}: {len(specs)} runs x {specs[0].steps:,} samples, {len(specs) - len(left)} complete; the "
+          f"{len(left)} left projected at {hours:,.1f} core-hours ({hours / workers:,.1f} h on {workers} "
+          f"worker{'' if workers == 1 else 's'}), from the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
     for spec in specs if list_runs else ():
         print(f"  {run_folder(out, spec)}")
 

@@ -32,6 +32,19 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
     assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-0 | 0 | 0 | 1 |" in progress
 
 
+def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, capsys):
+    spec = campaign.arm_spec("mountain_car", ("ppo_linear", "paper"), 0)
+    run_folder(tmp_path, spec).mkdir(parents=True)
+    (run_folder(tmp_path, spec) / "run.json").write_text("{}")
+    assert campaign.main(["--algo", "ppo_linear,ars", "--seeds", "0-1", "--out", str(tmp_path), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "algorithms ppo_linear, ars: 20 runs x 5,000,000 samples, 1 complete; the 19 left" in out
+    assert "h on 1 worker)" in out
+    with pytest.raises(SystemExit):
+        campaign.main(["--algo", "ppo", "--dry-run", "--out", str(tmp_path)])
+    assert "unknown algorithm 'ppo'; valid algorithms: ars, pdrac, ppo_linear, rac" in capsys.readouterr().err
+
+
 def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     specs = campaign.claim_specs(["mountain_car"], [0, 1])
     done, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[len(campaign.ARMS)])

@@ -161,7 +161,7 @@ def test_bad_problems(tmp_path, capsys, args, message):
 def test_profiles_and_dry_run(capsys, tmp_path):
     assert main(["--profile", "paper", "--dry-run", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "paper profile: 1440 runs x 5,000,000 samples; projected" in out   # 6 x 4 x 2 presets x 30 seeds
+    assert "paper profile: 1440 runs x 5,000,000 samples, 0 complete; the 1440 left projected" in out  # 6x4x2x30
     assert "core-hours" in out and not any(tmp_path.iterdir())
     assert main(["--profile", "quick", "--dry-run", "--out", str(tmp_path)]) == 0
     assert "quick profile: 72 runs x 150,000 samples" in capsys.readouterr().out
