@@ -73,6 +73,24 @@ def git_state() -> tuple[str, bool | None]:
         return "unknown", None
 
 
+def cpu_simd_features() -> list[str]:
+    """The SIMD levels numpy dispatches to on this CPU beyond its baseline (X86_V3 = AVX2, X86_V4 = AVX-512, ...)."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    return [feature for feature in __cpu_dispatch__ if __cpu_features__.get(feature)]
+
+
+def cpu_description() -> str:
+    """The CPU's model name and numpy's SIMD levels on it, e.g. ``AMD EPYC; X86_V3``: which kind of machine ran."""
+    model = platform.processor() or "unknown"
+    try:
+        names = [line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                 if line.startswith("model name")]
+        model = names[0] if names else model
+    except OSError:
+        pass
+    return f"{model}; {' '.join(cpu_simd_features()) or 'baseline SIMD only'}"
+
+
 def package_versions() -> dict[str, str]:
     from importlib.metadata import PackageNotFoundError, version
     versions = {"python": platform.python_version()}
@@ -129,7 +147,7 @@ def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_tim
             "problem": dataclasses.asdict(problem), **result.summary,
             "n_tests": len(result.curve), "versions": package_versions(),
             "git_commit": commit, "git_dirty": dirty, "host": socket.gethostname(),
-            "cores": os.cpu_count(), "platform": platform.platform(),
+            "cores": os.cpu_count(), "cpu": cpu_description(), "platform": platform.platform(),
             "started_at": started.isoformat(timespec="seconds"), "wall_time_s": wall_time,
             "command": command}
     atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())

@@ -203,10 +203,9 @@ def _numerics_elsewhere() -> dict[str, str]:
     """Environment variables that make this machine compute as an older one would: numpy without its
     run-time SIMD kernels (X86_V3 = AVX2, X86_V4 = AVX-512, ...), OpenBLAS with its Prescott (SSE3)
     kernels, numba compiling for a generic x86-64 instead of this CPU."""
-    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    from records import cpu_simd_features
 
-    found = [feature for feature in __cpu_dispatch__ if __cpu_features__.get(feature)]
-    return {"NPY_DISABLE_CPU_FEATURES": " ".join(found), "OPENBLAS_CORETYPE": "Prescott",
+    return {"NPY_DISABLE_CPU_FEATURES": " ".join(cpu_simd_features()), "OPENBLAS_CORETYPE": "Prescott",
             "NUMBA_CPU_NAME": "generic"}
 
 

@@ -29,7 +29,7 @@ def test_run_folder_contents(tmp_path, algo):
         assert meta["config"]["rho"] == 0.95 and meta["config"]["K"] == 5
     returns = [float(x) for r in rows for x in r["eval_returns"].split(";")]
     assert meta["final_performance"] == pytest.approx(np.mean(returns[-100:]))
-    for key in ("versions", "git_commit", "wall_time_s", "samples_per_second", "host", "cores", "config_hash"):
+    for key in ("versions", "git_commit", "wall_time_s", "samples_per_second", "host", "cores", "cpu", "config_hash"):
         assert key in meta
     assert meta["versions"]["gymnasium"] == "1.4.0"
     policy = np.load(folder / "policy.npz")
