@@ -199,6 +199,7 @@ class PPOLinear(LinearActorCriticAgent):
                 critic.backward(cache, -2.0 * cfg.vf_coef * (v - returns[idx]) / mb)  # ascent on -loss
                 self.critic_optimizer.step(critic.params, critic.grad, alpha)
 
+
 def make_ppo_linear(env: gym.Env, config: PPOConfig, rng: np.random.Generator, env_seed: int,
                     total_steps: int) -> PPOLinear:
     return PPOLinear(env, config, rng, env_seed, total_steps)
