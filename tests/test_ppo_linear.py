@@ -42,12 +42,14 @@ def test_value_step_of_learn_matches_autograd_of_the_value_loss():
     """PPOLinear._learn's critic direction is -d/dv [vf_coef mean((V(z) - R)^2)] with R = GAE + V(z), by torch.
 
     Driven through _learn itself (one epoch, one minibatch = the whole batch, so the shuffle does not matter):
-    a dropped factor 2 or a target R = GAE (without + V) changes the direction and fails here."""
+    a dropped factor 2 or a target R = GAE (without + V) changes the direction and fails here. The numpy
+    reference path (the compiled one is held to it by tests/test_compiled.py)."""
     from experiment import ALGORITHMS, RunSpec, resolve_config
     from problems import derive_seeds, get_problem, make_env
 
     config = resolve_config(RunSpec(problem="inverted_pendulum", algo="ppo_linear",
-                                    overrides={"horizon": 64, "minibatch_size": 64, "epochs": 1, "vf_coef": 0.7}))
+                                    overrides={"horizon": 64, "minibatch_size": 64, "epochs": 1, "vf_coef": 0.7,
+                                               "learner": "reference"}))
     seeds = derive_seeds(2)
     agent = ALGORITHMS["ppo_linear"][1](make_env(get_problem("inverted_pendulum")), config,
                                         np.random.default_rng(seeds.agent), seeds.train_env, 10_000)
