@@ -42,6 +42,7 @@ class Mutant:
 POLICY = ("tests/test_policy_critic.py",)
 CRITIC = ("tests/test_policy_critic.py", "tests/test_hot_loop.py::test_plain_critic_pass_equals_the_buffered_one")
 COMPILED = ("tests/test_compiled.py::test_compiled_learner_equals_the_reference_on_replayed_trajectories",)
+COMPILED_PPO = ("tests/test_compiled.py::test_compiled_ppo_linear_equals_the_reference_on_replayed_trajectories",)
 PDRAC = ("tests/test_pdrac.py", "tests/test_derivations.py")
 PPO = ("tests/test_ppo_linear.py",)
 ARS = ("tests/test_ars.py",)
@@ -85,6 +86,13 @@ MUTANTS = (
            "np.multiply(self.acc, beta, out=theta)", PDRAC),
     Mutant("window-weights", "src/pdrac.py", "w = self.rho ** np.arange(n, 0, -1, dtype=np.float64)",
            "w = self.rho ** np.arange(0, n, dtype=np.float64)", PDRAC),
+    # PPO-Linear's compiled batch passes (compiled.py)
+    Mutant("compiled-ppo-clip-branch", "src/compiled.py", "if ratio * adv[r] > clipped * adv[r]:",
+           "if ratio * adv[r] > ratio * adv[r]:", COMPILED_PPO),
+    Mutant("compiled-ppo-value-factor", "src/compiled.py", "dv[r] = -2.0 * vf_coef * (v[r] - rb[r]) / minibatch",
+           "dv[r] = -1.0 * vf_coef * (v[r] - rb[r]) / minibatch", COMPILED_PPO),
+    Mutant("compiled-ppo-tanh-derivative", "src/compiled.py", "d1[r, k] *= 1.0 - h1[r, k] * h1[r, k]",
+           "d1[r, k] *= 1.0 - h1[r, k]", COMPILED_PPO),
     # PPO-Linear (ppo_linear.py)
     Mutant("ppo-value-factor", "src/ppo_linear.py", "critic.backward(cache, -2.0 * cfg.vf_coef",
            "critic.backward(cache, -1.0 * cfg.vf_coef", PPO),
