@@ -33,7 +33,8 @@ Noise: the standard-normal draws come from the run's own numpy Generator in bloc
 rows, so row t of the blocks is exactly what the reference draws at sample t; a block's unused rest
 is part of the agent (and so of a checkpoint). Floating point: no fastmath, so every sum runs in loop
 order; the reference's BLAS may sum in another order, so the two paths agree to rounding, not to
-the bit, and each path on its own is deterministic.
+the bit, and each path on its own is deterministic; only this one is so across machines (numpy's BLAS
+and SIMD kernels follow the CPU, tests/test_compiled.py::test_the_compiled_numerics_do_not_depend_on_the_cpu).
 
 The JIT cache lives under .venv (or, without one, in the system temp folder), never in the home
 folder: the first process on a machine compiles (a few seconds, see the benchmark), later ones load.
