@@ -491,18 +491,23 @@ def _gaussian_action(W, b, sigma, z, eps, out):
 
 
 @jit
+def _log_prob_row(W, b, sigma, z_row, a_row, log_norm, mu) -> float:
+    """ln pi(a | z) of Eq. 22 for one row; mu <- W z + b; log_norm = act_dim ln(sigma sqrt(2 pi))."""
+    _linear_action(W, b, z_row, mu)
+    acc = 0.0
+    for i in range(mu.shape[0]):
+        u = (a_row[i] - mu[i]) / sigma
+        acc += u * u
+    return -0.5 * acc - log_norm
+
+
+@jit
 def _log_prob_rows(W, b, sigma, z, a, out):
     """policy.log_prob_batch: out_r = ln pi(a_r | z_r) of Eq. 22, z (n, obs), a (n, act)."""
-    act_dim = W.shape[0]
-    log_norm = act_dim * math.log(sigma * math.sqrt(2.0 * math.pi))
-    mu = np.empty(act_dim)
+    log_norm = W.shape[0] * math.log(sigma * math.sqrt(2.0 * math.pi))
+    mu = np.empty(W.shape[0])
     for r in range(z.shape[0]):
-        _linear_action(W, b, z[r], mu)
-        acc = 0.0
-        for i in range(act_dim):
-            u = (a[r, i] - mu[i]) / sigma
-            acc += u * u
-        out[r] = -0.5 * acc - log_norm
+        out[r] = _log_prob_row(W, b, sigma, z[r], a[r], log_norm, mu)
 
 
 @jit
@@ -516,12 +521,7 @@ def _surrogate_gradient(W, b, sigma, z, a, logp_old, adv, clip, direction):
     mu = np.empty(act_dim)
     log_norm = act_dim * math.log(sigma * math.sqrt(2.0 * math.pi))
     for r in range(n):
-        _linear_action(W, b, z[r], mu)
-        acc = 0.0
-        for i in range(act_dim):
-            u = (a[r, i] - mu[i]) / sigma
-            acc += u * u
-        ratio = math.exp((-0.5 * acc - log_norm) - logp_old[r])     # r = pi(a|z) / pi_old(a|z)
+        ratio = math.exp(_log_prob_row(W, b, sigma, z[r], a[r], log_norm, mu) - logp_old[r])  # pi / pi_old
         clipped = min(max(ratio, 1.0 - clip), 1.0 + clip)
         if ratio * adv[r] > clipped * adv[r]:                       # the clipped term is the min: no gradient
             continue
@@ -767,7 +767,6 @@ def train_stepwise(agent, n_samples: int) -> None:
         if next_obs is not None:                 # mid-episode: the env's current state
             agent._obs, agent._episode_return = next_obs, episode_return
         state.store(agent)
-
 
 
 def gaussian_action(policy, z: np.ndarray, rng: np.random.Generator) -> np.ndarray:
