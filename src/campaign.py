@@ -323,7 +323,7 @@ def main(argv: list[str] | None = None) -> int:
     problems = FIRST_PROBLEMS + (LAST_PROBLEMS if args.with_bipedal_walker else ())
     specs = claim_specs(problems, seeds)
     chosen = [spec for spec in specs if spec.algo in algos]
-    print_plan(f"claims campaign on {', '.join(problems)}, seeds {args.seeds}"
+    print_plan(f"claims campaign on {', '.join(problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
                args.dry_run)
     if args.dry_run:
