@@ -245,9 +245,10 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
         if outcome.status == "failed":
             bar.write(f"[{finished}/{len(due)}] FAILED {run_folder(out, outcome.spec)}: {outcome.message}",
                       file=sys.stderr)
-        elif outcome.status == "paused" and show_progress and outcome.samples:
-            bar.write(f"[{finished}/{len(due)}] paused {run_folder(out, outcome.spec)} at {outcome.samples:,} "
-                      "samples (checkpoint written)", file=sys.stderr)
+        elif outcome.status == "paused" and show_progress:
+            where = (f"paused at {outcome.samples:,} samples (checkpoint written)" if outcome.samples
+                     else "not started: the time box ended first")
+            bar.write(f"[{finished}/{len(due)}] {run_folder(out, outcome.spec)}: {where}", file=sys.stderr)
         elif show_progress:
             bar.write(f"[{finished}/{len(due)}] {run_folder(out, outcome.spec)}: final performance "
                       f"{outcome.final_performance:.2f}", file=sys.stderr)

@@ -208,6 +208,9 @@ def test_max_hours_exits_0_and_says_what_is_left(tmp_path, capsys):
     assert main([*args, "--max-hours", "0.0001"]) == 0      # the box is over before anything starts
     out = capsys.readouterr().out
     assert "0 of 2 runs complete" in out and "resumable: 2 runs left, about" in out
+    assert main([*args[:-3], "--out", str(tmp_path / "shown"), "--max-hours", "0.0001"]) == 0   # with progress
+    shown = capsys.readouterr().err
+    assert shown.count("not started: the time box ended first") == 2 and "nan" not in shown
     assert main(args) == 0 and "2 of 2 runs complete" in capsys.readouterr().out
     with pytest.raises(SystemExit) as bad:
         main([*args, "--max-hours", "0"])
