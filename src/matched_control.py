@@ -159,6 +159,11 @@ def _fmt(x: float, digits: int = 1) -> str:
     return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
 
+def output_name(profile: str) -> str:
+    """The table's and the figure's file name without extension: the control profile's, or one per other profile."""
+    return "matched_control" + ("" if profile == "control" else f"_{profile}")
+
+
 def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], command: str) -> str:
     budget = PROFILES[profile]
     runs = [r for group in loaded.values() for r in group]
@@ -206,8 +211,8 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
         lines.append(f"| {r['setting'].label} | {ARMS[r['arm']]} | {r['diff']:+.1f} | {r['paired_mean']:+.1f} "
                      f"[{_fmt(low)}, {_fmt(high)}] ({r['pairs']}) | {r['p_welch']:.3g} | {r['p_holm']:.3g} | "
                      f"{r['p_mwu']:.3g} | {r['p_tost']:.3g} (±{r['margin']:.3g}) | {r['outcome']} |")
-    lines += ["", "Figure: paper/figures/matched_control.png (test return of the current policy, mean over seeds "
-              "with its 95% t-interval)."]
+    lines += ["", f"Figure: paper/figures/{output_name(profile)}.png (test return of the current policy, mean over "
+              "seeds with its 95% t-interval)."]
     return "\n".join(lines) + "\n"
 
 
@@ -259,12 +264,11 @@ def main(argv: list[str] | None = None) -> int:
     if loaded is None:
         return 1
     command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
-    suffix = "" if args.profile == "control" else f"_{args.profile}"
     publish(build(loaded, comparisons(loaded), args.profile, seeds, command),
-            args.out_dir / "tables" / f"matched_control{suffix}.md")
+            args.out_dir / "tables" / f"{output_name(args.profile)}.md")
     import matplotlib
     matplotlib.use("Agg")
-    save_figure(make_figure(loaded, args.profile), args.out_dir / "figures", f"matched_control{suffix}")
+    save_figure(make_figure(loaded, args.profile), args.out_dir / "figures", output_name(args.profile))
     return 0
 
 

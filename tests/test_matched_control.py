@@ -68,6 +68,9 @@ def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     assert "NOT the paper's 5M-sample budget" in table and "Does PD-RAC beat RAC when both get the same" in table
     assert table.count("| Inverted Pendulum | ") == 4 + 3
     assert (tmp_path / "figures" / "matched_control.png").stat().st_size > 10_000
+    assert "Figure: paper/figures/matched_control.png " in table           # the table names its own figure
+    claims = mc.build({}, [], "claims", [0, 1], "python src/matched_control.py --profile claims")
+    assert mc.output_name("claims") == "matched_control_claims" and "figures/matched_control_claims.png " in claims
     assert mc.main(argv[:2] + ["--no-train"] + argv[4:]) == 0            # the committed runs only, no training
     assert (tmp_path / "tables" / "matched_control.md").read_text().split("\n", 3)[3] == table.split("\n", 3)[3]
     meta = tmp_path / "runs" / "control" / "inverted_pendulum" / "rac-authors" / "seed1" / "run.json"
