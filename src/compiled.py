@@ -491,8 +491,14 @@ def _gaussian_action(W, b, sigma, z, eps, out):
 
 
 @jit
+def _gaussian_log_norm(act_dim, sigma) -> float:
+    """The normaliser of Eq. 22's density: act_dim ln(sigma sqrt(2 pi))."""
+    return act_dim * math.log(sigma * math.sqrt(2.0 * math.pi))
+
+
+@jit
 def _log_prob_row(W, b, sigma, z_row, a_row, log_norm, mu) -> float:
-    """ln pi(a | z) of Eq. 22 for one row; mu <- W z + b; log_norm = act_dim ln(sigma sqrt(2 pi))."""
+    """ln pi(a | z) of Eq. 22 for one row; mu <- W z + b; log_norm = _gaussian_log_norm(act_dim, sigma)."""
     _linear_action(W, b, z_row, mu)
     acc = 0.0
     for i in range(mu.shape[0]):
@@ -504,7 +510,7 @@ def _log_prob_row(W, b, sigma, z_row, a_row, log_norm, mu) -> float:
 @jit
 def _log_prob_rows(W, b, sigma, z, a, out):
     """policy.log_prob_batch: out_r = ln pi(a_r | z_r) of Eq. 22, z (n, obs), a (n, act)."""
-    log_norm = W.shape[0] * math.log(sigma * math.sqrt(2.0 * math.pi))
+    log_norm = _gaussian_log_norm(W.shape[0], sigma)
     mu = np.empty(W.shape[0])
     for r in range(z.shape[0]):
         out[r] = _log_prob_row(W, b, sigma, z[r], a[r], log_norm, mu)
@@ -519,7 +525,7 @@ def _surrogate_gradient(W, b, sigma, z, a, logp_old, adv, clip, direction):
     gW = direction[:act_dim * obs_dim].reshape((act_dim, obs_dim))
     gb = direction[act_dim * obs_dim:]
     mu = np.empty(act_dim)
-    log_norm = act_dim * math.log(sigma * math.sqrt(2.0 * math.pi))
+    log_norm = _gaussian_log_norm(act_dim, sigma)
     for r in range(n):
         ratio = math.exp(_log_prob_row(W, b, sigma, z[r], a[r], log_norm, mu) - logp_old[r])  # pi / pi_old
         clipped = min(max(ratio, 1.0 - clip), 1.0 + clip)
