@@ -333,10 +333,16 @@ def main(argv: list[str] | None = None) -> int:
                          show_progress=not args.quiet, max_hours=args.max_hours)
     publish(ledger(specs, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
-    print(f"{sum(o.status in ('complete', 'skipped') for o in outcomes)} of {len(outcomes)} runs complete; "
-          f"ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
-    if resumable_line(outcomes):
-        print(resumable_line(outcomes))
+    # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds
+    done_elsewhere = [o for o in outcomes if o.status == "paused" and o.samples == 0
+                      and (run_folder(args.out, o.spec) / "run.json").exists()]
+    left = [o for o in outcomes if o not in done_elsewhere]
+    complete = sum(o.status in ("complete", "skipped") for o in outcomes) + len(done_elsewhere)
+    print(f"{complete} of {len(outcomes)} runs complete"
+          + (f" ({len(done_elsewhere)} of them by another process)" if done_elsewhere else "")
+          + f"; ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
+    if resumable_line(left):
+        print(resumable_line(left))
     for o in failed:
         print(f"  failed {run_folder(args.out, o.spec)}: {o.message}", file=sys.stderr)
     return 1 if failed else 0
