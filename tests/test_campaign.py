@@ -1,13 +1,15 @@
 """Issue 12: the claims campaign at the paper's budget, its arms, its time box and its ledger."""
 import json
+import re
 
 import numpy as np
 import pytest
 
 import campaign
+from experiment import DEFAULT_OUT
 from records import run_folder
 from results import REQUIRED_COLUMNS
-from sweep import main as sweep_main
+from sweep import main as sweep_main, run_sweep
 
 
 def test_arms_per_problem_and_the_matched_control_gets_pdracs_step_sizes():
@@ -30,6 +32,23 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
     progress = (tmp_path / "claims" / "PROGRESS.md").read_text()
     assert "0 of 35 runs complete." in progress
     assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-0 | 0 | 0 | 1 |" in progress
+
+
+def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path, capsys, monkeypatch):
+    """Two campaigns on disjoint seeds share one data folder: the seed-4 one finishes runs the other left."""
+    finished_elsewhere = campaign.arm_spec("mountain_car", ("ars", "paper"), 0)
+
+    def sweep_while_another_process_finishes_one(*args, **kwargs):
+        outcomes = run_sweep(*args, **kwargs)
+        run_folder(tmp_path, finished_elsewhere).mkdir(parents=True, exist_ok=True)
+        (run_folder(tmp_path, finished_elsewhere) / "run.json").write_text("{}")
+        return outcomes
+
+    monkeypatch.setattr(campaign, "run_sweep", sweep_while_another_process_finishes_one)
+    assert campaign.main(["--max-hours", "0.0001", "--seeds", "0", "--out", str(tmp_path), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "1 of 35 runs complete (1 of them by another process)" in out
+    assert "resumable: 34 runs left" in out
 
 
 def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, capsys):
@@ -160,3 +179,14 @@ def test_the_inverted_pendulum_answer_cites_the_measured_cause(tmp_path):
                      "| pdrac | authors, no terminal mask -> mask | 990.0 | 980.5 | 1000 / 1000, 980 / 961 |\n")
     assert "restoring it alone takes their PD-RAC to 980.5 at the last test (best 990.0;" in campaign._mask_cause(table)
     assert campaign._mask_cause(tmp_path / "missing.md") == ""
+
+
+def test_the_readme_counts_the_committed_campaign_runs():
+    """README's 5M paragraph is written by hand: its run count must be that of the committed data."""
+    readme = (campaign.REPO_ROOT / "README.md").read_text()
+    quoted = re.search(r"(\d+) of the (\d+) runs are complete", readme)
+    assert quoted, "README's Results no longer say how many campaign runs are complete"
+    finals = campaign.stage_one_finals(DEFAULT_OUT)
+    complete = sum(len(seeds) for seeds in finals.values())
+    assert (int(quoted[1]), int(quoted[2])) == (complete, len(finals) * len(campaign.STAGE_ONE)), (
+        "update README's 5M paragraph after committing campaign runs")
