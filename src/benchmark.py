@@ -138,6 +138,16 @@ def measure_compile_seconds(cache_dir: str) -> float:
     return float(done.stdout.strip().splitlines()[-1])
 
 
+def critic_outer_inputs(critic, z_pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The operands of dV/dW2 = h1 d2^T for z(s) = z_pair[0] (Fig. 2): h1 (64,), d2 = dV/db2 (64,).
+
+    Computed from the forward pass, as critic.values_and_grad does; the critic's ``_h1`` buffer is the compiled
+    learner's scratch and holds whatever memory np.empty gave it (often subnormal numbers, 10x slower to multiply).
+    """
+    critic.values_and_grad(z_pair)
+    return np.tanh(z_pair[0] @ critic.W1 + critic.b1), critic._gb2.copy()
+
+
 def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tuple[str, float]]:
     """Microseconds of each piece of one RAC / PD-RAC learner step (timeit, best of 5), paper preset.
 
@@ -159,13 +169,14 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tu
     a, mu = policy.sample_with_mean(z_pair[0], rng)
     critic_step, critic_opt = np.zeros_like(critic.params), PlainStep(critic.params.size)
     g, rule = np.zeros_like(policy.theta), PeriodicPrimalDualRule(0.95, 5, policy.theta)
+    h1_row, d2 = critic_outer_inputs(critic, z_pair)
     pieces = [
         ("a drawn from pi_theta, Eq. 22", lambda: policy.sample_with_mean(z_pair[0], rng)),
         ("clip a to the action bounds", lambda: clip_to_bounds(a, low, high)),
         ("z(s') = clip((s' - m) / sd)", lambda: obs_norm(state, out=z_pair[1])),
         ("critic V(s), V(s') and dV(s)/dv, Fig. 2", lambda: critic.values_and_grad(z_pair)),
         ("  of which dV/dW2 = h1 d2^T (64 x 64)",
-         lambda: critic._h1[0][:, None] * critic._gb2[None, :]),
+         lambda: h1_row[:, None] * d2[None, :]),
         ("critic step, Eq. 4 (delta dV, alpha x, +=)",
          lambda: (np.multiply(critic.grad, 0.1, out=critic_step), critic_opt.step(critic.params, critic_step, 3e-4))),
         ("g = delta Phi(s, a)", lambda: np.multiply(policy.compatible_features(z_pair[0], a, mu), 0.1, out=g)),

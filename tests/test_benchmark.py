@@ -21,6 +21,25 @@ def test_benchmark_reports_ratios(tmp_path):
     assert "## Where a run's memory goes" in text and "+ numba (LLVM)" in text
 
 
+def test_the_breakdown_times_dv_dw2_on_the_critics_real_operands():
+    """h1 and d2 of the timed outer product are Fig. 2's, not a scratch buffer's leftovers (subnormals time 10x)."""
+    import numpy as np
+    import torch
+
+    import benchmark
+    from critic import MLPCritic
+    rng = np.random.default_rng(0)
+    critic, z_pair = MLPCritic(5, rng), rng.uniform(-1, 1, (2, 5))
+    critic._h1[...] = 1e-310                                   # what np.empty may leave there
+    h1, d2 = benchmark.critic_outer_inputs(critic, z_pair)
+    z = torch.tensor(z_pair[0])
+    W1, b1, W2, b2 = (torch.tensor(a, requires_grad=True) for a in (critic.W1, critic.b1, critic.W2, critic.b2))
+    h1_t = torch.tanh(z @ W1 + b1)
+    (torch.tanh(h1_t @ W2 + b2) @ torch.tensor(critic.w3)).backward()
+    np.testing.assert_allclose(h1, h1_t.detach().numpy(), rtol=1e-12)
+    np.testing.assert_allclose(np.outer(h1, d2), W2.grad.numpy(), rtol=1e-10, atol=1e-14)   # dV/dW2 = h1 d2^T
+
+
 def test_peak_memory_is_this_process_own():
     """A new interpreter starts near 10 MB, whatever its parent's peak (getrusage would report the parent's)."""
     import subprocess
