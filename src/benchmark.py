@@ -141,11 +141,12 @@ def measure_compile_seconds(cache_dir: str) -> float:
 def critic_outer_inputs(critic, z_pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The operands of dV/dW2 = h1 d2^T for z(s) = z_pair[0] (Fig. 2): h1 (64,), d2 = dV/db2 (64,).
 
-    Computed from the forward pass, as critic.values_and_grad does; the critic's ``_h1`` buffer is the compiled
-    learner's scratch and holds whatever memory np.empty gave it (often subnormal numbers, 10x slower to multiply).
+    Taken from critic.forward's activations and values_and_grad's dV/db2; the critic's ``_h1`` buffer is the
+    compiled learner's scratch and holds whatever memory np.empty gave it (often subnormal numbers, 10x slower).
     """
     critic.values_and_grad(z_pair)
-    return np.tanh(z_pair[0] @ critic.W1 + critic.b1), critic._gb2.copy()
+    _, (_, h1, _) = critic.forward(z_pair[:1])
+    return h1[0], critic._gb2.copy()
 
 
 def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tuple[str, float]]:
