@@ -3,7 +3,8 @@
 What was run (profiles, presets, seeds, samples, versions, hardware, core-hours, all read from the
 runs' run.json), the derivation checks, Fig. 1, Fig. 3, Table I, Table II beside the paper with the
 claim verdicts, the evaluation-protocol finding, the authors' switches, the peer check, the errata,
-and one row per claim of the paper: reproduced / not reproduced / not yet run at the paper's scale.
+and one row per claim of the paper: reproduced / not reproduced / at the paper's budget with fewer than
+its 30 runs / not yet run at the paper's scale.
 It reads files only (run tables, figures and derivations first: ./run_all.sh does).
 
     python src/report.py
@@ -19,8 +20,8 @@ import numpy as np
 from campaign import results_section
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
-from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_protocol,
-                     load_runs_reporting, read_paper_table2)
+from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_budget,
+                     is_paper_protocol, load_runs_reporting, read_paper_table2)
 from table2 import cell_stats, claim_verdicts, comparisons
 
 PAPER_DIR = REPO_ROOT / "paper"
@@ -46,6 +47,15 @@ def what_was_run(runs) -> str:
             f"{describe_groups(groups)}; presets {', '.join(presets)}.\n"
             f"- Compute: {hours:.2f} core-hours of run wall time (one core per run) on {', '.join(hosts)}.\n"
             f"- Versions: {', '.join(versions)}.\n")
+
+
+def _short_of_protocol(groups: list[list]) -> str:
+    """The status of a claim whose cells are short of Sec. V-C's protocol: at the paper's budget (5M samples
+    tested every 10,000) with fewer than its 30 runs, or not run at that budget at all."""
+    budget = [g for g in groups if is_paper_budget(g)]
+    if not budget:
+        return "not yet run at the paper's scale"
+    return f"paper budget (5M), up to {max(map(len, budget))} of its {PAPER_PROTOCOL['runs']} runs: not a verdict"
 
 
 def claim_rows(runs) -> list[tuple[str, str, str]]:
@@ -84,7 +94,7 @@ def claim_rows(runs) -> list[tuple[str, str, str]]:
         else:
             seen = "; ".join(f"{k[3]}/{k[2]}: {np.mean([r.final_performance for r in g]):.2f} "
                              f"({len(g)} run{'s' * (len(g) != 1)} x {k[4]:,} samples)" for k, g in cells.items())
-            rows.append((claim, "not yet run at the paper's scale", seen or "no runs"))
+            rows.append((claim, _short_of_protocol(list(cells.values())), seen or "no runs"))
     for preset, profile, steps in sorted({k[2:] for k in groups}):
         cell_groups = [g for k, g in groups.items() if k[2:] == (preset, profile, steps)]
         at_scale = all(is_paper_protocol(g) for g in cell_groups)
@@ -94,7 +104,7 @@ def claim_rows(runs) -> list[tuple[str, str, str]]:
                 status = ("reproduced" if verdict.startswith("supported") else
                           "inconclusive" if verdict.startswith("inconclusive") else "not reproduced")
             else:
-                status = "not yet run at the paper's scale"
+                status = _short_of_protocol(cell_groups)
             rows.append((claim, status, f"{preset} preset, profile {profile} ({steps:,} samples): {verdict}"))
     rows.append(("Table II: PPO-Linear 931.19 ± 3.56 on Inverted Pendulum (below PD-RAC's 1000)",
                  "explained (a measurement artifact)",

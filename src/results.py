@@ -138,11 +138,15 @@ def group_runs(runs: list[Run]) -> dict[tuple[str, str, str, str, int], list[Run
     return {k: sorted(v, key=lambda r: r.meta["spec"]["seed"]) for k, v in sorted(groups.items())}
 
 
+def is_paper_budget(group: list[Run]) -> bool:
+    """True when every run has Sec. V-C's 5M samples, tested every 10,000 samples (however many runs)."""
+    return all(r.steps == PAPER_PROTOCOL["steps"] and r.meta["spec"]["eval_every"] == PAPER_PROTOCOL["eval_every"]
+               for r in group)
+
+
 def is_paper_protocol(group: list[Run]) -> bool:
     """True only for >= 30 runs of 5M samples tested every 10,000 samples (Sec. V-C)."""
-    return (len(group) >= PAPER_PROTOCOL["runs"]
-            and all(r.steps == PAPER_PROTOCOL["steps"] and r.meta["spec"]["eval_every"] == PAPER_PROTOCOL["eval_every"]
-                    for r in group))
+    return len(group) >= PAPER_PROTOCOL["runs"] and is_paper_budget(group)
 
 
 def read_paper_table2(path: Path = DATA / "paper" / "table2_final_performance.csv") -> dict[tuple[str, str], tuple]:
@@ -169,7 +173,14 @@ def largest_groups(groups: dict) -> dict:
 
 
 def describe_groups(groups: dict) -> str:
-    """A one-line label of what the data is: profiles, seeds and samples per run."""
-    parts = sorted({f"profile {k[3]} ({len(g)} seed{'s' * (len(g) != 1)}, {g[0].steps:,} samples per run)"
-                    for k, g in groups.items()})
+    """A one-line label of what the data is: per profile and budget, the seeds per cell and samples per run,
+    e.g. "profile claims (2-5 seeds per cell, 5,000,000 samples per run)"."""
+    seeds: dict[tuple[str, int], set[int]] = {}
+    for key, group in groups.items():
+        seeds.setdefault((key[3], group[0].steps), set()).add(len(group))
+    parts = []
+    for (profile, steps), counts in sorted(seeds.items()):
+        low, high = min(counts), max(counts)
+        count = f"{low} seed{'s' * (low != 1)}" if low == high else f"{low}-{high} seeds per cell"
+        parts.append(f"profile {profile} ({count}, {steps:,} samples per run)")
     return "; ".join(parts) if parts else "no runs"

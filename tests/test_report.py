@@ -16,6 +16,24 @@ def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
     assert "No training data yet" in (tmp_path / "R2.md").read_text()
 
 
+
+def test_a_claim_at_the_papers_budget_with_few_runs_says_so(tmp_path):
+    """Table II's row of a cell with 5M-sample runs, but fewer than the paper's 30, says "paper budget (5M), up to
+    n of its 30 runs: not a verdict"; a cell with short runs only stays "not yet run at the paper's scale"."""
+    import report
+    from results import load_runs
+
+    for seed in range(3):
+        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
+        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 500.0, profile="quick", steps=150_000)
+        write_run(tmp_path, "lunar_lander", "rac", seed, 100.0, profile="quick", steps=150_000)
+    for run in (runs := load_runs(tmp_path)[0]):
+        run.meta["spec"]["eval_every"] = 10_000                 # Sec. V-C's test interval
+    status = {claim: status for claim, status, _ in report.claim_rows(runs)}
+    assert status["Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"] == \
+        "paper budget (5M), up to 3 of its 30 runs: not a verdict"
+    assert status["Table II: RAC on Lunar Lander Continuous = -16.73 ± 37.79"] == "not yet run at the paper's scale"
+
 def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
     """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
     verdict lines of the matched-settings control and the rho x K sweep, read from their generated tables."""

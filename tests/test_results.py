@@ -1,10 +1,11 @@
 """src/results.py (Sec. VI): loading and validating run folders: a corrupt run is named and skipped, empty data
-is a clear message, a run found twice counts once, override and control-profile runs stay out of table cells."""
+is a clear message, a run found twice counts once, override and control-profile runs stay out of table cells,
+and the data's one-line label gives each profile's seeds per cell once."""
 import json
 
 import fig3_curves
 import table2
-from results import group_runs, load_runs, load_runs_reporting
+from results import describe_groups, group_runs, load_runs, load_runs_reporting
 from synthetic_runs import synthetic, write_run
 
 
@@ -47,3 +48,15 @@ def test_runs_with_overrides_or_of_a_control_profile_stay_out_of_table_cells(tmp
     groups = group_runs(load_runs_reporting(tmp_path))
     assert [[r.final_performance for r in g] for g in groups.values()] == [[10.0]]
     assert load_runs_reporting(tmp_path, "control") == []
+
+
+def test_the_label_gives_a_profiles_seeds_per_cell_once_as_a_range(tmp_path):
+    """Cells of one profile holding 2 and 3 seeds read "2-3 seeds per cell", not one clause per count."""
+    for seed in range(3):
+        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
+    for seed in range(2):
+        write_run(tmp_path, "lunar_lander", "pdrac", seed, 200.0, profile="claims", steps=5_000_000)
+        write_run(tmp_path, "lunar_lander", "rac", seed, 150.0, profile="quick", steps=150_000)
+    runs, _ = load_runs(tmp_path)
+    assert describe_groups(group_runs(runs)) == ("profile claims (2-3 seeds per cell, 5,000,000 samples per run); "
+                                                 "profile quick (2 seeds, 150,000 samples per run)")
