@@ -1,5 +1,7 @@
 """src/mutants.py (side stage): every curated single-line mutant still finds its line, and the mutation check
-kills one end to end."""
+kills one end to end; README's count of them is the list's."""
+import re
+
 import pytest
 
 
@@ -11,6 +13,15 @@ def test_every_mutant_still_finds_its_line():
     for mutant in mutants.MUTANTS:
         assert (REPO_ROOT / mutant.path).read_text().count(mutant.original) == 1, mutant.name
         assert all((REPO_ROOT / t.split("::")[0]).exists() for t in mutant.tests), mutant.name
+
+
+
+def test_the_readme_counts_the_mutants_there_are():
+    import mutants
+    from conftest import REPO_ROOT
+
+    text = " ".join((REPO_ROOT / "README.md").read_text().split())
+    assert re.findall(r"applies (\d+) single-line bugs", text) == [str(len(mutants.MUTANTS))]
 
 
 @pytest.mark.slow
