@@ -14,7 +14,8 @@ then BipedalWalker (the slowest) when asked for. Seeds 0-4 are the first stage, 
 ``--max-hours`` the sweep stops shortly before the box ends, checkpointing running runs at an episode
 boundary (their checkpoints are committed, so another machine resumes them), and writes the ledger
 data/results/claims/PROGRESS.md: per cell runs complete / running / left, core-hours spent and left, and the
-commits the runs started from.
+commits the runs started from (over stage one and any other seeds run, whatever --seeds says, so two
+campaigns on disjoint seeds, one per core, leave a whole ledger).
 
     python src/campaign.py --max-hours 2 --workers 1        # ./run_all.sh campaign --max-hours 2
     python src/campaign.py --dry-run                         # the runs and their projected core-hours
@@ -321,8 +322,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         parser.error(str(err))
     problems = FIRST_PROBLEMS + (LAST_PROBLEMS if args.with_bipedal_walker else ())
-    specs = claim_specs(problems, seeds)
-    chosen = [spec for spec in specs if spec.algo in algos]
+    chosen = [spec for spec in claim_specs(problems, seeds) if spec.algo in algos]
     print_plan(f"claims campaign on {', '.join(problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
                args.dry_run)
@@ -331,7 +331,9 @@ def main(argv: list[str] | None = None) -> int:
     outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
-    publish(ledger(specs, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
+    # the ledger covers stage one whatever --seeds says, so two campaigns on disjoint seeds leave a whole one
+    covered = claim_specs(problems, sorted(set(STAGE_ONE) | set(seeds)))
+    publish(ledger(covered, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
     # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds
     done_elsewhere = [o for o in outcomes if o.status == "paused" and o.samples == 0

@@ -29,9 +29,9 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
     assert campaign.main(["--max-hours", "0.0001", "--seeds", "0", "--out", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "resumable: 35 runs left" in out
-    progress = (tmp_path / "claims" / "PROGRESS.md").read_text()
-    assert "0 of 35 runs complete." in progress
-    assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-0 | 0 | 0 | 1 |" in progress
+    progress = (tmp_path / "claims" / "PROGRESS.md").read_text()     # stage one's, whatever --seeds said
+    assert "0 of 175 runs complete." in progress
+    assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-4 | 0 | 0 | 5 |" in progress
 
 
 def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path, capsys, monkeypatch):
