@@ -15,7 +15,6 @@ def test_every_mutant_still_finds_its_line():
         assert all((REPO_ROOT / t.split("::")[0]).exists() for t in mutant.tests), mutant.name
 
 
-
 def test_the_readme_counts_the_mutants_there_are():
     import mutants
     from conftest import REPO_ROOT

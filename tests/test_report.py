@@ -16,7 +16,6 @@ def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
     assert "No training data yet" in (tmp_path / "R2.md").read_text()
 
 
-
 def test_a_claim_at_the_papers_budget_with_few_runs_says_so(tmp_path):
     """Table II's row of a cell with 5M-sample runs, but fewer than the paper's 30, says "paper budget (5M), up to
     n of its 30 runs: not a verdict"; a cell with short runs only stays "not yet run at the paper's scale"."""
@@ -33,6 +32,7 @@ def test_a_claim_at_the_papers_budget_with_few_runs_says_so(tmp_path):
     assert status["Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"] == \
         "paper budget (5M), up to 3 of its 30 runs: not a verdict"
     assert status["Table II: RAC on Lunar Lander Continuous = -16.73 ± 37.79"] == "not yet run at the paper's scale"
+
 
 def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
     """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
