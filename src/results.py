@@ -175,11 +175,11 @@ def largest_groups(groups: dict) -> dict:
 def describe_groups(groups: dict) -> str:
     """A one-line label of what the data is: per profile and budget, the seeds per cell and samples per run,
     e.g. "profile claims (2-5 seeds per cell, 5,000,000 samples per run)"."""
-    seeds: dict[tuple[str, int], set[int]] = {}
-    for key, group in groups.items():
-        seeds.setdefault((key[3], group[0].steps), set()).add(len(group))
+    seeds_per_cell: dict[tuple[str, int], set[int]] = {}
+    for (_, _, _, profile, steps), group in groups.items():
+        seeds_per_cell.setdefault((profile, steps), set()).add(len(group))
     parts = []
-    for (profile, steps), counts in sorted(seeds.items()):
+    for (profile, steps), counts in sorted(seeds_per_cell.items()):
         low, high = min(counts), max(counts)
         count = f"{low} seed{'s' * (low != 1)}" if low == high else f"{low}-{high} seeds per cell"
         parts.append(f"profile {profile} ({count}, {steps:,} samples per run)")
