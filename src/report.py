@@ -58,6 +58,27 @@ def _short_of_protocol(groups: list[list]) -> str:
     return f"paper budget (5M), up to {max(map(len, budget))} of its {PAPER_PROTOCOL['runs']} runs: not a verdict"
 
 
+def _zero_spread_status(mean: float, std: float, cells: dict) -> str | None:
+    """The status of a Table II entry "m ± 0.00" that runs at the paper's budget refute, else None.
+
+    Such an entry says every one of the paper's 30 runs ends at m (to Table II's two decimals), so a single run at
+    the paper's budget that does not round to m refutes it, however few runs there are: the status names the
+    presets whose runs do so, and gives the others' count of runs."""
+    if std != 0.0:
+        return None
+    parts, refuted = [], False
+    for (_, _, preset, *_), group in cells.items():
+        if not is_paper_budget(group):
+            continue
+        off = sum(round(r.final_performance, 2) != round(mean, 2) for r in group)
+        refuted |= off > 0
+        parts.append(f"not reproduced under the {preset} preset: {off} of {len(group)} runs at the paper budget (5M) "
+                     f"do not end at {mean:.2f}, and ± 0.00 says all {PAPER_PROTOCOL['runs']} do" if off else
+                     f"{preset} preset: all {len(group)} runs at the paper budget (5M) end at {mean:.2f} "
+                     f"({len(group)} of its {PAPER_PROTOCOL['runs']}: not a verdict)")
+    return "; ".join(parts) if refuted else None
+
+
 def claim_rows(runs) -> list[tuple[str, str, str]]:
     """(claim, status, evidence) for every claim of the paper."""
     derivations_md = PAPER_DIR / "tables" / "derivations.md"
@@ -94,7 +115,8 @@ def claim_rows(runs) -> list[tuple[str, str, str]]:
         else:
             seen = "; ".join(f"{k[3]}/{k[2]}: {np.mean([r.final_performance for r in g]):.2f} "
                              f"({len(g)} run{'s' * (len(g) != 1)} x {k[4]:,} samples)" for k, g in cells.items())
-            rows.append((claim, _short_of_protocol(list(cells.values())), seen or "no runs"))
+            status = _zero_spread_status(mean, std, cells) or _short_of_protocol(list(cells.values()))
+            rows.append((claim, status, seen or "no runs"))
     for preset, profile, steps in sorted({k[2:] for k in groups}):
         cell_groups = [g for k, g in groups.items() if k[2:] == (preset, profile, steps)]
         at_scale = all(is_paper_protocol(g) for g in cell_groups)

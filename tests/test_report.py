@@ -34,6 +34,29 @@ def test_a_claim_at_the_papers_budget_with_few_runs_says_so(tmp_path):
     assert status["Table II: RAC on Lunar Lander Continuous = -16.73 ± 37.79"] == "not yet run at the paper's scale"
 
 
+def test_one_run_off_a_zero_spread_claim_at_the_papers_budget_refutes_it(tmp_path):
+    """Table II's "1000.00 ± 0.00" says all 30 runs end at 1000: one authors-preset run at 5M that ends below it
+    makes the row "not reproduced" under that preset, however few runs there are, while the paper preset's runs at
+    1000 stay "not a verdict"; ARS's "0.00 ± 0.00" on MountainCar is not refuted by a run that rounds to 0.00."""
+    import report
+    from results import load_runs
+
+    for seed, final in enumerate((1000.0, 488.2, 1000.0)):
+        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
+        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, final, preset="authors", profile="claims",
+                  steps=5_000_000)
+        write_run(tmp_path, "mountain_car", "ars", seed, -0.0013, profile="claims", steps=5_000_000)
+    for run in (runs := load_runs(tmp_path)[0]):
+        run.meta["spec"]["eval_every"] = 10_000                 # Sec. V-C's test interval
+    status = {claim: status for claim, status, _ in report.claim_rows(runs)}
+    assert status["Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"] == (
+        "not reproduced under the authors preset: 1 of 3 runs at the paper budget (5M) do not end at 1000.00, and "
+        "± 0.00 says all 30 do; paper preset: all 3 runs at the paper budget (5M) end at 1000.00 (3 of its 30: not a "
+        "verdict)")
+    assert status["Table II: ARS on Mountain Car Continuous = 0.00 ± 0.00"] == \
+        "paper budget (5M), up to 3 of its 30 runs: not a verdict"
+
+
 def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
     """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
     verdict lines of the matched-settings control and the rho x K sweep, read from their generated tables."""
