@@ -69,8 +69,11 @@ def test_ctrl_c_keeps_completed_runs_and_exits_130(tmp_path):
             "--quiet", "--out", str(tmp_path)]
     first = tmp_path / "custom" / "inverted_pendulum" / "rac-paper" / "seed0"
     second = tmp_path / "custom" / "inverted_pendulum" / "rac-paper" / "seed1"
+    # A shell starts background jobs (`nohup ./run_all.sh test &`) with SIGINT ignored, and children inherit
+    # that; the sweep must see Ctrl-C as a terminal would deliver it, so its SIGINT is reset to the default.
     process = subprocess.Popen([*SWEEP, *args], env=ENV, start_new_session=True, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+                               stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     _wait_for(first / "run.json", process)
     _wait_for(second / "checkpoint.npz", process)
     os.killpg(process.pid, signal.SIGINT)                   # what Ctrl-C in a terminal does
