@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from campaign import results_section
+from derivations import read_table_row
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_budget,
@@ -66,27 +67,23 @@ def _zero_spread_status(mean: float, std: float, cells: dict) -> str | None:
     presets whose runs do so, and gives the others' count of runs."""
     if std != 0.0:
         return None
-    parts, refuted = [], False
-    for (_, _, preset, *_), group in cells.items():
-        if not is_paper_budget(group):
-            continue
-        off = sum(round(r.final_performance, 2) != round(mean, 2) for r in group)
-        refuted |= off > 0
-        parts.append(f"not reproduced under the {preset} preset: {off} of {len(group)} runs at the paper budget (5M) "
-                     f"do not end at {mean:.2f}, and ± 0.00 says all {PAPER_PROTOCOL['runs']} do" if off else
-                     f"{preset} preset: all {len(group)} runs at the paper budget (5M) end at {mean:.2f} "
-                     f"({len(group)} of its {PAPER_PROTOCOL['runs']}: not a verdict)")
-    return "; ".join(parts) if refuted else None
+    runs = PAPER_PROTOCOL["runs"]
+    off = [(preset, len(group), sum(round(r.final_performance, 2) != round(mean, 2) for r in group))
+           for (_, _, preset, *_), group in cells.items() if is_paper_budget(group)]
+    if not any(n_off for *_, n_off in off):
+        return None
+    return "; ".join(
+        f"not reproduced under the {preset} preset: {n_off} of {n} runs at the paper budget (5M) do not end at "
+        f"{mean:.2f}, and ± 0.00 says all {runs} do" if n_off else
+        f"{preset} preset: all {n} runs at the paper budget (5M) end at {mean:.2f} ({n} of its {runs}: not a verdict)"
+        for preset, n, n_off in off)
 
 
 def claim_rows(runs) -> list[tuple[str, str, str]]:
     """(claim, status, evidence) for every claim of the paper."""
-    derivations_md = PAPER_DIR / "tables" / "derivations.md"
-    derivations = derivations_md.read_text() if derivations_md.exists() else ""
-
     def check(name: str) -> str:
-        row = next((line for line in derivations.splitlines() if f"`{name}`" in line), None)
-        return "reproduced" if row and "| PASS |" in row else ("not reproduced" if row else "not yet checked")
+        row = read_table_row(name, PAPER_DIR / "tables" / "derivations.md")
+        return "not yet checked" if row is None else "reproduced" if row[0] == "PASS" else "not reproduced"
 
     rows = [
         ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
@@ -150,12 +147,8 @@ def _verdict_bullets(path: Path) -> list[str]:
 
 def _derivation_row(name: str) -> str:
     """'PASS: <what it measured>' of one derivation check from paper/tables/derivations.md."""
-    path = PAPER_DIR / "tables" / "derivations.md"
-    row = next((line for line in path.read_text().splitlines() if f"`{name}`" in line), None) if path.exists() else None
-    if row is None:
-        return f"`{name}`: not yet checked"
-    cells = [c.strip() for c in row.strip("|").split("|")]
-    return f"`{name}` {cells[0]}: {cells[-1]}"
+    row = read_table_row(name, PAPER_DIR / "tables" / "derivations.md")
+    return f"`{name}`: not yet checked" if row is None else f"`{name}` {row[0]}: {row[1]}"
 
 
 def verdict_section(runs) -> list[str]:

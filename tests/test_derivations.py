@@ -76,3 +76,12 @@ def test_same_seed_same_parameters_different_seed_different():
     c = train_theta("pdrac", PDRACConfig(), steps=1_500, seed=4)
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c)
+
+
+def test_read_table_row_gives_a_checks_result_and_note(tmp_path):
+    """The one reader of derivations.md (report.py and the notebook use it): (result, what) of a row, or None."""
+    table = tmp_path / "derivations.md"
+    table.write_text(derivations.markdown_table([Check("broken", "Eq. 0", 1.0, 1e-9, "match", "on purpose")]))
+    assert derivations.read_table_row("broken", table) == ("FAIL", "on purpose")
+    assert derivations.read_table_row("absent", table) is None
+    assert derivations.read_table_row("broken", tmp_path / "missing.md") is None
