@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from campaign import results_section
+from campaign import matched_control_seeds, results_section, stage_one_finals
 from derivations import read_table_row
+from matched_control import SETTINGS as MATCHED_SETTINGS
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_budget,
@@ -151,7 +152,7 @@ def _derivation_row(name: str) -> str:
     return f"`{name}`: not yet checked" if row is None else f"`{name}` {row[0]}: {row[1]}"
 
 
-def verdict_section(runs) -> list[str]:
+def verdict_section(runs, results_root: Path = DATA / "results") -> list[str]:
     """Per claim of Sec. VI one row with the evidence at each budget, then what explains the PD-RAC-RAC gap."""
     groups = group_runs(runs)
     budgets = sorted({k[2:] for k in groups}, key=lambda b: (b[2], b[1], b[0] != "paper"))
@@ -176,6 +177,14 @@ def verdict_section(runs) -> list[str]:
     control = _verdict_bullets(PAPER_DIR / "tables" / "matched_control.md")
     lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): {v}"
                for v in control] or ["- Matched-settings control: not yet run (`./run_all.sh control`)"])
+    claims_control = [v for v in _verdict_bullets(PAPER_DIR / "tables" / "matched_control_claims.md")
+                      if "? not testable" not in v]                  # the arms the campaign does not run
+    if claims_control:
+        seeds = matched_control_seeds(stage_one_finals(results_root),
+                                      [s.problem for s in MATCHED_SETTINGS if not s.mask_restored])
+        lines += [f"- Matched-settings control at the paper's budget (5M; seeds per setting: {seeds}; fewer than 5 "
+                  "is not a verdict; [tables/matched_control_claims.md](tables/matched_control_claims.md)):",
+                  *(f"  - {v}" for v in claims_control)]
     lines += [f"- Derivation {_derivation_row(name)}" for name in
               ("periodic-rule-is-reweighted-rac", "periodic-rule-moves-like-rac",
                "windowed-adam-moves-like-smaller-rac-steps")]
@@ -199,7 +208,7 @@ def build(runs, results_root: Path = DATA / "results") -> str:
              "seeds and samples produced it; nothing here is the paper's 5M-sample, 30-run protocol unless it says "
              "so.", "",
              *results_section(results_root),
-             *verdict_section(runs),
+             *verdict_section(runs, results_root),
              "## What was run", "", what_was_run(runs),
              "## Claims of the paper", "", "| claim | status | evidence |", "|---|---|---|"]
     parts += [f"| {c} | {s} | {e} |" for c, s, e in claim_rows(runs)]

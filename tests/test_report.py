@@ -77,3 +77,36 @@ def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, mo
     assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
            "**no**: of 6 ..." in text and "not a verdict" not in text
     assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text
+    assert "at the paper's budget (5M" not in text         # no 5M matched-control table: no line about it
+
+
+def test_the_5m_matched_control_verdict_names_its_seeds_per_setting(tmp_path, monkeypatch):
+    """The 5M matched-settings control's verdict lines (tables/matched_control_claims.md) are listed under one
+    line naming the seeds each setting compares (the fewest among its three arms); questions about arms the
+    campaign does not run ("not testable") are left out."""
+    import json
+
+    import report
+    from campaign import ARMS, arm_spec
+    from records import run_folder
+
+    campaign_root = tmp_path / "results"
+    for problem, seeds in (("inverted_pendulum", 5), ("lunar_lander", 3)):
+        for arm in (a for a in ARMS if a[1] == "authors"):
+            for seed in range(seeds - (problem == "lunar_lander" and len(arm) == 3)):
+                folder = run_folder(campaign_root, arm_spec(problem, arm, seed))
+                folder.mkdir(parents=True)
+                (folder / "run.json").write_text(json.dumps({"final_performance": 1.0}))
+    tables = tmp_path / "paper" / "tables"
+    tables.mkdir(parents=True)
+    (tables / "matched_control_claims.md").write_text(
+        "# M\n\n## Verdict\n\n- Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n"
+        "- Does PD-RAC beat RAC with beta/sqrt(K)? not testable: no setting has 2 or more runs of both arms\n\n"
+        "## Final performance per arm\n\n- not a verdict\n")
+    monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
+    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
+    text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data"), campaign_root))
+    assert "- Matched-settings control at the paper's budget (5M; seeds per setting: Inverted Pendulum 5, Lunar " \
+           "Lander Continuous 2; fewer than 5 is not a verdict; [tables/matched_control_claims.md](tables/" \
+           "matched_control_claims.md)):\n  - Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n- " in text
+    assert "beta/sqrt(K)? not testable" not in text
