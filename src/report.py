@@ -178,7 +178,7 @@ def verdict_section(runs, results_root: Path = DATA / "results") -> list[str]:
     lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): {v}"
                for v in control] or ["- Matched-settings control: not yet run (`./run_all.sh control`)"])
     claims_control = [v for v in _verdict_bullets(PAPER_DIR / "tables" / "matched_control_claims.md")
-                      if "? not testable" not in v]                  # the arms the campaign does not run
+                      if "? not testable" not in v]             # no data (beta/sqrt(K): not a campaign arm)
     if claims_control:
         seeds = matched_control_seeds(stage_one_finals(results_root),
                                       [s.problem for s in MATCHED_SETTINGS if not s.mask_restored])
