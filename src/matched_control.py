@@ -128,11 +128,15 @@ def outcome(row: dict) -> str:
     return "inconclusive"
 
 
+NOT_TESTABLE = "not testable: no setting has 2 or more runs of both arms"
+"""A verdict's answer when its arm has no data (report.py leaves such lines out of REPORT.md's 5M bullets)."""
+
+
 def verdict(rows: list[dict], arm: str, question: str) -> str:
     """A one-line answer to ``question`` from the comparisons of PD-RAC with ``arm`` over the settings."""
     mine = [r for r in rows if r["arm"] == arm]
     if not mine:
-        return f"{question} not testable: no setting has 2 or more runs of both arms"
+        return f"{question} {NOT_TESTABLE}"
     counts = {k: [r["setting"].label for r in mine if r["outcome"] == k]
               for k in ("PD-RAC ahead", "RAC ahead", "equivalent", "inconclusive")}
     detail = "; ".join(f"{k} in {len(v)} ({', '.join(v)})" for k, v in counts.items() if v)
