@@ -13,7 +13,9 @@ the two causes of the paper's PD-RAC-over-RAC gap, four arms under the ``authors
 Settings: the authors' code as it ran (no terminal mask) on InvertedPendulum, InvertedDoublePendulum,
 InvertedPendulumSwingup and LunarLander, and with the terminal mask restored on InvertedPendulum and
 InvertedDoublePendulum. Runs of the ``control`` profile (profiles.py: the medium budget, seeds 0-9, paired
-by seed); with the authors' 5M-sample schedule horizon a short run is the first part of a 5M run. Per
+by seed); with the authors' 5M-sample schedule horizon a short run is the first part of a 5M run. With
+``--profile claims``: the campaign's 5M runs (campaign.py), which have the first three arms, without the
+mask, on each of the campaign's problems (MountainCar's too). Per
 setting, PD-RAC against each RAC arm: Welch's t-test, Holm-corrected over all comparisons, Mann-Whitney U,
 the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of PD-RAC's mean in that
 setting (the paper's values are 5M-sample scores, out of scale at a short budget).
@@ -31,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from campaign import FIRST_PROBLEMS as CAMPAIGN_PROBLEMS
 from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
                       save_figure, train_missing)
 from experiment import RunSpec, resolve_config
@@ -67,6 +70,21 @@ class Setting:
 SETTINGS = (*(Setting(p, False) for p in ("inverted_pendulum", "inverted_double_pendulum",
                                             "inverted_pendulum_swingup", "lunar_lander")),
             *(Setting(p, True) for p in ("inverted_pendulum", "inverted_double_pendulum")))
+"""The control profile's settings."""
+CAMPAIGN_SETTINGS = tuple(Setting(p, False) for p in CAMPAIGN_PROBLEMS)
+"""The claims profile's: campaign.py runs the matched RAC on each of its problems, without the mask restored."""
+CAMPAIGN_ARMS = ("pdrac", "rac", "rac_matched")
+"""The arms campaign.py runs (not beta / sqrt(K))."""
+
+
+def profile_settings(profile: str) -> tuple[Setting, ...]:
+    """The settings whose runs a profile has: the campaign's for the claims profile, else the control's."""
+    return CAMPAIGN_SETTINGS if profile == CAMPAIGN_PROFILE else SETTINGS
+
+
+def profile_arms(profile: str) -> tuple[str, ...]:
+    """The arms whose runs a profile has: the campaign's for the claims profile, else all four."""
+    return CAMPAIGN_ARMS if profile == CAMPAIGN_PROFILE else tuple(ARMS)
 
 
 def arm_overrides(arm: str, setting: Setting) -> tuple[str, dict]:
@@ -94,13 +112,13 @@ def control_spec(setting: Setting, arm: str, seed: int, profile: str = "control"
 def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], list[RunSpec]]:
     """(setting, arm) -> the runs of that cell, one per seed."""
     return {(setting, arm): [control_spec(setting, arm, seed, profile) for seed in seeds]
-            for setting in SETTINGS for arm in ARMS}
+            for setting in profile_settings(profile) for arm in profile_arms(profile)}
 
 
-def comparisons(loaded: dict) -> list[dict]:
+def comparisons(loaded: dict, settings: tuple[Setting, ...]) -> list[dict]:
     """PD-RAC against each RAC arm in each setting, Holm-corrected over every comparison made."""
     rows = []
-    for setting in SETTINGS:
+    for setting in settings:
         ours = loaded.get((setting, "pdrac"), [])
         for arm in list(ARMS)[1:]:
             theirs = loaded.get((setting, arm), [])
@@ -153,10 +171,15 @@ def verdict(rows: list[dict], arm: str, question: str) -> str:
     return f"{question} **{answer}**: of {n} settings, {detail}"
 
 
-def verdict_lines(rows: list[dict]) -> list[str]:
-    return [verdict(rows, "rac_matched", "Does PD-RAC beat RAC when both get the same step sizes (PD-RAC's)?"),
-            verdict(rows, "rac", "Does PD-RAC beat RAC as the authors ran them (each with its own step sizes)?"),
-            verdict(rows, "rac_matched_sqrt_k", "Does PD-RAC beat RAC with PD-RAC's alpha and beta/sqrt(K)?")]
+QUESTIONS = {"rac_matched": "Does PD-RAC beat RAC when both get the same step sizes (PD-RAC's)?",
+             "rac": "Does PD-RAC beat RAC as the authors ran them (each with its own step sizes)?",
+             "rac_matched_sqrt_k": "Does PD-RAC beat RAC with PD-RAC's alpha and beta/sqrt(K)?"}
+"""RAC arm -> the question its comparisons with PD-RAC answer, in the verdict's order."""
+
+
+def verdict_lines(rows: list[dict], arms) -> list[str]:
+    """The verdicts on the questions of the RAC arms among ``arms``."""
+    return [verdict(rows, arm, question) for arm, question in QUESTIONS.items() if arm in arms]
 
 
 def _fmt(x: float, digits: int = 1) -> str:
@@ -184,7 +207,7 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
              + (f" numpy {versions.get('numpy')}, gymnasium {versions.get('gymnasium')}, pybullet "
                 f"{versions.get('pybullet')}." if versions else ""), "",
              "## Verdict", ""]
-    lines += [f"- {line}" for line in verdict_lines(rows)]
+    lines += [f"- {line}" for line in verdict_lines(rows, profile_arms(profile))]
     lines += ["", "Reading: *PD-RAC ahead* / *RAC ahead* = Welch's t-test, Holm-corrected over the "
               f"{len(rows)} comparisons, p < {ALPHA}; *equivalent* = TOST within ±{EQUIVALENCE_MARGIN:.0%} of the "
               "PD-RAC arm's mean in the setting; otherwise *inconclusive*, with the minimum detectable difference "
@@ -192,8 +215,9 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
               "## Final performance per arm", "",
               "| setting | arm | alpha | beta | runs | mean ± std | 95% CI | best, re-tested | per seed |",
               "|---|---|---|---|---|---|---|---|---|"]
-    for setting in SETTINGS:
-        for arm, label in ARMS.items():
+    for setting in profile_settings(profile):
+        for arm in profile_arms(profile):
+            label = ARMS[arm]
             group = loaded.get((setting, arm), [])
             if not group:
                 lines.append(f"| {setting.label} | {label} | | | 0 | not run | | | |")
@@ -223,8 +247,11 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
 def make_figure(loaded: dict, profile: str):
     import matplotlib.pyplot as plt
 
+    settings = profile_settings(profile)
     fig, axes = plt.subplots(2, 3, figsize=(15, 8.5))
-    for ax, setting in zip(axes.ravel(), SETTINGS):
+    for ax in axes.ravel()[len(settings):]:
+        ax.set_visible(False)
+    for ax, setting in zip(axes.ravel(), settings):
         for arm, label in ARMS.items():
             group = loaded.get((setting, arm), [])
             if not group:
@@ -268,7 +295,7 @@ def main(argv: list[str] | None = None) -> int:
     if loaded is None:
         return 1
     command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
-    publish(build(loaded, comparisons(loaded), args.profile, seeds, command),
+    publish(build(loaded, comparisons(loaded, profile_settings(args.profile)), args.profile, seeds, command),
             args.out_dir / "tables" / f"{output_name(args.profile)}.md")
     import matplotlib
     matplotlib.use("Agg")

@@ -28,6 +28,24 @@ def test_the_arms_have_the_step_sizes_of_the_authors_code():
         mc.arm_overrides("ppo", mc.SETTINGS[0])
 
 
+def test_the_claims_profile_reads_the_campaigns_runs_mountain_car_included():
+    """--profile claims compares the runs campaign.py trains: the same specs, of its three arms (not beta / sqrt(K)),
+    on each of its problems (MountainCar too, which the control profile has not), without the terminal mask."""
+    from campaign import FIRST_PROBLEMS, arm_spec
+
+    cells = mc.control_specs([0, 3], "claims")
+    assert [s.problem for s in mc.profile_settings("claims")] == list(FIRST_PROBLEMS)
+    assert not any(setting.mask_restored for setting, _ in cells) and mc.profile_settings("control") == mc.SETTINGS
+    campaign_arms = {"pdrac": ("pdrac", "authors"), "rac": ("rac", "authors"),
+                     "rac_matched": ("rac", "authors", "matched")}
+    assert {arm for _, arm in cells} == set(campaign_arms) and mc.profile_arms("control") == tuple(mc.ARMS)
+    for (setting, arm), specs in cells.items():
+        assert specs == [arm_spec(setting.problem, campaign_arms[arm], seed) for seed in (0, 3)], (setting, arm)
+    table = mc.build({}, [], "claims", [0, 3], "python src/matched_control.py --profile claims")
+    assert "beta/sqrt(K)" not in table and table.count("| Mountain Car Continuous | ") == 3
+    assert "beta/sqrt(K)" in mc.build({}, [], "control", [0, 3], "python src/matched_control.py")
+
+
 def _row(arm, setting, p_holm, diff, p_tost=0.5, mdd=50.0):
     row = {"arm": arm, "setting": setting, "p_holm": p_holm, "diff": diff, "p_tost": p_tost, "mdd": mdd}
     return {**row, "outcome": mc.outcome(row)}

@@ -83,7 +83,7 @@ def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, mo
 def test_the_5m_matched_control_verdict_names_its_seeds_per_setting(tmp_path, monkeypatch):
     """The 5M matched-settings control's verdict lines (tables/matched_control_claims.md) are listed under one
     line naming the seeds each setting compares (the fewest among its three arms); questions about arms the
-    campaign does not run ("not testable") are left out."""
+    campaign has no data for yet ("not testable") are left out."""
     import json
 
     import report
