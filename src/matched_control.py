@@ -138,11 +138,12 @@ def comparisons(loaded: dict, settings: tuple[Setting, ...]) -> list[dict]:
 
 
 def outcome(row: dict) -> str:
-    """One comparison's reading: PD-RAC ahead / RAC ahead (Holm p < ALPHA), equivalent (TOST), inconclusive."""
-    if row["p_holm"] < ALPHA:
-        return "PD-RAC ahead" if row["diff"] > 0 else "RAC ahead"
+    """One comparison's reading: equivalent (TOST p < ALPHA: the difference is shown to lie within the margin, even
+    if Welch's test finds it), else PD-RAC ahead / RAC ahead (Holm p < ALPHA), else inconclusive."""
     if row["p_tost"] < ALPHA:
         return "equivalent"
+    if row["p_holm"] < ALPHA:
+        return "PD-RAC ahead" if row["diff"] > 0 else "RAC ahead"
     return "inconclusive"
 
 
@@ -208,10 +209,11 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
                 f"{versions.get('pybullet')}." if versions else ""), "",
              "## Verdict", ""]
     lines += [f"- {line}" for line in verdict_lines(rows, profile_arms(profile))]
-    lines += ["", "Reading: *PD-RAC ahead* / *RAC ahead* = Welch's t-test, Holm-corrected over the "
-              f"{len(rows)} comparisons, p < {ALPHA}; *equivalent* = TOST within ±{EQUIVALENCE_MARGIN:.0%} of the "
-              "PD-RAC arm's mean in the setting; otherwise *inconclusive*, with the minimum detectable difference "
-              "(Welch, power 0.8) at these n.", "",
+    lines += ["", f"Reading: *equivalent* = TOST p < {ALPHA} for a difference within ±{EQUIVALENCE_MARGIN:.0%} of "
+              "the PD-RAC arm's mean in the setting (a difference shown to be that small is no lead, even where "
+              "Welch's test finds it); otherwise *PD-RAC ahead* / *RAC ahead* = Welch's t-test, Holm-corrected over "
+              f"the {len(rows)} comparisons, p < {ALPHA}; otherwise *inconclusive*, with the minimum detectable "
+              "difference (Welch, power 0.8) at these n.", "",
               "## Final performance per arm", "",
               "| setting | arm | alpha | beta | runs | mean ± std | 95% CI | best, re-tested | per seed |",
               "|---|---|---|---|---|---|---|---|---|"]

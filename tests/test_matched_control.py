@@ -57,6 +57,7 @@ def test_each_comparison_is_read_as_ahead_equivalent_or_inconclusive():
     assert _row("rac_matched", s, 0.01, -5.0)["outcome"] == "RAC ahead"
     assert _row("rac_matched", s, 0.30, -5.0, p_tost=0.01)["outcome"] == "equivalent"
     assert _row("rac_matched", s, 0.30, -5.0)["outcome"] == "inconclusive"
+    assert _row("rac_matched", s, 0.01, +0.1, p_tost=1e-6)["outcome"] == "equivalent"  # significant, inside the margin
 
 
 def test_the_verdict_says_yes_only_when_pdrac_wins_every_setting():
