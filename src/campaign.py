@@ -114,11 +114,11 @@ def stage_one_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.n
     return curves
 
 
-def matched_control_seeds(finals: dict, problems) -> str:
+def matched_control_seeds(finals: dict) -> str:
     """Per problem the seeds that the 5M matched-settings control compares: the fewest complete among the
     authors' PD-RAC, their RAC and the matched RAC, e.g. "Inverted Pendulum 5, Lunar Lander Continuous 3"."""
     arms = [a for a in ARMS if a[1] == "authors"]
-    counts = {p: min(len(finals[p, a]) for a in arms) for p in problems}
+    counts = {p: min(len(finals[p, a]) for a in arms) for p in FIRST_PROBLEMS}
     return ", ".join(f"{PROBLEM_NAMES[p]} {n}" for p, n in counts.items() if n) or "none yet"
 
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from campaign import matched_control_seeds, results_section, stage_one_finals
 from derivations import read_table_row
-from matched_control import CAMPAIGN_SETTINGS, NOT_TESTABLE
+from matched_control import NOT_TESTABLE
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_budget,
@@ -180,7 +180,7 @@ def verdict_section(runs, results_root: Path = DATA / "results") -> list[str]:
     claims_control = [v for v in _verdict_bullets(PAPER_DIR / "tables" / "matched_control_claims.md")
                       if NOT_TESTABLE not in v]                 # a question without data yet
     if claims_control:
-        seeds = matched_control_seeds(stage_one_finals(results_root), [s.problem for s in CAMPAIGN_SETTINGS])
+        seeds = matched_control_seeds(stage_one_finals(results_root))
         lines += [f"- Matched-settings control at the paper's budget (5M; seeds per setting: {seeds}; fewer than 5 "
                   "is not a verdict; [tables/matched_control_claims.md](tables/matched_control_claims.md)):",
                   *(f"  - {v}" for v in claims_control)]
