@@ -17,6 +17,8 @@ paper/tables/benchmark.md with the machine, versions and date. Compare ratios, t
 
     python src/benchmark.py                               # ./run_all.sh benchmark
     python src/benchmark.py --problems inverted_pendulum --algos pdrac,rac --presets paper --repeats 1
+    python src/benchmark.py --problems mountain_car --rollouts 1 --repeats 1 --quick --out /tmp/bench.md
+                                                          # a smoke run: does the benchmark work here?
 """
 from __future__ import annotations
 
@@ -128,11 +130,12 @@ def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
     return model.num_timesteps / (time.perf_counter() - start), _peak_mb()
 
 
-def measure_compile_seconds(cache_dir: str) -> float:
-    """Seconds a fresh process needs to import compiled.py and run every kernel once, with this cache dir."""
+def measure_compile_seconds(cache_dir: str | None) -> float:
+    """Seconds a fresh process needs to import compiled.py and run every kernel once, with this cache dir
+    (None: the cache every run uses, warm once anything ran)."""
     code = ("import sys, time; sys.path.insert(0, 'src'); t = time.perf_counter(); import compiled; "
             "compiled.warm_up(); print(time.perf_counter() - t)")
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    env = {**os.environ, **({} if cache_dir is None else {"NUMBA_CACHE_DIR": cache_dir})}
     done = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, capture_output=True, text=True,
                           check=True)
     return float(done.stdout.strip().splitlines()[-1])
@@ -149,11 +152,12 @@ def critic_outer_inputs(critic, z_pair: np.ndarray) -> tuple[np.ndarray, np.ndar
     return h1[0], critic._gb2.copy()
 
 
-def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tuple[str, float]]:
+def learner_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[str, float]]:
     """Microseconds of each piece of one RAC / PD-RAC learner step (timeit, best of 5), paper preset.
 
     The pieces are the calls rac.StepwiseActorCritic.train makes per sample, on random inputs of the
-    problem's dimensions; their sum is the learner's share of a training step (the env excluded).
+    problem's dimensions; their sum is the learner's share of a training step (the env excluded). Each
+    timing runs a piece ``number`` times.
     """
     import timeit
 
@@ -188,32 +192,37 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int = 3000) -> list[tu
 
 BREAKDOWN_SHAPES = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker (obs 24, act 4)": (24, 4)}
 """The smallest and the largest problem's (obs, act) dimensions, for the two per-piece breakdowns."""
+QUICK_LOOPS = 10
+"""``--quick`` divides the breakdowns' timing loops by this and times the smallest problem's shapes only."""
 
 
-def _breakdown_table(title: str, intro: str, measure, digits: int) -> tuple[list[str], dict]:
-    """A per-piece breakdown section: ``measure(obs_dim, act_dim)`` -> [(piece, µs)] for each of BREAKDOWN_SHAPES."""
-    rows = {name: measure(*dims) for name, dims in BREAKDOWN_SHAPES.items()}
-    lines = ["", title, "", intro, "", "| piece | " + " | ".join(BREAKDOWN_SHAPES) + " |",
-             "|---|" + "---|" * len(BREAKDOWN_SHAPES)]
+def _breakdown_table(title: str, intro: str, measure, number: int, digits: int,
+                     quick: bool) -> tuple[list[str], dict]:
+    """A per-piece breakdown section: ``measure(obs_dim, act_dim, number)`` -> [(piece, µs)] for each of
+    BREAKDOWN_SHAPES (``quick``: the first only, and ``number // QUICK_LOOPS``)."""
+    shapes = dict(list(BREAKDOWN_SHAPES.items())[:1]) if quick else BREAKDOWN_SHAPES
+    number = number // QUICK_LOOPS if quick else number
+    rows = {name: measure(*dims, number) for name, dims in shapes.items()}
+    lines = ["", title, "", intro, "", "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
     for i, (piece, _) in enumerate(next(iter(rows.values()))):
-        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.{digits}f}" for n in BREAKDOWN_SHAPES) + " |")
+        lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.{digits}f}" for n in shapes) + " |")
     return lines, rows
 
 
-def breakdown_section() -> list[str]:
+def breakdown_section(quick: bool = False) -> list[str]:
     """Where the reference path's microseconds go, for the smallest and the largest problem."""
     lines, rows = _breakdown_table(
         "## Why the learner is compiled: where a reference-path learner step spends its time",
         "Each numpy call of the reference per-sample loop (rac.py, `learner=reference`) timed alone with timeit "
         "(best of 5), in µs. The critic's forward/backward pass is 20 numpy calls and each other piece 2-4; at "
         "these sizes most of a call is numpy's fixed per-call cost, not arithmetic. The compiled path "
-        "(compiled.py) does all of it in one call per sample.", learner_breakdown, 1)
-    totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in BREAKDOWN_SHAPES]
+        "(compiled.py) does all of it in one call per sample.", learner_breakdown, 3000, 1, quick)
+    totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in rows]
     lines.append("| **sum** | " + " | ".join(f"**{t:.1f}**" for t in totals) + " |")
     return lines
 
 
-def compiled_breakdown(obs_dim: int, act_dim: int, number: int = 20_000) -> list[tuple[str, float]]:
+def compiled_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[str, float]]:
     """Microseconds of the compiled step and of its costliest pieces (best of 5), RAC, paper preset.
 
     The pieces run in compiled loops, so they exclude the Python call; the whole step is timed both ways,
@@ -291,14 +300,14 @@ def _seconds(function, number: int, args: tuple) -> float:
     return time.perf_counter() - start
 
 
-def compiled_breakdown_section() -> list[str]:
+def compiled_breakdown_section(quick: bool = False) -> list[str]:
     """Where the compiled step's microseconds go, for the smallest and the largest problem."""
     return _breakdown_table(
         "## Where the compiled step spends its time",
         "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop (best of "
         "5), in µs; the first two rows' difference is the cost of one call from Python. The numerics are frozen "
         "(the committed runs must rerun bit for bit), so the critic's tanh stays libm's, one call per unit, and "
-        "Adam's square root and division per parameter stay as they are.", compiled_breakdown, 2)[0]
+        "Adam's square root and division per parameter stay as they are.", compiled_breakdown, 20_000, 2, quick)[0]
 
 
 _MEMORY_PROBE = """
@@ -396,7 +405,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=3, help="repeats; medians are reported")
     parser.add_argument("--no-sb3", action="store_true", help="skip the stable-baselines3 measurements")
     parser.add_argument("--no-breakdown", action="store_true", help="skip the per-piece timing of the reference step")
-    parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "benchmark.md")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"a smoke run, to check the benchmark works here: no cold-cache compile (about a minute), "
+                             f"the breakdowns on the smallest problem only with 1/{QUICK_LOOPS} of their timing loops; "
+                             "needs --out (paper/tables/benchmark.md is the full run's)")
+    parser.add_argument("--out", type=Path, default=None, help="default: paper/tables/benchmark.md")
     args = parser.parse_args(argv)
     problems = [p for p in args.problems.split(",") if p]
     algos = [a for a in args.algos.split(",") if a]
@@ -408,6 +421,9 @@ def main(argv: list[str] | None = None) -> int:
                      f"{', '.join(ALGOS)}; presets: paper, authors)")
     if args.rollouts < 1 or args.repeats < 1:
         parser.error("--rollouts and --repeats must be >= 1")
+    if args.quick and args.out is None:
+        parser.error("--quick needs --out: paper/tables/benchmark.md holds the full benchmark's report")
+    args.out = args.out or REPO_ROOT / "paper" / "tables" / "benchmark.md"
     args.steps = args.rollouts * SB3_ROLLOUT
     args.load_at_start = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     variants = [(a, p) for p in presets for a in algos if p == "paper" or a in AUTHORS_MEASURED]
@@ -419,9 +435,9 @@ def main(argv: list[str] | None = None) -> int:
     total = len(problems) * args.repeats * (1 + len(timed) + (0 if args.no_sb3 else 1)) + 2
     bar = tqdm(total=total, desc="measurements", file=sys.stderr)
     with tempfile.TemporaryDirectory() as cache:      # a cold JIT cache, then the same cache warm
-        compile_s = {"cold": measure_compile_seconds(cache)}
+        compile_s = {"cold": float("nan") if args.quick else measure_compile_seconds(cache)}
         bar.update()
-        compile_s["warm"] = measure_compile_seconds(cache)
+        compile_s["warm"] = measure_compile_seconds(None if args.quick else cache)
         bar.update()
     raw, raw_uniform, rates, memory, eval_rates, sb3 = {}, {}, {}, {}, {}, {}
     for problem in problems:
@@ -447,8 +463,8 @@ def main(argv: list[str] | None = None) -> int:
     bar.close()
     text = report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates, sb3, compile_s)
     if not args.no_breakdown:
-        text += "\n".join(_in_fresh_process(breakdown_section) + _in_fresh_process(compiled_breakdown_section)
-                           + memory_section()) + "\n"
+        text += "\n".join(_in_fresh_process(breakdown_section, args.quick)
+                           + _in_fresh_process(compiled_breakdown_section, args.quick) + memory_section()) + "\n"
     print(text)
     from results import publish
     publish(text, args.out)
@@ -472,8 +488,11 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
                     if line.startswith("model name")), cpu)
     mark = lambda ok: "met" if ok else "**not met**"  # noqa: E731
     lines = ["# Benchmark: throughput against raw env stepping and stable-baselines3", "",
+             *(["**A smoke run (`--quick`)**: it checks that the benchmark works here; its numbers are not for "
+                "publishing.", ""] if args.quick else []),
              f"Generated by `python src/benchmark.py --rollouts {args.rollouts} --repeats {args.repeats} --presets "
-             f"{args.presets}` on {dt.date.today().isoformat()}: {cpu}, {multiprocessing.cpu_count()} cores, "
+             f"{args.presets}{' --quick' if args.quick else ''}` on {dt.date.today().isoformat()}: {cpu}, "
+             f"{multiprocessing.cpu_count()} cores, "
              f"{platform.platform()}; python {versions['python']}, numpy {versions['numpy']}, "
              f"numba {versions['numba']}, "
              f"gymnasium {versions['gymnasium']}, pybullet {versions['pybullet']}, torch {versions['torch']}, "
@@ -514,8 +533,9 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
                          f"{rate:,.0f} | {ratio:.2f} | {ref_cells} | {1e6 / rate - 1e6 / raw[problem]:,.1f} | {met} | "
                          f"{eval_rates[key]:,.0f} | {test_ratio:.2f} | {memory[key]:.0f} | {versus} |")
     peak = max(memory.values())
+    cold = "not measured (--quick)" if np.isnan(compile_s["cold"]) else f"{compile_s['cold']:.1f} s"
     lines += ["", f"Peak memory of any run: {peak:.0f} MB ({mark(peak < MEMORY_TARGET_MB)}). "
-                  f"JIT compile time (compiled.warm_up in a fresh process): {compile_s['cold']:.1f} s with an "
+                  f"JIT compile time (compiled.warm_up in a fresh process): {cold} with an "
                   f"empty cache, once per machine and code version; {compile_s['warm']:.2f} s with the cache filled, "
                   "which is what every later process (each sweep or Ray worker) pays once. The cache lives under .venv "
                   "(numba-cache/), or in the system temp folder where there is no .venv."]

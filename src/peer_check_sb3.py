@@ -44,6 +44,7 @@ def make_sb3_ppo(problem_name: str, seed: int):
     """SB3 PPO with a linear actor and a 64-64 tanh critic, set up like our PPO-Linear; (model, VecNormalize)."""
     import torch
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     torch.set_num_threads(1)
@@ -56,6 +57,7 @@ def make_sb3_ppo(problem_name: str, seed: int):
                 gamma=0.99, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0, seed=seeds.agent, device="cpu",
                 policy_kwargs={"net_arch": {"pi": [], "vf": [64, 64]}, "activation_fn": torch.nn.Tanh,
                                "log_std_init": 0.0})
+    model.set_logger(Logger(folder=None, output_formats=[]))   # SB3's default makes a /tmp/SB3-<date> folder per run
     return model, vec_env
 
 

@@ -119,6 +119,10 @@ def claim_verdicts(groups: dict, tests: list[dict], preset: str, profile: str, s
     only by an equivalence test (TOST within EQUIVALENCE_MARGIN of the paper's value) and *not supported* by a
     significant difference. Anything else is *inconclusive*, stated with the minimum detectable difference
     (two-sided Welch at ALPHA, power POWER) at the runs' n.
+
+    A lead needs no minimum size here, unlike matched_control.outcome (where a gap inside the margin reads
+    *equivalent*): the paper's own leads on Mountain Car are gaps of 2-3% at a spread of 0.07 (92.79 against
+    91.10 and 90.19), which a 10% margin would rule out by construction. How big each lead is, Table II shows.
     """
     paper = read_paper_table2() if paper is None else paper
     found = {(t["problem"], t["other"]): t for t in tests}

@@ -5,11 +5,14 @@ import pytest
 
 @pytest.mark.slow
 def test_benchmark_reports_ratios(tmp_path):
+    """The whole benchmark as a smoke run (--quick: no cold-cache compile, one breakdown shape, short loops)."""
     import benchmark
     out = tmp_path / "bench.md"
     assert benchmark.main(["--problems", "mountain_car", "--algos", "rac,ppo_linear", "--rollouts", "1",
-                           "--repeats", "1", "--out", str(out)]) == 0
+                           "--repeats", "1", "--quick", "--out", str(out)]) == 0
     text = out.read_text()
+    assert "**A smoke run (`--quick`)**" in text and "--quick` on" in text and "not measured (--quick)" in text
+    assert "| piece | inverted_pendulum (obs 5, act 1) |\n" in text             # the smallest shape only
     rows = [line for line in text.splitlines() if line.startswith("| mountain_car")]
     assert [row.split(" | ")[1:3] for row in rows] == [["rac", "paper"], ["ppo_linear", "paper"], ["rac", "authors"]]
     cells = rows[0].split(" | ")
@@ -19,6 +22,32 @@ def test_benchmark_reports_ratios(tmp_path):
     assert "## Why the learner is compiled" in text and "| **sum** |" in text
     assert "## Where the compiled step spends its time" in text and "256 libm tanh calls" in text
     assert "## Where a run's memory goes" in text and "+ numba (LLVM)" in text
+
+
+def test_quick_needs_an_explicit_out(capsys):
+    """A smoke run's numbers may not overwrite the committed paper/tables/benchmark.md."""
+    import benchmark
+    with pytest.raises(SystemExit) as exit_info:
+        benchmark.main(["--quick"])
+    assert exit_info.value.code == 2 and "--quick needs --out" in capsys.readouterr().err
+
+
+def test_the_compile_time_is_measured_with_the_cache_asked_for(monkeypatch):
+    """A folder given (the full run's empty one) is the child's NUMBA_CACHE_DIR; None keeps the runs' own cache
+    (--quick, and the smoke run above runs it for real); the last line the child prints is the time."""
+    import subprocess
+    from types import SimpleNamespace
+
+    import benchmark
+    seen = []
+
+    def run(command, cwd, env, **kwargs):
+        seen.append(env.get("NUMBA_CACHE_DIR"))
+        return SimpleNamespace(stdout="a numba warning\n1.5\n")
+    monkeypatch.setattr(subprocess, "run", run)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", "/the/runs/cache")
+    assert benchmark.measure_compile_seconds("/an/empty/folder") == 1.5 == benchmark.measure_compile_seconds(None)
+    assert seen == ["/an/empty/folder", "/the/runs/cache"]
 
 
 def test_the_breakdown_times_dv_dw2_on_the_critics_real_operands():

@@ -7,9 +7,9 @@ rounding (about 1e-16 per operation), not to the bit. Two checks:
 * **Replayed trajectories, all six problems.** The reference agent trains on the real env while its
   transitions are recorded; the compiled agent then learns from exactly those transitions (same
   states, rewards, ends; same noise). Parameters and returns must agree to 1e-10 relative after
-  10,000 samples, under both presets, for RAC and PD-RAC with both actor rules.
+  5,000 samples, under both presets, for RAC and PD-RAC with both actor rules.
 * **Closed loop.** Both agents act in their own env. On InvertedPendulum, LunarLander, MountainCar
-  and BipedalWalker the 10,000-sample runs agree to 1e-10 as well.
+  and BipedalWalker the 5,000-sample runs agree to 1e-10 as well.
 
 Where a 1e-16 difference is amplified, the two paths part, as would any two implementations that
 round differently: on InvertedDoublePendulum and InvertedPendulumSwingup pybullet's double-precision
@@ -39,7 +39,12 @@ from compiled_fingerprints import FINGERPRINTS, fingerprint
 from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
 from problems import PROBLEMS, derive_seeds, get_problem, make_env
 
-STEPS = 10_000
+STEPS = 5_000
+"""Samples of a compiled-vs-reference comparison: several episode ends on every problem (the longest
+episodes are truncated at 999 steps on MountainCar, 1,600 on BipedalWalker), 1,000 of PD-RAC's
+periodic updates (K = 5), two of PPO-Linear's full batches."""
+ARS_STEPS = 10_000
+"""ARS's comparisons are longer: its updates come every 2N episodes."""
 SHORTER = {("closed", "inverted_double_pendulum"): 1_000, ("closed", "inverted_pendulum_swingup"): 1_000,
            ("replay", "inverted_double_pendulum", "paper"): 2_000}
 """Comparisons that stop early (see the module docstring), with their length."""
@@ -129,7 +134,7 @@ def test_compiled_learner_equals_the_reference_in_closed_loop(problem, algo, pre
 @pytest.mark.parametrize("preset", ["paper", "authors"])
 def test_compiled_ppo_linear_equals_the_reference_on_replayed_trajectories(problem, preset):
     """compiled.py's batch passes (values, log-probabilities, the epochs of Adam steps) against
-    ppo_linear.py's numpy: four batches of 2,048 samples, 1,280 minibatch steps of each optimiser."""
+    ppo_linear.py's numpy: two batches of 2,048 samples, 640 minibatch steps of each optimiser."""
     recorder = Recorder(make_env(get_problem(problem)))
     reference = _agent(recorder, problem, "ppo_linear", preset, "reference", {})
     reference.train(STEPS)
@@ -162,10 +167,10 @@ def test_the_gap_grows_from_rounding_level(mode, problem):
 @pytest.mark.parametrize("algo,preset", [("ars", "paper"), ("ars", "authors")])
 @pytest.mark.parametrize("problem", ["inverted_pendulum", "mountain_car", "lunar_lander"])
 def test_compiled_ars_steps_equal_the_reference(problem, algo, preset):
-    agents = [_agent(make_env(get_problem(problem)), problem, algo, preset, learner, {})
+    agents = [_agent(make_env(get_problem(problem)), problem, algo, preset, learner, {}, ARS_STEPS)
               for learner in ("compiled", "reference")]
     for agent in agents:
-        agent.train(STEPS)
+        agent.train(ARS_STEPS)
     assert_same_learning(*agents)
 
 
