@@ -6,7 +6,7 @@ policy.py and optim.py (Eqs. 3-5, 17-19, 22 and Fig. 2). This module computes th
 same order, fused into compiled functions, because at these sizes numpy's fixed per-call cost, not
 arithmetic, was most of a sample (paper/tables/benchmark.md). It is selected by the config field
 ``learner``: ``compiled`` or ``reference`` (``--set learner=reference``); tests/test_compiled.py
-holds the two paths to 1e-10 relative after 10,000 samples on every problem and preset.
+holds the two paths to 1e-10 relative after 5,000 samples on every problem and preset.
 
 What one call of ``stepwise_sample`` does, after env.step returned (s', r) for the action a_t:
     z(s') = clip((s' - m) / sd, -c, c)                                  (state normaliser)
