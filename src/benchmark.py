@@ -435,7 +435,7 @@ def main(argv: list[str] | None = None) -> int:
     total = len(problems) * args.repeats * (1 + len(timed) + (0 if args.no_sb3 else 1)) + 2
     bar = tqdm(total=total, desc="measurements", file=sys.stderr)
     with tempfile.TemporaryDirectory() as cache:      # a cold JIT cache, then the same cache warm
-        compile_s = {"cold": float("nan") if args.quick else measure_compile_seconds(cache)}
+        compile_s = {} if args.quick else {"cold": measure_compile_seconds(cache)}
         bar.update()
         compile_s["warm"] = measure_compile_seconds(None if args.quick else cache)
         bar.update()
@@ -533,7 +533,7 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
                          f"{rate:,.0f} | {ratio:.2f} | {ref_cells} | {1e6 / rate - 1e6 / raw[problem]:,.1f} | {met} | "
                          f"{eval_rates[key]:,.0f} | {test_ratio:.2f} | {memory[key]:.0f} | {versus} |")
     peak = max(memory.values())
-    cold = "not measured (--quick)" if np.isnan(compile_s["cold"]) else f"{compile_s['cold']:.1f} s"
+    cold = "not measured (--quick)" if args.quick else f"{compile_s['cold']:.1f} s"
     lines += ["", f"Peak memory of any run: {peak:.0f} MB ({mark(peak < MEMORY_TARGET_MB)}). "
                   f"JIT compile time (compiled.warm_up in a fresh process): {cold} with an "
                   f"empty cache, once per machine and code version; {compile_s['warm']:.2f} s with the cache filled, "
