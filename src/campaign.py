@@ -10,7 +10,8 @@ small machines when runs accumulate across many short stretches. This script run
     (their PD-RAC ran with 2x-6x RAC's; does PD-RAC beat RAC when both get the same?).
 
 Problems: InvertedPendulum, InvertedDoublePendulum, InvertedPendulumSwingup, LunarLander, MountainCar,
-then BipedalWalker (the slowest) when asked for. Seeds 0-4 are the first stage, 5-9 the second. With
+then BipedalWalker (the slowest: its runs start only after every other run asked for). Seeds 0-4 are the
+first stage, 5-9 the second. With
 ``--max-hours`` the sweep stops shortly before the box ends, checkpointing running runs at an episode
 boundary (their checkpoints are committed, so another machine resumes them), and writes the ledger
 data/results/claims/PROGRESS.md: per cell runs complete / running / left, core-hours spent and left, and the
@@ -43,6 +44,8 @@ PROFILE = PROFILES[CAMPAIGN_PROFILE]
 FIRST_PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup", "lunar_lander",
                   "mountain_car")
 LAST_PROBLEMS = ("bipedal_walker",)
+PROBLEMS = FIRST_PROBLEMS + LAST_PROBLEMS
+"""Every problem of the campaign; the issue runs LAST_PROBLEMS last, when the rest is done."""
 ARMS = (("pdrac", "paper"), ("rac", "paper"), ("pdrac", "authors"), ("rac", "authors"), ("ppo_linear", "paper"),
         ("ars", "paper"), ("rac", "authors", "matched"))
 """(algorithm, preset[, "matched"]): "matched" = RAC with PD-RAC's alpha and beta of the same preset and problem."""
@@ -66,8 +69,10 @@ def arm_spec(problem: str, arm: tuple, seed: int) -> RunSpec:
 
 
 def claim_specs(problems, seeds) -> list[RunSpec]:
-    """Every run of the campaign for these problems and seeds, seed-major (a stage completes cell by cell)."""
-    return [arm_spec(problem, arm, seed) for seed in seeds for problem in problems for arm in ARMS]
+    """Every run of the campaign for these problems and seeds: seed-major (a stage completes cell by cell), the
+    runs of LAST_PROBLEMS after all the others'."""
+    groups = [p for p in problems if p not in LAST_PROBLEMS], [p for p in problems if p in LAST_PROBLEMS]
+    return [arm_spec(problem, arm, seed) for group in groups for seed in seeds for problem in group for arm in ARMS]
 
 
 def arm_name(arm: tuple) -> str:
@@ -88,7 +93,7 @@ REACHED_1000 = 999.0
 
 def _stage_one_runs(root: Path):
     """(problem, arm, seed, folder) of every stage-one run complete under ``root`` (its run.json exists)."""
-    for problem in FIRST_PROBLEMS:
+    for problem in PROBLEMS:
         for arm in ARMS:
             for seed in STAGE_ONE:
                 folder = run_folder(root, arm_spec(problem, arm, seed))
@@ -98,7 +103,7 @@ def _stage_one_runs(root: Path):
 
 def stage_one_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
     """(problem, arm) -> {seed: final performance} of the stage-one runs complete under ``root``."""
-    finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in FIRST_PROBLEMS for a in ARMS}
+    finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
     for problem, arm, seed, folder in _stage_one_runs(root):
         finals[problem, arm][seed] = float(json.loads((folder / "run.json").read_text())["final_performance"])
     return finals
@@ -107,7 +112,7 @@ def stage_one_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
 def stage_one_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.ndarray, np.ndarray]]]:
     """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the stage-one
     runs complete under ``root``, one entry per test."""
-    curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in FIRST_PROBLEMS for a in ARMS}
+    curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in PROBLEMS for a in ARMS}
     for problem, arm, seed, folder in _stage_one_runs(root):
         curve = read_curve(folder)
         curves[problem, arm][seed] = (curve["samples"], curve["eval_return_mean"])
@@ -118,7 +123,7 @@ def matched_control_seeds(finals: dict) -> str:
     """Per problem the seeds that the 5M matched-settings control compares: the fewest complete among the
     authors' PD-RAC, their RAC and the matched RAC, e.g. "Inverted Pendulum 5, Lunar Lander Continuous 3"."""
     arms = [a for a in ARMS if a[1] == "authors"]
-    counts = {p: min(len(finals[p, a]) for a in arms) for p in FIRST_PROBLEMS}
+    counts = {p: min(len(finals[p, a]) for a in arms) for p in PROBLEMS}
     return ", ".join(f"{PROBLEM_NAMES[p]} {n}" for p, n in counts.items() if n) or "none yet"
 
 
@@ -192,7 +197,7 @@ def curve_shape_section(curves: dict) -> list[str]:
     """Sec. VI-A's reading of Fig. 3 checked on the 5M curves: per comparison and problem the difference of the
     curve areas (curve_area, mean over seeds), the shares of tests where the seed-mean curve is ahead and
     behind, and with five seeds on both sides Welch's test Holm-corrected over the problems."""
-    head = [PROBLEM_NAMES[p] for p in FIRST_PROBLEMS]
+    head = [PROBLEM_NAMES[p] for p in PROBLEMS]
     lines = ["The paper reads Fig. 3 as \"PD-RAC performed clearly better than RAC across all six problems\" and "
              "\"PD-RAC outperform[s] ARS on all six problems\" (Sec. VI-A). Per problem: PD-RAC's curve area (its "
              "mean test return over the 5M samples) minus the competitor's, the shares of tests at which PD-RAC's "
@@ -202,7 +207,7 @@ def curve_shape_section(curves: dict) -> list[str]:
              "| comparison | " + " | ".join(head) + " | verdict |", "|---|" + "---|" * (len(head) + 1)]
     for ours, theirs in CURVE_COMPARISONS:
         cells, tested = [], []
-        for problem in FIRST_PROBLEMS:
+        for problem in PROBLEMS:
             a, b = curves[problem, ours], curves[problem, theirs]
             if not a or not b:
                 cells.append("-")
@@ -217,8 +222,8 @@ def curve_shape_section(curves: dict) -> list[str]:
             cells[i] += f"; **{result}**" if result else "; no sig. difference"
         behind = [head[i] for i, result in outcome.items() if result == "behind"]
         ahead = sum(result == "ahead" for result in outcome.values())
-        if len(tested) < len(FIRST_PROBLEMS):
-            verdict = f"not a verdict: {len(tested)} of {len(FIRST_PROBLEMS)} problems with five seeds each"
+        if len(tested) < len(PROBLEMS):
+            verdict = f"not a verdict: {len(tested)} of {len(PROBLEMS)} problems with five seeds each"
         elif behind:
             verdict = f"not supported: behind on {', '.join(behind)}"
         else:
@@ -307,8 +312,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", default="0-4", help="seeds (default 0-4, the first stage; 5-9 is the second)")
-    parser.add_argument("--with-bipedal-walker", action="store_true",
-                        help="also BipedalWalker (the slowest problem; the issue runs it last)")
+    parser.add_argument("--problems", default="all",
+                        help="run only these problems (default all: the five, then BipedalWalker, the slowest, "
+                             "whose runs start after all the others'; the ledger always covers every cell)")
     parser.add_argument("--algo", default="all",
                         help="run only the arms of these algorithms, e.g. ppo_linear after a change to its "
                              "numerics (default all; the ledger always covers every cell)")
@@ -323,13 +329,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         seeds = parse_seeds(args.seeds)
         algos = parse_names("algorithm", args.algo, sorted({arm[0] for arm in ARMS}))
+        problems = [p for p in PROBLEMS if p in parse_names("problem", args.problems, list(PROBLEMS))]
         if args.max_hours is not None and not args.max_hours > 0:
             raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
     except ValueError as err:
         parser.error(str(err))
-    problems = FIRST_PROBLEMS + (LAST_PROBLEMS if args.with_bipedal_walker else ())
     chosen = [spec for spec in claim_specs(problems, seeds) if spec.algo in algos]
     print_plan(f"claims campaign on {', '.join(problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
@@ -339,8 +345,9 @@ def main(argv: list[str] | None = None) -> int:
     outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
-    # the ledger covers stage one whatever --seeds says, so two campaigns on disjoint seeds leave a whole one
-    covered = claim_specs(problems, sorted(set(STAGE_ONE) | set(seeds)))
+    # the ledger covers stage one whatever --seeds and --problems say, so two campaigns on disjoint seeds leave
+    # a whole one
+    covered = claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
     publish(ledger(covered, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
     # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds

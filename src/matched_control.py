@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from campaign import FIRST_PROBLEMS as CAMPAIGN_PROBLEMS
+from campaign import PROBLEMS as CAMPAIGN_PROBLEMS
 from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
                       save_figure, train_missing)
 from experiment import RunSpec, resolve_config

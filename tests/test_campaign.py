@@ -25,12 +25,26 @@ def test_arms_per_problem_and_the_matched_control_gets_pdracs_step_sizes():
         ("ars", "paper")}
 
 
+def test_bipedal_walker_runs_last_and_problems_picks_problems(tmp_path, capsys):
+    """The issue runs BipedalWalker "last, when the rest is done": its runs of every seed come after all the
+    other problems' (seed-major within each group); --problems narrows the runs, not the ledger's cells."""
+    specs = campaign.claim_specs(["bipedal_walker", "mountain_car"], [0, 1])
+    order = [(s.problem, s.seed) for s in specs[::len(campaign.ARMS)]]
+    assert order == [("mountain_car", 0), ("mountain_car", 1), ("bipedal_walker", 0), ("bipedal_walker", 1)]
+    assert campaign.main(["--problems", "bipedal_walker", "--seeds", "0", "--out", str(tmp_path), "--dry-run"]) == 0
+    assert "claims campaign on bipedal_walker, seed 0: 7 runs x 5,000,000 samples" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        campaign.main(["--problems", "bipedal", "--dry-run", "--out", str(tmp_path)])
+    assert ("unknown problem 'bipedal'; valid problems: inverted_pendulum, inverted_double_pendulum, "
+            "inverted_pendulum_swingup, lunar_lander, mountain_car, bipedal_walker (or all)") in capsys.readouterr().err
+
+
 def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_path, capsys):
     assert campaign.main(["--max-hours", "0.0001", "--seeds", "0", "--out", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "resumable: 35 runs left" in out
+    assert "resumable: 42 runs left" in out
     progress = (tmp_path / "claims" / "PROGRESS.md").read_text()     # stage one's, whatever --seeds said
-    assert "0 of 175 runs complete." in progress
+    assert "0 of 210 runs complete." in progress
     assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-4 | 0 | 0 | 5 |" in progress
 
 
@@ -47,8 +61,8 @@ def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path
     monkeypatch.setattr(campaign, "run_sweep", sweep_while_another_process_finishes_one)
     assert campaign.main(["--max-hours", "0.0001", "--seeds", "0", "--out", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "1 of 35 runs complete (1 of them by another process)" in out
-    assert "resumable: 34 runs left" in out
+    assert "1 of 42 runs complete (1 of them by another process)" in out
+    assert "resumable: 41 runs left" in out
 
 
 def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, capsys):
@@ -57,7 +71,7 @@ def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, c
     (run_folder(tmp_path, spec) / "run.json").write_text("{}")
     assert campaign.main(["--algo", "ppo_linear,ars", "--seeds", "0-1", "--out", str(tmp_path), "--dry-run"]) == 0
     out = capsys.readouterr().out
-    assert "algorithms ppo_linear, ars: 20 runs x 5,000,000 samples, 1 complete; the 19 left" in out
+    assert "algorithms ppo_linear, ars: 24 runs x 5,000,000 samples, 1 complete; the 23 left" in out
     assert "h on 1 worker)" in out
     with pytest.raises(SystemExit):
         campaign.main(["--algo", "ppo", "--dry-run", "--out", str(tmp_path)])
@@ -122,7 +136,7 @@ def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
 
 def test_the_campaign_section_before_any_run(tmp_path):
     text = "\n".join(campaign.results_section(tmp_path))
-    assert "0 of 175 runs complete" in text and "no run complete yet" in text and "| problem |" not in text
+    assert "0 of 210 runs complete" in text and "no run complete yet" in text and "| problem |" not in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():
@@ -135,7 +149,7 @@ def _curves(level: dict, seeds: int = 5) -> dict:
     each seed shifted by a multiple of its index (so that the areas vary, and differ between arms)."""
     samples = np.arange(0.0, 50_000.0, 10_000.0)
     return {(p, a): {s: (samples, np.full(5, level.get((p, a), 0.0) + s * (1 + i / 10))) for s in range(seeds)}
-            for p in campaign.FIRST_PROBLEMS for i, a in enumerate(campaign.ARMS)}
+            for p in campaign.PROBLEMS for i, a in enumerate(campaign.ARMS)}
 
 
 def _row(text: str, label: str) -> list[str]:
@@ -144,12 +158,12 @@ def _row(text: str, label: str) -> list[str]:
 
 def test_the_curve_verdicts_need_five_seeds_and_name_where_pdrac_is_behind():
     pd_authors, rac_authors = ("pdrac", "authors"), ("rac", "authors")
-    ahead = {(p, pd_authors): 50.0 for p in campaign.FIRST_PROBLEMS}
+    ahead = {(p, pd_authors): 50.0 for p in campaign.PROBLEMS}
     text = "\n".join(campaign.curve_shape_section(_curves(ahead)))
     row = _row(text, "PD-RAC (authors) vs RAC (authors)")
     assert row[1] == "+49.8 (ahead at 100%, behind at 0% of tests; n = 5/5); **ahead**"  # 50 - 2 x (1.3 - 1.2)
     assert row[-1].strip() == "supported: ahead on every problem"
-    assert _row(text, "PD-RAC (paper) vs RAC (paper)")[-1].strip() == "inconclusive: ahead on 0 of 5"
+    assert _row(text, "PD-RAC (paper) vs RAC (paper)")[-1].strip() == "inconclusive: ahead on 0 of 6"
 
     behind = {**ahead, ("mountain_car", rac_authors): 100.0}
     row = _row("\n".join(campaign.curve_shape_section(_curves(behind))), "PD-RAC (authors) vs RAC (authors)")
@@ -157,7 +171,7 @@ def test_the_curve_verdicts_need_five_seeds_and_name_where_pdrac_is_behind():
 
     row = _row("\n".join(campaign.curve_shape_section(_curves(ahead, seeds=4))), "PD-RAC (authors) vs RAC (authors)")
     assert row[1].startswith("+49.8") and row[1].endswith("; n = 4/4)")  # 50 - 1.5 x 0.1
-    assert row[-1].strip() == "not a verdict: 0 of 5 problems with five seeds each"
+    assert row[-1].strip() == "not a verdict: 0 of 6 problems with five seeds each"
 
 
 def test_the_campaign_section_reads_the_runs_curves(tmp_path):

@@ -31,10 +31,10 @@ def test_the_arms_have_the_step_sizes_of_the_authors_code():
 def test_the_claims_profile_reads_the_campaigns_runs_mountain_car_included():
     """--profile claims compares the runs campaign.py trains: the same specs, of its three arms (not beta / sqrt(K)),
     on each of its problems (MountainCar too, which the control profile has not), without the terminal mask."""
-    from campaign import FIRST_PROBLEMS, arm_spec
+    from campaign import PROBLEMS, arm_spec
 
     cells = mc.control_specs([0, 3], "claims")
-    assert [s.problem for s in mc.profile_settings("claims")] == list(FIRST_PROBLEMS)
+    assert [s.problem for s in mc.profile_settings("claims")] == list(PROBLEMS)
     assert not any(setting.mask_restored for setting, _ in cells) and mc.profile_settings("control") == mc.SETTINGS
     campaign_arms = {"pdrac": ("pdrac", "authors"), "rac": ("rac", "authors"),
                      "rac_matched": ("rac", "authors", "matched")}
