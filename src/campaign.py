@@ -36,8 +36,8 @@ from records import run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import FIGURE_MIN_RUNS, publish, read_curve, read_paper_table2
-from table2 import ALPHA, cell_stats, compare, holm
+from results import FIGURE_MIN_RUNS, PAPER_PROTOCOL, publish, read_curve, read_paper_table2
+from table2 import ALPHA, cell_stats, compare, holm, zero_spread_test
 from sweep import CHECKPOINT, parse_names, parse_seeds, print_plan, resumable_line, run_sweep
 
 PROFILE = PROFILES[CAMPAIGN_PROFILE]
@@ -87,8 +87,6 @@ FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 """Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
 MASK_ROW = f"| pdrac | authors, {authors_switches.TERMINAL_MASK} |"
 """authors_switches.TABLE's row of the authors' PD-RAC with the terminal mask restored."""
-REACHED_1000 = 999.0
-"""A final performance at least this counts as InvertedPendulum's maximum, 1000 (the paper's "1000 +- 0")."""
 
 
 def _stage_one_runs(root: Path):
@@ -136,7 +134,8 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
             f"RAC {rac_mean:.0f} ± {rac_std:.0f}), as the authors' code runs them (`authors` preset) at 5M samples: ")
     if not pd or not rac:
         return head + "no run complete yet."
-    reached = sum(v >= REACHED_1000 for v in pd)
+    test = zero_spread_test(pd, pd_mean, PAPER_PROTOCOL["runs"])        # reaching 1000 = ending within its bound
+    reached = len(pd) - test["n_off"]
     text = (f"their PD-RAC reaches 1000 in {reached} of {len(pd)} seeds ({_values(pd)}); their RAC ends at "
             f"{np.mean(rac):.1f}" + (f" ± {np.std(rac, ddof=1):.1f}" if len(rac) > 1 else "") + f" ({_values(rac)}). ")
     if reached < len(pd):
@@ -144,7 +143,10 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
     if min(len(pd), len(rac)) < len(STAGE_ONE):
         return head + text + f"So far {min(len(pd), len(rac))} of stage one's {len(STAGE_ONE)} seeds: not a verdict."
     low, high = cell_stats(np.array(rac))["ci95"]
-    pd_verdict = "reproduced" if reached == len(pd) else "not reproduced"
+    pd_verdict = "reproduced" if not test["n_off"] else (
+        ("not reproduced" if test["p"] < ALPHA else "not refuted") + f" ({test['n_off']} seed{'s' * (test['n_off'] != 1)} beyond all of its "
+        f"{PAPER_PROTOCOL['runs']} runs given ± 0, rank test p = {test['p']:.2g}"
+        + ("" if test["p"] < ALPHA else ": chance explains so few") + ")")
     rac_verdict = "consistent with the paper" if low <= rac_mean <= high else "not consistent with the paper"
     return (head + text + f"Verdict (paper budget (5M), {len(pd)} seeds): PD-RAC's 1000 ± 0 {pd_verdict}; RAC's "
             f"{rac_mean:.0f}: {rac_verdict} (our 95% CI [{low:.1f}, {high:.1f}]).")

@@ -24,7 +24,7 @@ from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_budget,
                      is_paper_protocol, load_runs_reporting, read_paper_table2)
-from table2 import cell_stats, claim_verdicts, comparisons
+from table2 import ALPHA, cell_stats, claim_verdicts, comparisons, zero_spread_test
 
 PAPER_DIR = REPO_ROOT / "paper"
 
@@ -61,23 +61,26 @@ def _short_of_protocol(groups: list[list]) -> str:
 
 
 def _zero_spread_status(mean: float, std: float, cells: dict) -> str | None:
-    """The status of a Table II entry "m ± 0.00" that runs at the paper's budget refute, else None.
-
-    Such an entry says every one of the paper's 30 runs ends at m (to Table II's two decimals), so a single run at
-    the paper's budget that does not round to m refutes it, however few runs there are: the status names the
-    presets whose runs do so, and gives the others' count of runs."""
+    """The status of a Table II entry "m ± 0.00" on which runs at the paper's budget end beyond what the entry
+    allows its own runs (table2.zero_spread_test), else None: per preset, whether that many such runs refute it."""
     if std != 0.0:
         return None
     runs = PAPER_PROTOCOL["runs"]
-    off = [(preset, len(group), sum(round(r.final_performance, 2) != round(mean, 2) for r in group))
-           for (_, _, preset, *_), group in cells.items() if is_paper_budget(group)]
-    if not any(n_off for *_, n_off in off):
+    tested = [(preset, len(group), zero_spread_test([r.final_performance for r in group], mean, runs))
+              for (_, _, preset, *_), group in cells.items() if is_paper_budget(group)]
+    if not any(test["n_off"] for *_, test in tested):
         return None
-    return "; ".join(
-        f"not reproduced under the {preset} preset: {n_off} of {n} runs at the paper budget (5M) do not end at "
-        f"{mean:.2f}, and ± 0.00 says all {runs} do" if n_off else
-        f"{preset} preset: all {n} runs at the paper budget (5M) end at {mean:.2f} ({n} of its {runs}: not a verdict)"
-        for preset, n, n_off in off)
+
+    def status(preset: str, n: int, test: dict) -> str:
+        if not test["n_off"]:
+            return f"{preset} preset: all {n} runs at the paper budget (5M) end within {test['bound']:.2g} of " \
+                   f"{mean:.2f} ({n} of its {runs}: not a verdict)"
+        off = (f"{test['n_off']} of {n} runs at the paper budget (5M) end farther than {test['bound']:.2g} from "
+               f"{mean:.2f}, beyond all of its {runs} runs given ± 0.00")
+        rank = f"rank test p = {test['p']:.2g}"
+        return f"not reproduced under the {preset} preset: {off} ({rank})" if test["p"] < ALPHA else \
+            f"{preset} preset: {off}, which chance explains too ({rank}): not a verdict"
+    return "; ".join(status(*entry) for entry in tested)
 
 
 def claim_rows(runs) -> list[tuple[str, str, str]]:

@@ -14,6 +14,7 @@ robustness check. Each claim of Sec. VI gets a verdict line. Reads data/ only.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -42,6 +43,26 @@ def cell_stats(values: np.ndarray) -> dict:
     else:
         iqm_ci = (iqm, iqm) if n > 1 else (float("nan"), float("nan"))
     return {"n": n, "mean": mean, "std": std, "ci95": (mean - half, mean + half), "iqm": iqm, "iqm_ci": iqm_ci}
+
+
+def zero_spread_test(values, printed_mean: float, paper_runs: int, decimals: int = 2) -> dict:
+    """Do our runs refute a Table II entry "printed_mean ± 0.00" over ``paper_runs`` runs?
+
+    Printed to ``decimals`` places, the entry says the paper's runs have a std below h = 0.5 * 10^-decimals and a
+    mean within h of ``printed_mean``. By Samuelson's inequality no run then lies farther than h sqrt(n - 1) from
+    the mean of its n (ddof 0; with ddof 1 the bound is h (n - 1) / sqrt(n), tighter), so none of the paper's runs
+    lies farther than ``bound`` = h + h sqrt(paper_runs - 1) from ``printed_mean``. A run of ours beyond that lies
+    beyond all of theirs. Were ours and theirs drawn alike (exchangeable), the chance that the k runs farthest from
+    ``printed_mean`` among all of them are ours is C(n, k) / C(n + paper_runs, k): a rank test that assumes nothing
+    about the distribution (ties only make it conservative). A single run off, even of a handful, can be chance.
+
+    Returns n_off (our runs farther than bound), bound and p (1 when none is off)."""
+    values = np.asarray(values, dtype=float)
+    half_unit = 0.5 * 10.0 ** -decimals
+    bound = half_unit * (1.0 + np.sqrt(paper_runs - 1))
+    n, n_off = len(values), int(np.sum(np.abs(values - printed_mean) > bound))
+    p = float(math.comb(n, n_off) / math.comb(n + paper_runs, n_off))
+    return {"n_off": n_off, "bound": float(bound), "p": p}
 
 
 def holm(p_values: list[float]) -> list[float]:

@@ -119,8 +119,12 @@ def _complete(root, problem, arm, finals):
     ([1000.0, 1000.0], [15.0, 400.0], "So far 2 of stage one's 5 seeds: not a verdict"),
     ([1000.0] * 5, [0.0, 100.0, 200.0, 300.0, 400.0],
      "PD-RAC's 1000 ± 0 reproduced; RAC's 215: consistent with the paper (our 95% CI [3.7, 396.3])"),
-    ([1000.0, 999.5, 76.0, 1000.0, 1000.0], [15.0, 16.0, 17.0, 18.0, 19.0],
-     "PD-RAC's 1000 ± 0 not reproduced; RAC's 215: not consistent with the paper"),
+    ([1000.0, 999.5, 76.0, 1000.0, 1000.0], [15.0, 16.0, 17.0, 18.0, 19.0],   # p = C(5, 2) / C(35, 2) = 10 / 595
+     "PD-RAC's 1000 ± 0 not reproduced (2 seeds beyond all of its 30 runs given ± 0, rank test p = 0.017); RAC's 215: "
+     "not consistent with the paper"),
+    ([1000.0, 1000.0, 76.0, 1000.0, 1000.0], [0.0, 100.0, 200.0, 300.0, 400.0],  # p = 5 / 35
+     "PD-RAC's 1000 ± 0 not refuted (1 seed beyond all of its 30 runs given ± 0, rank test p = 0.14: chance "
+     "explains so few); RAC's 215: consistent"),
 ])
 def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
     """Issue 12's direct question, answered from the runs: does the authors' PD-RAC reach 1000 +- 0 and their
@@ -128,7 +132,7 @@ def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
     _complete(tmp_path, "inverted_pendulum", ("pdrac", "authors"), pdrac)
     _complete(tmp_path, "inverted_pendulum", ("rac", "authors"), rac)
     text = "\n".join(campaign.results_section(tmp_path))
-    reached = sum(v >= 999.0 for v in pdrac)
+    reached = sum(abs(v - 1000.0) <= 0.005 * (1 + 29 ** 0.5) for v in pdrac)      # table2.zero_spread_test's bound
     assert f"their PD-RAC reaches 1000 in {reached} of {len(pdrac)} seeds" in text
     assert expected in text
     assert "| Inverted Pendulum | RAC (authors) | " + ", ".join(map(str, range(len(rac)))) + " |" in text

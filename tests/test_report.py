@@ -34,26 +34,36 @@ def test_a_claim_at_the_papers_budget_with_few_runs_says_so(tmp_path):
     assert status["Table II: RAC on Lunar Lander Continuous = -16.73 ± 37.79"] == "not yet run at the paper's scale"
 
 
-def test_one_run_off_a_zero_spread_claim_at_the_papers_budget_refutes_it(tmp_path):
-    """Table II's "1000.00 ± 0.00" says all 30 runs end at 1000: one authors-preset run at 5M that ends below it
-    makes the row "not reproduced" under that preset, however few runs there are, while the paper preset's runs at
-    1000 stay "not a verdict"; ARS's "0.00 ± 0.00" on MountainCar is not refuted by a run that rounds to 0.00."""
+def test_runs_beyond_a_zero_spread_claim_at_the_papers_budget_refute_it_when_chance_cannot_explain_them(tmp_path):
+    """Table II's "1000.00 ± 0.00" puts all 30 of the paper's runs within 0.032 of 1000 (table2.zero_spread_test):
+    authors-preset runs at 5M ending below that make the row "not reproduced" under that preset when they are too
+    many for chance (2 of 3: rank test p = 3 / 528); 1 of 3 (p = 3 / 33) is no verdict; the paper preset's runs at
+    1000 stay "not a verdict"; ARS's "0.00 ± 0.00" on MountainCar is not refuted by runs at -0.0065, which round
+    to -0.01 but lie within the bound."""
     import report
     from results import load_runs
 
-    for seed, final in enumerate((1000.0, 488.2, 1000.0)):
-        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
-        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, final, preset="authors", profile="claims",
+    for seed, (two_off, one_off) in enumerate(((1000.0, 1000.0), (488.2, 488.2), (76.0, 1000.0))):
+        write_run(tmp_path / "two", "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
+        write_run(tmp_path / "two", "inverted_pendulum", "pdrac", seed, two_off, preset="authors", profile="claims",
                   steps=5_000_000)
-        write_run(tmp_path, "mountain_car", "ars", seed, -0.0013, profile="claims", steps=5_000_000)
-    for run in (runs := load_runs(tmp_path)[0]):
-        run.meta["spec"]["eval_every"] = 10_000                 # Sec. V-C's test interval
-    status = {claim: status for claim, status, _ in report.claim_rows(runs)}
-    assert status["Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"] == (
-        "not reproduced under the authors preset: 1 of 3 runs at the paper budget (5M) do not end at 1000.00, and "
-        "± 0.00 says all 30 do; paper preset: all 3 runs at the paper budget (5M) end at 1000.00 (3 of its 30: not a "
-        "verdict)")
-    assert status["Table II: ARS on Mountain Car Continuous = 0.00 ± 0.00"] == \
+        write_run(tmp_path / "one", "inverted_pendulum", "pdrac", seed, one_off, preset="authors", profile="claims",
+                  steps=5_000_000)
+        write_run(tmp_path / "two", "mountain_car", "ars", seed, -0.0065, profile="claims", steps=5_000_000)
+    status = {}
+    for name in ("two", "one"):
+        for run in (runs := load_runs(tmp_path / name)[0]):
+            run.meta["spec"]["eval_every"] = 10_000                 # Sec. V-C's test interval
+        status[name] = {claim: status for claim, status, _ in report.claim_rows(runs)}
+    claim = "Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"
+    assert status["two"][claim] == (
+        "not reproduced under the authors preset: 2 of 3 runs at the paper budget (5M) end farther than 0.032 from "
+        "1000.00, beyond all of its 30 runs given ± 0.00 (rank test p = 0.0057); paper preset: all 3 runs at the "
+        "paper budget (5M) end within 0.032 of 1000.00 (3 of its 30: not a verdict)")
+    assert status["one"][claim] == (
+        "authors preset: 1 of 3 runs at the paper budget (5M) end farther than 0.032 from 1000.00, beyond all of its "
+        "30 runs given ± 0.00, which chance explains too (rank test p = 0.091): not a verdict")
+    assert status["two"]["Table II: ARS on Mountain Car Continuous = 0.00 ± 0.00"] == \
         "paper budget (5M), up to 3 of its 30 runs: not a verdict"
 
 

@@ -10,7 +10,7 @@ import table2
 from results import group_runs, load_runs
 from synthetic_runs import synthetic, write_run
 from table2 import (cell_stats, claim_verdicts, compare, comparisons, holm, minimum_detectable_difference,
-                    tost)
+                    tost, zero_spread_test)
 
 
 def test_a_chosen_mean_gap_is_found_and_identical_groups_are_not():
@@ -33,6 +33,31 @@ def test_cell_stats_hand_checked():
     assert s["ci95"] == pytest.approx((2.5 - half, 2.5 + half), rel=1e-9)
     assert s["iqm"] == pytest.approx(2.5)
     assert s["iqm_ci"][0] <= 2.5 <= s["iqm_ci"][1]
+
+
+def test_zero_spread_bound_holds_for_every_sample_that_prints_plus_minus_zero():
+    """Samuelson: 30 runs printing "m ± 0.00" (std < 0.005, mean within 0.005 of m) lie within 0.005 (1 + sqrt(29))
+    of m; one run apart from 29 equal ones attains the std part of it."""
+    bound = zero_spread_test([], 0.0, 30)["bound"]
+    assert bound == pytest.approx(0.005 * (1 + 29 ** 0.5))
+    rng = np.random.default_rng(0)
+    for shape in (rng.normal(size=(2000, 30)), rng.exponential(size=(2000, 30)), rng.standard_cauchy((2000, 30))):
+        scaled = (shape - shape.mean(1, keepdims=True)) / shape.std(1, keepdims=True) * 0.004999 + 0.004999
+        assert np.abs(scaled).max() <= bound
+    lone = np.r_[np.zeros(29), 1.0]
+    assert np.abs(lone - lone.mean()).max() / lone.std() == pytest.approx(29 ** 0.5)
+
+
+def test_zero_spread_rank_test_p_is_the_chance_that_ours_are_the_farthest():
+    """C(n, k) / C(n + 30, k), hand-computed and simulated: 35 exchangeable runs, how often are the 2 farthest
+    both among the last 5?"""
+    test = zero_spread_test([1000.0, 999.5, 76.0, 1000.0, 1000.0], 1000.0, 30)
+    assert test["n_off"] == 2 and test["p"] == pytest.approx(10 / 595)
+    assert zero_spread_test([1000.0] * 5, 1000.0, 30) == {"n_off": 0, "bound": test["bound"], "p": 1.0}
+    assert zero_spread_test([-0.0065, 0.0, 0.0], 0.0, 30)["n_off"] == 0         # rounds to -0.01, yet within
+    draws = np.abs(np.random.default_rng(1).normal(size=(200_000, 35)))
+    top_two = np.argsort(draws, axis=1)[:, -2:]
+    assert np.mean((top_two >= 30).all(axis=1)) == pytest.approx(10 / 595, abs=0.0015)
 
 
 def test_claims_on_data_where_pdrac_wins_everywhere(tmp_path):
