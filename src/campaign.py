@@ -143,8 +143,9 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
     if min(len(pd), len(rac)) < len(STAGE_ONE):
         return head + text + f"So far {min(len(pd), len(rac))} of stage one's {len(STAGE_ONE)} seeds: not a verdict."
     low, high = cell_stats(np.array(rac))["ci95"]
+    off = f"{test['n_off']} seed{'s' * (test['n_off'] != 1)}"
     pd_verdict = "reproduced" if not test["n_off"] else (
-        ("not reproduced" if test["p"] < ALPHA else "not refuted") + f" ({test['n_off']} seed{'s' * (test['n_off'] != 1)} beyond all of its "
+        ("not reproduced" if test["p"] < ALPHA else "not refuted") + f" ({off} beyond all of its "
         f"{PAPER_PROTOCOL['runs']} runs given ± 0, rank test p = {test['p']:.2g}"
         + ("" if test["p"] < ALPHA else ": chance explains so few") + ")")
     rac_verdict = "consistent with the paper" if low <= rac_mean <= high else "not consistent with the paper"
