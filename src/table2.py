@@ -214,6 +214,14 @@ def _fmt(x: float, digits: int = 2) -> str:
     return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
 
 
+def _mean_std(values, digits: int = 2, plus_minus: str = "±") -> str:
+    """mean ± std (ddof 1) of a cell's runs; a single run has no spread to show (not "± 0")."""
+    values = np.asarray(values, dtype=float)
+    if len(values) == 1:
+        return f"{_fmt(values[0], digits)} (1 run)"
+    return f"{_fmt(np.mean(values), digits)} {plus_minus} {_fmt(np.std(values, ddof=1), digits)}"
+
+
 def caption(groups: dict) -> str:
     runs = [r for g in groups.values() for r in g]
     if groups and all(is_paper_protocol(g) for g in groups.values()):
@@ -245,8 +253,7 @@ def paper_layout(groups: dict, paper: dict, profile: str, steps: int) -> list[st
             for preset, mark in (("paper", ""), ("authors", " (a)")):
                 group = groups.get((problem, algo, preset, profile, steps))
                 if group:
-                    s = cell_stats([r.final_performance for r in group])
-                    parts.append(f"{s['mean']:.1f} ± {_fmt(s['std'], 1)}{mark}")
+                    parts.append(_mean_std([r.final_performance for r in group], 1) + mark)
             ref = paper.get((algo, problem))
             parts.append(f"paper {ref[0]:.1f} ± {ref[1]:.1f}" if ref else "paper -")
             cells.append(" <br>".join(parts))
@@ -262,21 +269,22 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
     md += ["| problem | algorithm | preset | profile | runs | samples/run | mean ± std | 95% CI | IQM [95% CI] | "
            "best, re-tested | paper (5M) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (problem, algo, preset, profile, _), group in groups.items():
-        s = cell_stats([r.final_performance for r in group])
+        finals = [r.final_performance for r in group]
+        s = cell_stats(finals)
         ref = paper.get((algo, problem))
         ref_text = f"{ref[0]:.2f} ± {ref[1]:.2f}" if ref else "-"
         retests = np.array([r.best_policy_retest for r in group])
         retests = retests[np.isfinite(retests)]
-        retest_text = (f"{_fmt(np.mean(retests))} ± {_fmt(np.std(retests, ddof=1) if len(retests) > 1 else 0.0)}"
-                       if len(retests) else "-")
+        retest_text = _mean_std(retests) if len(retests) else "-"
         md.append(f"| {PROBLEM_NAMES.get(problem, problem)} | {ALGORITHM_NAMES.get(algo, algo)} | {preset} | {profile} "
-                  f"| {s['n']} | {group[0].steps:,} | {_fmt(s['mean'])} ± {_fmt(s['std'])} | "
+                  f"| {s['n']} | {group[0].steps:,} | {_mean_std(finals)} | "
                   f"[{_fmt(s['ci95'][0])}, {_fmt(s['ci95'][1])}] | {_fmt(s['iqm'])} "
                   f"[{_fmt(s['iqm_ci'][0])}, {_fmt(s['iqm_ci'][1])}] | {retest_text} | {ref_text} |")
         ref_tex = f"${ref[0]:.2f} \\pm {ref[1]:.2f}$" if ref else "-"
+        spread_tex = _mean_std(finals, plus_minus=r"$\pm$")
         tex.append(f"{PROBLEM_NAMES.get(problem, problem)} & {ALGORITHM_NAMES.get(algo, algo)} & {preset} & "
-                   f"{profile} & "
-                   f"{s['n']} & ${_fmt(s['mean'])} \\pm {_fmt(s['std'])}$ & {_fmt(s['iqm'])} & {ref_tex} \\\\")
+                   f"{profile} & {s['n']} & {spread_tex} & {_fmt(s['iqm'])} & "
+                   f"{ref_tex} \\\\")
     tex += [r"\hline", r"\end{tabular}"]
     md.append("")
     for profile, steps in sorted({k[3:] for k in groups}, key=lambda k: (k[1], k[0])):

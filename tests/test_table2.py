@@ -151,6 +151,10 @@ def test_paper_layout_cells_and_largest_groups(tmp_path):
     row = next(line for line in layout.splitlines() if line.startswith("| PD-RAC"))
     # mean ± std (ddof 1) of 10, 20 and of 30, 60, then the paper's value; the 40k run is another profile
     assert "15.0 ± 7.1 <br>45.0 ± 21.2 (a) <br>paper 92.8 ± 0.1" in row
+    long = "\n".join(table2.paper_layout(groups, {}, "long", 40_000))  # one run: no spread, not "± 0"
+    assert "| 50.0 (1 run) <br>paper - |" in long
+    markdown, latex = table2.build({k: g for k, g in groups.items() if k[3] == "long"}, {})
+    assert "| 50.00 (1 run) | [-, -] |" in markdown and " & 50.00 (1 run) & " in latex
     from results import largest_groups
     largest = largest_groups(groups)
     assert {k[2:] for k in largest} == {("paper", "long", 40_000), ("authors", "short", 10_000)}
