@@ -11,12 +11,12 @@ small machines when runs accumulate across many short stretches. This script run
 
 Problems: InvertedPendulum, InvertedDoublePendulum, InvertedPendulumSwingup, LunarLander, MountainCar,
 then BipedalWalker (the slowest: its runs start only after every other run asked for). Seeds 0-4 are the
-first stage, 5-9 the second. With
-``--max-hours`` the sweep stops shortly before the box ends, checkpointing running runs at an episode
-boundary (their checkpoints are committed, so another machine resumes them), and writes the ledger
-data/results/claims/PROGRESS.md: per cell runs complete / running / left, core-hours spent and left, and the
-commits the runs started from (over stage one and any other seeds run, whatever --seeds says, so two
-campaigns on disjoint seeds, one per core, leave a whole ledger).
+first stage, 5-9 the second. With ``--max-hours`` the sweep stops shortly before the box ends,
+checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine
+resumes them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running /
+left, core-hours spent and left, and the commits the runs started from (over stage one and any other seeds
+run, whatever --seeds and --problems say, so two campaigns on disjoint seeds, one per core, leave a whole
+ledger).
 
     python src/campaign.py --max-hours 2 --workers 1        # ./run_all.sh campaign --max-hours 2
     python src/campaign.py --dry-run                         # the runs and their projected core-hours

@@ -133,6 +133,10 @@ MUTANTS = (
     Mutant("table2-equivalence-margin", "src/table2.py",
            'margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", problem), (np.nan,))[0])',
            'margin = abs(paper.get(("pdrac", problem), (np.nan,))[0])', TABLE2),
+    Mutant("zero-spread-samuelson-bound", "src/table2.py", "bound = half_unit * (1.0 + np.sqrt(paper_runs - 1))",
+           "bound = half_unit * (1.0 + np.sqrt(paper_runs))", TABLE2),
+    Mutant("zero-spread-rank-p", "src/table2.py", "p = float(math.comb(n, n_off) / math.comb(n + paper_runs, n_off))",
+           "p = float(math.comb(n, n_off) / math.comb(paper_runs, n_off))", TABLE2),
 )
 
 
