@@ -129,6 +129,16 @@ def check_writable(out: Path) -> None:
         raise RunFolderError(f"cannot write to output folder {out}: {err.strerror or err}") from None
 
 
+COMPUTE_FIELDS = ("train_time_s", "eval_time_s", "retest_time_s")
+"""run.json's seconds of training, testing and re-testing: they add up over every segment of a resumed run."""
+
+
+def compute_seconds(meta: dict) -> float:
+    """Seconds one complete run computed (run.json's COMPUTE_FIELDS summed), over all its segments; its
+    ``wall_time_s`` and ``started_at`` are those of the last segment only."""
+    return sum(float(meta.get(name, 0.0)) for name in COMPUTE_FIELDS)
+
+
 def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_time: float, command: list[str],
               code_state: tuple[str, bool | None] | None = None) -> None:
     """Write curve.csv, policy.npz and finally run.json, each atomically (a folder with a run.json is complete).

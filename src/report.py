@@ -22,6 +22,7 @@ from derivations import read_table_row
 from matched_control import NOT_TESTABLE
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
+from records import compute_seconds
 from results import (DATA, PAPER_PROTOCOL, add_data_arguments, describe_groups, group_runs, is_paper_budget,
                      is_paper_protocol, load_runs_reporting, read_paper_table2)
 from table2 import ALPHA, cell_stats, claim_verdicts, comparisons, zero_spread_test
@@ -43,11 +44,12 @@ def what_was_run(runs) -> str:
     groups = group_runs(runs)
     versions = sorted({f"{k} {v}" for r in runs for k, v in r.meta.get("versions", {}).items()})
     hosts = sorted({f"{r.meta.get('host', '?')} ({r.meta.get('cores', '?')} cores)" for r in runs})
-    hours = sum(float(r.meta.get("wall_time_s", 0.0)) for r in runs) / 3600.0
+    hours = sum(compute_seconds(r.meta) for r in runs) / 3600.0
     presets = sorted({k[2] for k in groups})
     return (f"- Runs: {len(runs)} complete, in {len(groups)} cells (problem x algorithm x preset); "
             f"{describe_groups(groups)}; presets {', '.join(presets)}.\n"
-            f"- Compute: {hours:.2f} core-hours of run wall time (one core per run) on {', '.join(hosts)}.\n"
+            f"- Compute: {hours:.2f} core-hours of training, tests and re-tests (one core per run; every segment "
+            f"of a resumed run) on {', '.join(hosts)}.\n"
             f"- Versions: {', '.join(versions)}.\n")
 
 

@@ -82,7 +82,8 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     specs = campaign.claim_specs(["mountain_car"], [0, 1])
     done, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[len(campaign.ARMS)])
     done.mkdir(parents=True)
-    (done / "run.json").write_text(json.dumps({"wall_time_s": 7200.0, "git_commit": "abcdef123"}))
+    (done / "run.json").write_text(json.dumps({"wall_time_s": 60.0, "train_time_s": 6000.0, "eval_time_s": 1100.0,
+                                               "retest_time_s": 100.0, "git_commit": "abcdef123"}))  # resumed once
     paused.mkdir(parents=True)
     (paused / "checkpoint.npz").write_bytes(b"")
     text = campaign.ledger(specs, tmp_path)
