@@ -42,7 +42,9 @@ def run_folder(out: Path, spec) -> Path:
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` so that a reader sees the old file or the whole new one, never a part:
-    a temporary file beside it, flushed to disk, then renamed over it."""
+    a temporary file beside it, flushed to disk, then renamed over it. Creates the folder if it is missing (a
+    run's folder appears with its first file)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     with open(tmp, "wb") as f:
         f.write(data)

@@ -96,7 +96,6 @@ def prepare(spec: RunSpec, out: Path) -> Outcome | None:
     if status == "complete":
         meta = json.loads((folder / "run.json").read_text())
         return Outcome(spec, "skipped", meta.get("final_performance", float("nan")))
-    folder.mkdir(parents=True, exist_ok=True)
     return None
 
 

@@ -100,6 +100,29 @@ def test_a_crashing_run_is_recorded_and_the_others_complete(tmp_path):
     assert (run_folder(tmp_path, specs[1]) / "run.json").exists()
 
 
+def test_a_run_folder_appears_with_its_first_file_and_may_vanish_while_the_run_waits(tmp_path, monkeypatch):
+    """No empty folder for a run not yet started; one removed meanwhile (find -empty -delete) is made again by the
+    run's checkpoint or the crash's error.txt, so neither the run nor the sweep fails for it."""
+    import sweep
+
+    specs = [RunSpec(problem="crashing_env:CrashingEnv-v0", algo="rac", steps=1000, eval_every=500, eval_episodes=1),
+             RunSpec(problem="inverted_pendulum", algo="rac", steps=1000, eval_every=500, eval_episodes=1)]
+    prepare = sweep.prepare
+
+    def prepare_then_clean(spec, out):
+        early = prepare(spec, out)
+        assert not run_folder(out, spec).exists()
+        run_folder(out, spec).mkdir(parents=True)      # as an older sweep left it, then cleaned away
+        run_folder(out, spec).rmdir()
+        return early
+
+    monkeypatch.setattr(sweep, "prepare", prepare_then_clean)
+    outcomes = run_sweep(specs, tmp_path, workers=1, checkpoint_every=200, show_progress=False)
+    assert [o.status for o in outcomes] == ["failed", "complete"]
+    assert (run_folder(tmp_path, specs[0]) / "error.txt").exists()
+    assert (run_folder(tmp_path, specs[1]) / "run.json").exists()
+
+
 @pytest.mark.parametrize("problem", ["inverted_pendulum", "lunar_lander"])
 def test_a_diverging_run_stops_with_error_txt_and_the_others_complete(tmp_path, problem):
     diverging = RunSpec(problem=problem, algo="rac", steps=5000, eval_every=2500, eval_episodes=1,
