@@ -143,11 +143,13 @@ def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
     if min(len(pd), len(rac)) < len(STAGE_ONE):
         return head + text + f"So far {min(len(pd), len(rac))} of stage one's {len(STAGE_ONE)} seeds: not a verdict."
     low, high = cell_stats(np.array(rac))["ci95"]
-    off = f"{test['n_off']} seed{'s' * (test['n_off'] != 1)}"
-    pd_verdict = "reproduced" if not test["n_off"] else (
-        ("not reproduced" if test["p"] < ALPHA else "not refuted") + f" ({off} beyond all of its "
-        f"{PAPER_PROTOCOL['runs']} runs given ± 0, rank test p = {test['p']:.2g}"
-        + ("" if test["p"] < ALPHA else ": chance explains so few") + ")")
+    if not test["n_off"]:
+        pd_verdict = "reproduced"
+    else:
+        refuted = test["p"] < ALPHA
+        pd_verdict = (f"{'not reproduced' if refuted else 'not refuted'} ({test['n_off']} "
+                      f"seed{'s' * (test['n_off'] != 1)} beyond all of its {PAPER_PROTOCOL['runs']} runs given ± 0, "
+                      f"rank test p = {test['p']:.2g}{'' if refuted else ': chance explains so few'})")
     rac_verdict = "consistent with the paper" if low <= rac_mean <= high else "not consistent with the paper"
     return (head + text + f"Verdict (paper budget (5M), {len(pd)} seeds): PD-RAC's 1000 ± 0 {pd_verdict}; RAC's "
             f"{rac_mean:.0f}: {rac_verdict} (our 95% CI [{low:.1f}, {high:.1f}]).")
@@ -333,7 +335,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         seeds = parse_seeds(args.seeds)
         algos = parse_names("algorithm", args.algo, sorted({arm[0] for arm in ARMS}))
-        problems = [p for p in PROBLEMS if p in parse_names("problem", args.problems, list(PROBLEMS))]
+        asked = parse_names("problem", args.problems, list(PROBLEMS))
+        problems = [p for p in PROBLEMS if p in asked]          # the campaign's order, whatever the order asked
         if args.max_hours is not None and not args.max_hours > 0:
             raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
         if args.workers < 1:

@@ -148,7 +148,6 @@ def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_tim
     ``record`` is experiment.config_record(spec) (spec, resolved config, env id, config hash); ``result`` an
     experiment.RunResult (curve, parameters, summary).
     """
-    folder.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
     buffer = io.BytesIO()
     np.savez(buffer, **result.parameters)
