@@ -14,7 +14,8 @@ then BipedalWalker (the slowest: its runs start only after every other run asked
 first stage, 5-9 the second. With ``--max-hours`` the sweep stops shortly before the box ends,
 checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine
 resumes them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running /
-left, core-hours spent and left, and the commits the runs started from (over stage one and any other seeds
+left, how far each paused run is, core-hours spent and left (projected at the pace the campaign's own runs
+took: campaign_pace), and the commits the runs started from (over stage one and any other seeds
 run, whatever --seeds and --problems say, so two campaigns on disjoint seeds, one per core, leave a whole
 ledger).
 
@@ -31,10 +32,10 @@ from pathlib import Path
 import numpy as np
 
 import authors_switches
-from experiment import DEFAULT_OUT, RunSpec, resolve_config
+from experiment import DEFAULT_OUT, RunSpec, checkpoint_progress, resolve_config
 from records import compute_seconds, run_folder
 from presets import preset_values
-from profiles import CAMPAIGN_PROFILE, PROFILES, projected_core_hours
+from profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND, projected_core_hours
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from results import FIGURE_MIN_RUNS, PAPER_PROTOCOL, publish, read_curve, read_paper_table2
 from table2 import ALPHA, cell_stats, compare, holm, zero_spread_test
@@ -278,15 +279,43 @@ def results_section(root: Path) -> list[str]:
     return lines + curve_shape_section(stage_one_curves(root))
 
 
+def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]]:
+    """Samples per core-second per problem and algorithm as this campaign's own runs among ``specs`` took them
+    (tests and re-test included; the median over complete runs and paused runs' checkpoints): at 5M samples
+    test episodes run longer than at the medium budget profiles.py's rates come from. Where an algorithm has
+    no run yet, profiles.py's rate times the median ratio of measured to profiles.py rates of the problem's
+    other algorithms (the machine's pace on that problem); profiles.py's rates where a problem has none."""
+    taken: dict[str, dict[str, list[float]]] = {}
+    for spec in specs:
+        folder = run_folder(out, spec)
+        if (folder / "run.json").exists():
+            samples, seconds = spec.steps, compute_seconds(json.loads((folder / "run.json").read_text()))
+        else:
+            samples, seconds = checkpoint_progress(folder / CHECKPOINT) or (0, 0.0)
+        if samples > 0 and seconds > 0:
+            taken.setdefault(spec.problem, {}).setdefault(spec.algo, []).append(samples / seconds)
+    pace = {}
+    for problem, table in TRAINING_SAMPLES_PER_SECOND.items():
+        measured = {algo: float(np.median(rates)) for algo, rates in taken.get(problem, {}).items()}
+        machine = float(np.median([measured[algo] / table[algo] for algo in measured])) if measured else 1.0
+        pace[problem] = {algo: measured.get(algo, machine * rate) for algo, rate in table.items()}
+    return pace
+
+
+PACE_SOURCE = "the campaign's own pace (campaign.campaign_pace: its runs' samples per core-second)"
+
+
 def ledger(specs: list[RunSpec], out: Path) -> str:
     """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders."""
     cells: dict[str, dict] = {}
     commits: set[str] = set()
+    paused: list[str] = []
+    pace = campaign_pace(specs, out)
     spent = left = 0.0
     for spec in specs:
         folder = run_folder(out, spec)
-        cell = cells.setdefault(folder.parent.relative_to(out / spec.profile).as_posix(),
-                                {"complete": 0, "running": 0, "left": 0, "seeds": set()})
+        name = folder.parent.relative_to(out / spec.profile).as_posix()
+        cell = cells.setdefault(name, {"complete": 0, "running": 0, "left": 0, "seeds": set()})
         cell["seeds"].add(spec.seed)
         meta_path = folder / "run.json"
         if meta_path.exists():
@@ -294,15 +323,24 @@ def ledger(specs: list[RunSpec], out: Path) -> str:
             cell["complete"] += 1
             spent += compute_seconds(meta) / 3600.0
             commits.add(str(meta.get("git_commit", "unknown"))[:7])
+            continue
+        samples, seconds = 0, 0.0
+        if (folder / CHECKPOINT).exists():
+            cell["running"] += 1
+            progress = checkpoint_progress(folder / CHECKPOINT)
+            samples, seconds = progress or (0, 0.0)
+            paused.append(f"{name} seed {spec.seed} at "
+                          + (f"{samples:,} samples" if progress else "an unreadable checkpoint"))
         else:
-            cell["running" if (folder / CHECKPOINT).exists() else "left"] += 1
-            left += projected_core_hours([spec])
+            cell["left"] += 1
+        spent += seconds / 3600.0
+        left += projected_core_hours([spec], pace) * (1.0 - min(samples, spec.steps) / spec.steps)
     lines = ["# The claims campaign: progress", "",
              f"Generated by `python src/campaign.py` (`./run_all.sh campaign`). Profile `{PROFILE.name}`: "
              f"{PROFILE.steps:,} samples per run (the paper's budget), a {PROFILE.eval_episodes}-episode test every "
              f"{PROFILE.eval_every:,}; *running* = paused with a committed checkpoint. Core-hours spent: {spent:,.1f} "
-             f"(complete runs' training, tests and re-test, every segment of a resumed run); left: about "
-             f"{left:,.1f} at the rates in profiles.py. Runs completed at commits: "
+             f"(training, tests and re-test, every segment of a resumed run, paused runs' so far); left: about "
+             f"{left:,.1f} at {PACE_SOURCE}. Runs completed at commits: "
              f"{', '.join(sorted(commits)) or 'none yet'}.", "",
              "| cell (problem / algorithm-preset[-overrides]) | seeds | complete | running | left |",
              "|---|---|---|---|---|"]
@@ -311,6 +349,8 @@ def ledger(specs: list[RunSpec], out: Path) -> str:
         lines.append(f"| {name} | {seeds[0]}-{seeds[-1]} | {cell['complete']} | {cell['running']} | {cell['left']} |")
     done = sum(c["complete"] for c in cells.values())
     lines += ["", f"{done} of {len(specs)} runs complete."]
+    if paused:
+        lines += ["", "Paused part-way: " + "; ".join(paused) + "."]
     return "\n".join(lines) + "\n"
 
 
@@ -344,17 +384,18 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         parser.error(str(err))
     chosen = [spec for spec in claim_specs(problems, seeds) if spec.algo in algos]
+    # the ledger covers stage one whatever --seeds and --problems say, so two campaigns on disjoint seeds leave
+    # a whole one
+    covered = claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
+    pace = campaign_pace(covered, Path(args.out))
     print_plan(f"claims campaign on {', '.join(problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
-               args.dry_run)
+               args.dry_run, (pace, PACE_SOURCE))
     if args.dry_run:
         return 0
     outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
-    # the ledger covers stage one whatever --seeds and --problems say, so two campaigns on disjoint seeds leave
-    # a whole one
-    covered = claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
     publish(ledger(covered, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
     # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds
@@ -365,8 +406,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{complete} of {len(outcomes)} runs complete"
           + (f" ({len(done_elsewhere)} of them by another process)" if done_elsewhere else "")
           + f"; ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
-    if resumable_line(left):
-        print(resumable_line(left))
+    resumable = resumable_line(left, Path(args.out), pace)
+    if resumable:
+        print(resumable)
     for o in failed:
         print(f"  failed {run_folder(args.out, o.spec)}: {o.message}", file=sys.stderr)
     return 1 if failed else 0

@@ -112,8 +112,9 @@ def train_missing(cells: dict, args: argparse.Namespace, label: str, script: str
     print_plan(f"{label}, seeds {args.seeds}", specs, args.data, args.workers, False)
     outcomes = run_sweep(specs, args.data, args.workers, command=[script, *sys.argv[1:]],
                          show_progress=not args.quiet, max_hours=args.max_hours)
-    if resumable_line(outcomes):
-        print(resumable_line(outcomes))
+    resumable = resumable_line(outcomes, args.data)
+    if resumable:
+        print(resumable)
     failed = [o for o in outcomes if o.status == "failed"]
     for o in failed:
         print(f"  failed {run_folder(args.data, o.spec)}: {o.message}", file=sys.stderr)

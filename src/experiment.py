@@ -231,6 +231,23 @@ def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
     return agent, book, train_env, eval_env
 
 
+def _saved_number(tree):
+    """A number as checkpoints.capture saved it: plain, or {"scalar": dtype, "value": v} for a numpy scalar."""
+    return tree["value"] if isinstance(tree, dict) else tree
+
+
+def checkpoint_progress(path: Path) -> tuple[int, float] | None:
+    """(samples trained, seconds spent training and testing) that a paused run's checkpoint records, over all
+    its segments; None if the file cannot be read as a checkpoint. Reads data only, like _load_checkpoint."""
+    try:
+        header, _ = checkpoints.load(path)
+        agent, book = header["objects"]["agent"]["fields"], header["objects"]["book"]["fields"]
+        return (int(_saved_number(agent["samples"])),
+                float(_saved_number(book["train_time"])) + float(_saved_number(book["eval_time"])))
+    except (checkpoints.CheckpointError, KeyError, TypeError, ValueError):
+        return None
+
+
 def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
         checkpoint_every: int | None = None, should_pause=None) -> RunResult:
     """Train one run and test it every ``eval_every`` samples (and at 0 and at the end).

@@ -73,9 +73,12 @@ TRAINING_SAMPLES_PER_SECOND = {
 """Samples per second of one sweep worker, tests and the best policy's re-test included, per problem and
 algorithm: medians over the committed medium-profile runs (both presets, compiled learner, two workers on a
 2-core VM; samples / (train + test + re-test time) from their run.json). Only used to project a sweep's cost
-(``--dry-run``, campaign.py); paper/tables/benchmark.md measures throughput properly, on an idle machine."""
+(``--dry-run``; the claims campaign projects from its own runs, campaign.campaign_pace);
+paper/tables/benchmark.md measures throughput properly, on an idle machine."""
 
 
-def projected_core_hours(specs) -> float:
-    """Core-hours a list of RunSpecs should take at TRAINING_SAMPLES_PER_SECOND (5,000/s where unknown)."""
-    return sum(s.steps / TRAINING_SAMPLES_PER_SECOND.get(s.problem, {}).get(s.algo, 5_000) for s in specs) / 3600.0
+def projected_core_hours(specs, rates: dict | None = None) -> float:
+    """Core-hours a list of RunSpecs should take at ``rates`` (problem -> algorithm -> samples per second;
+    default TRAINING_SAMPLES_PER_SECOND), 5,000/s where a rate is unknown."""
+    rates = TRAINING_SAMPLES_PER_SECOND if rates is None else rates
+    return sum(s.steps / rates.get(s.problem, {}).get(s.algo, 5_000) for s in specs) / 3600.0

@@ -34,7 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import ALGORITHMS, DEFAULT_OUT, RunPaused, RunSpec, config_record, resolve_config, run
+from experiment import (ALGORITHMS, DEFAULT_OUT, RunPaused, RunSpec, checkpoint_progress, config_record,
+                        resolve_config, run)
 from records import (RunFolderError, atomic_write_bytes, check_writable, existing_run_status, git_state, run_folder,
                      write_run)
 from presets import PRESETS
@@ -431,24 +432,35 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
     return specs
 
 
-def print_plan(label: str, specs: list[RunSpec], out: Path, workers: int, list_runs: bool) -> None:
-    """How many runs are complete already and the rest's projected core-hours (and, with ``list_runs``,
-    every run's folder): what --dry-run prints."""
+def print_plan(label: str, specs: list[RunSpec], out: Path, workers: int, list_runs: bool,
+               rates: tuple[dict, str] | None = None) -> None:
+    """How many runs are complete already and the rest's projected core-hours (less what paused runs'
+    checkpoints have done; ``rates`` = (rates as in profiles.TRAINING_SAMPLES_PER_SECOND, where they come
+    from), that table by default) and, with ``list_runs``, every run's folder: what --dry-run prints."""
+    table, source = rates or (None, "the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
     left = [spec for spec in specs if not (run_folder(out, spec) / "run.json").exists()]
-    hours = projected_core_hours(left)
+    hours = sum(projected_core_hours([spec], table) * (1.0 - samples_done(out, spec) / spec.steps) for spec in left)
     print(f"{label}: {len(specs)} runs x {specs[0].steps:,} samples, {len(specs) - len(left)} complete; the "
           f"{len(left)} left projected at {hours:,.1f} core-hours ({hours / workers:,.1f} h on {workers} "
-          f"worker{'' if workers == 1 else 's'}), from the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
+          f"worker{'' if workers == 1 else 's'}), from {source}")
     for spec in specs if list_runs else ():
         print(f"  {run_folder(out, spec)}")
 
 
-def resumable_line(outcomes: list[Outcome]) -> str | None:
-    """"resumable: N runs left, about X core-hours" for the paused runs of a time-boxed sweep, or None."""
+def samples_done(out: Path, spec: RunSpec) -> int:
+    """Samples an unfinished run has trained, as its checkpoint records (0 without a readable one)."""
+    progress = checkpoint_progress(run_folder(out, spec) / CHECKPOINT)
+    return 0 if progress is None else min(progress[0], spec.steps)
+
+
+def resumable_line(outcomes: list[Outcome], out: Path, rates: dict | None = None) -> str | None:
+    """"resumable: N runs left, about X core-hours" for the paused runs of a time-boxed sweep (less what their
+    checkpoints in ``out`` have done), or None; ``rates`` as in profiles.projected_core_hours."""
     paused = [o for o in outcomes if o.status == "paused"]
     if not paused:
         return None
-    left = sum(projected_core_hours([o.spec]) * (1.0 - o.samples / o.spec.steps) for o in paused)
+    left = sum(projected_core_hours([o.spec], rates) * (1.0 - samples_done(out, o.spec) / o.spec.steps)
+               for o in paused)
     return f"resumable: {len(paused)} runs left, about {left:,.1f} core-hours (run the same command again)"
 
 
@@ -496,7 +508,7 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
     print(f"{len(outcomes) - len(failed) - len(paused)} of {len(outcomes)} runs complete ({skipped} were already); "
           f"results in {args.out}")
     if paused:
-        print(resumable_line(outcomes))
+        print(resumable_line(outcomes, args.out))
     if failed:
         print(f"{len(failed)} failed:", file=sys.stderr)
         for o in failed:

@@ -1,15 +1,18 @@
 """Issue 12: the claims campaign at the paper's budget, its arms, its time box and its ledger."""
 import json
 import re
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 import campaign
+import checkpoints
 from experiment import DEFAULT_OUT
+from profiles import TRAINING_SAMPLES_PER_SECOND, projected_core_hours
 from records import run_folder
 from results import REQUIRED_COLUMNS
-from sweep import main as sweep_main, run_sweep
+from sweep import Outcome, main as sweep_main, print_plan, resumable_line, run_sweep
 
 
 def test_arms_per_problem_and_the_matched_control_gets_pdracs_step_sizes():
@@ -78,18 +81,62 @@ def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, c
     assert "unknown algorithm 'ppo'; valid algorithms: ars, pdrac, ppo_linear, rac" in capsys.readouterr().err
 
 
+def _paused_at(folder, samples: int, seconds: float) -> None:
+    """A checkpoint in the format experiment.run writes, recording only what the ledger reads of it."""
+    checkpoints.save(folder / "checkpoint.npz", {}, {"agent": SimpleNamespace(samples=samples),
+                                                     "book": SimpleNamespace(train_time=seconds - 600.0,
+                                                                             eval_time=600.0)})
+
+
 def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     specs = campaign.claim_specs(["mountain_car"], [0, 1])
     done, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[len(campaign.ARMS)])
+    broken = run_folder(tmp_path, specs[len(campaign.ARMS) + 1])
     done.mkdir(parents=True)
     (done / "run.json").write_text(json.dumps({"wall_time_s": 60.0, "train_time_s": 6000.0, "eval_time_s": 1100.0,
                                                "retest_time_s": 100.0, "git_commit": "abcdef123"}))  # resumed once
     paused.mkdir(parents=True)
-    (paused / "checkpoint.npz").write_bytes(b"")
+    _paused_at(paused, 2_500_000, 3600.0)                 # half-way, at the pace of the complete run
+    broken.mkdir(parents=True)
+    (broken / "checkpoint.npz").write_bytes(b"")
     text = campaign.ledger(specs, tmp_path)
     assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text
-    assert "| mountain_car/rac-paper | 0-1 | 0 | 0 | 2 |" in text
-    assert "Core-hours spent: 2.0" in text and "abcdef1" in text and "1 of 14 runs complete." in text
+    assert "| mountain_car/rac-paper | 0-1 | 0 | 1 | 1 |" in text
+    assert "| mountain_car/pdrac-authors | 0-1 | 0 | 0 | 2 |" in text
+    assert "Core-hours spent: 3.0" in text and "abcdef1" in text and "1 of 14 runs complete." in text
+    assert ("Paused part-way: mountain_car/pdrac-paper seed 1 at 2,500,000 samples; mountain_car/rac-paper seed 1 at "
+            "an unreadable checkpoint.") in text
+    pace = campaign.campaign_pace(specs, tmp_path)
+    left = 1.0 + projected_core_hours(specs[1:len(campaign.ARMS)] + specs[len(campaign.ARMS) + 1:], pace)
+    assert f"left: about {left:,.1f} at the campaign's own pace" in text
+
+
+def test_the_campaigns_pace_comes_from_its_own_runs(tmp_path):
+    """Measured where the campaign has runs of an algorithm, profiles.py's rate at the machine's measured pace
+    on that problem where not, profiles.py's rate on a problem without runs."""
+    specs = campaign.claim_specs(["mountain_car"], [0])
+    complete, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[1])    # PD-RAC and RAC, paper
+    complete.mkdir(parents=True)
+    (complete / "run.json").write_text(json.dumps({"train_time_s": 2000.0, "eval_time_s": 400.0,
+                                                   "retest_time_s": 100.0}))
+    paused.mkdir(parents=True)
+    _paused_at(paused, 1_000_000, 500.0)
+    pace = campaign.campaign_pace(campaign.claim_specs(campaign.PROBLEMS, [0]), tmp_path)
+    rates = TRAINING_SAMPLES_PER_SECOND["mountain_car"]
+    assert pace["mountain_car"]["pdrac"] == 5_000_000 / 2500.0 and pace["mountain_car"]["rac"] == 2000.0
+    machine = float(np.median([2000.0 / rates["pdrac"], 2000.0 / rates["rac"]]))
+    assert pace["mountain_car"]["ars"] == pytest.approx(machine * rates["ars"])
+    assert pace["lunar_lander"] == TRAINING_SAMPLES_PER_SECOND["lunar_lander"]
+
+
+def test_the_plan_counts_what_paused_runs_have_done(tmp_path, capsys):
+    spec = campaign.arm_spec("mountain_car", ("pdrac", "paper"), 0)
+    run_folder(tmp_path, spec).mkdir(parents=True)
+    _paused_at(run_folder(tmp_path, spec), 4_000_000, 100.0)
+    rates = {"mountain_car": {"pdrac": 1000.0}}                 # 1M samples left: 1,000 s
+    print_plan("plan", [spec], tmp_path, 1, False, (rates, "a table"))
+    assert "the 1 left projected at 0.3 core-hours (0.3 h on 1 worker), from a table" in capsys.readouterr().out
+    assert "about 0.3 core-hours" in resumable_line([Outcome(spec, "paused")], tmp_path, rates)
 
 
 def test_the_sweep_leaves_the_claims_profile_to_the_campaign(capsys):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import checkpoints
-from experiment import RunPaused, RunSpec, run
+from experiment import RunPaused, RunSpec, checkpoint_progress, run
 from records import RunFolderError, format_curve
 
 
@@ -47,12 +47,16 @@ def test_every_algorithm_resumes_from_a_data_checkpoint_bit_identically(tmp_path
 
 
 @pytest.mark.parametrize("algo", ["pdrac", "ppo_linear", "ars"])
-def test_a_checkpoint_is_small(tmp_path, algo):
+def test_a_checkpoint_is_small_and_tells_how_far_its_run_is(tmp_path, algo):
     spec = RunSpec(problem="bipedal_walker", algo=algo, preset="authors", steps=4_000, eval_every=1_000,
                    eval_episodes=1, best_retest_episodes=1)
     path = tmp_path / "checkpoint.npz"
-    _paused_run(spec, path)
+    samples = _paused_run(spec, path)
     assert path.stat().st_size < 1_000_000
+    done, seconds = checkpoint_progress(path)                   # what the campaign's ledger reads of it
+    assert done == samples > 0 and seconds > 0
+    path.write_bytes(path.read_bytes()[:100])
+    assert checkpoint_progress(path) is None
 
 
 def _checkpoint(tmp_path):
