@@ -10,7 +10,8 @@ small machines when runs accumulate across many short stretches. This script run
     (their PD-RAC ran with 2x-6x RAC's; does PD-RAC beat RAC when both get the same?).
 
 Problems: InvertedPendulum, InvertedDoublePendulum, InvertedPendulumSwingup, LunarLander, MountainCar,
-then BipedalWalker (the slowest: its runs start only after every other run asked for). Seeds 0-4 are the
+then BipedalWalker (the slowest: its runs start only after every other run asked for, one cell's seeds at a
+time, so that its verdicts come pair of cells by pair). Seeds 0-4 are the
 first stage, 5-9 the second. With ``--max-hours`` the sweep stops shortly before the box ends,
 checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine
 resumes them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running /
@@ -70,10 +71,15 @@ def arm_spec(problem: str, arm: tuple, seed: int) -> RunSpec:
 
 
 def claim_specs(problems, seeds) -> list[RunSpec]:
-    """Every run of the campaign for these problems and seeds: seed-major (a stage completes cell by cell), the
-    runs of LAST_PROBLEMS after all the others'."""
-    groups = [p for p in problems if p not in LAST_PROBLEMS], [p for p in problems if p in LAST_PROBLEMS]
-    return [arm_spec(problem, arm, seed) for group in groups for seed in seeds for problem in group for arm in ARMS]
+    """Every run of the campaign for these problems and seeds. The first problems seed-major (every cell gains a
+    seed before any gains the next); the runs of LAST_PROBLEMS after all the others', arm-major (a cell's seeds
+    before the next cell's, in ARMS' order): at about an hour a run, BipedalWalker's verdicts then come a pair
+    of cells at a time (PD-RAC and RAC of one preset) instead of all at the end."""
+    first = [arm_spec(problem, arm, seed) for seed in seeds for problem in problems if problem not in LAST_PROBLEMS
+             for arm in ARMS]
+    last = [arm_spec(problem, arm, seed) for problem in problems if problem in LAST_PROBLEMS for arm in ARMS
+            for seed in seeds]
+    return first + last
 
 
 def arm_name(arm: tuple) -> str:

@@ -30,10 +30,16 @@ def test_arms_per_problem_and_the_matched_control_gets_pdracs_step_sizes():
 
 def test_bipedal_walker_runs_last_and_problems_picks_problems(tmp_path, capsys):
     """The issue runs BipedalWalker "last, when the rest is done": its runs of every seed come after all the
-    other problems' (seed-major within each group); --problems narrows the runs, not the ledger's cells."""
+    other problems' (those seed-major, BipedalWalker's arm-major: a cell's seeds together, so its verdicts
+    come pair of cells by pair); --problems narrows the runs, not the ledger's cells."""
     specs = campaign.claim_specs(["bipedal_walker", "mountain_car"], [0, 1])
-    order = [(s.problem, s.seed) for s in specs[::len(campaign.ARMS)]]
-    assert order == [("mountain_car", 0), ("mountain_car", 1), ("bipedal_walker", 0), ("bipedal_walker", 1)]
+    arms = len(campaign.ARMS)
+    assert [(s.problem, s.seed) for s in specs[:2 * arms:arms]] == [("mountain_car", 0), ("mountain_car", 1)]
+    walker = specs[2 * arms:]
+    assert [(s.problem, s.algo, s.preset, s.seed) for s in walker[:4]] == [
+        ("bipedal_walker", "pdrac", "paper", 0), ("bipedal_walker", "pdrac", "paper", 1),
+        ("bipedal_walker", "rac", "paper", 0), ("bipedal_walker", "rac", "paper", 1)]
+    assert len(walker) == 2 * arms
     assert campaign.main(["--problems", "bipedal_walker", "--seeds", "0", "--out", str(tmp_path), "--dry-run"]) == 0
     assert "claims campaign on bipedal_walker, seed 0: 7 runs x 5,000,000 samples" in capsys.readouterr().out
     with pytest.raises(SystemExit):
