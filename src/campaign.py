@@ -277,7 +277,8 @@ def results_section(root: Path) -> list[str]:
                      f"| {spread} | {f'{reference[0]:.1f} ± {reference[1]:.1f}' if reference else '-'} |")
     waiting = [f"{PROBLEM_NAMES[p]} / {arm_name(a)}" for (p, a), cell in finals.items() if not cell]
     if waiting:
-        lines += ["", f"Not started yet: {len(waiting)} cells ({'; '.join(waiting)})."]
+        lines += ["", f"No run complete yet in {len(waiting)} cells: {'; '.join(waiting)} (how far their paused runs "
+                      "are: PROGRESS.md)."]
     lines += ["", "### The learning curves at 5M samples (Fig. 3, Sec. VI-A)", ""]
     if FIG3_CLAIMS.exists():
         lines += [f"![Fig. 3 at 5M samples](figures/{FIG3_CLAIMS.name}) (`python src/fig3_curves.py`: the campaign's "
