@@ -433,16 +433,16 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
 
 
 def print_plan(label: str, specs: list[RunSpec], out: Path, workers: int, list_runs: bool,
-               rates: tuple[dict, str] | None = None) -> None:
-    """How many runs are complete already and the rest's projected core-hours (less what paused runs'
-    checkpoints have done; ``rates`` = (rates as in profiles.TRAINING_SAMPLES_PER_SECOND, where they come
-    from), that table by default) and, with ``list_runs``, every run's folder: what --dry-run prints."""
-    table, source = rates or (None, "the rates in profiles.TRAINING_SAMPLES_PER_SECOND")
+               rates: dict | None = None,
+               rates_source: str = "the rates in profiles.TRAINING_SAMPLES_PER_SECOND") -> None:
+    """How many runs are complete already and the rest's projected core-hours (remaining_core_hours at
+    ``rates``, which come from ``rates_source``) and, with ``list_runs``, every run's folder: what --dry-run
+    prints."""
     left = [spec for spec in specs if not (run_folder(out, spec) / "run.json").exists()]
-    hours = sum(projected_core_hours([spec], table) * (1.0 - samples_done(out, spec) / spec.steps) for spec in left)
+    hours = remaining_core_hours(left, out, rates)
     print(f"{label}: {len(specs)} runs x {specs[0].steps:,} samples, {len(specs) - len(left)} complete; the "
           f"{len(left)} left projected at {hours:,.1f} core-hours ({hours / workers:,.1f} h on {workers} "
-          f"worker{'' if workers == 1 else 's'}), from {source}")
+          f"worker{'' if workers == 1 else 's'}), from {rates_source}")
     for spec in specs if list_runs else ():
         print(f"  {run_folder(out, spec)}")
 
@@ -453,15 +453,20 @@ def samples_done(out: Path, spec: RunSpec) -> int:
     return 0 if progress is None else min(progress[0], spec.steps)
 
 
+def remaining_core_hours(specs: list[RunSpec], out: Path, rates: dict | None = None) -> float:
+    """Core-hours unfinished runs still need at ``rates`` (as in profiles.projected_core_hours), less what
+    their checkpoints in ``out`` have done."""
+    return sum(projected_core_hours([spec], rates) * (1.0 - samples_done(out, spec) / spec.steps) for spec in specs)
+
+
 def resumable_line(outcomes: list[Outcome], out: Path, rates: dict | None = None) -> str | None:
-    """"resumable: N runs left, about X core-hours" for the paused runs of a time-boxed sweep (less what their
-    checkpoints in ``out`` have done), or None; ``rates`` as in profiles.projected_core_hours."""
-    paused = [o for o in outcomes if o.status == "paused"]
+    """"resumable: N runs left, about X core-hours" (remaining_core_hours) for the paused runs of a time-boxed
+    sweep, or None."""
+    paused = [o.spec for o in outcomes if o.status == "paused"]
     if not paused:
         return None
-    left = sum(projected_core_hours([o.spec], rates) * (1.0 - samples_done(out, o.spec) / o.spec.steps)
-               for o in paused)
-    return f"resumable: {len(paused)} runs left, about {left:,.1f} core-hours (run the same command again)"
+    return (f"resumable: {len(paused)} runs left, about {remaining_core_hours(paused, out, rates):,.1f} core-hours "
+            "(run the same command again)")
 
 
 def summary_table(outcomes: list[Outcome]) -> str:

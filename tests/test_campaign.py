@@ -140,7 +140,7 @@ def test_the_plan_counts_what_paused_runs_have_done(tmp_path, capsys):
     run_folder(tmp_path, spec).mkdir(parents=True)
     _paused_at(run_folder(tmp_path, spec), 4_000_000, 100.0)
     rates = {"mountain_car": {"pdrac": 1000.0}}                 # 1M samples left: 1,000 s
-    print_plan("plan", [spec], tmp_path, 1, False, (rates, "a table"))
+    print_plan("plan", [spec], tmp_path, 1, False, rates, "a table")
     assert "the 1 left projected at 0.3 core-hours (0.3 h on 1 worker), from a table" in capsys.readouterr().out
     assert "about 0.3 core-hours" in resumable_line([Outcome(spec, "paused")], tmp_path, rates)
 
