@@ -412,7 +412,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{complete} of {len(outcomes)} runs complete"
           + (f" ({len(done_elsewhere)} of them by another process)" if done_elsewhere else "")
           + f"; ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
-    resumable = resumable_line(left, Path(args.out), pace)
+    # at the pace measured now, this box's runs included, as the ledger just written projects it
+    resumable = resumable_line(left, Path(args.out), campaign_pace(covered, Path(args.out)))
     if resumable:
         print(resumable)
     for o in failed:
