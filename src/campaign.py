@@ -313,12 +313,12 @@ def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]
 PACE_SOURCE = "the campaign's own pace (campaign.campaign_pace: its runs' samples per core-second)"
 
 
-def ledger(specs: list[RunSpec], out: Path) -> str:
-    """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders."""
+def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> str:
+    """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders; core-hours left at
+    ``pace`` (campaign_pace)."""
     cells: dict[str, dict] = {}
     commits: set[str] = set()
     paused: list[str] = []
-    pace = campaign_pace(specs, out)
     spent = left = 0.0
     for spec in specs:
         folder = run_folder(out, spec)
@@ -402,7 +402,8 @@ def main(argv: list[str] | None = None) -> int:
     outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
-    publish(ledger(covered, Path(args.out)), Path(args.out) / PROFILE.name / "PROGRESS.md")
+    pace = campaign_pace(covered, Path(args.out))        # measured again, this box's runs included
+    publish(ledger(covered, Path(args.out), pace), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
     # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds
     done_elsewhere = [o for o in outcomes if o.status == "paused" and o.samples == 0
@@ -412,8 +413,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{complete} of {len(outcomes)} runs complete"
           + (f" ({len(done_elsewhere)} of them by another process)" if done_elsewhere else "")
           + f"; ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
-    # at the pace measured now, this box's runs included, as the ledger just written projects it
-    resumable = resumable_line(left, Path(args.out), campaign_pace(covered, Path(args.out)))
+    resumable = resumable_line(left, Path(args.out), pace)
     if resumable:
         print(resumable)
     for o in failed:

@@ -105,7 +105,7 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     _paused_at(paused, 2_500_000, 3600.0)                 # half-way, at the pace of the complete run
     broken.mkdir(parents=True)
     (broken / "checkpoint.npz").write_bytes(b"")
-    text = campaign.ledger(specs, tmp_path)
+    text = campaign.ledger(specs, tmp_path, campaign.campaign_pace(specs, tmp_path))
     assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text
     assert "| mountain_car/rac-paper | 0-1 | 0 | 1 | 1 |" in text
     assert "| mountain_car/pdrac-authors | 0-1 | 0 | 0 | 2 |" in text
