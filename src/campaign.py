@@ -257,10 +257,12 @@ def results_section(root: Path) -> list[str]:
     """The campaign's results so far, for REPORT.md: every stage-one cell by seed beside the paper's Table II."""
     finals, paper = stage_one_finals(root), read_paper_table2()
     done = sum(len(cell) for cell in finals.values())
-    lines = ["## At the paper's budget (5M samples): the claims campaign so far", "",
+    total = len(finals) * len(STAGE_ONE)
+    lines = ["## At the paper's budget (5M samples): the claims campaign's "
+             + ("stage one" if done == total else "stage one so far"), "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
              f"every {PROFILE.eval_every:,}; stage one = seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, {done} of "
-             f"{len(finals) * len(STAGE_ONE)} runs complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
+             f"{total} runs complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
              "`./run_all.sh campaign --max-hours H`). Final performance = mean return of the last 100 test episodes "
              "(Sec. V-C). Fewer than 5 seeds in a cell is not a verdict.", "",
              inverted_pendulum_answer(finals, paper), ""]

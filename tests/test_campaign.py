@@ -195,6 +195,14 @@ def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
 def test_the_campaign_section_before_any_run(tmp_path):
     text = "\n".join(campaign.results_section(tmp_path))
     assert "0 of 210 runs complete" in text and "no run complete yet" in text and "| problem |" not in text
+    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one so far\n")
+
+
+def test_the_campaign_section_once_stage_one_is_complete():
+    """The committed campaign has all 210 stage-one runs: REPORT.md no longer calls it 'so far'."""
+    text = "\n".join(campaign.results_section(DEFAULT_OUT))
+    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one\n")
+    assert "210 of 210 runs complete" in text and "no run complete yet" not in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():
