@@ -254,12 +254,13 @@ def curve_shape_section(curves: dict) -> list[str]:
 
 
 def results_section(root: Path) -> list[str]:
-    """The campaign's results so far, for REPORT.md: every stage-one cell by seed beside the paper's Table II."""
+    """The campaign's results for REPORT.md ("so far" until stage one is complete): every stage-one cell by seed
+    beside the paper's Table II."""
     finals, paper = stage_one_finals(root), read_paper_table2()
     done = sum(len(cell) for cell in finals.values())
     total = len(finals) * len(STAGE_ONE)
-    lines = ["## At the paper's budget (5M samples): the claims campaign's "
-             + ("stage one" if done == total else "stage one so far"), "",
+    lines = ["## At the paper's budget (5M samples): the claims campaign's stage one"
+             + ("" if done == total else " so far"), "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
              f"every {PROFILE.eval_every:,}; stage one = seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, {done} of "
              f"{total} runs complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
