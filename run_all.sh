@@ -5,7 +5,8 @@
 #   ./run_all.sh test            set up .venv, then run the test suite
 #   ./run_all.sh STAGE [STAGE..] run only these stages
 #   ./run_all.sh --profile P ... choose the training profile (default: quick)
-#   ./run_all.sh campaign --max-hours H [--workers N]   the paper-budget claims campaign, time-boxed
+#   ./run_all.sh campaign --max-hours H [--workers N] [--seeds S] [--cells C]
+#                                the paper-budget claims campaign, time-boxed
 #   ./run_all.sh --help          list stages and profiles
 #
 # This script only sets up the environment and orders the stages; every stage lives in src/.
@@ -20,10 +21,12 @@ PROFILES=(smoke quick medium paper)
 PROFILE=quick
 MAX_HOURS=""
 WORKERS=""
+SEEDS=""
+CELLS=""
 
 usage() {
   cat <<EOF
-Usage: ./run_all.sh [--profile PROFILE] [--max-hours H] [--workers N] [STAGE ...]
+Usage: ./run_all.sh [--profile PROFILE] [--max-hours H] [--workers N] [--seeds S] [--cells C] [STAGE ...]
 
 With no stage, runs the main job: ${MAIN_STAGES[*]} (in paper order).
 
@@ -46,7 +49,9 @@ Stages:
                tests that must catch it (src/mutants.py; not part of the main job: about 10 minutes)
   campaign     the claims campaign at the paper's 5M samples (src/campaign.py), time-boxed by
                --max-hours H (running runs checkpoint and stop before H; rerun to resume), on
-               --workers N (default 1); writes data/results/claims/PROGRESS.md
+               --workers N (default 1), on --seeds S (default 0-4; 5-9 is stage two) and
+               --cells C (default all, e.g. lunar_lander/pdrac-authors; a cell's seeds together);
+               writes data/results/claims/PROGRESS.md
   control      the matched-settings control (src/matched_control.py): PD-RAC against RAC with
                PD-RAC's step sizes, authors preset, 6 settings x 4 arms x 10 seeds at 170k samples
                (about 0.8 core-hours; committed); the tables stage re-reads its runs
@@ -86,6 +91,12 @@ while [ $# -gt 0 ]; do
     --workers)
       [ $# -ge 2 ] || fail "--workers needs a number"
       WORKERS="$2"; shift 2 ;;
+    --seeds)
+      [ $# -ge 2 ] || fail "--seeds needs seeds, e.g. 5-9"
+      SEEDS="$2"; shift 2 ;;
+    --cells)
+      [ $# -ge 2 ] || fail "--cells needs cell names, e.g. lunar_lander/pdrac-authors"
+      CELLS="$2"; shift 2 ;;
     -*) fail "unknown option '$1' (see ./run_all.sh --help)" ;;
     *)
       valid=0
@@ -145,6 +156,7 @@ run_stage() {
     benchmark)   "$PY" src/benchmark.py ;;
     mutants)     "$PY" src/mutants.py ;;
     campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
+                   ${SEEDS:+--seeds "$SEEDS"} ${CELLS:+--cells "$CELLS"} \
                    && "$PY" src/matched_control.py --profile claims --no-train --quiet >/dev/null ;;
     control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;

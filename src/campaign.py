@@ -83,6 +83,22 @@ def claim_specs(problems, seeds) -> list[RunSpec]:
     return first + last
 
 
+def cell_id(problem: str, arm: tuple) -> str:
+    """A cell's name on the command line (``--cells``): problem/algorithm-preset, ``-matched`` for the control."""
+    algo, preset, *matched = arm
+    return f"{problem}/{algo}-{preset}" + ("-matched" if matched else "")
+
+
+CELL_IDS = {cell_id(problem, arm): (problem, arm) for problem in PROBLEMS for arm in ARMS}
+"""Every cell of the campaign by its ``--cells`` name."""
+
+
+def cell_specs(cells: list[str], seeds) -> list[RunSpec]:
+    """The runs of these cells (CELL_IDS names) and seeds, cell-major in the order given: a cell's seeds run
+    together, so that its verdict arrives before the next cell's runs start."""
+    return [arm_spec(*CELL_IDS[cell], seed) for cell in cells for seed in seeds]
+
+
 def arm_name(arm: tuple) -> str:
     algo, preset, *matched = arm
     return (f"RAC with PD-RAC's alpha, beta ({preset})" if matched
@@ -373,6 +389,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--algo", default="all",
                         help="run only the arms of these algorithms, e.g. ppo_linear after a change to its "
                              "numerics (default all; the ledger always covers every cell)")
+    parser.add_argument("--cells", help="run only these cells, a cell's seeds together, in the order given, "
+                             "e.g. lunar_lander/pdrac-authors,lunar_lander/rac-authors-matched (overrides "
+                             "--problems and --algo; the ledger always covers every cell)")
     parser.add_argument("--max-hours", type=float, help="time box (see sweep.py --max-hours)")
     parser.add_argument("--workers", type=int, default=1,
                         help="parallel runs (default 1: one worker while you use the other core)")
@@ -386,18 +405,20 @@ def main(argv: list[str] | None = None) -> int:
         algos = parse_names("algorithm", args.algo, sorted({arm[0] for arm in ARMS}))
         asked = parse_names("problem", args.problems, list(PROBLEMS))
         problems = [p for p in PROBLEMS if p in asked]          # the campaign's order, whatever the order asked
+        cells = parse_names("cell", args.cells, list(CELL_IDS)) if args.cells else None
         if args.max_hours is not None and not args.max_hours > 0:
             raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
         if args.workers < 1:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
     except ValueError as err:
         parser.error(str(err))
-    chosen = [spec for spec in claim_specs(problems, seeds) if spec.algo in algos]
+    chosen = (cell_specs(cells, seeds) if cells else
+              [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
     # the ledger covers stage one whatever --seeds and --problems say, so two campaigns on disjoint seeds leave
     # a whole one
     covered = claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
     pace = campaign_pace(covered, Path(args.out))
-    print_plan(f"claims campaign on {', '.join(problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
+    print_plan(f"claims campaign on {', '.join(cells or problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
                args.dry_run, pace, PACE_SOURCE)
     if args.dry_run:

@@ -48,6 +48,21 @@ def test_bipedal_walker_runs_last_and_problems_picks_problems(tmp_path, capsys):
             "inverted_pendulum_swingup, lunar_lander, mountain_car, bipedal_walker (or all)") in capsys.readouterr().err
 
 
+def test_cells_run_a_cells_seeds_together_in_the_order_given(tmp_path, capsys):
+    """--cells picks cells by name and runs them cell-major, in the order given (stage two's order)."""
+    assert len(campaign.CELL_IDS) == len(campaign.PROBLEMS) * len(campaign.ARMS)
+    specs = campaign.cell_specs(["lunar_lander/rac-authors-matched", "inverted_pendulum/pdrac-paper"], [5, 6])
+    assert [(s.problem, s.algo, s.preset, s.seed, bool(s.overrides)) for s in specs] == [
+        ("lunar_lander", "rac", "authors", 5, True), ("lunar_lander", "rac", "authors", 6, True),
+        ("inverted_pendulum", "pdrac", "paper", 5, False), ("inverted_pendulum", "pdrac", "paper", 6, False)]
+    assert campaign.main(["--cells", "mountain_car/ars-paper", "--seeds", "5-9", "--out", str(tmp_path),
+                          "--dry-run"]) == 0
+    assert "claims campaign on mountain_car/ars-paper, seeds 5-9: 5 runs x 5,000,000 samples" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        campaign.main(["--cells", "mountain_car/ars", "--dry-run", "--out", str(tmp_path)])
+    assert "unknown cell 'mountain_car/ars'; valid cells: inverted_pendulum/pdrac-paper" in capsys.readouterr().err
+
+
 def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_path, capsys):
     assert campaign.main(["--max-hours", "0.0001", "--seeds", "0", "--out", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
