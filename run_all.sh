@@ -37,11 +37,13 @@ Stages:
                (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
   train        Sec. V-C: the profile's sweep (src/sweep.py): all six problems x the four
                algorithms x the profile's presets and seeds; complete runs are skipped
-  tables       Sec. V-B/VI: Table I, Table II with statistics and claim verdicts, the
+  tables       Sec. V-B/VI: the runs table data/results/runs.csv (src/results.py), the verdicts
+               paper/verdicts.json (src/claims.py), Table I, Table II with its statistics, the
                evaluation-protocol finding and the two controls' tables and figures, from data/
                (src/table1.py, table2.py, eval_protocol.py, matched_control.py, rho_k_sweep.py)
   figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
-  report       paper/REPORT.md from data/ and paper/tables/ (src/report.py)
+  report       paper/REPORT.md and README.md's results block from paper/verdicts.json, data/ and
+               paper/tables/ (src/report.py)
   test         the test suite on both cores (pytest -n 2 tests/)
   benchmark    throughput against raw env stepping and stable-baselines3 (src/benchmark.py;
                not part of the main job: it takes a while and wants a quiet machine)
@@ -148,7 +150,8 @@ run_stage() {
     fig1)        "$PY" src/fig1_bias.py ;;
     notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)       "$PY" src/sweep.py --profile "$PROFILE" ;;
-    tables)      "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py \
+    tables)      "$PY" src/results.py && "$PY" src/claims.py \
+                   && "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py \
                    && "$PY" src/matched_control.py --no-train --quiet >/dev/null \
                    && "$PY" src/rho_k_sweep.py --no-train --quiet >/dev/null ;;
     figures)     "$PY" src/fig3_curves.py ;;

@@ -32,14 +32,12 @@ from pathlib import Path
 
 import numpy as np
 
-import authors_switches
 from experiment import DEFAULT_OUT, RunSpec, checkpoint_progress, resolve_config
 from records import compute_seconds, run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import FIGURE_MIN_RUNS, PAPER_PROTOCOL, publish, read_curve, read_paper_table2
-from table2 import ALPHA, cell_stats, compare, holm, zero_spread_test
+from results import FIGURE_MIN_RUNS, curve_area, publish, read_curve, read_paper_table2
 from sweep import (CHECKPOINT, parse_names, parse_seeds, print_plan, remaining_core_hours, resumable_line,
                    run_sweep)
 
@@ -109,8 +107,6 @@ STAGE_ONE = tuple(range(5))
 """The first stage's seeds: the issue's unit of a verdict at 5M."""
 FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 """Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
-MASK_ROW = f"| pdrac | authors, {authors_switches.TERMINAL_MASK} |"
-"""authors_switches.TABLE's row of the authors' PD-RAC with the terminal mask restored."""
 
 
 def _stage_one_runs(root: Path):
@@ -149,48 +145,6 @@ def matched_control_seeds(finals: dict) -> str:
     return ", ".join(f"{PROBLEM_NAMES[p]} {n}" for p, n in counts.items() if n) or "none yet"
 
 
-def inverted_pendulum_answer(finals: dict, paper: dict) -> str:
-    """Does the authors' PD-RAC reach 1000 +- 0 and their RAC 215 +- 356 at 5M samples (Table II's InvertedPendulum)?"""
-    pd = list(finals[("inverted_pendulum", ("pdrac", "authors"))].values())
-    rac = list(finals[("inverted_pendulum", ("rac", "authors"))].values())
-    (pd_mean, pd_std), (rac_mean, rac_std) = paper[("pdrac", "inverted_pendulum")], paper[("rac", "inverted_pendulum")]
-    head = (f"**InvertedPendulum, the paper's headline** (Table II, 30 runs: PD-RAC {pd_mean:.0f} ± {pd_std:.0f}, "
-            f"RAC {rac_mean:.0f} ± {rac_std:.0f}), as the authors' code runs them (`authors` preset) at 5M samples: ")
-    if not pd or not rac:
-        return head + "no run complete yet."
-    test = zero_spread_test(pd, pd_mean, PAPER_PROTOCOL["runs"])        # reaching 1000 = ending within its bound
-    reached = len(pd) - test["n_off"]
-    text = (f"their PD-RAC reaches 1000 in {reached} of {len(pd)} seeds ({_values(pd)}); their RAC ends at "
-            f"{np.mean(rac):.1f}" + (f" ± {np.std(rac, ddof=1):.1f}" if len(rac) > 1 else "") + f" ({_values(rac)}). ")
-    if reached < len(pd):
-        text += _mask_cause()
-    if min(len(pd), len(rac)) < len(STAGE_ONE):
-        return head + text + f"So far {min(len(pd), len(rac))} of stage one's {len(STAGE_ONE)} seeds: not a verdict."
-    low, high = cell_stats(np.array(rac))["ci95"]
-    if not test["n_off"]:
-        pd_verdict = "reproduced"
-    else:
-        refuted = test["p"] < ALPHA
-        pd_verdict = (f"{'not reproduced' if refuted else 'not refuted'} ({test['n_off']} "
-                      f"seed{'s' * (test['n_off'] != 1)} beyond all of its {PAPER_PROTOCOL['runs']} runs given ± 0, "
-                      f"rank test p = {test['p']:.2g}{'' if refuted else ': chance explains so few'})")
-    rac_verdict = "consistent with the paper" if low <= rac_mean <= high else "not consistent with the paper"
-    return (head + text + f"Verdict (paper budget (5M), {len(pd)} seeds): PD-RAC's 1000 ± 0 {pd_verdict}; RAC's "
-            f"{rac_mean:.0f}: {rac_verdict} (our 95% CI [{low:.1f}, {high:.1f}]).")
-
-
-def _mask_cause(table: Path = authors_switches.TABLE) -> str:
-    """What the authors'-switch experiment measured for their PD-RAC with the terminal mask restored, if it ran."""
-    row = next((line for line in table.read_text().splitlines() if line.startswith(MASK_ROW)), None) \
-        if table.exists() else None
-    if row is None:
-        return ""
-    best, last = row[len(MASK_ROW):].strip(" |").split(" | ")[:2]
-    return (f"The cause measured at 150k samples ([tables/{table.name}](tables/{table.name}), errata E9): the "
-            f"authors' code has no terminal mask; restoring it alone takes their PD-RAC to {last} at the last test "
-            f"(best {best}; means over that table's seeds). ")
-
-
 def _values(values: list[float]) -> str:
     return ", ".join(f"{v:.1f}" for v in values)
 
@@ -202,14 +156,9 @@ CURVE_COMPARISONS = ((("pdrac", "paper"), ("rac", "paper")), (("pdrac", "authors
 of PD-RAC against RAC of the same preset and the paper preset's ARS); PPO-Linear ("competitive" on some) last."""
 
 
-def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
-    """Mean test return over training: the area under the learning curve (trapezoid rule) over the samples it spans."""
-    return float(np.trapezoid(returns, samples) / (samples[-1] - samples[0]))
-
-
-def _curve_comparison(ours: dict, theirs: dict) -> tuple[str, float | None, float]:
-    """One problem's cell of the curve table (two arms' {seed: (samples, returns)}), the Welch p of the curve
-    areas (None below five seeds on a side) and the difference of their means."""
+def _curve_comparison(ours: dict, theirs: dict) -> str:
+    """One problem's cell of the curve table (two arms' {seed: (samples, returns)}): the difference of the mean
+    curve areas and the shares of tests at which the seed-mean curve is ahead and behind."""
     areas_ours = [curve_area(*curve) for curve in ours.values()]
     areas_theirs = [curve_area(*curve) for curve in theirs.values()]
     n_tests = min(len(returns) for _, returns in (*ours.values(), *theirs.values()))
@@ -217,48 +166,23 @@ def _curve_comparison(ours: dict, theirs: dict) -> tuple[str, float | None, floa
     mean_theirs = np.mean([returns[:n_tests] for _, returns in theirs.values()], axis=0)
     ahead, behind = float(np.mean(mean_ours > mean_theirs)), float(np.mean(mean_ours < mean_theirs))
     diff = float(np.mean(areas_ours) - np.mean(areas_theirs))
-    p = compare(areas_ours, areas_theirs)["p_welch"] if min(len(ours), len(theirs)) >= len(STAGE_ONE) else None
-    return (f"{diff:+.1f} (ahead at {ahead:.0%}, behind at {behind:.0%} of tests; n = {len(ours)}/{len(theirs)})",
-            p, diff)
+    return f"{diff:+.1f} (ahead at {ahead:.0%}, behind at {behind:.0%} of tests; n = {len(ours)}/{len(theirs)})"
 
 
 def curve_shape_section(curves: dict) -> list[str]:
-    """Sec. VI-A's reading of Fig. 3 checked on the 5M curves: per comparison and problem the difference of the
-    curve areas (curve_area, mean over seeds), the shares of tests where the seed-mean curve is ahead and
-    behind, and with five seeds on both sides Welch's test Holm-corrected over the problems."""
+    """How Fig. 3's 5M curves differ, described (the tests of Sec. VI-A's claims on the curve areas are in the
+    claims table, from paper/verdicts.json): per comparison and problem the difference of the curve areas
+    (results.curve_area, mean over seeds) and the shares of tests where the seed-mean curve is ahead and behind."""
     head = [PROBLEM_NAMES[p] for p in PROBLEMS]
-    lines = ["The paper reads Fig. 3 as \"PD-RAC performed clearly better than RAC across all six problems\" and "
-             "\"PD-RAC outperform[s] ARS on all six problems\" (Sec. VI-A). Per problem: PD-RAC's curve area (its "
-             "mean test return over the 5M samples) minus the competitor's, the shares of tests at which PD-RAC's "
-             "seed-mean curve is ahead and behind (the rest are ties, e.g. both at InvertedPendulum's 1000), and the "
-             "seeds on each side; with five seeds on each side, Welch's test on the curve areas, Holm-corrected over "
-             "the problems of the row.", "",
-             "| comparison | " + " | ".join(head) + " | verdict |", "|---|" + "---|" * (len(head) + 1)]
+    lines = ["Per problem: PD-RAC's curve area (its mean test return over the 5M samples) minus the competitor's, "
+             "the shares of tests at which PD-RAC's seed-mean curve is ahead and behind (the rest are ties, e.g. both "
+             "at InvertedPendulum's 1000), and the seeds on each side. Whether a difference is significant, "
+             "equivalent or neither: the claims table at the top (measure *curve area*).", "",
+             "| comparison | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
     for ours, theirs in CURVE_COMPARISONS:
-        cells, tested = [], []
-        for problem in PROBLEMS:
-            a, b = curves[problem, ours], curves[problem, theirs]
-            if not a or not b:
-                cells.append("-")
-                continue
-            text, p, diff = _curve_comparison(a, b)
-            cells.append(text)
-            if p is not None:
-                tested.append((len(cells) - 1, p, diff))
-        outcome = {i: ("ahead" if diff > 0 else "behind") if p_holm < ALPHA else None
-                   for (i, _, diff), p_holm in zip(tested, holm([p for _, p, _ in tested]))}
-        for i, result in outcome.items():
-            cells[i] += f"; **{result}**" if result else "; no sig. difference"
-        behind = [head[i] for i, result in outcome.items() if result == "behind"]
-        ahead = sum(result == "ahead" for result in outcome.values())
-        if len(tested) < len(PROBLEMS):
-            verdict = f"not a verdict: {len(tested)} of {len(PROBLEMS)} problems with five seeds each"
-        elif behind:
-            verdict = f"not supported: behind on {', '.join(behind)}"
-        else:
-            verdict = "supported: ahead on every problem" if ahead == len(tested) else \
-                f"inconclusive: ahead on {ahead} of {len(tested)}"
-        lines.append(f"| {arm_name(ours)} vs {arm_name(theirs)} | " + " | ".join(cells) + f" | {verdict} |")
+        cells = [_curve_comparison(curves[p, ours], curves[p, theirs]) if curves[p, ours] and curves[p, theirs]
+                 else "-" for p in PROBLEMS]
+        lines.append(f"| {arm_name(ours)} vs {arm_name(theirs)} | " + " | ".join(cells) + " |")
     ars = curves["mountain_car", ("ars", "paper")]
     if ars:
         returns = np.concatenate([r for _, r in ars.values()])
@@ -270,19 +194,19 @@ def curve_shape_section(curves: dict) -> list[str]:
 
 
 def results_section(root: Path) -> list[str]:
-    """The campaign's results for REPORT.md ("so far" until stage one is complete): every stage-one cell by seed
-    beside the paper's Table II."""
+    """The campaign's runs for REPORT.md ("so far" until stage one is complete): every stage-one cell by seed
+    beside the paper's Table II, and how the 5M curves differ (described; the verdicts come from
+    paper/verdicts.json)."""
     finals, paper = stage_one_finals(root), read_paper_table2()
     done = sum(len(cell) for cell in finals.values())
     total = len(finals) * len(STAGE_ONE)
-    lines = ["## At the paper's budget (5M samples): the claims campaign's stage one"
+    lines = ["## At the paper's budget (5M samples): the claims campaign's stage one, run by run"
              + ("" if done == total else " so far"), "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
              f"every {PROFILE.eval_every:,}; stage one = seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, {done} of "
              f"{total} runs complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
              "`./run_all.sh campaign --max-hours H`). Final performance = mean return of the last 100 test episodes "
-             "(Sec. V-C). Fewer than 5 seeds in a cell is not a verdict.", "",
-             inverted_pendulum_answer(finals, paper), ""]
+             "(Sec. V-C). The verdicts on these runs: the tables at the top.", ""]
     if not done:
         return lines
     lines += ["| problem | arm | seeds complete | final performance by seed | mean ± std | paper (Table II, 30 runs) |",

@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
+import stats
 from experiment import DEFAULT_OUT, RunSpec
 from names import REPO_ROOT
 from records import run_folder
@@ -51,11 +51,7 @@ def mean_ci(values: np.ndarray) -> tuple[float, float, float]:
     values = np.asarray(values, float)
     if len(values) == 0:
         return float("nan"), float("nan"), float("nan")
-    mean = float(np.mean(values))
-    if len(values) < 2:
-        return mean, float("nan"), float("nan")
-    half = float(stats.t.ppf(0.975, len(values) - 1) * np.std(values, ddof=1) / np.sqrt(len(values)))
-    return mean, mean - half, mean + half
+    return (float(np.mean(values)), *stats.t_interval(values))
 
 
 def paired_finals(a: list[Run], b: list[Run]) -> tuple[np.ndarray, np.ndarray]:

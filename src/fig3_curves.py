@@ -21,8 +21,8 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
+import stats
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import (FIGURE_MIN_RUNS, add_data_arguments, describe_groups, group_runs, largest_groups,
@@ -37,7 +37,7 @@ def mean_and_ci(curves: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     mean = curves.mean(axis=0)
     if len(curves) < 2:
         return mean, mean, mean
-    half = stats.t.ppf(0.975, len(curves) - 1) * curves.std(axis=0, ddof=1) / np.sqrt(len(curves))
+    half = stats.t_half_width(curves.std(axis=0, ddof=1), len(curves))
     return mean, mean - half, mean + half
 
 

@@ -42,7 +42,7 @@ from names import PROBLEM_NAMES
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES
 from results import publish
-from table2 import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
+from stats import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
 
 PRESET = "authors"
 ARMS = {

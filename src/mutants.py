@@ -47,7 +47,9 @@ PDRAC = ("tests/test_pdrac.py", "tests/test_derivations.py")
 PPO = ("tests/test_ppo_linear.py",)
 ARS = ("tests/test_ars.py",)
 OPTIM = ("tests/test_optim.py",)
-TABLE2 = ("tests/test_table2.py",)
+STATS = ("tests/test_stats.py",)
+CLAIMS = ("tests/test_claims.py::test_the_no_difference_claim_needs_equivalence_within_ten_percent_of_the_"
+          "papers_value",)
 
 MUTANTS = (
     # Eq. 22 and Phi (policy.py)
@@ -125,18 +127,18 @@ MUTANTS = (
            "step = lr / (1.0 - ADAM_BETA1 ** float(t))", COMPILED),
     Mutant("ars-state-std-floor", "src/ars.py", "np.sqrt(np.maximum(self.m2 / self.count, 1e-2), out=self.applied_std)",
            "np.sqrt(np.maximum(self.m2 / self.count, 1.0), out=self.applied_std)", ARS),
-    # the statistics of Table II (table2.py)
-    Mutant("table2-normal-quantile", "src/table2.py", "half = float(stats.t.ppf(0.975, n - 1)",
-           "half = float(stats.norm.ppf(0.975)", TABLE2),
-    Mutant("table2-holm", "src/table2.py", "running = max(running, min(1.0, (m - rank) * p_values[i]))",
-           "running = max(running, min(1.0, m * p_values[i]))", TABLE2),
-    Mutant("table2-equivalence-margin", "src/table2.py",
-           'margin = EQUIVALENCE_MARGIN * abs(paper.get(("pdrac", problem), (np.nan,))[0])',
-           'margin = abs(paper.get(("pdrac", problem), (np.nan,))[0])', TABLE2),
-    Mutant("zero-spread-samuelson-bound", "src/table2.py", "bound = half_unit * (1.0 + np.sqrt(paper_runs - 1))",
-           "bound = half_unit * (1.0 + np.sqrt(paper_runs))", TABLE2),
-    Mutant("zero-spread-rank-p", "src/table2.py", "p = float(math.comb(n, n_off) / math.comb(n + paper_runs, n_off))",
-           "p = float(math.comb(n, n_off) / math.comb(paper_runs, n_off))", TABLE2),
+    # the statistics (stats.py) and the verdict rules (claims.py)
+    Mutant("t-interval-normal-quantile", "src/stats.py", "return stats.t.ppf((1 + level) / 2, n - 1) * np.asarray(std)",
+           "return stats.norm.ppf((1 + level) / 2) * np.asarray(std)", STATS),
+    Mutant("holm-bonferroni", "src/stats.py", "running = max(running, min(1.0, (m - rank) * p_values[i]))",
+           "running = max(running, min(1.0, m * p_values[i]))", STATS),
+    Mutant("equivalence-margin", "src/claims.py",
+           'margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])',
+           'margin = abs(paper[("pdrac", problem)][0])', CLAIMS),
+    Mutant("zero-spread-samuelson-bound", "src/stats.py", "bound = half_unit * (1.0 + np.sqrt(paper_runs - 1))",
+           "bound = half_unit * (1.0 + np.sqrt(paper_runs))", STATS),
+    Mutant("zero-spread-rank-p", "src/stats.py", "p = float(math.comb(n, n_off) / math.comb(n + paper_runs, n_off))",
+           "p = float(math.comb(n, n_off) / math.comb(paper_runs, n_off))", STATS),
 )
 
 

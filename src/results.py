@@ -1,21 +1,29 @@
-"""Sec. VI: load and validate the run folders in data/ for the tables, figures and report.
+"""Sec. VI: load and validate the run folders in data/, and the one table of runs the analysis reads.
 
 The analysis wing reads data/ only: it never trains and never imports an algorithm. A run folder is
 one that holds a run.json; anything unreadable (a corrupt run.json, a curve.csv with missing columns
 or rows that do not parse) is reported by path and skipped, and the rest is still used.
+
+``python src/results.py`` writes data/results/runs.csv: one row per complete run (RUNS_COLUMNS, documented
+column by column in data/README.md), in a stable order and with stable bytes; a reviewer loads it with
+``pandas.read_csv``, and the verdicts (src/claims.py) are computed from it (read_runs_table).
 """
 from __future__ import annotations
 
+import argparse
 import csv
+import io
 import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from names import REPO_ROOT
 from profiles import PROFILES
+from records import compute_seconds
 
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
@@ -52,6 +60,20 @@ class Run:
         """Mean return of the best-so-far policy on fresh episodes at the end of the run (nan if not re-tested)."""
         value = self.meta.get("best_policy_retest_mean")
         return float("nan") if value is None else float(value)
+
+
+    @property
+    def cell(self) -> str:
+        """The cell's name: its folder below the results root, profile/problem/algo-preset[-overrides]."""
+        spec = self.meta["spec"]
+        tag = "".join(f"-{k}{v}" for k, v in sorted(spec.get("overrides", {}).items()))
+        return f"{spec['profile']}/{spec['problem']}/{spec['algo']}-{spec['preset']}{tag}"
+
+
+def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
+    """Mean test return over training: the area under the learning curve (trapezoid rule) divided by the samples
+    it spans (Fig. 3's curve summarised by one number)."""
+    return float(np.trapezoid(returns, samples) / (samples[-1] - samples[0]))
 
 
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
@@ -184,3 +206,74 @@ def describe_groups(groups: dict) -> str:
         count = f"{low} seed{'s' * (low != 1)}" if low == high else f"{low}-{high} seeds per cell"
         parts.append(f"profile {profile} ({count}, {steps:,} samples per run)")
     return "; ".join(parts) if parts else "no runs"
+
+
+RUNS_CSV = DATA / "results" / "runs.csv"
+RUNS_COLUMNS = ("cell", "profile", "problem", "algo", "preset", "overrides", "seed", "steps", "eval_every",
+                "eval_episodes", "n_tests", "final_performance", "final_performance_best", "best_policy_retest_mean",
+                "curve_area", "compute_seconds", "learner", "commit", "config_hash")
+"""The runs table's columns (data/README.md says what each means)."""
+
+
+def runs_table(runs: list[Run]) -> pd.DataFrame:
+    """One row per run (RUNS_COLUMNS), sorted by cell then seed. ``overrides`` is the spec's overrides as
+    sorted-key JSON ("{}" for none); ``best_policy_retest_mean`` is nan where a run was not re-tested."""
+    rows = []
+    for run in runs:
+        spec = run.meta["spec"]
+        rows.append({
+            "cell": run.cell, "profile": spec["profile"], "problem": spec["problem"], "algo": spec["algo"],
+            "preset": spec["preset"], "overrides": json.dumps(spec.get("overrides", {}), sort_keys=True),
+            "seed": int(spec["seed"]), "steps": int(spec["steps"]), "eval_every": int(spec["eval_every"]),
+            "eval_episodes": int(spec["eval_episodes"]), "n_tests": len(run.samples),
+            "final_performance": run.final_performance,
+            "final_performance_best": float(run.meta["final_performance_best"]),
+            "best_policy_retest_mean": run.best_policy_retest,
+            "curve_area": curve_area(run.samples, run.eval_return_mean),
+            "compute_seconds": compute_seconds(run.meta),
+            "learner": str(run.meta["config"].get("learner", "reference")),
+            "commit": str(run.meta.get("git_commit", "unknown")), "config_hash": str(run.meta.get("config_hash", "")),
+        })
+    table = pd.DataFrame(rows, columns=list(RUNS_COLUMNS))
+    return table.sort_values(["cell", "seed"], kind="stable").reset_index(drop=True)
+
+
+def format_runs_table(table: pd.DataFrame) -> str:
+    """runs.csv's text: floats in shortest round-trip form (repr), so the same runs give the same bytes."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(RUNS_COLUMNS)
+    for row in table.itertuples(index=False):
+        writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in row])
+    return out.getvalue()
+
+
+def read_runs_table(path: Path = RUNS_CSV) -> pd.DataFrame:
+    """runs.csv as written by format_runs_table (ValueError naming the file if its columns are not RUNS_COLUMNS)."""
+    table = pd.read_csv(path, dtype={"overrides": str, "commit": str, "config_hash": str}, keep_default_na=False,
+                        na_values={"best_policy_retest_mean": ["nan"]})
+    if tuple(table.columns) != RUNS_COLUMNS:
+        raise ValueError(f"{path}: columns {', '.join(table.columns)} are not runs.csv's {', '.join(RUNS_COLUMNS)}")
+    return table
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="Write the runs table (data/results/runs.csv) from the run folders.")
+    parser.add_argument("--data", type=Path, default=DATA / "results", help="root of the run folders")
+    parser.add_argument("--out", type=Path, default=RUNS_CSV, help="the table's path")
+    args = parser.parse_args(argv)
+    runs, problems = load_runs(args.data)
+    for folder, reason in problems:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    if not runs:
+        print(no_runs_message(args.data), file=sys.stderr)
+        return 1
+    table = runs_table(runs)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(format_runs_table(table))
+    print(f"wrote {args.out} ({len(table)} runs in {table['cell'].nunique()} cells)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

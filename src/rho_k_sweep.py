@@ -29,7 +29,7 @@ from experiment import RunSpec, resolve_config
 from names import PROBLEM_NAMES
 from profiles import PROFILES
 from results import publish
-from table2 import ALPHA, holm
+from stats import ALPHA, holm
 
 PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup")
 RHOS = (0.5, 0.8, 0.95, 1.0)

@@ -1,6 +1,5 @@
 """Issue 12: the claims campaign at the paper's budget, its arms, its time box and its ledger."""
 import json
-import re
 from types import SimpleNamespace
 
 import numpy as np
@@ -184,45 +183,36 @@ def _complete(root, problem, arm, finals):
         (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,{value},{value},{value}\n10000,{value},{value},{value}\n")
 
 
-@pytest.mark.parametrize("pdrac,rac,expected", [
-    ([1000.0, 1000.0], [15.0, 400.0], "So far 2 of stage one's 5 seeds: not a verdict"),
-    ([1000.0] * 5, [0.0, 100.0, 200.0, 300.0, 400.0],
-     "PD-RAC's 1000 ± 0 reproduced; RAC's 215: consistent with the paper (our 95% CI [3.7, 396.3])"),
-    ([1000.0, 999.5, 76.0, 1000.0, 1000.0], [15.0, 16.0, 17.0, 18.0, 19.0],   # p = C(5, 2) / C(35, 2) = 10 / 595
-     "PD-RAC's 1000 ± 0 not reproduced (2 seeds beyond all of its 30 runs given ± 0, rank test p = 0.017); RAC's 215: "
-     "not consistent with the paper"),
-    ([1000.0, 1000.0, 76.0, 1000.0, 1000.0], [0.0, 100.0, 200.0, 300.0, 400.0],  # p = 5 / 35
-     "PD-RAC's 1000 ± 0 not refuted (1 seed beyond all of its 30 runs given ± 0, rank test p = 0.14: chance "
-     "explains so few); RAC's 215: consistent"),
-])
-def test_the_inverted_pendulum_answer(tmp_path, pdrac, rac, expected):
-    """Issue 12's direct question, answered from the runs: does the authors' PD-RAC reach 1000 +- 0 and their
-    RAC 215 +- 356 at 5M? A verdict only with all five stage-one seeds (95% t-interval hand-checked)."""
-    _complete(tmp_path, "inverted_pendulum", ("pdrac", "authors"), pdrac)
-    _complete(tmp_path, "inverted_pendulum", ("rac", "authors"), rac)
+def test_the_campaign_section_lists_every_run_by_seed(tmp_path):
+    """The 5M runs seed by seed beside the paper's Table II value (the verdicts are claims.py's, not here)."""
+    _complete(tmp_path, "inverted_pendulum", ("pdrac", "authors"), [1000.0, 999.5, 76.0])
+    _complete(tmp_path, "inverted_pendulum", ("rac", "authors"), [15.0, 16.0])
     text = "\n".join(campaign.results_section(tmp_path))
-    reached = sum(abs(v - 1000.0) <= 0.005 * (1 + 29 ** 0.5) for v in pdrac)      # table2.zero_spread_test's bound
-    assert f"their PD-RAC reaches 1000 in {reached} of {len(pdrac)} seeds" in text
-    assert expected in text
-    assert "| Inverted Pendulum | RAC (authors) | " + ", ".join(map(str, range(len(rac)))) + " |" in text
+    assert "| Inverted Pendulum | PD-RAC (authors) | 0, 1, 2 | 1000.0, 999.5, 76.0 | 691.8 ± 533.3 | 1000.0 ± 0.0 |" \
+        in text
+    assert "| Inverted Pendulum | RAC (authors) | 0, 1 | 15.0, 16.0 | 15.5 ± 0.7 | 215.4 ± 356.5 |" in text
+    assert "verdict" not in text.split("| problem |")[1].lower()
 
 
 def test_the_campaign_section_before_any_run(tmp_path):
     text = "\n".join(campaign.results_section(tmp_path))
-    assert "0 of 210 runs complete" in text and "no run complete yet" in text and "| problem |" not in text
-    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one so far\n")
+    assert "0 of 210 runs complete" in text and "| problem |" not in text
+    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one, run by run "
+                           "so far\n")
 
 
 def test_the_campaign_section_once_stage_one_is_complete():
     """The committed campaign has all 210 stage-one runs: REPORT.md no longer calls it 'so far'."""
     text = "\n".join(campaign.results_section(DEFAULT_OUT))
-    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one\n")
+    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one, run by run\n")
     assert "210 of 210 runs complete" in text and "no run complete yet" not in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():
     """Trapezoid by hand: (0 + 10) / 2 * 10 + (10 + 30) / 2 * 10 = 250 over 20 samples."""
-    assert campaign.curve_area(np.array([0.0, 10.0, 20.0]), np.array([0.0, 10.0, 30.0])) == 12.5
+    from results import curve_area
+
+    assert curve_area(np.array([0.0, 10.0, 20.0]), np.array([0.0, 10.0, 30.0])) == 12.5
 
 
 def _curves(level: dict, seeds: int = 5) -> dict:
@@ -237,22 +227,18 @@ def _row(text: str, label: str) -> list[str]:
     return next(line for line in text.splitlines() if line.startswith(f"| {label} |")).strip("|").split(" | ")
 
 
-def test_the_curve_verdicts_need_five_seeds_and_name_where_pdrac_is_behind():
+def test_the_curve_table_describes_each_difference_and_leaves_the_verdict_to_the_claims():
     pd_authors, rac_authors = ("pdrac", "authors"), ("rac", "authors")
     ahead = {(p, pd_authors): 50.0 for p in campaign.PROBLEMS}
     text = "\n".join(campaign.curve_shape_section(_curves(ahead)))
     row = _row(text, "PD-RAC (authors) vs RAC (authors)")
-    assert row[1] == "+49.8 (ahead at 100%, behind at 0% of tests; n = 5/5); **ahead**"  # 50 - 2 x (1.3 - 1.2)
-    assert row[-1].strip() == "supported: ahead on every problem"
-    assert _row(text, "PD-RAC (paper) vs RAC (paper)")[-1].strip() == "inconclusive: ahead on 0 of 6"
-
+    assert row[1] == "+49.8 (ahead at 100%, behind at 0% of tests; n = 5/5)"      # 50 - 2 x (1.3 - 1.2)
+    assert len(row) == 1 + len(campaign.PROBLEMS) and "**" not in text
     behind = {**ahead, ("mountain_car", rac_authors): 100.0}
     row = _row("\n".join(campaign.curve_shape_section(_curves(behind))), "PD-RAC (authors) vs RAC (authors)")
-    assert row[5].endswith("**behind**") and row[-1].strip() == "not supported: behind on Mountain Car Continuous"
-
+    assert row[5].startswith("-50.") and "behind at 100%" in row[5]
     row = _row("\n".join(campaign.curve_shape_section(_curves(ahead, seeds=4))), "PD-RAC (authors) vs RAC (authors)")
     assert row[1].startswith("+49.8") and row[1].endswith("; n = 4/4)")  # 50 - 1.5 x 0.1
-    assert row[-1].strip() == "not a verdict: 0 of 6 problems with five seeds each"
 
 
 def test_the_campaign_section_reads_the_runs_curves(tmp_path):
@@ -266,22 +252,3 @@ def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign.results_section(tmp_path))
 
 
-def test_the_inverted_pendulum_answer_cites_the_measured_cause(tmp_path):
-    """When the authors' PD-RAC misses 1000, the answer quotes the authors'-switch table's terminal-mask row."""
-    table = tmp_path / "authors_switches_ip.md"
-    table.write_text("| algorithm | configuration | best | last | per seed |\n|---|---|---|---|---|\n"
-                     "| pdrac | authors preset | 40.5 | 23.7 | 37 / 22, 44 / 25 |\n"
-                     "| pdrac | authors, no terminal mask -> mask | 990.0 | 980.5 | 1000 / 1000, 980 / 961 |\n")
-    assert "restoring it alone takes their PD-RAC to 980.5 at the last test (best 990.0;" in campaign._mask_cause(table)
-    assert campaign._mask_cause(tmp_path / "missing.md") == ""
-
-
-def test_the_readme_counts_the_committed_campaign_runs():
-    """README's 5M paragraph is written by hand: its run count must be that of the committed data."""
-    readme = (campaign.REPO_ROOT / "README.md").read_text()
-    quoted = re.search(r"(\d+) of the (\d+) runs are complete", readme)
-    assert quoted, "README's Results no longer say how many campaign runs are complete"
-    finals = campaign.stage_one_finals(DEFAULT_OUT)
-    complete = sum(len(seeds) for seeds in finals.values())
-    assert (int(quoted[1]), int(quoted[2])) == (complete, len(finals) * len(campaign.STAGE_ONE)), (
-        "update README's 5M paragraph after committing campaign runs")

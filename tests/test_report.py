@@ -1,101 +1,84 @@
-"""src/report.py (Sec. VI): paper/REPORT.md has one row per claim labelled with its scale, and opens with the
-verdicts per budget and the controls' verdict lines."""
-from results import load_runs_reporting
+"""src/report.py (Sec. VI): paper/REPORT.md opens with the verdict rules, Table II cell by cell and the claims,
+rendered from paper/verdicts.json; the README's results block is rewritten from the same file; the causes
+section lists the controls' verdict lines."""
+import json
+
+import claims
+import render
+from results import RUNS_COLUMNS, load_runs, read_paper_table2, runs_table
 from synthetic_runs import synthetic, write_run
 
 
-def test_report_has_one_row_per_claim_and_labels_the_scale(tmp_path):
-    import report
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=3)
-    assert report.main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "REPORT.md")]) == 0
-    text = (tmp_path / "REPORT.md").read_text()
-    assert text.count("| Table II: ") == 25                 # 24 cells and the PPO-Linear artifact
-    assert "not yet run at the paper's scale" in text and "| reproduced |" not in text.split("Table II: ARS")[1]
-    assert "Sec. VI-A: PD-RAC performed clearly better than RAC" in text
-    assert report.main(["--data", str(tmp_path / "empty"), "--out", str(tmp_path / "R2.md")]) == 0
-    assert "No training data yet" in (tmp_path / "R2.md").read_text()
+def verdicts_file(tmp_path, data):
+    """verdicts.json of the run folders under ``data``, as the tables stage writes it."""
+    path = tmp_path / "verdicts.json"
+    path.write_text(claims.format_verdicts(claims.evaluate(runs_table(load_runs(data)[0]), read_paper_table2())))
+    return path
 
 
-def test_a_claim_at_the_papers_budget_with_few_runs_says_so(tmp_path):
-    """Table II's row of a cell with 5M-sample runs, but fewer than the paper's 30, says "paper budget (5M), up to
-    n of its 30 runs: not a verdict"; a cell with short runs only stays "not yet run at the paper's scale"."""
-    import report
-    from results import load_runs
-
-    for seed in range(3):
-        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
-        write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 500.0, profile="quick", steps=150_000)
-        write_run(tmp_path, "lunar_lander", "rac", seed, 100.0, profile="quick", steps=150_000)
-    for run in (runs := load_runs(tmp_path)[0]):
-        run.meta["spec"]["eval_every"] = 10_000                 # Sec. V-C's test interval
-    status = {claim: status for claim, status, _ in report.claim_rows(runs)}
-    assert status["Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"] == \
-        "paper budget (5M), up to 3 of its 30 runs: not a verdict"
-    assert status["Table II: RAC on Lunar Lander Continuous = -16.73 ± 37.79"] == "not yet run at the paper's scale"
+def readme(tmp_path, body="intro\n"):
+    path = tmp_path / "README.md"
+    path.write_text(f"# R\n\n{body}{render.README_BEGIN}\nold\n{render.README_END}\n\nafter\n")
+    return path
 
 
-def test_runs_beyond_a_zero_spread_claim_at_the_papers_budget_refute_it_when_chance_cannot_explain_them(tmp_path):
-    """Table II's "1000.00 ± 0.00" puts all 30 of the paper's runs within 0.032 of 1000 (table2.zero_spread_test):
-    authors-preset runs at 5M ending below that make the row "not reproduced" under that preset when they are too
-    many for chance (2 of 3: rank test p = 3 / 528); 1 of 3 (p = 3 / 33) is no verdict; the paper preset's runs at
-    1000 stay "not a verdict"; ARS's "0.00 ± 0.00" on MountainCar is not refuted by runs at -0.0065, which round
-    to -0.01 but lie within the bound."""
-    import report
-    from results import load_runs
-
-    for seed, (two_off, one_off) in enumerate(((1000.0, 1000.0), (488.2, 488.2), (76.0, 1000.0))):
-        write_run(tmp_path / "two", "inverted_pendulum", "pdrac", seed, 1000.0, profile="claims", steps=5_000_000)
-        write_run(tmp_path / "two", "inverted_pendulum", "pdrac", seed, two_off, preset="authors", profile="claims",
+def test_the_report_opens_with_the_rules_the_cells_and_the_claims(tmp_path):
+    data = tmp_path / "data"
+    synthetic(data, {"pdrac": 30.0}, n=3)
+    for seed, final in enumerate((76.0, 1000.0, 488.2)):
+        write_run(data, "inverted_pendulum", "pdrac", seed, final, preset="authors", profile="claims",
                   steps=5_000_000)
-        write_run(tmp_path / "one", "inverted_pendulum", "pdrac", seed, one_off, preset="authors", profile="claims",
-                  steps=5_000_000)
-        write_run(tmp_path / "two", "mountain_car", "ars", seed, -0.0065, profile="claims", steps=5_000_000)
-    status = {}
-    for name in ("two", "one"):
-        for run in (runs := load_runs(tmp_path / name)[0]):
-            run.meta["spec"]["eval_every"] = 10_000                 # Sec. V-C's test interval
-        status[name] = {claim: status for claim, status, _ in report.claim_rows(runs)}
-    claim = "Table II: PD-RAC on Inverted Pendulum = 1000.00 ± 0.00"
-    assert status["two"][claim] == (
-        "not reproduced under the authors preset: 2 of 3 runs at the paper budget (5M) end farther than 0.032 from "
-        "1000.00, beyond all of its 30 runs given ± 0.00 (rank test p = 0.0057); paper preset: all 3 runs at the "
-        "paper budget (5M) end within 0.032 of 1000.00 (3 of its 30: not a verdict)")
-    assert status["one"][claim] == (
-        "authors preset: 1 of 3 runs at the paper budget (5M) end farther than 0.032 from 1000.00, beyond all of its "
-        "30 runs given ± 0.00, which chance explains too (rank test p = 0.091): not a verdict")
-    assert status["two"]["Table II: ARS on Mountain Car Continuous = 0.00 ± 0.00"] == \
-        "paper budget (5M), up to 3 of its 30 runs: not a verdict"
-
-
-def test_the_report_opens_with_verdicts_per_budget_and_the_controls(tmp_path, monkeypatch):
-    """REPORT.md's first section: one row per Sec. VI claim with a column per (preset, profile), then the
-    verdict lines of the matched-settings control and the rho x K sweep, read from their generated tables."""
     import report
 
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=4)
-    write_run(tmp_path / "data", "inverted_pendulum", "pdrac", 0, 1000.0, preset="authors", profile="claims",
-              steps=5_000_000)
-    tables = tmp_path / "paper" / "tables"
-    tables.mkdir(parents=True)
-    (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
-                                               "## Final performance per arm\n\n- not a verdict\n")
-    monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
-    text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data")))
-    assert "| paper preset, synthetic (20,000 samples, up to 4 seeds) |" in text
-    assert "| authors preset, paper budget (5M), up to 1 seed (profile claims) |" in text
-    assert "| Sec. VI-A: PD-RAC performed clearly better than RAC across all six problems | supported:" in text
-    assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
-           "**no**: of 6 ..." in text and "not a verdict" not in text
-    assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text
-    assert "at the paper's budget (5M" not in text         # no 5M matched-control table: no line about it
+    args = ["--data", str(data), "--verdicts", str(verdicts_file(tmp_path, data)), "--out", str(tmp_path / "R.md"),
+            "--readme", str(readme(tmp_path))]
+    assert report.main(args) == 0
+    text = (tmp_path / "R.md").read_text()
+    opening = text.split("\n## ")[1]
+    assert opening.startswith("Table II and the claims of Sec. VI, cell by cell")
+    assert "How a verdict is reached" in opening and "Holm within each claim's own family" in opening
+    assert "| InvertedPendulum | PD-RAC | 1000.00 ± 0.00 | 521.4 ± 462.9" in opening
+    assert "**lower** (1 of 3 at the cap; the paper's 30 of 30: Fisher p" in opening
+    assert '| Sec. VI-A: "the proposed algorithm PD-RAC performed clearly better than RAC across all six problems" |' \
+        in opening
+    assert "paper preset, synthetic (20,000 samples)" not in opening and "synthetic (20,000 samples)" in opening
+    block = (tmp_path / "README.md").read_text()
+    assert block.startswith("# R\n\nintro\n" + render.README_BEGIN)
+    assert block.endswith(render.README_END + "\n\nafter\n")
+    assert "old" not in block and "| InvertedPendulum | 1000; (a) 521 lower | 215; not run |" in block
 
 
-def test_the_5m_matched_control_verdict_names_its_seeds_per_setting(tmp_path, monkeypatch):
-    """The 5M matched-settings control's verdict lines (tables/matched_control_claims.md) are listed under one
-    line naming the seeds each setting compares (the fewest among its three arms); questions about arms the
-    campaign has no data for yet ("not testable") are left out."""
-    import json
+def test_a_readme_without_the_markers_or_a_foreign_verdicts_file_is_refused_in_one_line(tmp_path, capsys):
+    import report
 
+    data = tmp_path / "data"
+    synthetic(data, {"pdrac": 30.0}, n=2)
+    path = tmp_path / "README.md"
+    path.write_text("# R\n\nno block\n")
+    args = ["--data", str(data), "--verdicts", str(verdicts_file(tmp_path, data)), "--out", str(tmp_path / "R.md")]
+    assert report.main([*args, "--readme", str(path)]) == 1
+    assert "no results block" in capsys.readouterr().err and path.read_text() == "# R\n\nno block\n"
+    (tmp_path / "foreign.json").write_text(json.dumps({"rules": {"alpha": 0.1}}))
+    args[3] = str(tmp_path / "foreign.json")
+    assert report.main([*args, "--readme", ""]) == 1
+    assert "not verdicts.json of these rules" in capsys.readouterr().err
+
+
+def test_the_committed_readme_block_is_rendered_from_the_committed_verdicts_and_fits_40_lines():
+    from conftest import REPO_ROOT
+
+    text = (REPO_ROOT / "README.md").read_text()
+    begin, end = text.index(render.README_BEGIN), text.index(render.README_END) + len(render.README_END)
+    block = text[begin:end].splitlines()
+    assert block == render.readme_block(claims.read_verdicts())
+    assert len(block) <= 40
+    assert text[:begin].count("\n") < 40                  # on the first screen
+
+
+def test_the_causes_section_lists_the_controls_verdict_lines(tmp_path, monkeypatch):
+    """What explains the PD-RAC-RAC gap: the verdict lines of the matched-settings control (170k and, naming the
+    seeds per setting, 5M) and the rho x K sweep from their generated tables; a question without data is left
+    out."""
     import report
     from campaign import ARMS, arm_spec
     from records import run_folder
@@ -109,14 +92,40 @@ def test_the_5m_matched_control_verdict_names_its_seeds_per_setting(tmp_path, mo
                 (folder / "run.json").write_text(json.dumps({"final_performance": 1.0}))
     tables = tmp_path / "paper" / "tables"
     tables.mkdir(parents=True)
+    (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
+                                               "## Final performance per arm\n\n- not a verdict\n")
     (tables / "matched_control_claims.md").write_text(
         "# M\n\n## Verdict\n\n- Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n"
         "- Does PD-RAC beat RAC with beta/sqrt(K)? not testable: no setting has 2 or more runs of both arms\n\n"
         "## Final performance per arm\n\n- not a verdict\n")
     monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
-    synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
-    text = "\n".join(report.verdict_section(load_runs_reporting(tmp_path / "data"), campaign_root))
+    text = "\n".join(report.causes_section(campaign_root))
+    assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
+           "**no**: of 6 ..." in text and "not a verdict" not in text
     assert "- Matched-settings control at the paper's budget (5M; seeds per setting: Inverted Pendulum 5, Lunar " \
-           "Lander Continuous 2; fewer than 5 is not a verdict; [tables/matched_control_claims.md](tables/" \
-           "matched_control_claims.md)):\n  - Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n- " in text
+           "Lander Continuous 2; [tables/matched_control_claims.md](tables/matched_control_claims.md)):\n" \
+           "  - Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n- " in text
     assert "beta/sqrt(K)? not testable" not in text
+    assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text
+
+
+def test_a_report_of_no_runs_says_so(tmp_path):
+    import report
+
+    (tmp_path / "empty").mkdir()
+    empty = tmp_path / "runs.csv"
+    empty.write_text(",".join(RUNS_COLUMNS) + "\n")
+    verdicts = claims.evaluate(claims.read_runs_table(empty), read_paper_table2())
+    (tmp_path / "v.json").write_text(claims.format_verdicts(verdicts))
+    assert report.main(["--data", str(tmp_path / "empty"), "--verdicts", str(tmp_path / "v.json"), "--out",
+                        str(tmp_path / "R.md"), "--readme", ""]) == 0
+    text = (tmp_path / "R.md").read_text()
+    assert "No training data yet" in text and "No runs at the paper's 5M samples yet" in text
+
+
+def test_a_missing_verdicts_file_names_the_file(tmp_path, capsys):
+    import report
+
+    assert report.main(["--verdicts", str(tmp_path / "none.json"), "--out", str(tmp_path / "R.md"),
+                        "--readme", ""]) == 1
+    assert "none.json" in capsys.readouterr().err

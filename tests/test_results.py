@@ -60,3 +60,36 @@ def test_the_label_gives_a_profiles_seeds_per_cell_once_as_a_range(tmp_path):
     runs, _ = load_runs(tmp_path)
     assert describe_groups(group_runs(runs)) == ("profile claims (2-3 seeds per cell, 5,000,000 samples per run); "
                                                  "profile quick (2 seeds, 150,000 samples per run)")
+
+
+def test_the_runs_table_has_one_row_per_run_with_its_cell_and_curve_area(tmp_path):
+    """runs.csv: one row per complete run, named cells, the curve area by the trapezoid rule (a 3-test curve at
+    0, 0.5 and 1 of the budget, returns 0, final / 2, final: area = final / 2), stable bytes, read back alike."""
+    import results
+
+    write_run(tmp_path, "lunar_lander", "pdrac", 1, 40.0)
+    write_run(tmp_path, "lunar_lander", "pdrac", 0, 80.0)
+    write_run(tmp_path, "lunar_lander", "rac", 0, 10.0, preset="authors", overrides={"alpha": 0.0004})
+    runs, _ = load_runs(tmp_path)
+    table = results.runs_table(runs)
+    assert list(table.columns) == list(results.RUNS_COLUMNS)
+    assert table["cell"].tolist() == ["synthetic/lunar_lander/pdrac-paper"] * 2 + [
+        "synthetic/lunar_lander/rac-authors-alpha0.0004"]
+    assert table["seed"].tolist() == [0, 1, 0] and table["curve_area"].tolist() == [40.0, 20.0, 5.0]
+    assert table["overrides"].tolist() == ["{}", "{}", '{"alpha": 0.0004}']
+    assert results.main(["--data", str(tmp_path), "--out", str(tmp_path / "runs.csv")]) == 0
+    text = (tmp_path / "runs.csv").read_text()
+    assert results.format_runs_table(results.read_runs_table(tmp_path / "runs.csv")) == text
+
+
+def test_the_committed_runs_table_is_the_committed_run_folders():
+    """data/results/runs.csv regenerates to the byte from the run folders, and data/README.md documents every
+    column."""
+    import results
+    from conftest import REPO_ROOT
+
+    runs, problems = load_runs(results.DATA / "results")
+    assert not problems
+    assert results.format_runs_table(results.runs_table(runs)) == results.RUNS_CSV.read_text()
+    readme = (REPO_ROOT / "data" / "README.md").read_text()
+    assert all(f"| `{column}` |" in readme for column in results.RUNS_COLUMNS)

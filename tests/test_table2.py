@@ -1,16 +1,24 @@
-"""src/table2.py (Sec. VI): Table II's statistics (Welch, Mann-Whitney, Holm, t and IQM intervals, TOST, the
-minimum detectable difference) on synthetic data sets whose statistics are known, the claim verdicts, and
-the script's files and labels."""
+"""src/table2.py (Sec. VI): Table II's statistics (src/stats.py's Welch, Mann-Whitney, Holm, t and IQM intervals,
+TOST, the minimum detectable difference) on synthetic data sets whose statistics are known, the claims judged on
+such data sets end to end (run folders -> runs table -> src/claims.py), and the script's files and labels."""
 import json
 
 import numpy as np
 import pytest
 
+import claims
 import table2
-from results import group_runs, load_runs
+from results import group_runs, load_runs, read_paper_table2, runs_table
+from stats import compare, holm, minimum_detectable_difference, tost, zero_spread_test
 from synthetic_runs import synthetic, write_run
-from table2 import (cell_stats, claim_verdicts, compare, comparisons, holm, minimum_detectable_difference,
-                    tost, zero_spread_test)
+from table2 import cell_stats, comparisons
+
+
+def statuses(root) -> dict[str, str]:
+    """claim id -> status of the synthetic profile's final-performance verdicts on the run folders under root."""
+    verdicts = claims.evaluate(runs_table(load_runs(root)[0]), read_paper_table2())
+    (entry,) = verdicts["budgets"]
+    return {c["claim"]: c["status"] for c in entry["claims"] if c["measure"] == "final_performance"}
 
 
 def test_a_chosen_mean_gap_is_found_and_identical_groups_are_not():
@@ -64,43 +72,33 @@ def test_claims_on_data_where_pdrac_wins_everywhere(tmp_path):
     synthetic(tmp_path, {"pdrac": 30.0})
     groups = group_runs(load_runs(tmp_path)[0])
     tests = comparisons(groups, "paper", "synthetic", 20_000)
-    assert len(tests) == 18 and all(t["significant"] and t["diff"] > 0 for t in tests)
-    verdicts = dict(claim_verdicts(groups, tests, "paper", "synthetic", 20_000))
-    assert all(v.startswith("supported") for k, v in verdicts.items() if "Bipedal" not in k and "Lunar" not in k)
-    assert next(v for k, v in verdicts.items() if "Bipedal" in k).startswith("not supported")
-    assert next(v for k, v in verdicts.items() if "Lunar" in k).startswith("not supported: PD-RAC ahead")
+    assert len(tests) == 18 and all(t["p_welch"] < 1e-4 and t["diff"] > 0 for t in tests)
+    assert statuses(tmp_path) == {"better-than-rac": "supported", "outperforms-ars": "supported",
+                                  "leads-on-four": "supported", "no-difference-ppo-bipedal": "not supported",
+                                  "ppo-ahead-lunar-lander": "not supported"}
 
 
 def test_claims_on_data_without_differences(tmp_path):
+    """Groups ~ N(100, 5), n = 10: within 10% of the paper's PD-RAC value everywhere (TOST), so every directional
+    claim is not supported (equivalent) and the claim of no difference on BipedalWalker (margin 14.5) holds."""
     synthetic(tmp_path, {})
-    groups = group_runs(load_runs(tmp_path)[0])
-    tests = comparisons(groups, "paper", "synthetic", 20_000)
-    assert sum(t["significant"] for t in tests) <= 1         # Holm keeps false positives rare
-    verdicts = dict(claim_verdicts(groups, tests, "paper", "synthetic", 20_000))
-    than_rac = next(v for k, v in verdicts.items() if "than RAC" in k)
-    assert than_rac.startswith("inconclusive") and "minimum detectable difference at n = 10" in than_rac
-    # groups ~ N(100, 5), n = 10: equivalent within 10% of the paper's 145.13 (TOST), so the claim holds
-    assert next(v for k, v in verdicts.items() if "Bipedal" in k).startswith("supported: equivalent within ±14.5")
+    assert statuses(tmp_path) == {"better-than-rac": "not supported", "outperforms-ars": "not supported",
+                                  "leads-on-four": "not supported", "no-difference-ppo-bipedal": "supported",
+                                  "ppo-ahead-lunar-lander": "not supported"}
 
 
 @pytest.mark.parametrize("seed", range(8))
 def test_no_difference_never_supports_a_directional_claim(tmp_path, seed):
     """Issue 14: with no true difference, "PPO-Linear ahead on LL" must not come out supported (it did in 2 of 8
-    data sets under the old sign rule); at n = 3 nothing directional can be supported or refuted."""
+    data sets under the old sign rule); at n = 3 no directional claim is supported."""
     synthetic(tmp_path, {}, n=3, seed=seed)
-    groups = group_runs(load_runs(tmp_path)[0])
-    verdicts = dict(claim_verdicts(groups, comparisons(groups, "paper", "synthetic", 20_000), "paper", "synthetic",
-                                   20_000))
-    assert next(v for k, v in verdicts.items() if "Lunar" in k).startswith("inconclusive")
-    assert next(v for k, v in verdicts.items() if "than RAC" in k).startswith("inconclusive")
+    found = statuses(tmp_path)
+    assert found["ppo-ahead-lunar-lander"] != "supported" and found["better-than-rac"] != "supported"
 
 
 def test_a_known_lead_of_ppo_on_lunar_lander_is_supported(tmp_path):
     synthetic(tmp_path, {"ppo_linear": 30.0})
-    groups = group_runs(load_runs(tmp_path)[0])
-    verdicts = dict(claim_verdicts(groups, comparisons(groups, "paper", "synthetic", 20_000), "paper", "synthetic",
-                                   20_000))
-    assert next(v for k, v in verdicts.items() if "Lunar" in k).startswith("supported: PPO-Linear ahead by")
+    assert statuses(tmp_path)["ppo-ahead-lunar-lander"] == "supported"
 
 
 def test_tost_is_the_larger_of_two_one_sided_welch_tests():
@@ -171,5 +169,6 @@ def test_table2_shows_the_retested_best_policy_and_says_when_tests_are_fewer_tha
         (folder / "run.json").write_text(json.dumps(meta))
     markdown, _ = table2.build(group_runs(load_runs(tmp_path)[0]), {})
     assert "| 85.00 ± 7.07 |" in markdown                        # mean ± std (ddof 1) of 80 and 90
-    assert "only 15 test episodes in all" in markdown and "0 samples included" in markdown
+    assert "Runs of profile synthetic (15 test episodes in all) have fewer than 100" in markdown
+    assert "0 samples included" in markdown
     assert "Best, re-tested" in markdown

@@ -1,0 +1,341 @@
+"""Sec. VI: the paper's claims as data, each judged by one fixed set of rules, written to paper/verdicts.json.
+
+Reads the runs table (data/results/runs.csv, src/results.py) and the paper's Table II (data/paper/); writes
+numbers and statuses only. The pages (REPORT.md's opening, the README's results block) are rendered from the
+JSON by src/render.py; nothing reads a verdict back out of a sentence.
+
+The rules (stated once here and on REPORT.md's opening, from RULES):
+  * Holm within each claim's own family: a claim over six problems is a family of six comparisons, a one-cell
+    claim a family of one; Table II's cells of one preset at one budget are one family.
+  * A comparison (PD-RAC minus the other arm, Welch's t-test) is *ahead* / *behind* at Holm p < ALPHA;
+    otherwise *equivalent* if Welch's TOST shows |difference| < the margin (EQUIVALENCE_MARGIN of the paper's
+    PD-RAC value on that problem); otherwise *no significant difference*, with the minimum detectable
+    difference at the strictest Holm level of its family (ALPHA / family size). Two spread-free arms with
+    equal means are *identical* and stay outside every Holm family.
+  * Directional claim: *supported* when every comparison goes the claimed way; *not supported* when one goes
+    the other way, is equivalent or identical; otherwise *inconclusive*. No-difference claim: *not supported*
+    when the difference is significant, *supported* when equivalent (or identical), otherwise *inconclusive*.
+  * A Table II cell (ours against the paper's mean ± std of 30 runs): *higher* / *lower* at Holm p < ALPHA
+    (Welch from the paper's summary); otherwise *reproduced* if TOST shows our mean within EQUIVALENCE_MARGIN
+    of the paper's; otherwise *consistent*, with its MDD. An entry printed "± 0.00" is tested by the zero-spread
+    rank test (stats.zero_spread_test): all our runs within the spread the entry allows is *reproduced* (to
+    its printed precision, outside the family); otherwise its rank-test p enters the family. Where the paper's
+    entry is all-or-nothing (± 0: all 30 runs reached it), the success counts are compared by Fisher's exact test.
+
+    python src/claims.py                       # paper/verdicts.json from data/results/runs.csv
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import stats
+from names import ALGORITHM_IDS, PROBLEM_NAMES, REPO_ROOT
+from profiles import PROFILES
+from results import PAPER_PROTOCOL, RUNS_CSV, read_paper_table2, read_runs_table
+
+VERDICTS_JSON = REPO_ROOT / "paper" / "verdicts.json"
+PROBLEMS = tuple(PROBLEM_NAMES)
+"""Table II's problems, in its column order."""
+COMPETITORS = ("rac", "ars", "ppo_linear")
+ALL_OR_NOTHING = {"inverted_pendulum": 1000.0}
+"""Problems whose runs end at the return cap or clearly below it (InvertedPendulum: 1,000 steps of +1): a cell
+there also counts its runs that reach the cap (success_count)."""
+MEASURES = {"final_performance": "final performance (mean of the last 100 test episodes, Sec. V-C)",
+            "curve_area": "curve area (mean test return over the 5M samples: Fig. 3's curve as one number)"}
+
+# one fixed vocabulary per level
+COMPARISON_STATUSES = ("ahead", "behind", "equivalent", "identical", "no significant difference", "not testable")
+CLAIM_STATUSES = ("supported", "not supported", "inconclusive", "not testable")
+CELL_STATUSES = ("reproduced", "consistent", "higher", "lower", "not testable", "not run")
+
+RULES = {
+    "alpha": stats.ALPHA, "power": stats.POWER, "equivalence_margin": stats.EQUIVALENCE_MARGIN,
+    "paper_runs": PAPER_PROTOCOL["runs"], "comparison_statuses": list(COMPARISON_STATUSES),
+    "claim_statuses": list(CLAIM_STATUSES), "cell_statuses": list(CELL_STATUSES),
+}
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper that data can test."""
+
+    id: str
+    """Short stable name (verdicts.json's key)."""
+    brief: str
+    """The claim in a few words, for compact tables."""
+    section: str
+    """Where the paper makes it."""
+    quote: str
+    """The paper's words."""
+    kind: str
+    """"directional" (PD-RAC ahead of, or behind, the others named) or "no-difference"."""
+    comparisons: tuple[tuple[str, str], ...]
+    """(problem, competitor) pairs, each PD-RAC against the competitor: the claim's Holm family."""
+    direction: str = "ahead"
+    """For a directional claim: the status every comparison must have ("ahead": PD-RAC ahead)."""
+    measures: tuple[str, ...] = ("final_performance",)
+    """What is compared (MEASURES): Sec. VI-A reads Fig. 3's curves, Sec. VI-B Table II's final performance."""
+
+
+LEAD_PROBLEMS = ("mountain_car", "inverted_pendulum", "inverted_pendulum_swingup", "inverted_double_pendulum")
+CLAIMS = (
+    Claim(id="better-than-rac", brief="PD-RAC clearly better than RAC on all six", section="Sec. VI-A",
+          quote="the proposed algorithm PD-RAC performed clearly better than RAC across all six problems",
+          kind="directional", comparisons=tuple((p, "rac") for p in PROBLEMS),
+          measures=("curve_area", "final_performance")),
+    Claim(id="outperforms-ars", brief="PD-RAC outperforms ARS on all six", section="Sec. VI-A",
+          quote="PD-RAC outperform ARS on all six problems", kind="directional",
+          comparisons=tuple((p, "ars") for p in PROBLEMS), measures=("curve_area", "final_performance")),
+    Claim(id="leads-on-four", brief="PD-RAC leads on MountainCar, IP, Swingup, IDP", section="Sec. VI-B",
+          quote="PD-RAC has leading final performance across four problems including Mountain Car, Inverted "
+          "Pendulum, Inverted Pendulum Swingup and Inverted Double Pendulum", kind="directional",
+          comparisons=tuple((p, o) for p in LEAD_PROBLEMS for o in COMPETITORS)),
+    Claim(id="no-difference-ppo-bipedal", brief="no significant difference from PPO-Linear on BipedalWalker",
+          section="Sec. VI-B", quote="it shows no significant difference comparing to PPO-Linear on Bipedal Walker "
+          "problem", kind="no-difference", comparisons=(("bipedal_walker", "ppo_linear"),)),
+    Claim(id="ppo-ahead-lunar-lander", brief="PPO-Linear ahead of PD-RAC on LunarLander", section="Sec. VI-B",
+          quote="a small performance gap can be spotted between PD-RAC and PPO-Linear on the Lunar Lander problem",
+          kind="directional", comparisons=(("lunar_lander", "ppo_linear"),), direction="behind"),
+)
+"""Every claim of Sec. VI that data can test, listed once. Sec. VI-A's "competitive performance [with PPO-Linear]
+on Bipedal Walker and Inverted Pendulum Swingup" names no test and no margin and is left out."""
+
+
+def _clean(value):
+    """JSON-safe: nan and inf become null (verdicts.json is strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+def _identical(a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(np.ptp(a) == 0 and np.ptp(b) == 0 and a[0] == b[0])
+
+
+def compare_arms(a: np.ndarray, b: np.ndarray, margin: float) -> dict:
+    """The unadjusted numbers of one comparison (a minus b): n, difference, its 95% Welch interval, Welch p,
+    Mann-Whitney p, TOST p within ``margin``; status "identical" or "not testable" where that decides it."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    row = {"n": [len(a), len(b)], "margin": margin}
+    if len(a) < 2 or len(b) < 2:
+        return {**row, "status": "not testable"}
+    welch = stats.welch(a, b)
+    row.update({"mean": [float(np.mean(a)), float(np.mean(b))],
+                "std": [float(np.std(a, ddof=1)), float(np.std(b, ddof=1))], "diff": welch["diff"],
+                "ci95": list(welch["ci95"]), "p": welch["p"],
+                "p_mann_whitney": stats.mann_whitney(a, b), "p_tost": stats.tost(a, b, margin)})
+    if _identical(a, b):
+        row["status"] = "identical"
+    return row
+
+
+def adjust_family(rows: list[dict], family: str) -> None:
+    """Holm over the rows of one family that are tested (not identical, not untestable), then each row's
+    status and its MDD at the family's strictest Holm level; in place."""
+    tested = [r for r in rows if "status" not in r]
+    size = len(tested)
+    for row, p_holm in zip(tested, stats.holm([r["p"] for r in tested])):
+        row["p_holm"] = p_holm
+        if p_holm < stats.ALPHA:
+            row["status"] = "ahead" if row["diff"] > 0 else "behind"
+        elif row["p_tost"] < stats.ALPHA:
+            row["status"] = "equivalent"
+        else:
+            row["status"] = "no significant difference"
+        alpha = stats.ALPHA / size
+        row["mdd"] = stats.mdd_summary(row["std"][0], row["n"][0], row["std"][1], row["n"][1], alpha)
+        row["mdd_alpha"] = alpha
+    for row in rows:
+        row["family"] = {"name": family, "size": size}
+
+
+def claim_status(claim: Claim, comparisons: list[dict]) -> str:
+    """The claim's status from its comparisons' (module docstring's rules)."""
+    statuses = [c["status"] for c in comparisons]
+    if "not testable" in statuses:
+        return "not testable"
+    if claim.kind == "no-difference":
+        if any(s in ("ahead", "behind") for s in statuses):
+            return "not supported"
+        return "supported" if all(s in ("equivalent", "identical") for s in statuses) else "inconclusive"
+    if all(s == claim.direction for s in statuses):
+        return "supported"
+    against = {"ahead", "behind"} - {claim.direction}
+    if any(s in against or s in ("equivalent", "identical") for s in statuses):
+        return "not supported"
+    return "inconclusive"
+
+
+def _values(runs: pd.DataFrame, problem: str, algo: str, measure: str) -> np.ndarray:
+    return runs[(runs["problem"] == problem) & (runs["algo"] == algo)].sort_values("seed")[measure].to_numpy(float)
+
+
+def evaluate_claim(claim: Claim, runs: pd.DataFrame, competitors: pd.DataFrame, paper: dict, measure: str,
+                   budget: str) -> dict:
+    """One claim on one budget's runs (one profile and preset, no overrides) for one measure; a competitor with
+    no runs under this preset is taken from ``competitors`` (the same budget's `paper` preset: ARS and PPO-Linear
+    run only as Table I states them at 5M)."""
+    family = f"{claim.id}/{measure}/{budget}"
+    rows = []
+    for problem, other in claim.comparisons:
+        margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])
+        own = (runs["algo"] == other).any()
+        theirs = _values(runs if own else competitors, problem, other, measure)
+        row = compare_arms(_values(runs, problem, "pdrac", measure), theirs, margin)
+        rows.append({"problem": problem, "ours": "pdrac", "theirs": other,
+                     "theirs_preset": str((runs if own else competitors)["preset"].iloc[0]) if len(theirs) else None,
+                     **row})
+    adjust_family(rows, family)
+    return {"claim": claim.id, "measure": measure, "status": claim_status(claim, rows),
+            "family": {"name": family, "size": rows[0]["family"]["size"]}, "comparisons": rows}
+
+
+def success_count(values: np.ndarray, cap: float) -> int:
+    """Runs that end at the return cap, within the spread a Table II entry "cap ± 0.00" allows (zero_spread_test)."""
+    return len(values) - stats.zero_spread_test(values, cap, PAPER_PROTOCOL["runs"])["n_off"]
+
+
+def evaluate_cells(runs: pd.DataFrame, paper: dict, budget: str) -> list[dict]:
+    """Table II's cells on one budget's runs: ours against the paper's mean ± std over its 30 runs."""
+    paper_n = PAPER_PROTOCOL["runs"]
+    rows = []
+    for problem in PROBLEMS:
+        for algo in ALGORITHM_IDS:
+            mean, std = paper[(algo, problem)]
+            values = _values(runs, problem, algo, "final_performance")
+            margin = stats.EQUIVALENCE_MARGIN * abs(mean)
+            row = {"problem": problem, "algo": algo, "paper": {"mean": mean, "std": std, "n": paper_n},
+                   "n": len(values), "margin": margin}
+            if len(values) < 2:
+                rows.append({**row, "status": "not testable" if len(values) else "not run"})
+                continue
+            ours_mean, ours_std = stats.mean_std(values)
+            row["ours"] = {"mean": ours_mean, "std": ours_std, "ci95": list(stats.t_interval(values)),
+                           "values": values.tolist()}
+            row["diff"] = ours_mean - mean
+            cap = ALL_OR_NOTHING.get(problem)
+            if cap is not None:
+                row["successes"] = success_count(values, cap)
+            if std == 0.0:                  # "m ± 0.00": the zero-spread rank test
+                test = stats.zero_spread_test(values, mean, paper_n)
+                row.update({"test": "zero-spread rank test", "p": test["p"], "bound": test["bound"]})
+                if mean == cap:             # all 30 of the paper's runs reached the cap: Fisher on the counts
+                    row["paper_successes"] = paper_n
+                    row["p_fisher"] = stats.fisher_exact(row["successes"], len(values), paper_n, paper_n)
+                if test["n_off"] == 0:
+                    row["status"] = "reproduced"
+            else:
+                welch = stats.welch_summary(ours_mean, ours_std, len(values), mean, std, paper_n)
+                row.update({"test": "Welch against the paper's summary", "p": welch["p"],
+                            "p_tost": stats.tost_summary(ours_mean, ours_std, len(values), mean, std, paper_n,
+                                                         margin)})
+            rows.append(row)
+    tested = [r for r in rows if "status" not in r]
+    family = f"table2-cells/{budget}"
+    for row, p_holm in zip(tested, stats.holm([r["p"] for r in tested])):
+        row["p_holm"] = p_holm
+        if p_holm < stats.ALPHA:
+            row["status"] = "higher" if row["diff"] > 0 else "lower"
+        elif row.get("p_tost", 1.0) < stats.ALPHA:
+            row["status"] = "reproduced"
+        else:
+            row["status"] = "consistent"
+            if "p_tost" in row:
+                alpha = stats.ALPHA / len(tested)
+                row["mdd"] = stats.mdd_summary(row["ours"]["std"], row["n"], row["paper"]["std"], paper_n, alpha)
+                row["mdd_alpha"] = alpha
+    for row in rows:
+        row["family"] = {"name": family, "size": len(tested)}
+    return rows
+
+
+def budgets(table: pd.DataFrame) -> list[tuple[str, str, int]]:
+    """(profile, preset, steps) of every reported profile's Table II runs (no overrides), shortest budget last."""
+    table = table[table["profile"].map(lambda p: PROFILES[p].reported if p in PROFILES else True)
+                  & (table["overrides"] == "{}")]
+    keys = table[["profile", "preset", "steps"]].drop_duplicates().itertuples(index=False, name=None)
+    return sorted(keys, key=lambda k: (-k[2], k[0], k[1] != "paper"))
+
+
+def counts(table: pd.DataFrame) -> dict:
+    """The counts every page states, computed here once: runs, cells and core-hours per profile and in all."""
+    per_profile = {profile: {"runs": len(group), "cells": int(group["cell"].nunique()),
+                             "core_hours": float(group["compute_seconds"].sum() / 3600.0)}
+                   for profile, group in table.groupby("profile", sort=True)}
+    return {"runs": len(table), "cells": int(table["cell"].nunique()),
+            "core_hours": float(table["compute_seconds"].sum() / 3600.0), "per_profile": per_profile}
+
+
+def evaluate(table: pd.DataFrame, paper: dict) -> dict:
+    """verdicts.json's content: the rules, the counts, and per budget the claims and (at the paper's 5M
+    samples) Table II's cells."""
+    out = {"rules": RULES, "counts": counts(table),
+           "claims": [{"id": c.id, "brief": c.brief, "section": c.section, "quote": c.quote, "kind": c.kind,
+                       "direction": c.direction if c.kind == "directional" else None,
+                       "comparisons": [list(pair) for pair in c.comparisons], "measures": list(c.measures)}
+                      for c in CLAIMS],
+           "budgets": []}
+    for profile, preset, steps in budgets(table):
+        same = table[(table["profile"] == profile) & (table["steps"] == steps) & (table["overrides"] == "{}")]
+        runs, competitors = same[same["preset"] == preset], same[same["preset"] == "paper"]
+        name = f"{profile}/{preset}"
+        seeds = runs.groupby("cell")["seed"].nunique()
+        entry = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
+                 "paper_budget": bool(steps == PAPER_PROTOCOL["steps"]),
+                 "seeds_per_cell": [int(seeds.min()), int(seeds.max())],
+                 "claims": [evaluate_claim(c, runs, competitors, paper, m, name) for c in CLAIMS for m in c.measures
+                            if m == "final_performance" or steps == PAPER_PROTOCOL["steps"]]}
+        if entry["paper_budget"]:
+            entry["cells"] = evaluate_cells(runs, paper, name)
+        out["budgets"].append(entry)
+    return _clean(out)
+
+
+def format_verdicts(verdicts: dict) -> str:
+    """verdicts.json's text: sorted keys, two-space indent, floats in repr (stable bytes)."""
+    return json.dumps(verdicts, indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+def read_verdicts(path: Path = VERDICTS_JSON) -> dict:
+    """verdicts.json (ValueError naming the file if it is not this module's output)."""
+    try:
+        verdicts = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{path}: not JSON ({err})") from None
+    if not isinstance(verdicts, dict) or verdicts.get("rules") != _clean(RULES):
+        raise ValueError(f"{path}: not verdicts.json of these rules (rerun python src/claims.py)")
+    return verdicts
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--runs", type=Path, default=RUNS_CSV, help="the runs table (python src/results.py)")
+    parser.add_argument("--out", type=Path, default=VERDICTS_JSON)
+    args = parser.parse_args(argv)
+    try:
+        table = read_runs_table(args.runs)
+    except (OSError, ValueError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    verdicts = evaluate(table, read_paper_table2())
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(format_verdicts(verdicts))
+    print(f"wrote {args.out} ({len(verdicts['budgets'])} budgets, {len(CLAIMS)} claims)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

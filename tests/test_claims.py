@@ -1,0 +1,216 @@
+"""src/claims.py: the claims of Sec. VI and Table II's cells judged by the fixed rules, on runs tables of known
+effect; statuses and numbers, checked against scipy and statsmodels, never against sentences."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats as scipy_stats
+from statsmodels.stats.multitest import multipletests
+
+import claims
+from names import PROBLEM_NAMES
+from results import RUNS_COLUMNS, RUNS_CSV, format_runs_table, read_paper_table2, read_runs_table
+
+PAPER = read_paper_table2()
+
+
+def table(cells: dict, preset: str = "paper", profile: str = "claims", steps: int = 5_000_000) -> pd.DataFrame:
+    """A runs table: cells maps (problem, algo) to its final performances (curve_area = final performance + 1)."""
+    rows = []
+    for (problem, algo), values in cells.items():
+        for seed, value in enumerate(values):
+            rows.append({"cell": f"{profile}/{problem}/{algo}-{preset}", "profile": profile, "problem": problem,
+                         "algo": algo, "preset": preset, "overrides": "{}", "seed": seed, "steps": steps,
+                         "eval_every": 10_000, "eval_episodes": 5, "n_tests": 501, "final_performance": float(value),
+                         "final_performance_best": float(value), "best_policy_retest_mean": float("nan"),
+                         "curve_area": float(value) + 1.0, "compute_seconds": 60.0, "learner": "compiled",
+                         "commit": "0" * 40, "config_hash": f"{problem}{algo}{preset}{seed}"})
+    return pd.DataFrame(rows, columns=list(RUNS_COLUMNS))
+
+
+def noisy(mean: float, std: float, n: int = 10, seed: int = 0) -> np.ndarray:
+    """n values with exactly this mean and std (ddof 1): their statistics are known without a random draw."""
+    z = np.random.default_rng(seed).normal(size=n)
+    z = (z - z.mean()) / z.std(ddof=1)
+    return mean + std * z
+
+
+def everywhere(pdrac: dict, others: dict) -> dict:
+    """Every problem: PD-RAC's values from pdrac[problem] (or pdrac[None]), every competitor's from others."""
+    cells = {}
+    for problem in PROBLEM_NAMES:
+        cells[problem, "pdrac"] = pdrac.get(problem, pdrac.get(None))
+        for algo in ("rac", "ars", "ppo_linear"):
+            cells[problem, algo] = others.get((problem, algo), others.get(algo, others.get(None)))
+    return cells
+
+
+def budget(runs: pd.DataFrame, name: str = "claims/paper") -> dict:
+    verdicts = claims.evaluate(runs, PAPER)
+    return next(b for b in verdicts["budgets"] if b["budget"] == name)
+
+
+def claim(entry: dict, claim_id: str, measure: str = "final_performance") -> dict:
+    return next(c for c in entry["claims"] if c["claim"] == claim_id and c["measure"] == measure)
+
+
+def test_a_lead_everywhere_supports_the_directional_claims_with_holm_within_the_claims_own_family():
+    runs = table(everywhere({None: noisy(200.0, 5.0, seed=1)}, {None: noisy(100.0, 5.0, seed=2)}))
+    entry = budget(runs)
+    better = claim(entry, "better-than-rac")
+    assert better["status"] == "supported" and better["family"]["size"] == 6
+    assert [c["status"] for c in better["comparisons"]] == ["ahead"] * 6
+    p = [c["p"] for c in better["comparisons"]]
+    assert [c["p_holm"] for c in better["comparisons"]] == pytest.approx(multipletests(p, method="holm")[1])
+    row = better["comparisons"][0]
+    expected = scipy_stats.ttest_ind(noisy(200.0, 5.0, seed=1), noisy(100.0, 5.0, seed=2), equal_var=False)
+    assert row["p"] == pytest.approx(expected.pvalue) and row["diff"] == pytest.approx(100.0)
+    assert claim(entry, "better-than-rac", "curve_area")["status"] == "supported"
+    assert claim(entry, "leads-on-four")["family"]["size"] == 12
+    assert claim(entry, "ppo-ahead-lunar-lander")["status"] == "not supported"       # PD-RAC ahead instead
+
+
+def test_one_comparison_the_other_way_equivalent_or_identical_makes_a_directional_claim_not_supported():
+    ahead, behind = noisy(200.0, 5.0, seed=1), noisy(100.0, 5.0, seed=2)
+    base = {None: behind}
+    for problem, other, status in (("lunar_lander", noisy(300.0, 5.0, seed=3), "behind"),
+                                   ("lunar_lander", noisy(200.0, 1.0, seed=3), "equivalent")):
+        runs = table(everywhere({None: ahead}, {**base, (problem, "rac"): other}))
+        result = claim(budget(runs), "better-than-rac")
+        assert result["status"] == "not supported"
+        assert {c["problem"]: c["status"] for c in result["comparisons"]}[problem] == status
+    constant = np.full(10, 1000.0)
+    runs = table(everywhere({None: ahead, "inverted_pendulum": constant},
+                            {**base, ("inverted_pendulum", "rac"): constant}))
+    result = claim(budget(runs), "better-than-rac")
+    assert result["status"] == "not supported" and result["family"]["size"] == 5       # identical: outside Holm
+    identical = [c for c in result["comparisons"] if c["status"] == "identical"]
+    assert [c["problem"] for c in identical] == ["inverted_pendulum"] and "p_holm" not in identical[0]
+
+
+def test_no_significant_difference_is_inconclusive_and_states_the_mdd_at_the_holm_level():
+    runs = table(everywhere({None: noisy(100.0, 40.0, seed=1)}, {None: noisy(110.0, 40.0, seed=2)}))
+    entry = budget(runs)
+    assert claim(entry, "ppo-ahead-lunar-lander")["status"] == "inconclusive"      # margin 15.6 not shown
+    row = claim(entry, "better-than-rac")["comparisons"][0]           # BipedalWalker: margin 14.5 not shown
+    assert row["status"] == "no significant difference" and row["mdd_alpha"] == pytest.approx(0.05 / 6)
+    se = np.sqrt(2 * 40.0**2 / 10)
+    df = 18.0                                                          # equal spreads and sizes
+    assert row["mdd"] == pytest.approx((scipy_stats.t.ppf(1 - 0.05 / 12, df) + scipy_stats.t.ppf(0.8, df)) * se)
+
+
+def test_the_no_difference_claim_needs_equivalence_within_ten_percent_of_the_papers_value():
+    """BipedalWalker: margin 10% of the paper's PD-RAC 145.13 = 14.5. A 30-point gap at a spread of 40 is neither
+    significant nor inside 14.5 (inconclusive; a margin of 100% would call it equivalent); a 1-point gap at a
+    spread of 2 is equivalent (supported); a 100-point gap at a spread of 5 is significant (not supported)."""
+    cases = ((noisy(100.0, 40.0, seed=1), noisy(130.0, 40.0, seed=2), "inconclusive"),
+             (noisy(100.0, 2.0, seed=1), noisy(101.0, 2.0, seed=2), "supported"),
+             (noisy(100.0, 5.0, seed=1), noisy(200.0, 5.0, seed=2), "not supported"))
+    for pdrac, ppo, status in cases:
+        runs = table({("bipedal_walker", "pdrac"): pdrac, ("bipedal_walker", "ppo_linear"): ppo})
+        result = claim(budget(runs), "no-difference-ppo-bipedal")
+        assert result["status"] == status
+        row = result["comparisons"][0]
+        assert row["margin"] == pytest.approx(14.513) and result["family"]["size"] == 1
+        assert row["p_holm"] == row["p"]                               # a family of one
+
+
+def test_a_claim_without_data_is_not_testable_and_competitors_missing_under_a_preset_come_from_paper():
+    runs = pd.concat([table({("lunar_lander", "pdrac"): noisy(100.0, 5.0)}, preset="authors"),
+                      table({("lunar_lander", "ppo_linear"): noisy(200.0, 5.0)}, preset="paper")])
+    authors = budget(runs, "claims/authors")
+    result = claim(authors, "ppo-ahead-lunar-lander")
+    assert result["status"] == "supported" and result["comparisons"][0]["theirs_preset"] == "paper"
+    assert claim(authors, "better-than-rac")["status"] == "not testable"
+    cells = {(c["problem"], c["algo"]): c for c in authors["cells"]}
+    assert cells["lunar_lander", "ppo_linear"]["status"] == "not run"   # not run under this preset
+
+
+def test_table2_cells_higher_lower_reproduced_consistent_with_holm_over_the_presets_cells():
+    paper = PAPER
+    near = noisy(paper[("pdrac", "lunar_lander")][0], 2.0, n=10)       # 155.77 ± 2: within 10%, no difference
+    cells = {("lunar_lander", "pdrac"): near,
+             ("lunar_lander", "rac"): noisy(200.0, 5.0),                # paper -16.73 ± 37.79: far higher
+             ("bipedal_walker", "pdrac"): noisy(100.0, 130.0, n=5),     # paper 145 ± 31: noisy, consistent
+             ("mountain_car", "ars"): np.array([-0.003, -0.001, 0.0, -0.002, -0.0005])}   # 0.00 ± 0.00
+    entry = budget(table(cells))
+    found = {(c["problem"], c["algo"]): c for c in entry["cells"]}
+    assert found["lunar_lander", "pdrac"]["status"] == "reproduced"
+    assert found["lunar_lander", "rac"]["status"] == "higher"
+    assert found["bipedal_walker", "pdrac"]["status"] == "consistent" and found["bipedal_walker", "pdrac"]["mdd"] > 0
+    assert found["mountain_car", "ars"]["status"] == "reproduced" and "p_holm" not in found["mountain_car", "ars"]
+    assert found["inverted_pendulum", "pdrac"]["status"] == "not run"
+    tested = [c for c in entry["cells"] if "p_holm" in c]
+    assert len(tested) == 3 and all(c["family"]["size"] == 3 for c in entry["cells"])
+    assert [c["p_holm"] for c in tested] == pytest.approx(multipletests([c["p"] for c in tested], method="holm")[1])
+    row = found["lunar_lander", "rac"]
+    expected = scipy_stats.ttest_ind_from_stats(200.0, 5.0, 10, -16.73, 37.79, 30, equal_var=False).pvalue
+    assert row["p"] == pytest.approx(expected) and row["ours"]["mean"] == pytest.approx(200.0)
+
+
+def test_inverted_pendulum_is_judged_by_success_counts_and_the_zero_spread_rank_test():
+    """PD-RAC's 1000.00 ± 0.00: 1 of 5 runs at the cap is lower (rank test p = 1e-4 on 4 off; Fisher's exact test
+    of 1 of 5 against the paper's 30 of 30); all 5 at the cap is reproduced."""
+    one = np.array([76.0, 10.9, 1000.0, 488.2, 362.9])
+    entry = budget(table({("inverted_pendulum", "pdrac"): one, ("inverted_pendulum", "rac"): np.full(5, 1000.0)}))
+    found = {(c["problem"], c["algo"]): c for c in entry["cells"]}
+    cell = found["inverted_pendulum", "pdrac"]
+    assert cell["status"] == "lower" and cell["successes"] == 1 and cell["paper_successes"] == 30
+    assert cell["p"] == pytest.approx(5 / 52_360)                     # C(5, 4) / C(35, 4)
+    assert cell["p_fisher"] == pytest.approx(scipy_stats.fisher_exact([[1, 4], [30, 0]]).pvalue)
+    assert found["inverted_pendulum", "rac"]["successes"] == 5 and "p_fisher" not in found["inverted_pendulum", "rac"]
+    entry = budget(table({("inverted_pendulum", "pdrac"): np.full(5, 1000.0)}))
+    assert next(c for c in entry["cells"] if c["algo"] == "pdrac" and c["problem"] == "inverted_pendulum")[
+        "status"] == "reproduced"
+
+
+def test_cells_are_judged_only_at_the_papers_budget_and_claims_at_every_budget():
+    short = table(everywhere({None: noisy(200.0, 5.0)}, {None: noisy(100.0, 5.0)}), profile="medium", steps=170_000)
+    verdicts = claims.evaluate(short, PAPER)
+    (entry,) = verdicts["budgets"]
+    assert entry["budget"] == "medium/paper" and not entry["paper_budget"] and "cells" not in entry
+    assert {c["measure"] for c in entry["claims"]} == {"final_performance"}
+    medium = {"runs": 240, "cells": 24, "core_hours": pytest.approx(4.0)}
+    assert verdicts["counts"] == {**medium, "per_profile": {"medium": medium}}
+
+
+def test_every_status_is_of_the_fixed_vocabulary_and_the_json_is_strict_and_stable():
+    runs = read_runs_table(RUNS_CSV)
+    verdicts = claims.evaluate(runs, PAPER)
+    for entry in verdicts["budgets"]:
+        for result in entry["claims"]:
+            assert result["status"] in claims.CLAIM_STATUSES
+            assert all(c["status"] in claims.COMPARISON_STATUSES for c in result["comparisons"])
+        assert all(c["status"] in claims.CELL_STATUSES for c in entry.get("cells", []))
+    text = claims.format_verdicts(verdicts)
+    assert text == claims.format_verdicts(claims.evaluate(runs, PAPER))
+    json.loads(text, parse_constant=lambda name: pytest.fail(f"non-JSON constant {name}"))
+
+
+def test_the_committed_verdicts_are_those_of_the_committed_runs_table():
+    """paper/verdicts.json regenerates to the byte from data/results/runs.csv (which test_results.py holds to the
+    run folders)."""
+    assert claims.format_verdicts(claims.evaluate(read_runs_table(RUNS_CSV), PAPER)) == \
+        claims.VERDICTS_JSON.read_text()
+
+
+def test_bad_inputs_are_refused_in_one_line(tmp_path, capsys):
+    (tmp_path / "runs.csv").write_text("cell,seed\nx,0\n")
+    assert claims.main(["--runs", str(tmp_path / "runs.csv"), "--out", str(tmp_path / "v.json")]) == 1
+    assert "columns cell, seed are not runs.csv's" in capsys.readouterr().err
+    assert claims.main(["--runs", str(tmp_path / "missing.csv"), "--out", str(tmp_path / "v.json")]) == 1
+    assert "missing.csv" in capsys.readouterr().err
+    (tmp_path / "v.json").write_text('{"rules": {}}')
+    with pytest.raises(ValueError, match=r"not verdicts\.json of these rules"):
+        claims.read_verdicts(tmp_path / "v.json")
+    (tmp_path / "v.json").write_text("{")
+    with pytest.raises(ValueError, match="not JSON"):
+        claims.read_verdicts(tmp_path / "v.json")
+
+
+def test_the_runs_table_of_a_synthetic_table_round_trips():
+    runs = table({("lunar_lander", "pdrac"): noisy(100.0, 5.0)})
+    text = format_runs_table(runs)
+    assert text.splitlines()[0] == ",".join(RUNS_COLUMNS)
+    assert "nan" in text.splitlines()[1]                                # best_policy_retest_mean not re-tested
