@@ -9,19 +9,22 @@ small machines when runs accumulate across many short stretches. This script run
   * the matched-settings control: RAC under the ``authors`` preset with PD-RAC's step sizes of that preset
     (their PD-RAC ran with 2x-6x RAC's; does PD-RAC beat RAC when both get the same?).
 
-Problems: InvertedPendulum, InvertedDoublePendulum, InvertedPendulumSwingup, LunarLander, MountainCar,
-then BipedalWalker (the slowest: its runs start only after every other run asked for, one cell's seeds at a
-time, so that its verdicts come pair of cells by pair). Seeds 0-4 are the
-first stage, 5-9 the second. With ``--max-hours`` the sweep stops shortly before the box ends,
-checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine
-resumes them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running /
-left, how far each paused run is, core-hours spent and left (projected at the pace the campaign's own runs
-took: campaign_pace), and the commits the runs started from (over stage one and any other seeds
-run, whatever --seeds and --problems say, so two campaigns on disjoint seeds, one per core, leave a whole
-ledger).
+Problems: InvertedPendulum, InvertedDoublePendulum, InvertedPendulumSwingup, LunarLander, MountainCar, then
+BipedalWalker (the slowest: its runs start only after every other run asked for, one cell's seeds at a time, so that
+its verdicts come pair of cells by pair). Seeds 0-4 are the first stage, 5-9 the second. Stage two runs in the order
+of what a run can decide (``--order value``, the default for seeds beyond 0-4): a cell's five seeds together, first
+the cells whose inconclusive tests at 5M (from paper/verdicts.json) 10 seeds could decide, the MDD projected from
+stage one's spreads (open_questions), then the cheapest; BipedalWalker's cells only where they could decide one;
+``--dry-run`` prints the order and why. With ``--max-hours`` the sweep stops shortly before the box ends,
+checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine resumes
+them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running / left, how far each
+paused run is, core-hours spent and left (projected at the pace the campaign's own runs took: campaign_pace), and
+the commits the runs started from (over stage one and any other seeds run, whatever --seeds and --problems say, so
+two campaigns on disjoint seeds, one per core, leave a whole ledger).
 
     python src/campaign.py --max-hours 2 --workers 1        # ./run_all.sh campaign --max-hours 2
     python src/campaign.py --dry-run                         # the runs and their projected core-hours
+    python src/campaign.py --seeds 5-9 --dry-run             # stage two's order, cell by cell, and why
 """
 from __future__ import annotations
 
@@ -31,13 +34,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
+import stats
+from claims import read_verdicts
 from experiment import DEFAULT_OUT, RunSpec, checkpoint_progress, resolve_config
 from records import compute_seconds, run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import FIGURE_MIN_RUNS, curve_area, publish, read_curve, read_paper_table2
+from results import FIGURE_MIN_RUNS, RUNS_CSV, curve_area, publish, read_curve, read_paper_table2, read_runs_table
 from sweep import (CHECKPOINT, parse_names, parse_seeds, print_plan, remaining_core_hours, resumable_line,
                    run_sweep)
 
@@ -230,6 +236,95 @@ def results_section(root: Path) -> list[str]:
     return lines + curve_shape_section(stage_one_curves(root))
 
 
+STAGE_TWO_SEEDS = 10
+"""The seeds a cell has once stage two (seeds 5-9) is complete: the n the order projects its tests to."""
+
+
+def table_cell(problem: str, arm: tuple) -> str:
+    """A campaign cell's name in the runs table (results.RUNS_COLUMNS' ``cell``: its folder below data/results)."""
+    return run_folder(Path(), arm_spec(problem, arm, 0)).parent.as_posix()
+
+
+def matched_control_comparisons(table: pd.DataFrame) -> list[dict]:
+    """The 5M matched-settings control from the runs table: per problem the authors' PD-RAC against RAC with
+    PD-RAC's step sizes (Welch, Holm over the problems with two or more runs a side; margin 10% of PD-RAC's mean,
+    as matched_control.py reads it)."""
+    rows = []
+    for problem in PROBLEMS:
+        a = table[table["cell"] == table_cell(problem, ("pdrac", "authors"))]["final_performance"].to_numpy(float)
+        b = table[table["cell"] == table_cell(problem, ("rac", "authors", "matched"))]["final_performance"].to_numpy(
+            float)
+        if len(a) > 1 and len(b) > 1:
+            margin = stats.EQUIVALENCE_MARGIN * abs(float(np.mean(a)))
+            rows.append({"problem": problem, "diff": float(np.mean(a) - np.mean(b)), "p": stats.welch(a, b)["p"],
+                         "p_tost": stats.tost(a, b, margin), "std": [float(np.std(a, ddof=1)),
+                                                                       float(np.std(b, ddof=1))]})
+    for row, p_holm in zip(rows, stats.holm([r["p"] for r in rows])):
+        row["open"] = p_holm >= stats.ALPHA and row["p_tost"] >= stats.ALPHA
+        row["alpha"] = stats.ALPHA / len(rows)
+    return rows
+
+
+def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int = STAGE_TWO_SEEDS) -> dict:
+    """campaign cell id -> the inconclusive tests its runs take part in at 5M, each with the MDD projected to
+    ``seeds`` runs a side from the spreads seen so far (at the test's Holm level) and the difference it would
+    have to detect (the observed one, or for a claim's comparison the paper's Table II difference if larger):
+    ``could_change`` when the projected MDD falls below that difference."""
+    questions: dict[str, list[dict]] = {cell: [] for cell in CELL_IDS}
+
+    def add(cells, what, mdd, target):
+        for cell in cells:
+            questions[cell].append({"test": what, "mdd": mdd, "difference": target, "could_change": mdd < target})
+
+    for entry in (b for b in verdicts["budgets"] if b["paper_budget"]):
+        preset = entry["preset"]
+        for cell in entry.get("cells", []):
+            if cell["status"] == "consistent" and "mdd" in cell:
+                mdd = stats.mdd_summary(cell["ours"]["std"], seeds, cell["paper"]["std"], cell["paper"]["n"],
+                                        cell["mdd_alpha"])
+                add([f"{cell['problem']}/{cell['algo']}-{preset}"], f"Table II {cell['algo']}-{preset}", mdd,
+                    abs(cell["diff"]))
+        for result in entry["claims"]:
+            for c in result["comparisons"]:
+                if c["status"] != "no significant difference":
+                    continue
+                mdd = stats.mdd_summary(c["std"][0], seeds, c["std"][1], seeds, c["mdd_alpha"])
+                claimed = abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0])
+                add([f"{c['problem']}/pdrac-{preset}", f"{c['problem']}/{c['theirs']}-{c['theirs_preset']}"],
+                    f"{result['claim']} ({result['measure']}, {preset})", mdd, max(abs(c["diff"]), claimed))
+    for row in matched_control_comparisons(table):
+        if row["open"]:
+            mdd = stats.mdd_summary(row["std"][0], seeds, row["std"][1], seeds, row["alpha"])
+            add([f"{row['problem']}/pdrac-authors", f"{row['problem']}/rac-authors-matched"],
+                "matched control (authors)", mdd, abs(row["diff"]))
+    return questions
+
+
+def value_order(questions: dict, pace: dict) -> list[dict]:
+    """The cells in the order stage two runs them: most tests that 10 seeds could decide first, then most open
+    tests, then the cheapest (core-hours of a cell's five runs at ``pace``); BipedalWalker's cells only where
+    they could decide one (the rest stay at five seeds)."""
+    plan = []
+    for cell, items in questions.items():
+        problem, arm = CELL_IDS[cell]
+        could = sum(q["could_change"] for q in items)
+        if problem in LAST_PROBLEMS and not could:
+            continue
+        hours = 5 * PROFILE.steps / pace[problem][arm[0]] / 3600.0
+        plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
+    return sorted(plan, key=lambda c: (-c["could_change"], -c["open"], c["core_hours"], c["cell"]))
+
+
+def print_order(plan: list[dict]) -> None:
+    """--dry-run's account of the order: per cell what 10 seeds could decide and what it costs."""
+    print(f"stage two's order ({len(plan)} cells; MDD projected to {STAGE_TWO_SEEDS} seeds a side):")
+    for rank, c in enumerate(plan, 1):
+        best = sorted(c["tests"], key=lambda q: q["mdd"] - q["difference"])[:2]
+        why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}" for q in best) or "no open test"
+        print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, "
+              f"{c['core_hours']:.1f} core-hours ({why})")
+
+
 def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]]:
     """Samples per core-second per problem and algorithm as this campaign's own runs among ``specs`` took them
     (tests and re-test included; the median over complete runs and paused runs' checkpoints): at 5M samples
@@ -316,6 +411,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cells", help="run only these cells, a cell's seeds together, in the order given, "
                              "e.g. lunar_lander/pdrac-authors,lunar_lander/rac-authors-matched (overrides "
                              "--problems and --algo; the ledger always covers every cell)")
+    parser.add_argument("--order", choices=("auto", "listed", "value"), default="auto",
+                        help="listed: the problems' and arms' order (seed-major, BipedalWalker last); value: stage "
+                             "two's order, the cells whose open tests 10 seeds could decide first, a cell's seeds "
+                             "together (from paper/verdicts.json and data/results/runs.csv: run ./run_all.sh tables "
+                             "first); --dry-run prints it with the reasons. auto (default): listed for stage one's "
+                             "seeds 0-4, value for any other")
     parser.add_argument("--max-hours", type=float, help="time box (see sweep.py --max-hours)")
     parser.add_argument("--workers", type=int, default=1,
                         help="parallel runs (default 1: one worker while you use the other core)")
@@ -336,12 +437,23 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
     except ValueError as err:
         parser.error(str(err))
-    chosen = (cell_specs(cells, seeds) if cells else
-              [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
     # the ledger covers stage one whatever --seeds and --problems say, so two campaigns on disjoint seeds leave
     # a whole one
     covered = claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
     pace = campaign_pace(covered, Path(args.out))
+    order = args.order if args.order != "auto" else "listed" if set(seeds) <= set(STAGE_ONE) else "value"
+    if order == "value" and not cells:
+        try:
+            questions = open_questions(read_verdicts(), read_runs_table(RUNS_CSV), read_paper_table2())
+        except (OSError, ValueError) as err:
+            print(f"error: --order value needs the tables stage's outputs: {err}", file=sys.stderr)
+            return 1
+        plan = [c for c in value_order(questions, pace) if CELL_IDS[c["cell"]][0] in problems
+                and CELL_IDS[c["cell"]][1][0] in algos]
+        print_order(plan)
+        cells = [c["cell"] for c in plan]
+    chosen = (cell_specs(cells, seeds) if cells else
+              [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
     print_plan(f"claims campaign on {', '.join(cells or problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
                args.dry_run, pace, PACE_SOURCE)

@@ -252,3 +252,52 @@ def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign.results_section(tmp_path))
 
 
+
+
+def _runs_table(cells: dict):
+    """A 5M runs table: (problem, arm) -> final performances (curve area = final performance)."""
+    import pandas as pd
+
+    from results import RUNS_COLUMNS
+
+    rows = []
+    for (problem, arm), values in cells.items():
+        for seed, value in enumerate(values):
+            rows.append({"cell": campaign.table_cell(problem, arm), "profile": "claims", "problem": problem,
+                         "algo": arm[0], "preset": arm[1], "overrides": json.dumps(
+                             campaign.matched_overrides(problem, arm[1]) if len(arm) == 3 else {}, sort_keys=True),
+                         "seed": seed, "steps": 5_000_000, "eval_every": 10_000, "eval_episodes": 5, "n_tests": 501,
+                         "final_performance": float(value), "final_performance_best": float(value),
+                         "best_policy_retest_mean": float("nan"), "curve_area": float(value),
+                         "compute_seconds": 600.0, "learner": "compiled", "commit": "0" * 40, "config_hash": "x"})
+    return pd.DataFrame(rows, columns=list(RUNS_COLUMNS))
+
+
+def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide():
+    """LunarLander: PD-RAC and RAC (paper) 20 apart at a spread of 20 (5 seeds: no significant difference; the
+    MDD at 10 seeds a side falls below the paper's 172 gap) come before MountainCar's decided cells; BipedalWalker's
+    cells with nothing to decide are left at five seeds; a cell's MDD is projected from its spread."""
+    import claims
+    from results import read_paper_table2
+
+    spread = np.array([-2.0, -1.0, 0.0, 1.0, 2.0]) * 20 / np.std([-2, -1, 0, 1, 2], ddof=1)
+    cells = {("lunar_lander", ("pdrac", "paper")): 220.0 + spread, ("lunar_lander", ("rac", "paper")): 200.0 + spread,
+             ("mountain_car", ("pdrac", "paper")): 93.0 + spread / 1000, ("mountain_car", ("rac", "paper")):
+             93.0 + spread / 1000, ("bipedal_walker", ("ars", "paper")): -30.0 + spread / 10}
+    table, paper = _runs_table(cells), read_paper_table2()
+    questions = campaign.open_questions(claims.evaluate(table, paper), table, paper)
+    tests = {q["test"]: q for q in questions["lunar_lander/pdrac-paper"]}
+    better = tests["better-than-rac (final_performance, paper)"]
+    assert better["could_change"] and better["difference"] == pytest.approx(155.77 + 16.73)
+    from scipy import stats
+
+    df = 18.0
+    alpha = 0.05 / 2                                    # the claim's family: the two problems with data
+    assert better["mdd"] == pytest.approx((stats.t.ppf(1 - alpha / 2, df) + stats.t.ppf(0.8, df)) * 20 * np.sqrt(0.2))
+    assert questions["mountain_car/pdrac-paper"] == []  # equivalent within 9.3: decided
+    pace = {p: {a: 5000.0 for a in ("pdrac", "rac", "ars", "ppo_linear")} for p in campaign.PROBLEMS}
+    order = [c["cell"] for c in campaign.value_order(questions, pace)]
+    assert order[:2] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper"]
+    assert order.index("lunar_lander/rac-paper") < order.index("mountain_car/pdrac-paper")
+    assert not any(cell.startswith("bipedal_walker/") for cell in order)
+    assert len(order) == len(campaign.FIRST_PROBLEMS) * len(campaign.ARMS)
