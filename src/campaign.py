@@ -143,14 +143,6 @@ def stage_one_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.n
     return curves
 
 
-def matched_control_seeds(finals: dict) -> str:
-    """Per problem the seeds that the 5M matched-settings control compares: the fewest complete among the
-    authors' PD-RAC, their RAC and the matched RAC, e.g. "Inverted Pendulum 5, Lunar Lander Continuous 3"."""
-    arms = [a for a in ARMS if a[1] == "authors"]
-    counts = {p: min(len(finals[p, a]) for a in arms) for p in PROBLEMS}
-    return ", ".join(f"{PROBLEM_NAMES[p]} {n}" for p, n in counts.items() if n) or "none yet"
-
-
 def _values(values: list[float]) -> str:
     return ", ".join(f"{v:.1f}" for v in values)
 

@@ -109,14 +109,14 @@ CLAIMS = (
 on Bipedal Walker and Inverted Pendulum Swingup" names no test and no margin and is left out."""
 
 
-def _clean(value):
+def json_safe(value):
     """JSON-safe: nan and inf become null (verdicts.json is strict JSON)."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
+        return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
+        return [json_safe(v) for v in value]
     return value
 
 
@@ -300,7 +300,7 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
         if entry["paper_budget"]:
             entry["cells"] = evaluate_cells(runs, paper, name)
         out["budgets"].append(entry)
-    return _clean(out)
+    return json_safe(out)
 
 
 def format_verdicts(verdicts: dict) -> str:
@@ -314,7 +314,7 @@ def read_verdicts(path: Path = VERDICTS_JSON) -> dict:
         verdicts = json.loads(path.read_text())
     except json.JSONDecodeError as err:
         raise ValueError(f"{path}: not JSON ({err})") from None
-    if not isinstance(verdicts, dict) or verdicts.get("rules") != _clean(RULES):
+    if not isinstance(verdicts, dict) or verdicts.get("rules") != json_safe(RULES):
         raise ValueError(f"{path}: not verdicts.json of these rules (rerun python src/claims.py)")
     return verdicts
 

@@ -5,7 +5,7 @@ A check either asserts that two things agree (max error <= tolerance) or, for an
 the paper recorded in paper/errata.md, that the paper's literal formula disagrees with the
 consistent one (max error > tolerance), so that the erratum is a measured fact.
 
-    python src/derivations.py            # print the table, write paper/tables/derivations.md
+    python src/derivations.py            # print the table, write paper/tables/derivations.md and .json
     python src/derivations.py --no-write # print only
 
 Exit status 1 if any check fails.
@@ -13,6 +13,7 @@ Exit status 1 if any check fails.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -385,21 +386,28 @@ def markdown_table(checks: list[Check]) -> str:
             + "\n".join(rows) + "\n")
 
 
-def read_table_row(name: str, table: Path) -> tuple[str, str] | None:
-    """(result, what it measured) of check ``name`` in a table markdown_table wrote, e.g.
-    paper/tables/derivations.md; None when the table or the check's row is missing."""
-    lines = table.read_text().splitlines() if table.exists() else []
-    row = next((line for line in lines if f"`{name}`" in line), None)
-    if row is None:
-        return None
-    cells = [cell.strip() for cell in row.strip("|").split("|")]
-    return cells[0], cells[-1]
+RESULTS_JSON = REPO_ROOT / "paper" / "tables" / "derivations.json"
+"""The checks' outcomes as data (report.py reads them; derivations.md is their rendering)."""
+
+
+def results_json(checks: list[Check]) -> str:
+    """derivations.json's text: per check its name, equation, result, the error as a decade (Check.bound: the same
+    on every machine), the tolerance, whether it must match or differ, and what it measured."""
+    records = {c.name: {"equation": c.equation, "passed": c.passed, "bound": c.bound, "tolerance": c.tolerance,
+                        "expect": c.expect, "note": c.note} for c in checks}
+    return json.dumps(records, indent=1, sort_keys=True) + "\n"
+
+
+def read_results(path: Path = RESULTS_JSON) -> dict[str, dict]:
+    """derivations.json: check name -> its record ({} when the file is missing: the checks have not run)."""
+    return json.loads(path.read_text()) if path.exists() else {}
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--no-write", action="store_true", help="do not write paper/tables/derivations.md")
+    parser.add_argument("--no-write", action="store_true",
+                        help="do not write paper/tables/derivations.md and derivations.json")
     args = parser.parse_args(argv)
     checks = run_checks()
     for check in checks:
@@ -411,6 +419,7 @@ def main(argv: list[str] | None = None) -> int:
         out = REPO_ROOT / "paper" / "tables" / "derivations.md"
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(markdown_table(checks))
+        out.with_suffix(".json").write_text(results_json(checks))
     return 1 if failed else 0
 
 

@@ -97,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
     matplotlib.use("Agg")
     paper = read_paper_table2()
     figures = {"fig3": make_figure(groups, paper)}
-    campaign_groups = {k: g for k, g in all_groups.items() if k[3] == CAMPAIGN_PROFILE}
+    campaign_groups = {k: g for k, g in all_groups.items() if k.profile == CAMPAIGN_PROFILE}
     if args.profile is None and campaign_groups:
         figures["fig3_claims"] = make_figure(campaign_groups, paper, "Fig. 3 at the paper's budget, the claims "
                                              "campaign so far")

@@ -16,9 +16,10 @@ InvertedDoublePendulum. Runs of the ``control`` profile (profiles.py: the medium
 by seed); with the authors' 5M-sample schedule horizon a short run is the first part of a 5M run. With
 ``--profile claims``: the campaign's 5M runs (campaign.py), which have the first three arms, without the
 mask, on each of the campaign's problems (MountainCar's too). Per
-setting, PD-RAC against each RAC arm: Welch's t-test, Holm-corrected over all comparisons, Mann-Whitney U,
-the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of PD-RAC's mean in that
-setting (the paper's values are 5M-sample scores, out of scale at a short budget).
+setting, PD-RAC against each RAC arm by src/claims.py's rules: Welch's t-test, Holm within the arm's settings,
+Mann-Whitney U, the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of PD-RAC's mean in
+that setting (the paper's values are 5M-sample scores, out of scale at a short budget). The verdicts and numbers are
+also written as data (tables/matched_control*.json), which report.py reads.
 
     python src/matched_control.py                 # train missing runs (2 workers), then table and figure
     python src/matched_control.py --no-train      # table and figure from the committed runs only
@@ -27,6 +28,7 @@ setting (the paper's values are 5M-sample scores, out of scale at a short budget
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from dataclasses import dataclass
@@ -42,7 +44,9 @@ from names import PROBLEM_NAMES
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES
 from results import publish
-from stats import ALPHA, EQUIVALENCE_MARGIN, compare, holm, minimum_detectable_difference, tost
+from claims import Claim, json_safe, adjust_family, claim_status, compare_arms
+from render import control_line, number
+from stats import ALPHA, EQUIVALENCE_MARGIN
 
 PRESET = "authors"
 ARMS = {
@@ -116,75 +120,54 @@ def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], 
 
 
 def comparisons(loaded: dict, settings: tuple[Setting, ...]) -> list[dict]:
-    """PD-RAC against each RAC arm in each setting, Holm-corrected over every comparison made."""
+    """PD-RAC against each RAC arm in each setting, by claims.py's rules: Welch, Holm within each RAC arm's family
+    of settings (its statement below is one claim), TOST within 10% of PD-RAC's own mean in the setting; with the
+    paired (by seed) mean difference."""
     rows = []
-    for setting in settings:
-        ours = loaded.get((setting, "pdrac"), [])
-        for arm in list(ARMS)[1:]:
-            theirs = loaded.get((setting, arm), [])
+    for arm in list(ARMS)[1:]:
+        family = []
+        for setting in settings:
+            ours, theirs = loaded.get((setting, "pdrac"), []), loaded.get((setting, arm), [])
             if len(ours) < 2 or len(theirs) < 2:
                 continue
             a, b = finals(ours), finals(theirs)
-            margin = EQUIVALENCE_MARGIN * abs(float(np.mean(a)))      # 10% of PD-RAC's own level here
             pairs, paired_mean, *paired_ci = paired_difference(ours, theirs)
-            rows.append({"setting": setting, "arm": arm, **compare(a, b), "margin": margin,
-                         "p_tost": tost(a, b, margin) if np.isfinite(margin) else float("nan"),
-                         "mdd": minimum_detectable_difference(a, b), "n": (len(a), len(b)),
-                         "pairs": pairs, "paired_mean": paired_mean, "paired_ci": paired_ci})
-    for row, adjusted in zip(rows, holm([r["p_welch"] for r in rows])):
-        row["p_holm"] = adjusted
-        row["outcome"] = outcome(row)
+            family.append({"setting": setting.label, "arm": arm,
+                           **compare_arms(a, b, EQUIVALENCE_MARGIN * abs(float(np.mean(a)))),
+                           "pairs": pairs, "paired_mean": paired_mean, "paired_ci": paired_ci})
+        adjust_family(family, f"matched-control/{arm}")
+        rows += family
     return rows
 
 
-def outcome(row: dict) -> str:
-    """One comparison's reading: equivalent (TOST p < ALPHA: the difference is shown to lie within the margin, even
-    if Welch's test finds it), else PD-RAC ahead / RAC ahead (Holm p < ALPHA), else inconclusive."""
-    if row["p_tost"] < ALPHA:
-        return "equivalent"
-    if row["p_holm"] < ALPHA:
-        return "PD-RAC ahead" if row["diff"] > 0 else "RAC ahead"
-    return "inconclusive"
+STATEMENTS = {"rac_matched": "PD-RAC beats RAC when both get the same step sizes (PD-RAC's)",
+              "rac": "PD-RAC beats RAC as the authors ran them (each with its own step sizes)",
+              "rac_matched_sqrt_k": "PD-RAC beats RAC with PD-RAC's alpha and beta/sqrt(K)"}
+"""RAC arm -> the statement its comparisons with PD-RAC test (a directional claim: PD-RAC ahead in every setting)."""
 
 
-NOT_TESTABLE = "not testable: no setting has 2 or more runs of both arms"
-"""A verdict's answer when its arm has no data (report.py leaves such lines out of REPORT.md's 5M bullets)."""
+def verdicts(rows: list[dict], arms) -> list[dict]:
+    """Per RAC arm among ``arms`` its statement's status (claims.claim_status, directional) and its settings by
+    comparison status, with the MDD where no significant difference was found."""
+    statement = Claim(id="matched", brief="", section="", quote="", kind="directional", comparisons=())
+    out = []
+    for arm, text in STATEMENTS.items():
+        if arm not in arms:
+            continue
+        mine = [r for r in rows if r["arm"] == arm]
+        by_status: dict[str, list[str]] = {}
+        for r in mine:
+            by_status.setdefault(r["status"], []).append(r["setting"])
+        out.append({"arm": arm, "statement": text, "status": claim_status(statement, mine) if mine else "not testable",
+                    "settings": by_status, "family_size": mine[0]["family"]["size"] if mine else 0,
+                    "mdd": [r["mdd"] for r in mine if r["status"] == "no significant difference"]})
+    return out
 
 
-def verdict(rows: list[dict], arm: str, question: str) -> str:
-    """A one-line answer to ``question`` from the comparisons of PD-RAC with ``arm`` over the settings."""
-    mine = [r for r in rows if r["arm"] == arm]
-    if not mine:
-        return f"{question} {NOT_TESTABLE}"
-    counts = {k: [r["setting"].label for r in mine if r["outcome"] == k]
-              for k in ("PD-RAC ahead", "RAC ahead", "equivalent", "inconclusive")}
-    detail = "; ".join(f"{k} in {len(v)} ({', '.join(v)})" for k, v in counts.items() if v)
-    n = len(mine)
-    if len(counts["PD-RAC ahead"]) == n:
-        answer = "yes"
-    elif not counts["PD-RAC ahead"]:
-        answer = "no" if not counts["inconclusive"] else "not shown"
-    else:
-        answer = "in part"
-    if counts["inconclusive"]:
-        mdd = ", ".join(f"{r['mdd']:.3g}" for r in mine if r["outcome"] == "inconclusive")
-        detail += f"; minimum detectable difference there: {mdd}"
-    return f"{question} **{answer}**: of {n} settings, {detail}"
-
-
-QUESTIONS = {"rac_matched": "Does PD-RAC beat RAC when both get the same step sizes (PD-RAC's)?",
-             "rac": "Does PD-RAC beat RAC as the authors ran them (each with its own step sizes)?",
-             "rac_matched_sqrt_k": "Does PD-RAC beat RAC with PD-RAC's alpha and beta/sqrt(K)?"}
-"""RAC arm -> the question its comparisons with PD-RAC answer, in the verdict's order."""
-
-
-def verdict_lines(rows: list[dict], arms) -> list[str]:
-    """The verdicts on the questions of the RAC arms among ``arms``."""
-    return [verdict(rows, arm, question) for arm, question in QUESTIONS.items() if arm in arms]
-
-
-def _fmt(x: float, digits: int = 1) -> str:
-    return "-" if x is None or not np.isfinite(x) else f"{x:.{digits}f}"
+def results_json(rows: list[dict], arms, profile: str) -> str:
+    """The control's verdicts and comparisons as data (report.py reads them; the .md is their rendering)."""
+    record = {"profile": profile, "verdicts": verdicts(rows, arms), "comparisons": rows}
+    return json.dumps(json_safe(record), indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
 def output_name(profile: str) -> str:
@@ -208,12 +191,13 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
              + (f" numpy {versions.get('numpy')}, gymnasium {versions.get('gymnasium')}, pybullet "
                 f"{versions.get('pybullet')}." if versions else ""), "",
              "## Verdict", ""]
-    lines += [f"- {line}" for line in verdict_lines(rows, profile_arms(profile))]
-    lines += ["", f"Reading: *equivalent* = TOST p < {ALPHA} for a difference within ±{EQUIVALENCE_MARGIN:.0%} of "
-              "the PD-RAC arm's mean in the setting (a difference shown to be that small is no lead, even where "
-              "Welch's test finds it); otherwise *PD-RAC ahead* / *RAC ahead* = Welch's t-test, Holm-corrected over "
-              f"the {len(rows)} comparisons, p < {ALPHA}; otherwise *inconclusive*, with the minimum detectable "
-              "difference (Welch, power 0.8) at these n.", "",
+    lines += [f"- {control_line(v)}" for v in verdicts(rows, profile_arms(profile))]
+    lines += ["", f"Reading (src/claims.py's rules, REPORT.md's opening): per setting PD-RAC is *ahead* / *behind* "
+              f"the RAC arm at Holm p < {ALPHA} (Welch, Holm within the arm's settings), else *equivalent* where TOST "
+              f"puts the difference within ±{EQUIVALENCE_MARGIN:.0%} of the PD-RAC arm's mean in the setting, else "
+              "*no significant difference*, with the minimum detectable difference (Welch, power 0.8) at the "
+              "family's strictest Holm level; a statement is *supported* when PD-RAC is ahead in every setting, *not "
+              "supported* when it is behind or equivalent in one.", "",
               "## Final performance per arm", "",
               "| setting | arm | alpha | beta | runs | mean ± std | 95% CI | best, re-tested | per seed |",
               "|---|---|---|---|---|---|---|---|---|"]
@@ -229,18 +213,19 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
             std = float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
             retest = np.array([r.best_policy_retest for r in group])
             config = group[0].meta["config"]
-            retest_text = _fmt(np.nanmean(retest)) if np.isfinite(retest).any() else "-"
+            retest_text = number(np.nanmean(retest)) if np.isfinite(retest).any() else "-"
             lines.append(f"| {setting.label} | {label} | {config['alpha']:.3g} | {config['beta']:.3g} | {len(group)} | "
-                         f"{_fmt(mean)} ± {_fmt(std)} | [{_fmt(low)}, {_fmt(high)}] | {retest_text} "
+                         f"{number(mean)} ± {number(std)} | [{number(low)}, {number(high)}] | {retest_text} "
                          f"| {', '.join(f'{v:.0f}' for v in values)} |")
     lines += ["", "## PD-RAC against each RAC arm", "",
               "| setting | PD-RAC vs | mean difference | paired difference [95% CI] (pairs) | Welch p | Holm p | "
               "Mann-Whitney p | TOST p (margin) | reading |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         low, high = r["paired_ci"]
-        lines.append(f"| {r['setting'].label} | {ARMS[r['arm']]} | {r['diff']:+.1f} | {r['paired_mean']:+.1f} "
-                     f"[{_fmt(low)}, {_fmt(high)}] ({r['pairs']}) | {r['p_welch']:.3g} | {r['p_holm']:.3g} | "
-                     f"{r['p_mwu']:.3g} | {r['p_tost']:.3g} (±{r['margin']:.3g}) | {r['outcome']} |")
+        lines.append(f"| {r['setting']} | {ARMS[r['arm']]} | {r['diff']:+.1f} | {r['paired_mean']:+.1f} "
+                     f"[{number(low)}, {number(high)}] ({r['pairs']}) | {r['p']:.3g} | "
+                     f"{r['p_holm'] if 'p_holm' in r else float('nan'):.3g} | {r['p_mann_whitney']:.3g} | "
+                     f"{r['p_tost']:.3g} (±{r['margin']:.3g}) | {r['status']} |")
     lines += ["", f"Figure: paper/figures/{output_name(profile)}.png (test return of the current policy, mean over "
               "seeds with its 95% t-interval)."]
     return "\n".join(lines) + "\n"
@@ -297,8 +282,11 @@ def main(argv: list[str] | None = None) -> int:
     if loaded is None:
         return 1
     command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
-    publish(build(loaded, comparisons(loaded, profile_settings(args.profile)), args.profile, seeds, command),
-            args.out_dir / "tables" / f"{output_name(args.profile)}.md")
+    rows = comparisons(loaded, profile_settings(args.profile))
+    tables = args.out_dir / "tables"
+    publish(build(loaded, rows, args.profile, seeds, command), tables / f"{output_name(args.profile)}.md")
+    (tables / f"{output_name(args.profile)}.json").write_text(results_json(rows, profile_arms(args.profile),
+                                                                           args.profile))
     import matplotlib
     matplotlib.use("Agg")
     save_figure(make_figure(loaded, args.profile), args.out_dir / "figures", output_name(args.profile))

@@ -209,6 +209,37 @@ def claims_brief_table(verdicts: dict) -> list[str]:
     return table(["claim", "measure"] + [f"`{b['preset']}` preset" for b in budgets], rows)
 
 
+def control_line(verdict: dict) -> str:
+    """One statement of a control experiment (matched_control.verdicts) with its status and settings by status."""
+    if verdict["status"] == "not testable":
+        return f"{verdict['statement']}: **not testable** (no setting has 2 or more runs of both arms)"
+    parts = [f"{status} in {len(names)} ({', '.join(names)})" for status, names in verdict["settings"].items()]
+    if verdict["mdd"]:
+        parts.append("MDD there " + ", ".join(number(m) for m in verdict["mdd"]))
+    return (f"{verdict['statement']}: **{verdict['status']}** (Holm over {verdict['family_size']} settings; "
+            + "; ".join(parts) + ")")
+
+
+def control_seeds(record: dict) -> str:
+    """The runs each setting of a control compares (its first statement's comparisons), e.g. "Inverted Pendulum
+    5/5, Lunar Lander Continuous 7/5"."""
+    first = record["verdicts"][0]["arm"]
+    return ", ".join(f"{c['setting']} {c['n'][0]}/{c['n'][1]}" for c in record["comparisons"] if c["arm"] == first)
+
+
+def rho_k_line(verdict: dict) -> str:
+    """One problem of the rho x K sweep (rho_k_sweep.verdicts): the cells that differ from RAC, or none."""
+    name = PROBLEM_NAMES[verdict["problem"]]
+    if not verdict["tested"]:
+        return f"{name}: not run"
+    if verdict["differ"]:
+        cells = ", ".join(f"rho {d['rho']}, K {d['K']} ({d['diff']:+.0f})" for d in verdict["differ"])
+        return f"{name}: {len(verdict['differ'])} of {verdict['tested']} cells differ from RAC: {cells}"
+    best = verdict["largest_gain"]
+    return (f"{name}: no cell differs significantly from RAC (0 of {verdict['tested']} at Holm p < 0.05, n = "
+            f"{verdict['n']}); the largest mean gain is rho {best['rho']}, K {best['K']}: {best['diff']:+.0f}")
+
+
 def counts_line(verdicts: dict) -> str:
     """Runs, cells and core-hours per profile: the one place every page takes them from."""
     c = verdicts["counts"]

@@ -76,9 +76,10 @@ def best_runs(runs: list[Run], problems, algorithms, profiles) -> dict[tuple[str
     then preset and profile by name, so the choice does not depend on the order runs were found in. Runs without
     a re-test are left out. The result is in Table II's order (problems, then algorithms).
     """
-    ranked = sorted((r for r in runs if r.key[0] in problems and r.key[1] in algorithms and r.key[3] in profiles
-                     and not math.isnan(r.best_policy_retest)),
-                    key=lambda r: (-r.best_policy_retest, -r.steps, r.meta["spec"]["seed"], r.key[2], r.key[3]))
+    ranked = sorted((r for r in runs if r.key.problem in problems and r.key.algo in algorithms
+                     and r.key.profile in profiles and not math.isnan(r.best_policy_retest)),
+                    key=lambda r: (-r.best_policy_retest, -r.steps, r.meta["spec"]["seed"], r.key.preset,
+                                   r.key.profile))
     chosen: dict[tuple[str, str], Run] = {}
     for run in ranked:
         chosen.setdefault(run.key[:2], run)

@@ -12,14 +12,14 @@ It reads files only (the tables stage first: ./run_all.sh does).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
 import render
-from campaign import matched_control_seeds, results_section, stage_one_finals
+from campaign import results_section
 from claims import VERDICTS_JSON, read_verdicts
-from derivations import read_table_row
-from matched_control import NOT_TESTABLE
+from derivations import RESULTS_JSON, read_results
 from names import REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import DATA, add_data_arguments, describe_groups, group_runs, load_runs_reporting
@@ -49,9 +49,11 @@ def what_was_run(runs, verdicts: dict) -> str:
 def claim_rows() -> list[tuple[str, str, str]]:
     """(claim, status, evidence) for the claims of Sec. III and the explained artifact; Table II's cells and the
     claims of Sec. VI are the opening tables (from paper/verdicts.json)."""
+    results = read_results(PAPER_DIR / "tables" / RESULTS_JSON.name)
+
     def check(name: str) -> str:
-        row = read_table_row(name, PAPER_DIR / "tables" / "derivations.md")
-        return "not yet checked" if row is None else "reproduced" if row[0] == "PASS" else "not reproduced"
+        record = results.get(name)
+        return "not yet checked" if record is None else "reproduced" if record["passed"] else "not reproduced"
 
     return [
         ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
@@ -70,44 +72,38 @@ def claim_rows() -> list[tuple[str, str, str]]:
     ]
 
 
-def _verdict_bullets(path: Path) -> list[str]:
-    """The bullet lines of a generated table's "## Verdict" section (empty when the table is missing)."""
-    if not path.exists():
-        return []
-    lines, inside = [], False
-    for line in path.read_text().splitlines():
-        if line.startswith("## "):
-            inside = line.startswith("## Verdict")
-        elif inside and line.startswith("- "):
-            lines.append(line[2:])
-    return lines
+def _read_json(path: Path) -> dict | None:
+    """A generated table's data (its .json beside the .md), or None when that stage has not run."""
+    return json.loads(path.read_text()) if path.exists() else None
 
 
 def _derivation_row(name: str) -> str:
-    """'PASS: <what it measured>' of one derivation check from paper/tables/derivations.md."""
-    row = read_table_row(name, PAPER_DIR / "tables" / "derivations.md")
-    return f"`{name}`: not yet checked" if row is None else f"`{name}` {row[0]}: {row[1]}"
+    """'PASS: <what it measured>' of one derivation check from paper/tables/derivations.json."""
+    record = read_results(PAPER_DIR / "tables" / RESULTS_JSON.name).get(name)
+    return (f"`{name}`: not yet checked" if record is None else
+            f"`{name}` {'PASS' if record['passed'] else 'FAIL'}: {record['note']}")
 
 
 def causes_section(results_root: Path = DATA / "results") -> list[str]:
     """What explains the PD-RAC-RAC gap: the controls' verdict lines, the derivations, the rho x K sweep."""
     lines = ["## Why the paper's PD-RAC beats its RAC", ""]
-    control = _verdict_bullets(PAPER_DIR / "tables" / "matched_control.md")
-    lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): {v}"
-               for v in control] or ["- Matched-settings control: not yet run (`./run_all.sh control`)"])
-    claims_control = [v for v in _verdict_bullets(PAPER_DIR / "tables" / "matched_control_claims.md")
-                      if NOT_TESTABLE not in v]                 # a question without data yet
-    if claims_control:
-        seeds = matched_control_seeds(stage_one_finals(results_root))
-        lines += [f"- Matched-settings control at the paper's budget (5M; seeds per setting: {seeds}; "
-                  "[tables/matched_control_claims.md](tables/matched_control_claims.md)):",
-                  *(f"  - {v}" for v in claims_control)]
+    tables = PAPER_DIR / "tables"
+    control = _read_json(tables / "matched_control.json")
+    lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): "
+               f"{render.control_line(v)}" for v in control["verdicts"]] if control else
+              ["- Matched-settings control: not yet run (`./run_all.sh control`)"])
+    at_5m = _read_json(tables / "matched_control_claims.json")
+    tested = [v for v in at_5m["verdicts"] if v["status"] != "not testable"] if at_5m else []
+    if tested:
+        lines += [f"- Matched-settings control at the paper's budget (5M; runs per setting, PD-RAC/RAC: "
+                  f"{render.control_seeds(at_5m)}; [tables/matched_control_claims.md](tables/"
+                  "matched_control_claims.md)):", *(f"  - {render.control_line(v)}" for v in tested)]
     lines += [f"- Derivation {_derivation_row(name)}" for name in
               ("periodic-rule-is-reweighted-rac", "periodic-rule-moves-like-rac",
                "windowed-adam-moves-like-smaller-rac-steps")]
-    rho_k = _verdict_bullets(PAPER_DIR / "tables" / "rho_k.md")
-    lines += ([f"- rho x K sensitivity ([tables/rho_k.md](tables/rho_k.md)), {v}" for v in rho_k]
-              or ["- rho x K sensitivity: not yet run (`./run_all.sh rho_k`)"])
+    rho_k = _read_json(tables / "rho_k.json")
+    lines += ([f"- rho x K sensitivity ([tables/rho_k.md](tables/rho_k.md)), {render.rho_k_line(v)}"
+               for v in rho_k["verdicts"]] if rho_k else ["- rho x K sensitivity: not yet run (`./run_all.sh rho_k`)"])
     progress = REPO_ROOT / "data" / "results" / CAMPAIGN_PROFILE / "PROGRESS.md"
     lines += ["", f"The claims campaign's state, cell by cell: [PROGRESS.md](../{progress.relative_to(REPO_ROOT)}).",
               ""]

@@ -17,6 +17,7 @@ import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -31,6 +32,17 @@ PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
 REQUIRED_COLUMNS = ("samples", "eval_return_mean", "best_return_mean", "eval_returns")
 
 
+class CellKey(NamedTuple):
+    """The runs that form one Table II cell at one budget."""
+
+    problem: str
+    algo: str
+    preset: str
+    profile: str
+    steps: int
+    """Training samples per run."""
+
+
 @dataclass
 class Run:
     """One complete run, as read from its folder."""
@@ -42,10 +54,10 @@ class Run:
     best_return_mean: np.ndarray
 
     @property
-    def key(self) -> tuple[str, str, str, str, int]:
-        """(problem, algo, preset, profile, samples per run): the runs that form one cell."""
+    def key(self) -> CellKey:
+        """The cell the run belongs to (its problem, algo, preset, profile and samples per run)."""
         spec = self.meta["spec"]
-        return spec["problem"], spec["algo"], spec["preset"], spec["profile"], int(spec["steps"])
+        return CellKey(spec["problem"], spec["algo"], spec["preset"], spec["profile"], int(spec["steps"]))
 
     @property
     def steps(self) -> int:
@@ -127,7 +139,7 @@ def is_table_run(run: Run) -> bool:
     Runs with overridden settings (the matched-settings control, the authors'-switch ablation) and runs of
     a control profile are read by their own scripts, never mixed into a preset's cell.
     """
-    profile = PROFILES.get(run.key[3])
+    profile = PROFILES.get(run.key.profile)
     return not run.meta["spec"].get("overrides") and (profile is None or profile.reported)
 
 
@@ -137,7 +149,7 @@ def load_runs_reporting(root: Path, profile: str | None = None) -> list[Run]:
     runs, problems = load_runs(root)
     for folder, reason in problems:
         print(f"skipped {folder}: {reason}", file=sys.stderr)
-    return [r for r in runs if is_table_run(r) and (profile is None or r.key[3] == profile)]
+    return [r for r in runs if is_table_run(r) and (profile is None or r.key.profile == profile)]
 
 
 def no_runs_message(root: Path, profile: str | None = None) -> str:
@@ -152,8 +164,8 @@ def publish(text: str, path: Path) -> None:
     path.write_text(text)
 
 
-def group_runs(runs: list[Run]) -> dict[tuple[str, str, str, str, int], list[Run]]:
-    """Runs grouped by (problem, algo, preset, profile, samples per run), seeds sorted."""
+def group_runs(runs: list[Run]) -> dict[CellKey, list[Run]]:
+    """Runs grouped by cell (CellKey), seeds sorted."""
     groups: dict[tuple, list[Run]] = {}
     for run in runs:
         groups.setdefault(run.key, []).append(run)
@@ -188,7 +200,7 @@ def largest_groups(groups: dict) -> dict:
     so far does not replace a 5-seed short-budget cell)."""
     best: dict[tuple, tuple] = {}
     for key, group in groups.items():
-        cell, size = key[:3], (len(group) >= FIGURE_MIN_RUNS, key[4], len(group))
+        cell, size = (key.problem, key.algo, key.preset), (len(group) >= FIGURE_MIN_RUNS, key.steps, len(group))
         if cell not in best or size > best[cell][1]:
             best[cell] = (key, size)
     return {key: groups[key] for key, _ in sorted(best.values())}
@@ -198,8 +210,8 @@ def describe_groups(groups: dict) -> str:
     """A one-line label of what the data is: per profile and budget, the seeds per cell and samples per run,
     e.g. "profile claims (2-5 seeds per cell, 5,000,000 samples per run)"."""
     seeds_per_cell: dict[tuple[str, int], set[int]] = {}
-    for (_, _, _, profile, steps), group in groups.items():
-        seeds_per_cell.setdefault((profile, steps), set()).add(len(group))
+    for key, group in groups.items():
+        seeds_per_cell.setdefault((key.profile, key.steps), set()).add(len(group))
     parts = []
     for (profile, steps), counts in sorted(seeds_per_cell.items()):
         low, high = min(counts), max(counts)

@@ -18,6 +18,7 @@ cell to rho = 1 at the same K, with its 95% paired t-interval).
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 import numpy as np
@@ -28,6 +29,7 @@ from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or
 from experiment import RunSpec, resolve_config
 from names import PROBLEM_NAMES
 from profiles import PROFILES
+from render import rho_k_line
 from results import publish
 from stats import ALPHA, holm
 
@@ -91,21 +93,22 @@ def paired_tests(loaded: dict) -> list[dict]:
     return rows
 
 
-def verdict_lines(rows: list[dict]) -> list[str]:
-    """Per problem: which (rho, K) cells differ from RAC (rho = 1, same K) at Holm p < ALPHA."""
-    lines = []
+def verdicts(rows: list[dict]) -> list[dict]:
+    """Per problem: how many (rho, K) cells were tested, those that differ from RAC (rho = 1, same K) at Holm
+    p < ALPHA, the largest mean gain and the pairs per test (None where the problem was not run)."""
+    out = []
     for problem in PROBLEMS:
         mine = [r for r in rows if r["problem"] == problem]
-        if not mine:
-            lines.append(f"{PROBLEM_NAMES[problem]}: not run")
-            continue
-        significant = [f"rho {r['rho']}, K {r['K']} ({r['diff']:+.0f})" for r in mine if r["p_holm"] < ALPHA]
-        best = max(mine, key=lambda r: r["diff"])
-        lines.append(f"{PROBLEM_NAMES[problem]}: " + (
-            f"{len(significant)} of {len(mine)} cells differ from RAC: {', '.join(significant)}" if significant else
-            f"no cell differs significantly from RAC (0 of {len(mine)} at Holm p < {ALPHA}, n = {mine[0]['n']}); "
-            f"the largest mean gain is rho {best['rho']}, K {best['K']}: {best['diff']:+.0f}"))
-    return lines
+        best = max(mine, key=lambda r: r["diff"]) if mine else None
+        out.append({"problem": problem, "tested": len(mine), "n": mine[0]["n"] if mine else None,
+                    "differ": [{k: r[k] for k in ("rho", "K", "diff")} for r in mine if r["p_holm"] < ALPHA],
+                    "largest_gain": {k: best[k] for k in ("rho", "K", "diff")} if best else None})
+    return out
+
+
+def results_json(rows: list[dict]) -> str:
+    """The sweep's verdicts and paired tests as data (report.py reads them; rho_k.md is their rendering)."""
+    return json.dumps({"verdicts": verdicts(rows), "tests": rows}, indent=1, sort_keys=True) + "\n"
 
 
 def table(loaded: dict, seeds: list[int]) -> str:
@@ -124,7 +127,7 @@ def table(loaded: dict, seeds: list[int]) -> str:
              "## Verdict: does PD-RAC's rho / K matter at this budget?", "",
              f"Paired t-test of each cell with rho < 1 and K > 1 against rho = 1 at the same K, Holm-corrected over "
              f"all of them, alpha {ALPHA}.", ""]
-    lines += [f"- {line}" for line in verdict_lines(paired_tests(loaded))]
+    lines += [f"- {rho_k_line(v)}" for v in verdicts(paired_tests(loaded))]
     lines += [""]
     for problem in PROBLEMS:
         lines += [f"## {PROBLEM_NAMES[problem]}", "", "| rho \\ K | " + " | ".join(f"K = {k}" for k in KS) + " |",
@@ -201,6 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     loaded = with_identical_cells(loaded)
     publish(table(loaded, seeds), args.out_dir / "tables" / "rho_k.md")
+    (args.out_dir / "tables" / "rho_k.json").write_text(results_json(paired_tests(loaded)))
     import matplotlib
     matplotlib.use("Agg")
     save_figure(heat_map(loaded), args.out_dir / "figures", "rho_k")

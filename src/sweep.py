@@ -476,7 +476,8 @@ def summary_table(outcomes: list[Outcome]) -> str:
     lines = [f"{'problem':<27s} {'algorithm':<11s} {'preset':<8s} {'runs ok':>7s}  final performance (mean ± std)"]
     for (problem, algo, preset), group in groups.items():
         values = [o.final_performance for o in group if o.status != "failed"]
-        perf = f"{np.mean(values):10.2f} ± {np.std(values):.2f}" if values else "         -"
+        spread = float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")     # ddof 1, as the tables
+        perf = f"{np.mean(values):10.2f} ± {spread:.2f}" if values else "         -"
         lines.append(f"{problem:<27s} {algo:<11s} {preset:<8s} {len(values):>3d}/{len(group):<3d}  {perf}")
     return "\n".join(lines)
 

@@ -59,7 +59,7 @@ def caption(groups: dict) -> str:
     short: dict[str, set[int]] = {}
     for r in runs:
         if int(r.meta.get("final_performance_episodes", 100)) < 100:
-            short.setdefault(r.key[3], set()).add(int(r.meta["final_performance_episodes"]))
+            short.setdefault(r.key.profile, set()).add(int(r.meta["final_performance_episodes"]))
     if short:
         text += (" Runs of " + ", ".join(f"profile {p} ({', '.join(map(str, sorted(n)))} test episodes in all)"
                                         for p, n in sorted(short.items()))
@@ -99,7 +99,8 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
            r"problem & algorithm & preset & profile & runs & mean $\pm$ std & IQM & paper \\", r"\hline"]
     md += ["| problem | algorithm | preset | profile | runs | samples/run | mean ± std | 95% CI | IQM [95% CI] | "
            "best, re-tested | paper (5M) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for (problem, algo, preset, profile, _), group in groups.items():
+    for key, group in groups.items():
+        problem, algo, preset, profile = key.problem, key.algo, key.preset, key.profile
         finals = [r.final_performance for r in group]
         s = cell_stats(finals)
         ref = paper.get((algo, problem))
@@ -118,9 +119,9 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
                    f"{ref_tex} \\\\")
     tex += [r"\hline", r"\end{tabular}"]
     md.append("")
-    for profile, steps in sorted({k[3:] for k in groups}, key=lambda k: (k[1], k[0])):
+    for profile, steps in sorted({(k.profile, k.steps) for k in groups}, key=lambda k: (k[1], k[0])):
         md += paper_layout(groups, paper, profile, steps)
-    for preset, profile, steps in sorted({k[2:] for k in groups}):
+    for preset, profile, steps in sorted({(k.preset, k.profile, k.steps) for k in groups}):
         tests = comparisons(groups, preset, profile, steps)
         md += ["", f"## PD-RAC against each competitor: preset {preset}, profile {profile}, {steps:,} samples", "",
                "Unadjusted Welch and Mann-Whitney p-values; each claim's Holm family and verdict: REPORT.md's opening "

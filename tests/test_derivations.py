@@ -30,6 +30,7 @@ def test_every_check_passes_and_the_table_is_the_committed_one(tmp_path, monkeyp
     assert table.count("| PASS |") == 15
     assert "| `fig2-critic-vs-autograd` | Fig. 2 / Eq. 4: dV/dv | < 1e-" in table     # a decade, not BLAS digits
     assert table == (REPO_ROOT / TABLE).read_text(), f"{TABLE} is stale: run ./run_all.sh derivations and commit it"
+    assert (tmp_path / TABLE.with_suffix(".json")).read_text() == (REPO_ROOT / TABLE.with_suffix(".json")).read_text()
 
 
 def test_a_failing_check_fails_the_script(monkeypatch, capsys):
@@ -78,10 +79,10 @@ def test_same_seed_same_parameters_different_seed_different():
     assert not np.array_equal(a, c)
 
 
-def test_read_table_row_gives_a_checks_result_and_note(tmp_path):
-    """The one reader of derivations.md (report.py and the notebook use it): (result, what) of a row, or None."""
-    table = tmp_path / "derivations.md"
-    table.write_text(derivations.markdown_table([Check("broken", "Eq. 0", 1.0, 1e-9, "match", "on purpose")]))
-    assert derivations.read_table_row("broken", table) == ("FAIL", "on purpose")
-    assert derivations.read_table_row("absent", table) is None
-    assert derivations.read_table_row("broken", tmp_path / "missing.md") is None
+def test_the_checks_outcomes_are_data_report_reads(tmp_path):
+    """derivations.json (what report.py reads): per check its result, decade and note; {} when it is missing."""
+    path = tmp_path / "derivations.json"
+    path.write_text(derivations.results_json([Check("broken", "Eq. 0", 1.0, 1e-9, "match", "on purpose")]))
+    assert derivations.read_results(path) == {"broken": {"equation": "Eq. 0", "passed": False, "bound": "< 1e1",
+                                                         "tolerance": 1e-9, "expect": "match", "note": "on purpose"}}
+    assert derivations.read_results(tmp_path / "missing.json") == {}

@@ -46,33 +46,36 @@ def test_the_claims_profile_reads_the_campaigns_runs_mountain_car_included():
     assert "beta/sqrt(K)" in mc.build({}, [], "control", [0, 3], "python src/matched_control.py")
 
 
-def _row(arm, setting, p_holm, diff, p_tost=0.5, mdd=50.0):
-    row = {"arm": arm, "setting": setting, "p_holm": p_holm, "diff": diff, "p_tost": p_tost, "mdd": mdd}
-    return {**row, "outcome": mc.outcome(row)}
+def _runs(values):
+    """Run stand-ins with these final performances, seeds 0, 1, ... (what comparisons reads of a run)."""
+    from types import SimpleNamespace
+
+    return [SimpleNamespace(final_performance=float(v), meta={"spec": {"seed": i}}) for i, v in enumerate(values)]
 
 
-def test_each_comparison_is_read_as_ahead_equivalent_or_inconclusive():
-    s = mc.SETTINGS[0]
-    assert _row("rac_matched", s, 0.01, +5.0)["outcome"] == "PD-RAC ahead"
-    assert _row("rac_matched", s, 0.01, -5.0)["outcome"] == "RAC ahead"
-    assert _row("rac_matched", s, 0.30, -5.0, p_tost=0.01)["outcome"] == "equivalent"
-    assert _row("rac_matched", s, 0.30, -5.0)["outcome"] == "inconclusive"
-    assert _row("rac_matched", s, 0.01, +0.1, p_tost=1e-6)["outcome"] == "equivalent"  # significant, inside the margin
-
-
-def test_the_verdict_says_yes_only_when_pdrac_wins_every_setting():
-    a, b = mc.SETTINGS[:2]
-    question = "Q?"
-    yes = mc.verdict([_row("rac_matched", a, 0.01, 9.0), _row("rac_matched", b, 0.02, 3.0)], "rac_matched", question)
-    assert "**yes**" in yes and "PD-RAC ahead in 2" in yes
-    part = mc.verdict([_row("rac_matched", a, 0.01, 9.0), _row("rac_matched", b, 0.02, -3.0)], "rac_matched", question)
-    assert "**in part**" in part and "RAC ahead in 1" in part
-    no = mc.verdict([_row("rac_matched", a, 0.01, -9.0), _row("rac_matched", b, 0.4, 1.0, p_tost=0.01)],
-                    "rac_matched", question)
-    assert "**no**" in no and "equivalent in 1" in no
-    unclear = mc.verdict([_row("rac_matched", a, 0.4, 9.0, mdd=123.0)], "rac_matched", question)
-    assert "**not shown**" in unclear and "123" in unclear
-    assert "not testable" in mc.verdict([], "rac_matched", question)
+def test_each_comparison_is_read_by_the_claims_rules_holm_within_the_arms_settings():
+    """Per RAC arm a family of settings: PD-RAC 10 ahead at a spread of 1 is ahead; 10 behind is behind; equal means
+    at a spread of 1 are equivalent (within 10% of PD-RAC's 100); a spread of 40 leaves it open (MDD given)."""
+    a, b, c, d = mc.SETTINGS[:4]
+    spread = [-1.5, -0.5, 0.5, 1.5]
+    loaded = {(a, "pdrac"): _runs([110 + x for x in spread]), (a, "rac_matched"): _runs([100 + x for x in spread]),
+              (b, "pdrac"): _runs([100 + x for x in spread]), (b, "rac_matched"): _runs([110 + x for x in spread]),
+              (c, "pdrac"): _runs([100 + x for x in spread]), (c, "rac_matched"): _runs([100 - x for x in spread]),
+              (d, "pdrac"): _runs([100 + 30 * x for x in spread]),
+              (d, "rac_matched"): _runs([110 - 30 * x for x in spread])}
+    rows = mc.comparisons(loaded, (a, b, c, d))
+    assert [r["status"] for r in rows] == ["ahead", "behind", "equivalent", "no significant difference"]
+    assert all(r["family"] == {"name": "matched-control/rac_matched", "size": 4} for r in rows)
+    assert rows[0]["paired_mean"] == pytest.approx(10.0) and rows[3]["mdd"] > 0
+    (verdict,) = mc.verdicts(rows, ("pdrac", "rac_matched"))
+    assert verdict["status"] == "not supported" and verdict["settings"]["ahead"] == [a.label]
+    (ahead,) = mc.verdicts(rows[:1], ("pdrac", "rac_matched"))
+    assert ahead["status"] == "supported"
+    (open_,) = mc.verdicts(rows[3:], ("pdrac", "rac_matched"))
+    assert open_["status"] == "inconclusive" and open_["mdd"] == [rows[3]["mdd"]]
+    assert mc.verdicts([], ("pdrac", "rac_matched"))[0]["status"] == "not testable"
+    record = json.loads(mc.results_json(rows, ("pdrac", "rac_matched"), "control"))
+    assert record["verdicts"][0]["status"] == "not supported" and len(record["comparisons"]) == 4
 
 
 @pytest.mark.slow
@@ -84,7 +87,8 @@ def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch, capsys):
     argv = ["--seeds", "0-2", "--workers", "1", "--data", str(tmp_path / "runs"), "--out-dir", str(tmp_path), "--quiet"]
     assert mc.main(argv) == 0
     table = (tmp_path / "tables" / "matched_control.md").read_text()
-    assert "NOT the paper's 5M-sample budget" in table and "Does PD-RAC beat RAC when both get the same" in table
+    assert "NOT the paper's 5M-sample budget" in table and "PD-RAC beats RAC when both get the same" in table
+    assert json.loads((tmp_path / "tables" / "matched_control.json").read_text())["profile"] == "control"
     assert table.count("| Inverted Pendulum | ") == 4 + 3
     assert (tmp_path / "figures" / "matched_control.png").stat().st_size > 10_000
     assert "Figure: paper/figures/matched_control.png " in table           # the table names its own figure

@@ -75,38 +75,30 @@ def test_the_committed_readme_block_is_rendered_from_the_committed_verdicts_and_
     assert text[:begin].count("\n") < 40                  # on the first screen
 
 
-def test_the_causes_section_lists_the_controls_verdict_lines(tmp_path, monkeypatch):
-    """What explains the PD-RAC-RAC gap: the verdict lines of the matched-settings control (170k and, naming the
-    seeds per setting, 5M) and the rho x K sweep from their generated tables; a question without data is left
-    out."""
+def test_the_causes_section_renders_the_controls_and_derivations_data(tmp_path, monkeypatch):
+    """What explains the PD-RAC-RAC gap, from the controls' and the derivations' JSON (never their Markdown): the
+    matched-settings control's statements (170k, and at 5M the runs per setting), a statement without data left
+    out at 5M, the derivation checks' notes, the rho x K sweep's problems."""
     import report
-    from campaign import ARMS, arm_spec
-    from records import run_folder
 
-    campaign_root = tmp_path / "results"
-    for problem, seeds in (("inverted_pendulum", 5), ("lunar_lander", 3)):
-        for arm in (a for a in ARMS if a[1] == "authors"):
-            for seed in range(seeds - (problem == "lunar_lander" and len(arm) == 3)):
-                folder = run_folder(campaign_root, arm_spec(problem, arm, seed))
-                folder.mkdir(parents=True)
-                (folder / "run.json").write_text(json.dumps({"final_performance": 1.0}))
     tables = tmp_path / "paper" / "tables"
     tables.mkdir(parents=True)
-    (tables / "matched_control.md").write_text("# M\n\n## Verdict\n\n- Does PD-RAC beat RAC? **no**: of 6 ...\n\n"
-                                               "## Final performance per arm\n\n- not a verdict\n")
-    (tables / "matched_control_claims.md").write_text(
-        "# M\n\n## Verdict\n\n- Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n"
-        "- Does PD-RAC beat RAC with beta/sqrt(K)? not testable: no setting has 2 or more runs of both arms\n\n"
-        "## Final performance per arm\n\n- not a verdict\n")
+    verdict = {"arm": "rac_matched", "statement": "PD-RAC beats RAC at equal steps", "status": "not supported",
+               "settings": {"behind": ["Inverted Pendulum"]}, "family_size": 1, "mdd": []}
+    untested = {**verdict, "arm": "rac", "statement": "PD-RAC beats RAC as run", "status": "not testable"}
+    row = {"arm": "rac_matched", "setting": "Inverted Pendulum", "n": [7, 5]}
+    (tables / "matched_control.json").write_text(json.dumps({"verdicts": [verdict], "comparisons": [row]}))
+    (tables / "matched_control_claims.json").write_text(json.dumps({"verdicts": [verdict, untested],
+                                                                    "comparisons": [row]}))
+    (tables / "derivations.json").write_text(json.dumps({"periodic-rule-is-reweighted-rac": {
+        "passed": True, "note": "c_j measured"}}))
     monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
-    text = "\n".join(report.causes_section(campaign_root))
-    assert "Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): Does PD-RAC beat RAC? " \
-           "**no**: of 6 ..." in text and "not a verdict" not in text
-    assert "- Matched-settings control at the paper's budget (5M; seeds per setting: Inverted Pendulum 5, Lunar " \
-           "Lander Continuous 2; [tables/matched_control_claims.md](tables/matched_control_claims.md)):\n" \
-           "  - Does PD-RAC beat RAC at equal steps? **no**: of 2 ...\n- " in text
-    assert "beta/sqrt(K)? not testable" not in text
-    assert "rho x K sensitivity: not yet run" in text and "`periodic-rule-moves-like-rac`: not yet checked" in text
+    text = "\n".join(report.causes_section(tmp_path / "results"))
+    assert ("- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): PD-RAC beats RAC at "
+            "equal steps: **not supported** (Holm over 1 settings; behind in 1 (Inverted Pendulum))") in text
+    assert "(5M; runs per setting, PD-RAC/RAC: Inverted Pendulum 7/5;" in text and "PD-RAC beats RAC as run" not in text
+    assert "- Derivation `periodic-rule-is-reweighted-rac` PASS: c_j measured" in text
+    assert "`periodic-rule-moves-like-rac`: not yet checked" in text and "rho x K sensitivity: not yet run" in text
 
 
 def test_a_report_of_no_runs_says_so(tmp_path):

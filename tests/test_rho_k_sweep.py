@@ -3,6 +3,7 @@ import dataclasses
 
 import pytest
 
+import render
 import rho_k_sweep as rk
 from experiment import RunSpec, resolve_config, run
 from records import format_curve
@@ -58,8 +59,12 @@ def test_the_verdict_names_the_cells_that_differ_from_rac(monkeypatch):
     monkeypatch.setattr(rk, "PROBLEMS", ("inverted_pendulum", "lunar_lander"))
     rows = [{"problem": "inverted_pendulum", "rho": 0.5, "K": 3, "diff": -120.0, "p_holm": 0.01, "n": 5},
             {"problem": "inverted_pendulum", "rho": 0.8, "K": 3, "diff": 10.0, "p_holm": 0.6, "n": 5}]
-    ip, ll = rk.verdict_lines(rows)
-    assert ip == "Inverted Pendulum: 1 of 2 cells differ from RAC: rho 0.5, K 3 (-120)"
-    assert ll.endswith("not run")
+    ip, ll = rk.verdicts(rows)
+    assert ip == {"problem": "inverted_pendulum", "tested": 2, "n": 5, "differ": [{"rho": 0.5, "K": 3, "diff": -120.0}],
+                  "largest_gain": {"rho": 0.8, "K": 3, "diff": 10.0}}
+    assert ll == {"problem": "lunar_lander", "tested": 0, "n": None, "differ": [], "largest_gain": None}
+    assert render.rho_k_line(ip) == "Inverted Pendulum: 1 of 2 cells differ from RAC: rho 0.5, K 3 (-120)"
+    assert render.rho_k_line(ll).endswith("not run")
     rows[0]["p_holm"] = 0.2
-    assert rk.verdict_lines(rows)[0].startswith("Inverted Pendulum: no cell differs significantly from RAC (0 of 2")
+    assert render.rho_k_line(rk.verdicts(rows)[0]).startswith(
+        "Inverted Pendulum: no cell differs significantly from RAC (0 of 2")
