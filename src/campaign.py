@@ -13,10 +13,10 @@ Problems: InvertedPendulum, InvertedDoublePendulum, InvertedPendulumSwingup, Lun
 BipedalWalker (the slowest: its runs start only after every other run asked for, one cell's seeds at a time, so that
 its verdicts come pair of cells by pair). Seeds 0-4 are the first stage, 5-9 the second. Stage two runs in the order
 of what a run can decide (``--order value``, the default for seeds beyond 0-4): a cell's five seeds together, first
-the cells whose inconclusive tests at 5M (from paper/verdicts.json) 10 seeds could decide, the MDD projected from
-stage one's spreads (open_questions), then the cheapest; BipedalWalker's cells only where they could decide one;
-``--dry-run`` prints the order and why. With ``--max-hours`` the sweep stops shortly before the box ends,
-checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine resumes
+the cells whose inconclusive tests at 5M (claims.py's verdicts of the run folders) 10 seeds could decide, the MDD
+projected from stage one's spreads (open_questions), then the cheapest; BipedalWalker's cells only where they could
+decide one; ``--dry-run`` prints the order and why. With ``--max-hours`` the sweep stops shortly before the box
+ends, checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine resumes
 them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running / left, how far each
 paused run is, core-hours spent and left (projected at the pace the campaign's own runs took: campaign_pace), and
 the commits the runs started from (over stage one and any other seeds run, whatever --seeds and --problems say, so
@@ -37,13 +37,13 @@ import numpy as np
 import pandas as pd
 
 import stats
-from claims import read_verdicts
+from claims import adjust_family, compare_arms, equivalence_margin, evaluate
 from experiment import DEFAULT_OUT, RunSpec, checkpoint_progress, resolve_config
 from records import compute_seconds, run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import FIGURE_MIN_RUNS, RUNS_CSV, curve_area, publish, read_curve, read_paper_table2, read_runs_table
+from results import FIGURE_MIN_RUNS, curve_area, load_runs, publish, read_curve, read_paper_table2, runs_table
 from sweep import (CHECKPOINT, parse_names, parse_seeds, print_plan, remaining_core_hours, resumable_line,
                    run_sweep)
 
@@ -110,34 +110,38 @@ def arm_name(arm: tuple) -> str:
 
 
 STAGE_ONE = tuple(range(5))
-"""The first stage's seeds: the issue's unit of a verdict at 5M."""
+"""The first stage's seeds."""
+STAGE_TWO = tuple(range(5, 10))
+"""The second stage's seeds."""
+STAGE_TWO_SEEDS = len(STAGE_ONE) + len(STAGE_TWO)
+"""The seeds a cell has once stage two is complete: the n the order projects its tests to."""
 FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 """Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
 
 
-def _stage_one_runs(root: Path):
-    """(problem, arm, seed, folder) of every stage-one run complete under ``root`` (its run.json exists)."""
+def _campaign_runs(root: Path):
+    """(problem, arm, seed, folder) of every run of stage one or two complete under ``root`` (its run.json exists)."""
     for problem in PROBLEMS:
         for arm in ARMS:
-            for seed in STAGE_ONE:
+            for seed in STAGE_ONE + STAGE_TWO:
                 folder = run_folder(root, arm_spec(problem, arm, seed))
                 if (folder / "run.json").exists():
                     yield problem, arm, seed, folder
 
 
-def stage_one_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
-    """(problem, arm) -> {seed: final performance} of the stage-one runs complete under ``root``."""
+def campaign_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
+    """(problem, arm) -> {seed: final performance} of the campaign's runs complete under ``root``."""
     finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
-    for problem, arm, seed, folder in _stage_one_runs(root):
+    for problem, arm, seed, folder in _campaign_runs(root):
         finals[problem, arm][seed] = float(json.loads((folder / "run.json").read_text())["final_performance"])
     return finals
 
 
-def stage_one_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.ndarray, np.ndarray]]]:
-    """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the stage-one
+def campaign_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.ndarray, np.ndarray]]]:
+    """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the campaign's
     runs complete under ``root``, one entry per test."""
     curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in PROBLEMS for a in ARMS}
-    for problem, arm, seed, folder in _stage_one_runs(root):
+    for problem, arm, seed, folder in _campaign_runs(root):
         curve = read_curve(folder)
         curves[problem, arm][seed] = (curve["samples"], curve["eval_return_mean"])
     return curves
@@ -192,20 +196,18 @@ def curve_shape_section(curves: dict) -> list[str]:
 
 
 def results_section(root: Path) -> list[str]:
-    """The campaign's runs for REPORT.md ("so far" until stage one is complete): every stage-one cell by seed
-    beside the paper's Table II, and how the 5M curves differ (described; the verdicts come from
-    paper/verdicts.json)."""
-    finals, paper = stage_one_finals(root), read_paper_table2()
-    done = sum(len(cell) for cell in finals.values())
-    total = len(finals) * len(STAGE_ONE)
-    lines = ["## At the paper's budget (5M samples): the claims campaign's stage one, run by run"
-             + ("" if done == total else " so far"), "",
+    """The campaign's runs for REPORT.md: every cell by seed (stages one and two) beside the paper's Table II, and
+    how the 5M curves differ (described; the verdicts on the same runs come from paper/verdicts.json)."""
+    finals, paper = campaign_finals(root), read_paper_table2()
+    done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (STAGE_ONE, STAGE_TWO)}
+    lines = ["## At the paper's budget (5M samples): the claims campaign, run by run", "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
-             f"every {PROFILE.eval_every:,}; stage one = seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, {done} of "
-             f"{total} runs complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
-             "`./run_all.sh campaign --max-hours H`). Final performance = mean return of the last 100 test episodes "
-             "(Sec. V-C). The verdicts on these runs: the tables at the top.", ""]
-    if not done:
+             f"every {PROFILE.eval_every:,}; stage one (seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}): {done[STAGE_ONE]} of "
+             f"{len(finals) * len(STAGE_ONE)} runs complete; stage two (seeds {STAGE_TWO[0]}-{STAGE_TWO[-1]}): "
+             f"{done[STAGE_TWO]} complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
+             "`./run_all.sh campaign --seeds 5-9 --max-hours H`). Final performance = mean return of the last 100 "
+             "test episodes (Sec. V-C). The verdicts on these runs: the tables at the top.", ""]
+    if not any(done.values()):
         return lines
     lines += ["| problem | arm | seeds complete | final performance by seed | mean ± std | paper (Table II, 30 runs) |",
               "|---|---|---|---|---|---|"]
@@ -225,11 +227,7 @@ def results_section(root: Path) -> list[str]:
     if FIG3_CLAIMS.exists():
         lines += [f"![Fig. 3 at 5M samples](figures/{FIG3_CLAIMS.name}) (`python src/fig3_curves.py`: the campaign's "
                   f"Table II arms, mean over the seeds complete, 95% CI where there are {FIGURE_MIN_RUNS} or more)", ""]
-    return lines + curve_shape_section(stage_one_curves(root))
-
-
-STAGE_TWO_SEEDS = 10
-"""The seeds a cell has once stage two (seeds 5-9) is complete: the n the order projects its tests to."""
+    return lines + curve_shape_section(campaign_curves(root))
 
 
 def table_cell(problem: str, arm: tuple) -> str:
@@ -237,38 +235,35 @@ def table_cell(problem: str, arm: tuple) -> str:
     return run_folder(Path(), arm_spec(problem, arm, 0)).parent.as_posix()
 
 
-def matched_control_comparisons(table: pd.DataFrame) -> list[dict]:
-    """The 5M matched-settings control from the runs table: per problem the authors' PD-RAC against RAC with
-    PD-RAC's step sizes (Welch, Holm over the problems with two or more runs a side; margin 10% of PD-RAC's mean,
-    as matched_control.py reads it)."""
+def matched_control_comparisons(table: pd.DataFrame, paper: dict) -> list[dict]:
+    """The 5M matched-settings control from the runs table, by claims.py's rules (as matched_control.py judges it):
+    per problem the authors' PD-RAC against RAC with PD-RAC's step sizes, one Holm family over the problems."""
     rows = []
     for problem in PROBLEMS:
-        a = table[table["cell"] == table_cell(problem, ("pdrac", "authors"))]["final_performance"].to_numpy(float)
-        b = table[table["cell"] == table_cell(problem, ("rac", "authors", "matched"))]["final_performance"].to_numpy(
-            float)
-        if len(a) > 1 and len(b) > 1:
-            margin = stats.EQUIVALENCE_MARGIN * abs(float(np.mean(a)))
-            rows.append({"problem": problem, "diff": float(np.mean(a) - np.mean(b)), "p": stats.welch(a, b)["p"],
-                         "p_tost": stats.tost(a, b, margin), "std": [float(np.std(a, ddof=1)),
-                                                                       float(np.std(b, ddof=1))]})
-    for row, p_holm in zip(rows, stats.holm([r["p"] for r in rows])):
-        row["open"] = p_holm >= stats.ALPHA and row["p_tost"] >= stats.ALPHA
-        row["alpha"] = stats.ALPHA / len(rows)
+        a, b = (table[table["cell"] == table_cell(problem, arm)]["final_performance"].to_numpy(float)
+                for arm in (("pdrac", "authors"), ("rac", "authors", "matched")))
+        margin = equivalence_margin(paper, problem, "rac_matched", a, True, True)
+        rows.append({"problem": problem, **compare_arms(a, b, margin)})
+    adjust_family(rows, "matched-control/rac_matched")
     return rows
 
 
 def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int = STAGE_TWO_SEEDS) -> dict:
-    """campaign cell id -> the inconclusive tests its runs take part in at 5M, each with the MDD projected to
-    ``seeds`` runs a side from the spreads seen so far (at the test's Holm level) and the difference it would
-    have to detect (the observed one, or for a claim's comparison the paper's Table II difference if larger):
-    ``could_change`` when the projected MDD falls below that difference."""
+    """campaign cell id -> the open tests its runs take part in at 5M (the claims profile): Table II's
+    *consistent* cells, the comparisons of the claims still *inconclusive*, and the 5M matched-settings control's
+    comparisons with no significant difference. Each with the MDD projected to ``seeds`` runs a side from the
+    spreads seen so far (at the test's Holm level) and the difference it would have to detect (the observed one;
+    for a claim on final performance the paper's Table II gap if larger): ``could_change`` when the projected MDD
+    falls below that difference."""
     questions: dict[str, list[dict]] = {cell: [] for cell in CELL_IDS}
 
     def add(cells, what, mdd, target):
         for cell in cells:
             questions[cell].append({"test": what, "mdd": mdd, "difference": target, "could_change": mdd < target})
 
-    for entry in (b for b in verdicts["budgets"] if b["paper_budget"]):
+    for entry in verdicts["budgets"]:
+        if entry["profile"] != PROFILE.name or not entry["paper_budget"]:
+            continue
         preset = entry["preset"]
         for cell in entry.get("cells", []):
             if cell["status"] == "consistent" and "mdd" in cell:
@@ -276,17 +271,17 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int 
                                         cell["mdd_alpha"])
                 add([f"{cell['problem']}/{cell['algo']}-{preset}"], f"Table II {cell['algo']}-{preset}", mdd,
                     abs(cell["diff"]))
-        for result in entry["claims"]:
-            for c in result["comparisons"]:
-                if c["status"] != "no significant difference":
-                    continue
+        for result in (r for r in entry["claims"] if r["status"] == "inconclusive"):
+            for c in (c for c in result["comparisons"] if c["status"] == "no significant difference"):
                 mdd = stats.mdd_summary(c["std"][0], seeds, c["std"][1], seeds, c["mdd_alpha"])
-                claimed = abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0])
+                target = abs(c["diff"])
+                if result["measure"] == "final_performance":
+                    target = max(target, abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0]))
                 add([f"{c['problem']}/pdrac-{preset}", f"{c['problem']}/{c['theirs']}-{c['theirs_preset']}"],
-                    f"{result['claim']} ({result['measure']}, {preset})", mdd, max(abs(c["diff"]), claimed))
-    for row in matched_control_comparisons(table):
-        if row["open"]:
-            mdd = stats.mdd_summary(row["std"][0], seeds, row["std"][1], seeds, row["alpha"])
+                    f"{result['claim']} ({result['measure']}, {preset})", mdd, target)
+    for row in matched_control_comparisons(table, paper):
+        if row["status"] == "no significant difference":
+            mdd = stats.mdd_summary(row["std"][0], seeds, row["std"][1], seeds, row["mdd_alpha"])
             add([f"{row['problem']}/pdrac-authors", f"{row['problem']}/rac-authors-matched"],
                 "matched control (authors)", mdd, abs(row["diff"]))
     return questions
@@ -294,7 +289,7 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int 
 
 def value_order(questions: dict, pace: dict) -> list[dict]:
     """The cells in the order stage two runs them: most tests that 10 seeds could decide first, then most open
-    tests, then the cheapest (core-hours of a cell's five runs at ``pace``); BipedalWalker's cells only where
+    tests, then the cheapest (core-hours of a cell's stage-two runs at ``pace``); BipedalWalker's cells only where
     they could decide one (the rest stay at five seeds)."""
     plan = []
     for cell, items in questions.items():
@@ -302,7 +297,7 @@ def value_order(questions: dict, pace: dict) -> list[dict]:
         could = sum(q["could_change"] for q in items)
         if problem in LAST_PROBLEMS and not could:
             continue
-        hours = 5 * PROFILE.steps / pace[problem][arm[0]] / 3600.0
+        hours = (STAGE_TWO_SEEDS - len(STAGE_ONE)) * PROFILE.steps / pace[problem][arm[0]] / 3600.0
         plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
     return sorted(plan, key=lambda c: (-c["could_change"], -c["open"], c["core_hours"], c["cell"]))
 
@@ -349,7 +344,7 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
     cells: dict[str, dict] = {}
     commits: set[str] = set()
     paused: list[str] = []
-    spent = left = 0.0
+    spent = paused_hours = left = 0.0
     for spec in specs:
         folder = run_folder(out, spec)
         name = folder.parent.relative_to(out / spec.profile).as_posix()
@@ -365,7 +360,7 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
         if (folder / CHECKPOINT).exists():
             cell["running"] += 1
             progress = checkpoint_progress(folder / CHECKPOINT)
-            spent += progress[1] / 3600.0 if progress else 0.0
+            paused_hours += progress[1] / 3600.0 if progress else 0.0
             paused.append(f"{name} seed {spec.seed} at "
                           + (f"{progress[0]:,} samples" if progress else "an unreadable checkpoint"))
         else:
@@ -375,8 +370,9 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
              f"Generated by `python src/campaign.py` (`./run_all.sh campaign`). Profile `{PROFILE.name}`: "
              f"{PROFILE.steps:,} samples per run (the paper's budget), a {PROFILE.eval_episodes}-episode test every "
              f"{PROFILE.eval_every:,}; *running* = paused with a committed checkpoint. Core-hours spent: {spent:,.1f} "
-             f"(training, tests and re-test, every segment of a resumed run, paused runs' so far); left: about "
-             f"{left:,.1f} at {PACE_SOURCE}. Runs completed at commits: "
+             "by the complete runs (training, tests and re-test, every segment of a resumed run; the figure "
+             f"data/results/runs.csv and the README give) and {paused_hours:,.1f} by the paused ones so far; left: "
+             f"about {left:,.1f} at {PACE_SOURCE}. Runs completed at commits: "
              f"{', '.join(sorted(commits)) or 'none yet'}.", "",
              "| cell (problem / algorithm-preset[-overrides]) | seeds | complete | running | left |",
              "|---|---|---|---|---|"]
@@ -406,9 +402,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--order", choices=("auto", "listed", "value"), default="auto",
                         help="listed: the problems' and arms' order (seed-major, BipedalWalker last); value: stage "
                              "two's order, the cells whose open tests 10 seeds could decide first, a cell's seeds "
-                             "together (from paper/verdicts.json and data/results/runs.csv: run ./run_all.sh tables "
-                             "first); --dry-run prints it with the reasons. auto (default): listed for stage one's "
-                             "seeds 0-4, value for any other")
+                             "together (judged from the run folders under --out as they are); --dry-run prints it "
+                             "with the reasons. auto (default): listed for stage one's seeds 0-4, value for any "
+                             "other")
     parser.add_argument("--max-hours", type=float, help="time box (see sweep.py --max-hours)")
     parser.add_argument("--workers", type=int, default=1,
                         help="parallel runs (default 1: one worker while you use the other core)")
@@ -422,7 +418,7 @@ def main(argv: list[str] | None = None) -> int:
         algos = parse_names("algorithm", args.algo, sorted({arm[0] for arm in ARMS}))
         asked = parse_names("problem", args.problems, list(PROBLEMS))
         problems = [p for p in PROBLEMS if p in asked]          # the campaign's order, whatever the order asked
-        cells = parse_names("cell", args.cells, list(CELL_IDS)) if args.cells else None
+        cells = list(dict.fromkeys(parse_names("cell", args.cells, list(CELL_IDS)))) if args.cells else None
         if args.max_hours is not None and not args.max_hours > 0:
             raise ValueError(f"--max-hours must be > 0, got {args.max_hours}")
         if args.workers < 1:
@@ -435,16 +431,17 @@ def main(argv: list[str] | None = None) -> int:
     pace = campaign_pace(covered, Path(args.out))
     order = args.order if args.order != "auto" else "listed" if set(seeds) <= set(STAGE_ONE) else "value"
     if order == "value" and not cells:
-        try:
-            questions = open_questions(read_verdicts(), read_runs_table(RUNS_CSV), read_paper_table2())
-        except (OSError, ValueError) as err:
-            print(f"error: --order value needs the tables stage's outputs: {err}", file=sys.stderr)
-            return 1
+        runs, unreadable = load_runs(Path(args.out))           # the verdicts of the run folders as they are now
+        for folder, reason in unreadable:
+            print(f"skipped {folder}: {reason}", file=sys.stderr)
+        paper = read_paper_table2()
+        table = runs_table(runs)
+        questions = open_questions(evaluate(table, paper), table, paper)
         plan = [c for c in value_order(questions, pace) if CELL_IDS[c["cell"]][0] in problems
                 and CELL_IDS[c["cell"]][1][0] in algos]
         print_order(plan)
         cells = [c["cell"] for c in plan]
-    chosen = (cell_specs(cells, seeds) if cells else
+    chosen = (cell_specs(cells, seeds) if cells is not None else
               [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
     print_plan(f"claims campaign on {', '.join(cells or problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,

@@ -4,23 +4,29 @@ Reads the runs table (data/results/runs.csv, src/results.py) and the paper's Tab
 numbers and statuses only. The pages (REPORT.md's opening, the README's results block) are rendered from the
 JSON by src/render.py; nothing reads a verdict back out of a sentence.
 
-The rules (stated once here and on REPORT.md's opening, from RULES):
+The rules (stated once here and, from the same numbers, on REPORT.md's opening by render.rules):
   * Holm within each claim's own family: a claim over six problems is a family of six comparisons, a one-cell
-    claim a family of one; Table II's cells of one preset at one budget are one family.
-  * A comparison (PD-RAC minus the other arm, Welch's t-test) is *ahead* / *behind* at Holm p < ALPHA;
-    otherwise *equivalent* if Welch's TOST shows |difference| < the margin (EQUIVALENCE_MARGIN of the paper's
-    PD-RAC value on that problem); otherwise *no significant difference*, with the minimum detectable
-    difference at the strictest Holm level of its family (ALPHA / family size). Two spread-free arms with
-    equal means are *identical* and stay outside every Holm family.
-  * Directional claim: *supported* when every comparison goes the claimed way; *not supported* when one goes
-    the other way, is equivalent or identical; otherwise *inconclusive*. No-difference claim: *not supported*
-    when the difference is significant, *supported* when equivalent (or identical), otherwise *inconclusive*.
+    claim a family of one; Table II's cells of one preset at one budget are one family. Each claim is judged on
+    one measure: Sec. VI-A reads Fig. 3 (the curve area), Sec. VI-B Table II (the final performance).
+  * A comparison (PD-RAC minus the other arm, Welch's t-test) is *ahead* / *behind* at Holm p < ALPHA (a
+    significant difference counts whatever its size: the paper's own MountainCar leads are 2-3%); otherwise
+    *equivalent* if Welch's TOST, Holm-adjusted in the same family, shows |difference| < the margin
+    (equivalence_margin); otherwise *no significant difference*, with the minimum detectable difference at the
+    strictest Holm level of its family (ALPHA / family size). Two spread-free arms with equal means are
+    *identical* and stay outside every Holm family. Fewer than two runs a side: *not testable*.
+  * Directional claim: *not testable* while any of its comparisons is; else *supported* when every comparison
+    goes the claimed way, *not supported* when one goes the other way, is equivalent or identical, otherwise
+    *inconclusive*. No-difference claim: *not supported* when the difference is significant, *supported* when
+    equivalent or identical, otherwise *inconclusive*.
   * A Table II cell (ours against the paper's mean ± std of 30 runs): *higher* / *lower* at Holm p < ALPHA
-    (Welch from the paper's summary); otherwise *reproduced* if TOST shows our mean within EQUIVALENCE_MARGIN
-    of the paper's; otherwise *consistent*, with its MDD. An entry printed "± 0.00" is tested by the zero-spread
-    rank test (stats.zero_spread_test): all our runs within the spread the entry allows is *reproduced* (to
-    its printed precision, outside the family); otherwise its rank-test p enters the family. Where the paper's
-    entry is all-or-nothing (± 0: all 30 runs reached it), the success counts are compared by Fisher's exact test.
+    (Welch from the paper's summary); otherwise *reproduced* if TOST (Holm-adjusted) shows our mean within
+    EQUIVALENCE_MARGIN of the paper's; otherwise *consistent*, with its MDD. An entry printed "± 0.00" is tested
+    by the zero-spread rank test (stats.zero_spread_test): all our runs within the spread the entry allows is
+    *reproduced* (to its printed precision, outside the family); otherwise its rank-test p enters the family
+    (*higher* / *lower* or *consistent*, without an MDD: the test has no effect size). On an all-or-nothing
+    problem (ALL_OR_NOTHING) each cell counts its runs at the cap; against an entry with all 30 of the paper's
+    runs there, Fisher's exact test of the counts is given beside the means (informational: it then equals the
+    rank test).
 
     python src/claims.py                       # paper/verdicts.json from data/results/runs.csv
 """
@@ -82,18 +88,18 @@ class Claim:
     direction: str = "ahead"
     """For a directional claim: the status every comparison must have ("ahead": PD-RAC ahead)."""
     measures: tuple[str, ...] = ("final_performance",)
-    """What is compared (MEASURES): Sec. VI-A reads Fig. 3's curves, Sec. VI-B Table II's final performance."""
+    """What is compared (MEASURES), one measure a claim: Sec. VI-A reads Fig. 3's curves (curve_area), Sec. VI-B
+    Table II's final performance."""
 
 
 LEAD_PROBLEMS = ("mountain_car", "inverted_pendulum", "inverted_pendulum_swingup", "inverted_double_pendulum")
 CLAIMS = (
     Claim(id="better-than-rac", brief="PD-RAC clearly better than RAC on all six", section="Sec. VI-A",
           quote="the proposed algorithm PD-RAC performed clearly better than RAC across all six problems",
-          kind="directional", comparisons=tuple((p, "rac") for p in PROBLEMS),
-          measures=("curve_area", "final_performance")),
+          kind="directional", comparisons=tuple((p, "rac") for p in PROBLEMS), measures=("curve_area",)),
     Claim(id="outperforms-ars", brief="PD-RAC outperforms ARS on all six", section="Sec. VI-A",
           quote="PD-RAC outperform ARS on all six problems", kind="directional",
-          comparisons=tuple((p, "ars") for p in PROBLEMS), measures=("curve_area", "final_performance")),
+          comparisons=tuple((p, "ars") for p in PROBLEMS), measures=("curve_area",)),
     Claim(id="leads-on-four", brief="PD-RAC leads on MountainCar, IP, Swingup, IDP", section="Sec. VI-B",
           quote="PD-RAC has leading final performance across four problems including Mountain Car, Inverted "
           "Pendulum, Inverted Pendulum Swingup and Inverted Double Pendulum", kind="directional",
@@ -124,6 +130,20 @@ def _identical(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.ptp(a) == 0 and np.ptp(b) == 0 and a[0] == b[0])
 
 
+def equivalence_margin(paper: dict, problem: str, other: str, ours: np.ndarray, paper_budget: bool,
+                       directional: bool) -> float:
+    """How small a difference counts as none: at the paper's budget EQUIVALENCE_MARGIN of the paper's PD-RAC value
+    on the problem, for a directional claim capped by the lead the paper claims (its Table II gap between PD-RAC
+    and ``other``: showing the difference smaller than that is showing the claimed lead absent); at a shorter
+    budget, where the paper's 5M values are out of scale, EQUIVALENCE_MARGIN of our PD-RAC's mean."""
+    if not paper_budget:
+        return stats.EQUIVALENCE_MARGIN * abs(float(np.mean(ours))) if len(ours) else float("nan")
+    margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])
+    if directional and ("pdrac", problem) in paper and (other, problem) in paper:
+        margin = min(margin, abs(paper[("pdrac", problem)][0] - paper[(other, problem)][0]))
+    return margin
+
+
 def compare_arms(a: np.ndarray, b: np.ndarray, margin: float) -> dict:
     """The unadjusted numbers of one comparison (a minus b): n, difference, its 95% Welch interval, Welch p,
     Mann-Whitney p, TOST p within ``margin``; status "identical" or "not testable" where that decides it."""
@@ -142,15 +162,16 @@ def compare_arms(a: np.ndarray, b: np.ndarray, margin: float) -> dict:
 
 
 def adjust_family(rows: list[dict], family: str) -> None:
-    """Holm over the rows of one family that are tested (not identical, not untestable), then each row's
-    status and its MDD at the family's strictest Holm level; in place."""
+    """Holm over the rows of one family that are tested (not identical, not untestable), of Welch's p and of TOST's,
+    then each row's status and its MDD at the family's strictest Holm level; in place."""
     tested = [r for r in rows if "status" not in r]
     size = len(tested)
-    for row, p_holm in zip(tested, stats.holm([r["p"] for r in tested])):
-        row["p_holm"] = p_holm
+    for row, p_holm, p_tost_holm in zip(tested, stats.holm([r["p"] for r in tested]),
+                                        stats.holm([r["p_tost"] for r in tested])):
+        row["p_holm"], row["p_tost_holm"] = p_holm, p_tost_holm
         if p_holm < stats.ALPHA:
             row["status"] = "ahead" if row["diff"] > 0 else "behind"
-        elif row["p_tost"] < stats.ALPHA:
+        elif p_tost_holm < stats.ALPHA:
             row["status"] = "equivalent"
         else:
             row["status"] = "no significant difference"
@@ -183,28 +204,23 @@ def _values(runs: pd.DataFrame, problem: str, algo: str, measure: str) -> np.nda
 
 
 def evaluate_claim(claim: Claim, runs: pd.DataFrame, competitors: pd.DataFrame, paper: dict, measure: str,
-                   budget: str) -> dict:
+                   budget: str, paper_budget: bool) -> dict:
     """One claim on one budget's runs (one profile and preset, no overrides) for one measure; a competitor with
     no runs under this preset is taken from ``competitors`` (the same budget's `paper` preset: ARS and PPO-Linear
     run only as Table I states them at 5M)."""
     family = f"{claim.id}/{measure}/{budget}"
     rows = []
     for problem, other in claim.comparisons:
-        margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])
-        own = (runs["algo"] == other).any()
-        theirs = _values(runs if own else competitors, problem, other, measure)
-        row = compare_arms(_values(runs, problem, "pdrac", measure), theirs, margin)
+        ours = _values(runs, problem, "pdrac", measure)
+        source = runs if ((runs["problem"] == problem) & (runs["algo"] == other)).any() else competitors
+        theirs = _values(source, problem, other, measure)
+        margin = equivalence_margin(paper, problem, other, ours, paper_budget, claim.kind == "directional")
         rows.append({"problem": problem, "ours": "pdrac", "theirs": other,
-                     "theirs_preset": str((runs if own else competitors)["preset"].iloc[0]) if len(theirs) else None,
-                     **row})
+                     "theirs_preset": str(source["preset"].iloc[0]) if len(theirs) else None,
+                     **compare_arms(ours, theirs, margin)})
     adjust_family(rows, family)
     return {"claim": claim.id, "measure": measure, "status": claim_status(claim, rows),
             "family": {"name": family, "size": rows[0]["family"]["size"]}, "comparisons": rows}
-
-
-def success_count(values: np.ndarray, cap: float) -> int:
-    """Runs that end at the return cap, within the spread a Table II entry "cap ± 0.00" allows (zero_spread_test)."""
-    return len(values) - stats.zero_spread_test(values, cap, PAPER_PROTOCOL["runs"])["n_off"]
 
 
 def evaluate_cells(runs: pd.DataFrame, paper: dict, budget: str) -> list[dict]:
@@ -226,8 +242,8 @@ def evaluate_cells(runs: pd.DataFrame, paper: dict, budget: str) -> list[dict]:
                            "values": values.tolist()}
             row["diff"] = ours_mean - mean
             cap = ALL_OR_NOTHING.get(problem)
-            if cap is not None:
-                row["successes"] = success_count(values, cap)
+            if cap is not None:                 # runs at the cap, within the spread "cap ± 0.00" allows
+                row["successes"] = len(values) - stats.zero_spread_test(values, cap, paper_n)["n_off"]
             if std == 0.0:                  # "m ± 0.00": the zero-spread rank test
                 test = stats.zero_spread_test(values, mean, paper_n)
                 row.update({"test": "zero-spread rank test", "p": test["p"], "bound": test["bound"]})
@@ -244,11 +260,14 @@ def evaluate_cells(runs: pd.DataFrame, paper: dict, budget: str) -> list[dict]:
             rows.append(row)
     tested = [r for r in rows if "status" not in r]
     family = f"table2-cells/{budget}"
+    with_tost = [r for r in tested if "p_tost" in r]
+    for row, p_tost_holm in zip(with_tost, stats.holm([r["p_tost"] for r in with_tost])):
+        row["p_tost_holm"] = p_tost_holm
     for row, p_holm in zip(tested, stats.holm([r["p"] for r in tested])):
         row["p_holm"] = p_holm
         if p_holm < stats.ALPHA:
             row["status"] = "higher" if row["diff"] > 0 else "lower"
-        elif row.get("p_tost", 1.0) < stats.ALPHA:
+        elif row.get("p_tost_holm", 1.0) < stats.ALPHA:
             row["status"] = "reproduced"
         else:
             row["status"] = "consistent"
@@ -295,8 +314,8 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
         entry = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
                  "paper_budget": bool(steps == PAPER_PROTOCOL["steps"]),
                  "seeds_per_cell": [int(seeds.min()), int(seeds.max())],
-                 "claims": [evaluate_claim(c, runs, competitors, paper, m, name) for c in CLAIMS for m in c.measures
-                            if m == "final_performance" or steps == PAPER_PROTOCOL["steps"]]}
+                 "claims": [evaluate_claim(c, runs, competitors, paper, m, name, steps == PAPER_PROTOCOL["steps"])
+                            for c in CLAIMS for m in c.measures]}
         if entry["paper_budget"]:
             entry["cells"] = evaluate_cells(runs, paper, name)
         out["budgets"].append(entry)
@@ -304,7 +323,7 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
 
 
 def format_verdicts(verdicts: dict) -> str:
-    """verdicts.json's text: sorted keys, two-space indent, floats in repr (stable bytes)."""
+    """verdicts.json's text: sorted keys, one-space indent, floats in repr, no NaN (stable bytes, strict JSON)."""
     return json.dumps(verdicts, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
@@ -316,6 +335,9 @@ def read_verdicts(path: Path = VERDICTS_JSON) -> dict:
         raise ValueError(f"{path}: not JSON ({err})") from None
     if not isinstance(verdicts, dict) or verdicts.get("rules") != json_safe(RULES):
         raise ValueError(f"{path}: not verdicts.json of these rules (rerun python src/claims.py)")
+    missing = [key for key in ("counts", "claims", "budgets") if key not in verdicts]
+    if missing:
+        raise ValueError(f"{path}: no {', '.join(missing)} (rerun python src/claims.py)")
     return verdicts
 
 
@@ -327,10 +349,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         table = read_runs_table(args.runs)
-    except (OSError, ValueError) as err:
+        paper = read_paper_table2()
+        if table.empty:
+            raise ValueError(f"{args.runs}: no runs (train some first: ./run_all.sh train)")
+    except (OSError, ValueError, KeyError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    verdicts = evaluate(table, read_paper_table2())
+    verdicts = evaluate(table, paper)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(format_verdicts(verdicts))
     print(f"wrote {args.out} ({len(verdicts['budgets'])} budgets, {len(CLAIMS)} claims)")

@@ -395,7 +395,7 @@ def results_json(checks: list[Check]) -> str:
     on every machine), the tolerance, whether it must match or differ, and what it measured."""
     records = {c.name: {"equation": c.equation, "passed": c.passed, "bound": c.bound, "tolerance": c.tolerance,
                         "expect": c.expect, "note": c.note} for c in checks}
-    return json.dumps(records, indent=1, sort_keys=True) + "\n"
+    return json.dumps(records, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
 def read_results(path: Path = RESULTS_JSON) -> dict[str, dict]:

@@ -43,12 +43,14 @@ from fig3_curves import mean_and_ci
 from names import PROBLEM_NAMES
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES
-from results import publish
-from claims import Claim, json_safe, adjust_family, claim_status, compare_arms
+from results import publish, read_paper_table2
+from claims import COMPARISON_STATUSES, Claim, adjust_family, claim_status, compare_arms, equivalence_margin, json_safe
 from render import control_line, number
 from stats import ALPHA, EQUIVALENCE_MARGIN
 
 PRESET = "authors"
+PAPER = read_paper_table2()
+"""The paper's Table II, for the equivalence margin at the paper's budget."""
 ARMS = {
     "pdrac": "PD-RAC, its own step sizes",
     "rac": "RAC, its own step sizes",
@@ -119,10 +121,11 @@ def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], 
             for setting in profile_settings(profile) for arm in profile_arms(profile)}
 
 
-def comparisons(loaded: dict, settings: tuple[Setting, ...]) -> list[dict]:
+def comparisons(loaded: dict, settings: tuple[Setting, ...], paper_budget: bool = False) -> list[dict]:
     """PD-RAC against each RAC arm in each setting, by claims.py's rules: Welch, Holm within each RAC arm's family
-    of settings (its statement below is one claim), TOST within 10% of PD-RAC's own mean in the setting; with the
-    paired (by seed) mean difference."""
+    of settings (its statement below is one claim), TOST within claims.equivalence_margin (at a short budget 10% of
+    PD-RAC's own mean in the setting; at the paper's, as the claims are judged: the same data, the same margin);
+    with the paired (by seed) mean difference."""
     rows = []
     for arm in list(ARMS)[1:]:
         family = []
@@ -132,8 +135,8 @@ def comparisons(loaded: dict, settings: tuple[Setting, ...]) -> list[dict]:
                 continue
             a, b = finals(ours), finals(theirs)
             pairs, paired_mean, *paired_ci = paired_difference(ours, theirs)
-            family.append({"setting": setting.label, "arm": arm,
-                           **compare_arms(a, b, EQUIVALENCE_MARGIN * abs(float(np.mean(a)))),
+            margin = equivalence_margin(PAPER, setting.problem, arm, a, paper_budget, directional=True)
+            family.append({"setting": setting.label, "arm": arm, **compare_arms(a, b, margin),
                            "pairs": pairs, "paired_mean": paired_mean, "paired_ci": paired_ci})
         adjust_family(family, f"matched-control/{arm}")
         rows += family
@@ -155,12 +158,11 @@ def verdicts(rows: list[dict], arms) -> list[dict]:
         if arm not in arms:
             continue
         mine = [r for r in rows if r["arm"] == arm]
-        by_status: dict[str, list[str]] = {}
-        for r in mine:
-            by_status.setdefault(r["status"], []).append(r["setting"])
+        by_status = [[status, [r["setting"] for r in mine if r["status"] == status]] for status in COMPARISON_STATUSES
+                     if any(r["status"] == status for r in mine)]
         out.append({"arm": arm, "statement": text, "status": claim_status(statement, mine) if mine else "not testable",
                     "settings": by_status, "family_size": mine[0]["family"]["size"] if mine else 0,
-                    "mdd": [r["mdd"] for r in mine if r["status"] == "no significant difference"]})
+                    "mdd": [[r["setting"], r["mdd"]] for r in mine if r["status"] == "no significant difference"]})
     return out
 
 
@@ -282,7 +284,7 @@ def main(argv: list[str] | None = None) -> int:
     if loaded is None:
         return 1
     command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
-    rows = comparisons(loaded, profile_settings(args.profile))
+    rows = comparisons(loaded, profile_settings(args.profile), paper_budget=PROFILES[args.profile].steps >= 5_000_000)
     tables = args.out_dir / "tables"
     publish(build(loaded, rows, args.profile, seeds, command), tables / f"{output_name(args.profile)}.md")
     (tables / f"{output_name(args.profile)}.json").write_text(results_json(rows, profile_arms(args.profile),

@@ -17,6 +17,10 @@ PROBLEM_NAMES = {"bipedal_walker": "Bipedal Walker", "inverted_double_pendulum":
                  "inverted_pendulum": "Inverted Pendulum", "inverted_pendulum_swingup": "Inverted Pendulum Swingup",
                  "lunar_lander": "Lunar Lander Continuous", "mountain_car": "Mountain Car Continuous"}
 """Problem id -> the name Table II prints, in Table II's column order."""
+SHORT_PROBLEM_NAMES = {"bipedal_walker": "BipedalWalker", "inverted_double_pendulum": "IDP",
+                       "inverted_pendulum": "InvertedPendulum", "inverted_pendulum_swingup": "Swingup",
+                       "lunar_lander": "LunarLander", "mountain_car": "MountainCar"}
+"""Problem id -> the short name of the compact tables (the README's results block)."""
 
 
 class ChoiceError(ValueError):

@@ -19,7 +19,6 @@ from pathlib import Path
 import render
 from campaign import results_section
 from claims import VERDICTS_JSON, read_verdicts
-from derivations import RESULTS_JSON, read_results
 from names import REPO_ROOT
 from profiles import CAMPAIGN_PROFILE
 from results import DATA, add_data_arguments, describe_groups, group_runs, load_runs_reporting
@@ -46,13 +45,11 @@ def what_was_run(runs, verdicts: dict) -> str:
             f"- Versions: {', '.join(versions)}.\n")
 
 
-def claim_rows() -> list[tuple[str, str, str]]:
+def claim_rows(derivations: dict) -> list[tuple[str, str, str]]:
     """(claim, status, evidence) for the claims of Sec. III and the explained artifact; Table II's cells and the
     claims of Sec. VI are the opening tables (from paper/verdicts.json)."""
-    results = read_results(PAPER_DIR / "tables" / RESULTS_JSON.name)
-
     def check(name: str) -> str:
-        record = results.get(name)
+        record = derivations.get(name)
         return "not yet checked" if record is None else "reproduced" if record["passed"] else "not reproduced"
 
     return [
@@ -72,36 +69,48 @@ def claim_rows() -> list[tuple[str, str, str]]:
     ]
 
 
-def _read_json(path: Path) -> dict | None:
-    """A generated table's data (its .json beside the .md), or None when that stage has not run."""
-    return json.loads(path.read_text()) if path.exists() else None
+CONTROL_FILES = ("matched_control", "matched_control_claims", "rho_k", "derivations")
+"""The generated tables whose data (paper/tables/<name>.json) the causes are rendered from."""
 
 
-def _derivation_row(name: str) -> str:
-    """'PASS: <what it measured>' of one derivation check from paper/tables/derivations.json."""
-    record = read_results(PAPER_DIR / "tables" / RESULTS_JSON.name).get(name)
+def control_records(tables: Path) -> dict:
+    """name -> the data of each CONTROL_FILES table (None where its stage has not run); ValueError naming the file
+    if one is not JSON."""
+    records = {}
+    for name in CONTROL_FILES:
+        path = tables / f"{name}.json"
+        try:
+            records[name] = json.loads(path.read_text()) if path.exists() else None
+        except json.JSONDecodeError as err:
+            raise ValueError(f"{path}: not JSON ({err})") from None
+    return records
+
+
+def _derivation_row(name: str, derivations: dict) -> str:
+    """'PASS: <what it measured>' of one derivation check (derivations.json's record)."""
+    record = derivations.get(name)
     return (f"`{name}`: not yet checked" if record is None else
             f"`{name}` {'PASS' if record['passed'] else 'FAIL'}: {record['note']}")
 
 
-def causes_section(results_root: Path = DATA / "results") -> list[str]:
-    """What explains the PD-RAC-RAC gap: the controls' verdict lines, the derivations, the rho x K sweep."""
-    lines = ["## Why the paper's PD-RAC beats its RAC", ""]
-    tables = PAPER_DIR / "tables"
-    control = _read_json(tables / "matched_control.json")
+def causes_section(records: dict) -> list[str]:
+    """What explains the PD-RAC-RAC gap: the controls' statements, the derivations, the rho x K sweep, from their
+    data (control_records)."""
+    lines = ["## What explains the paper's PD-RAC-RAC gap", ""]
+    control = records["matched_control"]
     lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): "
                f"{render.control_line(v)}" for v in control["verdicts"]] if control else
               ["- Matched-settings control: not yet run (`./run_all.sh control`)"])
-    at_5m = _read_json(tables / "matched_control_claims.json")
+    at_5m = records["matched_control_claims"]
     tested = [v for v in at_5m["verdicts"] if v["status"] != "not testable"] if at_5m else []
     if tested:
         lines += [f"- Matched-settings control at the paper's budget (5M; runs per setting, PD-RAC/RAC: "
                   f"{render.control_seeds(at_5m)}; [tables/matched_control_claims.md](tables/"
                   "matched_control_claims.md)):", *(f"  - {render.control_line(v)}" for v in tested)]
-    lines += [f"- Derivation {_derivation_row(name)}" for name in
+    lines += [f"- Derivation {_derivation_row(name, records['derivations'] or {})}" for name in
               ("periodic-rule-is-reweighted-rac", "periodic-rule-moves-like-rac",
                "windowed-adam-moves-like-smaller-rac-steps")]
-    rho_k = _read_json(tables / "rho_k.json")
+    rho_k = records["rho_k"]
     lines += ([f"- rho x K sensitivity ([tables/rho_k.md](tables/rho_k.md)), {render.rho_k_line(v)}"
                for v in rho_k["verdicts"]] if rho_k else ["- rho x K sensitivity: not yet run (`./run_all.sh rho_k`)"])
     progress = REPO_ROOT / "data" / "results" / CAMPAIGN_PROFILE / "PROGRESS.md"
@@ -110,7 +119,7 @@ def causes_section(results_root: Path = DATA / "results") -> list[str]:
     return lines
 
 
-def build(runs, verdicts: dict, results_root: Path = DATA / "results") -> str:
+def build(runs, verdicts: dict, records: dict, results_root: Path = DATA / "results") -> str:
     latest = max((str(r.meta.get("started_at", ""))[:10] for r in runs), default="")
     dated = f" (runs started up to {latest})" if latest else ""
     parts = ["# PD-RAC reproduction report", "",
@@ -120,10 +129,10 @@ def build(runs, verdicts: dict, results_root: Path = DATA / "results") -> str:
              "so.", "",
              *render.report_block(verdicts),
              *results_section(results_root),
-             *causes_section(results_root),
+             *causes_section(records),
              "## What was run", "", what_was_run(runs, verdicts),
              "## The claims of Sec. III", "", "| claim | status | evidence |", "|---|---|---|"]
-    parts += [f"| {c} | {s} | {e} |" for c, s, e in claim_rows()]
+    parts += [f"| {c} | {s} | {e} |" for c, s, e in claim_rows(records["derivations"] or {})]
     parts += ["", "## Derivation checks (Sec. III)", "",
               _include(PAPER_DIR / "tables" / "derivations.md", "run ./run_all.sh derivations"),
               "## Fig. 1 (Sec. III-B)", "", "![Fig. 1](figures/fig1_bias.png)", "",
@@ -156,16 +165,14 @@ def build(runs, verdicts: dict, results_root: Path = DATA / "results") -> str:
     return "\n".join(parts)
 
 
-def update_readme(path: Path, block: list[str]) -> bool:
+def update_readme(path: Path, block: list[str]) -> None:
     """Replace the README's results block (render.README_BEGIN to README_END, markers kept) by ``block``;
     ValueError naming the file if the markers are missing or out of order."""
     text = path.read_text()
     begin, end = text.find(render.README_BEGIN), text.find(render.README_END)
     if begin < 0 or end < begin:
         raise ValueError(f"{path}: no results block (the lines {render.README_BEGIN!r} ... {render.README_END!r})")
-    new = text[:begin] + "\n".join(block) + text[end + len(render.README_END):]
-    path.write_text(new)
-    return new != text
+    path.write_text(text[:begin] + "\n".join(block) + text[end + len(render.README_END):])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -179,15 +186,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         verdicts = read_verdicts(args.verdicts)
+        records = control_records(PAPER_DIR / "tables")
     except (OSError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
     runs = load_runs_reporting(args.data)
-    args.out.write_text(build(runs, verdicts, args.data / "results"))
+    args.out.write_text(build(runs, verdicts, records, args.data / "results"))
     print(f"wrote {args.out} ({len(runs)} runs)")
     if args.readme:
         try:
-            update_readme(Path(args.readme), render.readme_block(verdicts))
+            update_readme(Path(args.readme), render.readme_block(verdicts, records))
         except (OSError, ValueError) as err:
             print(f"error: {err}", file=sys.stderr)
             return 1

@@ -260,12 +260,28 @@ def format_runs_table(table: pd.DataFrame) -> str:
     return out.getvalue()
 
 
+NUMERIC_RUNS_COLUMNS = ("seed", "steps", "eval_every", "eval_episodes", "n_tests", "final_performance",
+                        "final_performance_best", "best_policy_retest_mean", "curve_area", "compute_seconds")
+
+
 def read_runs_table(path: Path = RUNS_CSV) -> pd.DataFrame:
-    """runs.csv as written by format_runs_table (ValueError naming the file if its columns are not RUNS_COLUMNS)."""
-    table = pd.read_csv(path, dtype={"overrides": str, "commit": str, "config_hash": str}, keep_default_na=False,
-                        na_values={"best_policy_retest_mean": ["nan"]})
+    """runs.csv as written by format_runs_table; ValueError naming the file if it is empty, its columns are not
+    RUNS_COLUMNS, a numeric column holds text, or a run (cell, seed) appears twice."""
+    try:
+        table = pd.read_csv(path, dtype={"overrides": str, "commit": str, "config_hash": str}, keep_default_na=False,
+                            na_values={"best_policy_retest_mean": ["nan"]})
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"{path}: empty (rerun python src/results.py)") from None
+    except pd.errors.ParserError as err:
+        raise ValueError(f"{path}: not a runs table ({str(err).splitlines()[0]})") from None
     if tuple(table.columns) != RUNS_COLUMNS:
         raise ValueError(f"{path}: columns {', '.join(table.columns)} are not runs.csv's {', '.join(RUNS_COLUMNS)}")
+    for column in NUMERIC_RUNS_COLUMNS:
+        if len(table) and not pd.api.types.is_numeric_dtype(table[column]):
+            raise ValueError(f"{path}: column {column} holds non-numbers")
+    twice = table[table.duplicated(["cell", "seed"], keep=False)]
+    if len(twice):
+        raise ValueError(f"{path}: {twice['cell'].iloc[0]} seed {twice['seed'].iloc[0]} appears more than once")
     return table
 
 

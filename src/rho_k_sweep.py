@@ -22,7 +22,6 @@ import json
 import sys
 
 import numpy as np
-from scipy import stats
 
 from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
                       paired_finals, save_figure, train_missing)
@@ -31,6 +30,7 @@ from names import PROBLEM_NAMES
 from profiles import PROFILES
 from render import rho_k_line
 from results import publish
+import stats
 from stats import ALPHA, holm
 
 PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup")
@@ -85,7 +85,7 @@ def paired_tests(loaded: dict) -> list[dict]:
                 if len(a) < 2:
                     continue
                 diffs = a - b
-                p = 1.0 if np.ptp(diffs) == 0 and diffs[0] == 0 else float(stats.ttest_rel(a, b).pvalue)
+                p = stats.paired_t(a, b)
                 rows.append({"problem": problem, "rho": rho, "K": K, "diff": float(np.mean(diffs)), "p": p,
                              "n": len(a)})
     for row, adjusted in zip(rows, holm([r["p"] for r in rows])):
@@ -100,7 +100,8 @@ def verdicts(rows: list[dict]) -> list[dict]:
     for problem in PROBLEMS:
         mine = [r for r in rows if r["problem"] == problem]
         best = max(mine, key=lambda r: r["diff"]) if mine else None
-        out.append({"problem": problem, "tested": len(mine), "n": mine[0]["n"] if mine else None,
+        out.append({"problem": problem, "tested": len(mine), "family_size": len(rows),
+                    "n": mine[0]["n"] if mine else None,
                     "differ": [{k: r[k] for k in ("rho", "K", "diff")} for r in mine if r["p_holm"] < ALPHA],
                     "largest_gain": {k: best[k] for k in ("rho", "K", "diff")} if best else None})
     return out
@@ -108,7 +109,7 @@ def verdicts(rows: list[dict]) -> list[dict]:
 
 def results_json(rows: list[dict]) -> str:
     """The sweep's verdicts and paired tests as data (report.py reads them; rho_k.md is their rendering)."""
-    return json.dumps({"verdicts": verdicts(rows), "tests": rows}, indent=1, sort_keys=True) + "\n"
+    return json.dumps({"verdicts": verdicts(rows), "tests": rows}, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
 def table(loaded: dict, seeds: list[int]) -> str:

@@ -75,6 +75,14 @@ def welch(a, b) -> dict:
                          float(np.mean(b)), float(np.std(b, ddof=1)), len(b))
 
 
+def paired_t(a, b) -> float:
+    """Two-sided p of the paired t-test of a - b (pairs by index); identical pairs throughout give 1."""
+    diffs = np.asarray(a, float) - np.asarray(b, float)
+    if np.ptp(diffs) == 0 and diffs[0] == 0:
+        return 1.0
+    return float(stats.ttest_rel(a, b).pvalue)
+
+
 def mann_whitney(a, b) -> float:
     """Two-sided Mann-Whitney U p-value (a rank check of Welch that assumes no normality)."""
     return float(stats.mannwhitneyu(np.asarray(a, float), np.asarray(b, float), alternative="two-sided").pvalue)
@@ -126,12 +134,6 @@ def mdd_summary(std_a: float, n_a: int, std_b: float, n_b: int, alpha: float = A
     se = float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b))
     df = welch_df(std_a**2, n_a, std_b**2, n_b)
     return float((stats.t.ppf(1 - alpha / 2, df) + stats.t.ppf(power, df)) * se)
-
-
-def minimum_detectable_difference(a, b, alpha: float = ALPHA, power: float = POWER) -> float:
-    """mdd_summary of two samples."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    return mdd_summary(float(np.std(a, ddof=1)), len(a), float(np.std(b, ddof=1)), len(b), alpha, power)
 
 
 def zero_spread_test(values, printed_mean: float, paper_runs: int, decimals: int = 2) -> dict:

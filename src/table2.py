@@ -19,20 +19,18 @@ from pathlib import Path
 
 import numpy as np
 import stats
+from claims import COMPETITORS
 from render import number
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from results import (add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
                      no_runs_message, publish, read_paper_table2)
-
-COMPETITORS = ("rac", "ars", "ppo_linear")
-
 
 def cell_stats(values: np.ndarray) -> dict:
     """n, mean, std (ddof 1), 95% t-interval, IQM and its 95% bootstrap interval of one cell's runs."""
     values = np.asarray(values, dtype=float)
     mean, std = stats.mean_std(values)
     iqm, iqm_ci = stats.iqm(values)
-    return {"n": len(values), "mean": mean, "std": 0.0 if len(values) == 1 else std,
+    return {"n": len(values), "mean": mean, "std": std,
             "ci95": stats.t_interval(values), "iqm": iqm, "iqm_ci": iqm_ci}
 
 

@@ -123,7 +123,8 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text
     assert "| mountain_car/rac-paper | 0-1 | 0 | 1 | 1 |" in text
     assert "| mountain_car/pdrac-authors | 0-1 | 0 | 0 | 2 |" in text
-    assert "Core-hours spent: 3.0" in text and "abcdef1" in text and "1 of 14 runs complete." in text
+    assert "Core-hours spent: 2.0 by the complete runs" in text and "and 1.0 by the paused ones" in text
+    assert "abcdef1" in text and "1 of 14 runs complete." in text
     assert ("Paused part-way: mountain_car/pdrac-paper seed 1 at 2,500,000 samples; mountain_car/rac-paper seed 1 at "
             "an unreadable checkpoint.") in text
     pace = campaign.campaign_pace(specs, tmp_path)
@@ -196,16 +197,19 @@ def test_the_campaign_section_lists_every_run_by_seed(tmp_path):
 
 def test_the_campaign_section_before_any_run(tmp_path):
     text = "\n".join(campaign.results_section(tmp_path))
-    assert "0 of 210 runs complete" in text and "| problem |" not in text
-    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one, run by run "
-                           "so far\n")
+    assert "stage one (seeds 0-4): 0 of 210 runs complete; stage two (seeds 5-9): 0 complete" in text
+    assert text.startswith("## At the paper's budget (5M samples): the claims campaign, run by run\n")
+    assert "| problem |" not in text
 
 
-def test_the_campaign_section_once_stage_one_is_complete():
-    """The committed campaign has all 210 stage-one runs: REPORT.md no longer calls it 'so far'."""
+def test_the_campaign_section_counts_both_stages_and_lists_stage_two_seeds(tmp_path):
+    """The committed campaign has all 210 stage-one runs; a stage-two seed is listed beside them."""
     text = "\n".join(campaign.results_section(DEFAULT_OUT))
-    assert text.startswith("## At the paper's budget (5M samples): the claims campaign's stage one, run by run\n")
-    assert "210 of 210 runs complete" in text and "no run complete yet" not in text
+    assert "stage one (seeds 0-4): 210 of 210 runs complete" in text
+    _complete(tmp_path, "mountain_car", ("ars", "paper"), [0.0] * 6)
+    text = "\n".join(campaign.results_section(tmp_path))
+    assert "stage one (seeds 0-4): 5 of 210 runs complete; stage two (seeds 5-9): 1 complete" in text
+    assert "| Mountain Car Continuous | ARS (paper) | 0, 1, 2, 3, 4, 5 |" in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():
@@ -246,7 +250,7 @@ def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     _complete(tmp_path, "mountain_car", arm, [0.0])
     folder = run_folder(tmp_path, campaign.arm_spec("mountain_car", arm, 0))
     (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,-0.5,-0.5,-0.5\n10000,0.25,0.25,0.25\n")
-    curves = campaign.stage_one_curves(tmp_path)
+    curves = campaign.campaign_curves(tmp_path)
     samples, returns = curves["mountain_car", arm][0]
     assert samples.tolist() == [0.0, 10_000.0] and returns.tolist() == [-0.5, 0.25]
     assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign.results_section(tmp_path))
@@ -274,30 +278,39 @@ def _runs_table(cells: dict):
 
 
 def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide():
-    """LunarLander: PD-RAC and RAC (paper) 20 apart at a spread of 20 (5 seeds: no significant difference; the
-    MDD at 10 seeds a side falls below the paper's 172 gap) come before MountainCar's decided cells; BipedalWalker's
-    cells with nothing to decide are left at five seeds; a cell's MDD is projected from its spread."""
-    import claims
-    from results import read_paper_table2
-
-    spread = np.array([-2.0, -1.0, 0.0, 1.0, 2.0]) * 20 / np.std([-2, -1, 0, 1, 2], ddof=1)
-    cells = {("lunar_lander", ("pdrac", "paper")): 220.0 + spread, ("lunar_lander", ("rac", "paper")): 200.0 + spread,
-             ("mountain_car", ("pdrac", "paper")): 93.0 + spread / 1000, ("mountain_car", ("rac", "paper")):
-             93.0 + spread / 1000, ("bipedal_walker", ("ars", "paper")): -30.0 + spread / 10}
-    table, paper = _runs_table(cells), read_paper_table2()
-    questions = campaign.open_questions(claims.evaluate(table, paper), table, paper)
-    tests = {q["test"]: q for q in questions["lunar_lander/pdrac-paper"]}
-    better = tests["better-than-rac (final_performance, paper)"]
-    assert better["could_change"] and better["difference"] == pytest.approx(155.77 + 16.73)
+    """From the 5M verdicts: an inconclusive claim's comparison without a significant difference whose MDD at 10
+    seeds a side (projected from its spreads, at its Holm level) falls below the paper's Table II gap ranks its two
+    cells first; a *consistent* Table II cell whose projected MDD stays above its difference is open but cannot be
+    decided; comparisons of a claim already decided do not count; BipedalWalker cells with nothing to decide are
+    left out."""
     from scipy import stats
 
-    df = 18.0
-    alpha = 0.05 / 2                                    # the claim's family: the two problems with data
-    assert better["mdd"] == pytest.approx((stats.t.ppf(1 - alpha / 2, df) + stats.t.ppf(0.8, df)) * 20 * np.sqrt(0.2))
-    assert questions["mountain_car/pdrac-paper"] == []  # equivalent within 9.3: decided
+    from results import read_paper_table2
+
+    lunar = {"problem": "lunar_lander", "theirs": "rac", "theirs_preset": "paper",
+             "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2}
+    verdicts = {"budgets": [
+        {"profile": "claims", "paper_budget": True, "preset": "paper",
+         "cells": [{"problem": "inverted_pendulum", "algo": "ars", "status": "consistent", "mdd": 1.0,
+                    "ours": {"std": 300.0}, "paper": {"std": 231.0, "n": 30}, "diff": 100.0, "mdd_alpha": 0.05 / 24}],
+         "claims": [{"claim": "better-than-rac", "measure": "final_performance", "status": "inconclusive",
+                     "comparisons": [lunar]},
+                    {"claim": "outperforms-ars", "measure": "curve_area", "status": "not supported",
+                     "comparisons": [{**lunar, "theirs": "ars"}]}]},
+        {"profile": "medium", "paper_budget": False, "preset": "paper", "claims": [
+            {"claim": "better-than-rac", "measure": "final_performance", "status": "inconclusive",
+             "comparisons": [{**lunar, "problem": "mountain_car"}]}]}]}
+    questions = campaign.open_questions(verdicts, _runs_table({}), read_paper_table2())
+    (better,) = questions["lunar_lander/pdrac-paper"]
+    assert better["could_change"] and better["difference"] == pytest.approx(155.77 + 16.73)   # the paper's gap
+    df = 18.0                                                              # equal spreads and sizes
+    assert better["mdd"] == pytest.approx((stats.t.ppf(1 - 0.05 / 4, df) + stats.t.ppf(0.8, df)) * 20 * np.sqrt(0.2))
+    assert questions["lunar_lander/rac-paper"] == [better] and questions["lunar_lander/ars-paper"] == []
+    (cell,) = questions["inverted_pendulum/ars-paper"]
+    assert not cell["could_change"] and cell["difference"] == 100.0
+    assert questions["mountain_car/pdrac-paper"] == []                      # a shorter budget's claims do not count
     pace = {p: {a: 5000.0 for a in ("pdrac", "rac", "ars", "ppo_linear")} for p in campaign.PROBLEMS}
     order = [c["cell"] for c in campaign.value_order(questions, pace)]
-    assert order[:2] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper"]
-    assert order.index("lunar_lander/rac-paper") < order.index("mountain_car/pdrac-paper")
+    assert order[:3] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper", "inverted_pendulum/ars-paper"]
     assert not any(cell.startswith("bipedal_walker/") for cell in order)
     assert len(order) == len(campaign.FIRST_PROBLEMS) * len(campaign.ARMS)

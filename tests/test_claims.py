@@ -51,8 +51,10 @@ def budget(runs: pd.DataFrame, name: str = "claims/paper") -> dict:
     return next(b for b in verdicts["budgets"] if b["budget"] == name)
 
 
-def claim(entry: dict, claim_id: str, measure: str = "final_performance") -> dict:
-    return next(c for c in entry["claims"] if c["claim"] == claim_id and c["measure"] == measure)
+def claim(entry: dict, claim_id: str) -> dict:
+    """A claim's verdict (each claim is judged on one measure)."""
+    (found,) = [c for c in entry["claims"] if c["claim"] == claim_id]
+    return found
 
 
 def test_a_lead_everywhere_supports_the_directional_claims_with_holm_within_the_claims_own_family():
@@ -66,7 +68,7 @@ def test_a_lead_everywhere_supports_the_directional_claims_with_holm_within_the_
     row = better["comparisons"][0]
     expected = scipy_stats.ttest_ind(noisy(200.0, 5.0, seed=1), noisy(100.0, 5.0, seed=2), equal_var=False)
     assert row["p"] == pytest.approx(expected.pvalue) and row["diff"] == pytest.approx(100.0)
-    assert claim(entry, "better-than-rac", "curve_area")["status"] == "supported"
+    assert better["measure"] == "curve_area" and claim(entry, "leads-on-four")["measure"] == "final_performance"
     assert claim(entry, "leads-on-four")["family"]["size"] == 12
     assert claim(entry, "ppo-ahead-lunar-lander")["status"] == "not supported"       # PD-RAC ahead instead
 
@@ -170,7 +172,7 @@ def test_cells_are_judged_only_at_the_papers_budget_and_claims_at_every_budget()
     verdicts = claims.evaluate(short, PAPER)
     (entry,) = verdicts["budgets"]
     assert entry["budget"] == "medium/paper" and not entry["paper_budget"] and "cells" not in entry
-    assert {c["measure"] for c in entry["claims"]} == {"final_performance"}
+    assert {c["claim"]: c["measure"] for c in entry["claims"]}["better-than-rac"] == "curve_area"
     medium = {"runs": 240, "cells": 24, "core_hours": pytest.approx(4.0)}
     assert verdicts["counts"] == {**medium, "per_profile": {"medium": medium}}
 

@@ -68,11 +68,11 @@ def test_each_comparison_is_read_by_the_claims_rules_holm_within_the_arms_settin
     assert all(r["family"] == {"name": "matched-control/rac_matched", "size": 4} for r in rows)
     assert rows[0]["paired_mean"] == pytest.approx(10.0) and rows[3]["mdd"] > 0
     (verdict,) = mc.verdicts(rows, ("pdrac", "rac_matched"))
-    assert verdict["status"] == "not supported" and verdict["settings"]["ahead"] == [a.label]
+    assert verdict["status"] == "not supported" and dict(verdict["settings"])["ahead"] == [a.label]
     (ahead,) = mc.verdicts(rows[:1], ("pdrac", "rac_matched"))
     assert ahead["status"] == "supported"
     (open_,) = mc.verdicts(rows[3:], ("pdrac", "rac_matched"))
-    assert open_["status"] == "inconclusive" and open_["mdd"] == [rows[3]["mdd"]]
+    assert open_["status"] == "inconclusive" and open_["mdd"] == [[d.label, rows[3]["mdd"]]]
     assert mc.verdicts([], ("pdrac", "rac_matched"))[0]["status"] == "not testable"
     record = json.loads(mc.results_json(rows, ("pdrac", "rac_matched"), "control"))
     assert record["verdicts"][0]["status"] == "not supported" and len(record["comparisons"]) == 4

@@ -70,12 +70,14 @@ def test_the_committed_readme_block_is_rendered_from_the_committed_verdicts_and_
     text = (REPO_ROOT / "README.md").read_text()
     begin, end = text.index(render.README_BEGIN), text.index(render.README_END) + len(render.README_END)
     block = text[begin:end].splitlines()
-    assert block == render.readme_block(claims.read_verdicts())
+    import report
+
+    assert block == render.readme_block(claims.read_verdicts(), report.control_records(REPO_ROOT / "paper" / "tables"))
     assert len(block) <= 40
     assert text[:begin].count("\n") < 40                  # on the first screen
 
 
-def test_the_causes_section_renders_the_controls_and_derivations_data(tmp_path, monkeypatch):
+def test_the_causes_section_renders_the_controls_and_derivations_data(tmp_path):
     """What explains the PD-RAC-RAC gap, from the controls' and the derivations' JSON (never their Markdown): the
     matched-settings control's statements (170k, and at 5M the runs per setting), a statement without data left
     out at 5M, the derivation checks' notes, the rho x K sweep's problems."""
@@ -87,13 +89,14 @@ def test_the_causes_section_renders_the_controls_and_derivations_data(tmp_path, 
                "settings": {"behind": ["Inverted Pendulum"]}, "family_size": 1, "mdd": []}
     untested = {**verdict, "arm": "rac", "statement": "PD-RAC beats RAC as run", "status": "not testable"}
     row = {"arm": "rac_matched", "setting": "Inverted Pendulum", "n": [7, 5]}
+    verdict = {**verdict, "settings": [["behind", ["Inverted Pendulum"]]]}
+    untested = {**untested, "settings": []}
     (tables / "matched_control.json").write_text(json.dumps({"verdicts": [verdict], "comparisons": [row]}))
     (tables / "matched_control_claims.json").write_text(json.dumps({"verdicts": [verdict, untested],
                                                                     "comparisons": [row]}))
     (tables / "derivations.json").write_text(json.dumps({"periodic-rule-is-reweighted-rac": {
         "passed": True, "note": "c_j measured"}}))
-    monkeypatch.setattr(report, "PAPER_DIR", tmp_path / "paper")
-    text = "\n".join(report.causes_section(tmp_path / "results"))
+    text = "\n".join(report.causes_section(report.control_records(tables)))
     assert ("- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): PD-RAC beats RAC at "
             "equal steps: **not supported** (Holm over 1 settings; behind in 1 (Inverted Pendulum))") in text
     assert "(5M; runs per setting, PD-RAC/RAC: Inverted Pendulum 7/5;" in text and "PD-RAC beats RAC as run" not in text

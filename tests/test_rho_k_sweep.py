@@ -41,7 +41,8 @@ def test_end_to_end_on_a_tiny_budget(tmp_path, monkeypatch):
     assert text.count("(n=2)") == 3 and text.count("vs rho=1:") == 1 and "NOT the paper's 5M-sample budget" in text
     assert "= rho 1 (RAC to the bit)" in text          # the K = 1 column: rho = 0.95 is the rho = 1 run
     assert (tmp_path / "figures" / "rho_k.pdf").exists()
-    assert "- Inverted Pendulum: " in text and ("(0 of 1 at Holm p" in text or "of 1 cells differ" in text)
+    assert "- Inverted Pendulum: " in text
+    assert "(0 of 1, Holm over the sweep's 1" in text or "of 1 cells differ" in text
     assert rk.main(argv[:2] + ["--no-train"] + argv[4:]) == 0
     assert (tmp_path / "tables" / "rho_k.md").read_text() == text
 
@@ -60,9 +61,10 @@ def test_the_verdict_names_the_cells_that_differ_from_rac(monkeypatch):
     rows = [{"problem": "inverted_pendulum", "rho": 0.5, "K": 3, "diff": -120.0, "p_holm": 0.01, "n": 5},
             {"problem": "inverted_pendulum", "rho": 0.8, "K": 3, "diff": 10.0, "p_holm": 0.6, "n": 5}]
     ip, ll = rk.verdicts(rows)
-    assert ip == {"problem": "inverted_pendulum", "tested": 2, "n": 5, "differ": [{"rho": 0.5, "K": 3, "diff": -120.0}],
-                  "largest_gain": {"rho": 0.8, "K": 3, "diff": 10.0}}
-    assert ll == {"problem": "lunar_lander", "tested": 0, "n": None, "differ": [], "largest_gain": None}
+    assert ip == {"problem": "inverted_pendulum", "tested": 2, "family_size": 2, "n": 5,
+                  "differ": [{"rho": 0.5, "K": 3, "diff": -120.0}], "largest_gain": {"rho": 0.8, "K": 3, "diff": 10.0}}
+    assert ll == {"problem": "lunar_lander", "tested": 0, "family_size": 2, "n": None, "differ": [],
+                  "largest_gain": None}
     assert render.rho_k_line(ip) == "Inverted Pendulum: 1 of 2 cells differ from RAC: rho 0.5, K 3 (-120)"
     assert render.rho_k_line(ll).endswith("not run")
     rows[0]["p_holm"] = 0.2

@@ -240,13 +240,6 @@ def test_mdd_summary_hand_computed_and_larger_at_a_holm_adjusted_alpha():
     assert stats.mdd_summary(0.0, 5, 0.0, 5) == 0.0
 
 
-@pytest.mark.parametrize("k", range(len(PAIRS)))
-def test_minimum_detectable_difference_of_samples_equals_mdd_summary(k):
-    a, b = PAIRS[k]
-    expected = stats.mdd_summary(np.std(a, ddof=1), len(a), np.std(b, ddof=1), len(b), 0.01, 0.9)
-    assert stats.minimum_detectable_difference(a, b, 0.01, 0.9) == pytest.approx(expected, rel=1e-12)
-
-
 def test_mdd_is_detected_with_about_the_stated_power():
     """A true difference equal to the MDD is found by Welch at alpha in about POWER of the trials."""
     rng = np.random.default_rng(5)

@@ -9,16 +9,16 @@ import pytest
 import claims
 import table2
 from results import group_runs, load_runs, read_paper_table2, runs_table
-from stats import compare, holm, minimum_detectable_difference, tost, zero_spread_test
+from stats import compare, holm, mdd_summary, tost, zero_spread_test
 from synthetic_runs import synthetic, write_run
 from table2 import cell_stats, comparisons
 
 
 def statuses(root) -> dict[str, str]:
-    """claim id -> status of the synthetic profile's final-performance verdicts on the run folders under root."""
+    """claim id -> status of the synthetic profile's verdicts on the run folders under root."""
     verdicts = claims.evaluate(runs_table(load_runs(root)[0]), read_paper_table2())
     (entry,) = verdicts["budgets"]
-    return {c["claim"]: c["status"] for c in entry["claims"] if c["measure"] == "final_performance"}
+    return {c["claim"]: c["status"] for c in entry["claims"]}
 
 
 def test_a_chosen_mean_gap_is_found_and_identical_groups_are_not():
@@ -118,7 +118,8 @@ def test_minimum_detectable_difference_hand_computed():
     a = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
     b = a + 10.0                         # equal spreads: Welch's df is 2n - 2 = 8
     expected = (stats.t.ppf(0.975, 8) + stats.t.ppf(0.8, 8)) * np.std(a, ddof=1) * np.sqrt(2 / 5)
-    assert minimum_detectable_difference(a, b) == pytest.approx(expected, rel=1e-12)
+    sd = np.std(a, ddof=1)
+    assert mdd_summary(sd, len(a), sd, len(b)) == pytest.approx(expected, rel=1e-12)
 
 
 def test_table2_script_writes_both_files_and_labels_the_profile(tmp_path):
