@@ -53,7 +53,7 @@ Stages:
                --max-hours H (running runs checkpoint and stop before H; rerun to resume), on
                --workers N (default 1), on --seeds S (default 0-4; 5-9 is stage two) and
                --cells C (default all, e.g. lunar_lander/pdrac-authors; a cell's seeds together);
-               writes data/results/claims/PROGRESS.md
+               writes data/results/claims/PROGRESS.md, then reruns tables, figures and report
   control      the matched-settings control (src/matched_control.py): PD-RAC against RAC with
                PD-RAC's step sizes, authors preset, 6 settings x 4 arms x 10 seeds at 170k samples
                (about 0.8 core-hours; committed); the tables stage re-reads its runs
@@ -153,6 +153,7 @@ run_stage() {
     tables)      "$PY" src/results.py && "$PY" src/claims.py \
                    && "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py \
                    && "$PY" src/matched_control.py --no-train --quiet >/dev/null \
+                   && "$PY" src/matched_control.py --profile claims --no-train --quiet >/dev/null \
                    && "$PY" src/rho_k_sweep.py --no-train --quiet >/dev/null ;;
     figures)     "$PY" src/fig3_curves.py ;;
     report)      "$PY" src/report.py ;;
@@ -160,7 +161,7 @@ run_stage() {
     mutants)     "$PY" src/mutants.py ;;
     campaign)    "$PY" src/campaign.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
                    ${SEEDS:+--seeds "$SEEDS"} ${CELLS:+--cells "$CELLS"} \
-                   && "$PY" src/matched_control.py --profile claims --no-train --quiet >/dev/null ;;
+                   && run_stage tables && run_stage figures && run_stage report ;;   # the box's runs in every page
     control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rescore)     "$PY" src/eval_protocol.py --rescore ;;

@@ -43,7 +43,7 @@ from records import compute_seconds, run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import FIGURE_MIN_RUNS, curve_area, load_runs, publish, read_curve, read_paper_table2, runs_table
+from results import FIGURE_MIN_RUNS, curve_area, load_runs, publish, read_paper_table2, read_run, runs_table
 from sweep import (CHECKPOINT, parse_names, parse_seeds, print_plan, remaining_core_hours, resumable_line,
                    run_sweep)
 
@@ -120,20 +120,20 @@ FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 
 
 def _campaign_runs(root: Path):
-    """(problem, arm, seed, folder) of every run of stage one or two complete under ``root`` (its run.json exists)."""
+    """(problem, arm, seed, run) of every run of stage one or two complete under ``root`` (results.read_run)."""
     for problem in PROBLEMS:
         for arm in ARMS:
             for seed in STAGE_ONE + STAGE_TWO:
                 folder = run_folder(root, arm_spec(problem, arm, seed))
                 if (folder / "run.json").exists():
-                    yield problem, arm, seed, folder
+                    yield problem, arm, seed, read_run(folder)
 
 
 def campaign_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
     """(problem, arm) -> {seed: final performance} of the campaign's runs complete under ``root``."""
     finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
-    for problem, arm, seed, folder in _campaign_runs(root):
-        finals[problem, arm][seed] = float(json.loads((folder / "run.json").read_text())["final_performance"])
+    for problem, arm, seed, run in _campaign_runs(root):
+        finals[problem, arm][seed] = run.final_performance
     return finals
 
 
@@ -141,9 +141,8 @@ def campaign_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.nd
     """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the campaign's
     runs complete under ``root``, one entry per test."""
     curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in PROBLEMS for a in ARMS}
-    for problem, arm, seed, folder in _campaign_runs(root):
-        curve = read_curve(folder)
-        curves[problem, arm][seed] = (curve["samples"], curve["eval_return_mean"])
+    for problem, arm, seed, run in _campaign_runs(root):
+        curves[problem, arm][seed] = (run.samples, run.eval_return_mean)
     return curves
 
 

@@ -39,10 +39,6 @@ def mean_std(summary: dict | None, digits: int = 1) -> str:
     return "-" if not summary else f"{number(summary['mean'], digits)} ± {number(summary['std'], digits)}"
 
 
-def budget(verdicts: dict, name: str) -> dict | None:
-    return next((b for b in verdicts["budgets"] if b["budget"] == name), None)
-
-
 def paper_budgets(verdicts: dict) -> list[dict]:
     """The budgets at the paper's 5M samples, `paper` preset first."""
     return [b for b in verdicts["budgets"] if b["paper_budget"]]
@@ -161,6 +157,20 @@ def comparison_summary(result: dict) -> str:
     return "; ".join(parts)
 
 
+def _claim_rows(budgets: list[dict], label, verdict_text) -> list[list[str]]:
+    """One row per claim (its measure): ``label(claim)``, the measure, then ``verdict_text(result)`` per budget
+    ("-" where the budget has no verdict on it)."""
+    rows = []
+    for claim in CLAIMS:
+        for measure in claim.measures:
+            results = [next((r for r in b["claims"] if r["claim"] == claim.id and r["measure"] == measure), None)
+                       for b in budgets]
+            if any(results):
+                rows.append([label(claim), measure.replace("_", " ")]
+                            + ["-" if r is None else verdict_text(r) for r in results])
+    return rows
+
+
 def claims_table(verdicts: dict, only_paper_budget: bool = True) -> list[str]:
     """The claims of Sec. VI: per claim and measure, the status under each preset (at the paper's budget, or at
     every budget), with its comparisons grouped by status."""
@@ -170,34 +180,16 @@ def claims_table(verdicts: dict, only_paper_budget: bool = True) -> list[str]:
     header = ["claim (the paper's words)", "measure"] + [
         f"`{b['preset']}` preset" + ("" if only_paper_budget else f", {b['profile']} ({b['steps']:,} samples)")
         for b in budgets]
-    rows = []
-    for claim in CLAIMS:
-        for measure in claim.measures:
-            cells = []
-            for b in budgets:
-                result = next((r for r in b["claims"] if r["claim"] == claim.id and r["measure"] == measure), None)
-                cells.append("-" if result is None else f"**{result['status']}** ({result['family']['size']} "
-                             f"tested; {comparison_summary(result)})")
-            if any(c != "-" for c in cells):
-                rows.append([f"{claim.section}: \"{claim.quote}\"", measure.replace("_", " ")] + cells)
-    return table(header, rows)
+    return table(header, _claim_rows(budgets, lambda c: f"{c.section}: \"{c.quote}\"", lambda r: (
+        f"**{r['status']}** ({r['family']['size']} tested; {comparison_summary(r)})")))
 
 
 def claims_brief_table(verdicts: dict) -> list[str]:
     """The README's claims table: per claim and measure at 5M, the status under each preset and how many
     comparisons went which way."""
     budgets = paper_budgets(verdicts)
-    rows = []
-    for claim in CLAIMS:
-        for measure in claim.measures:
-            cells = []
-            for b in budgets:
-                result = next((r for r in b["claims"] if r["claim"] == claim.id and r["measure"] == measure), None)
-                if result is None:
-                    cells.append("-")
-                    continue
-                cells.append(f"**{result['status']}** ({tally([c['status'] for c in result['comparisons']])})")
-            rows.append([f"{claim.brief} ({claim.section})", measure.replace("_", " ")] + cells)
+    rows = _claim_rows(budgets, lambda c: f"{c.brief} ({c.section})",
+                       lambda r: f"**{r['status']}** ({tally([c['status'] for c in r['comparisons']])})")
     return table(["claim", "measure"] + [f"`{b['preset']}` preset" for b in budgets], rows)
 
 

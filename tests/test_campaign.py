@@ -180,7 +180,9 @@ def _complete(root, problem, arm, finals):
     for seed, value in enumerate(finals):
         folder = run_folder(root, campaign.arm_spec(problem, arm, seed))
         folder.mkdir(parents=True)
-        (folder / "run.json").write_text(json.dumps({"final_performance": value}))
+        spec = campaign.arm_spec(problem, arm, seed)
+        (folder / "run.json").write_text(json.dumps({"spec": {**vars(spec)}, "config": {}, "final_performance": value,
+                                                     "final_performance_best": value, "versions": {}}))
         (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,{value},{value},{value}\n10000,{value},{value},{value}\n")
 
 
