@@ -27,7 +27,7 @@ from policy import FrozenLinearPolicy
 from names import REPO_ROOT, check_choice
 from problems import Problem, derive_seeds, get_problem, make_env
 from rac import RACConfig, make_rac
-from records import RunFolderError
+from records import RunFolderError, policy_order
 
 DEFAULT_OUT = REPO_ROOT / "data" / "results"
 
@@ -307,7 +307,7 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
                "eval_time_s": book.eval_time, "retest_time_s": time.perf_counter() - start,
                "samples_per_second": spec.steps / book.train_time if book.train_time > 0 else float("nan"),
                "resumed_at_samples": book.resumed_at, "seeds": dataclasses.asdict(seeds)}
-    parameters = {**agent.parameters(), **{f"best_{k}": v for k, v in book.best_parameters.items()}}
+    parameters = policy_order({**agent.parameters(), **{f"best_{k}": v for k, v in book.best_parameters.items()}})
     return RunResult(curve=book.curve, parameters=parameters, summary=summary)
 
 

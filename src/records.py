@@ -141,6 +141,33 @@ def compute_seconds(meta: dict) -> float:
     return sum(float(meta.get(name, 0.0)) for name in COMPUTE_FIELDS)
 
 
+def policy_order(parameters: dict) -> dict:
+    """policy.npz's one key order, whatever resumes a run had: the final policy's keys in the order the agent gives
+    them, then ``best_<key>`` in that same order (a resumed run's best-so-far parameters come back from its
+    checkpoint's sorted JSON header in sorted order), then anything else as given."""
+    final = [k for k in parameters if not k.startswith("best_")]
+    best = [f"best_{k}" for k in final if f"best_{k}" in parameters]
+    return {k: parameters[k] for k in final + best + [k for k in parameters if k not in final and k not in best]}
+
+
+def policy_bytes(parameters: dict) -> bytes:
+    """policy.npz's content: the parameters in policy_order, as numpy's uncompressed npz (fixed zip dates)."""
+    buffer = io.BytesIO()
+    np.savez(buffer, **policy_order(parameters))
+    return buffer.getvalue()
+
+
+def reorder_policy_file(path: Path) -> bool:
+    """Rewrite a policy.npz whose keys are not in policy_order (a run resumed before that order was kept), its
+    arrays unchanged; True if it was rewritten. What a rerun from the run's spec now writes, byte for byte."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    if list(arrays) == list(policy_order(arrays)):
+        return False
+    atomic_write_bytes(path, policy_bytes(arrays))
+    return True
+
+
 def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_time: float, command: list[str],
               code_state: tuple[str, bool | None] | None = None) -> None:
     """Write curve.csv, policy.npz and finally run.json, each atomically (a folder with a run.json is complete).
@@ -149,9 +176,7 @@ def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_tim
     experiment.RunResult (curve, parameters, summary).
     """
     atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
-    buffer = io.BytesIO()
-    np.savez(buffer, **result.parameters)
-    atomic_write_bytes(folder / "policy.npz", buffer.getvalue())
+    atomic_write_bytes(folder / "policy.npz", policy_bytes(result.parameters))
     commit, dirty = code_state or git_state()      # a sweep passes the state it started from
     problem = get_problem(record["spec"]["problem"])
     meta = {"schema_version": SCHEMA_VERSION, **record,

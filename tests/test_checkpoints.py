@@ -41,6 +41,7 @@ def test_every_algorithm_resumes_from_a_data_checkpoint_bit_identically(tmp_path
         assert all(data[name].dtype != object for name in data.files)
     resumed, whole = run(spec, checkpoint_path=path), run(spec)
     assert format_curve(resumed.curve) == format_curve(whole.curve)
+    assert list(resumed.parameters) == list(whole.parameters)       # one key order: policy.npz byte for byte
     for key, value in whole.parameters.items():
         np.testing.assert_array_equal(resumed.parameters[key], value, err_msg=key)
     assert resumed.summary["best_policy_retest_mean"] == whole.summary["best_policy_retest_mean"]

@@ -100,3 +100,31 @@ def test_run_folder_layout():
     spec = RunSpec(problem="mountain_car", algo="rac", seed=4, profile="quick", overrides={"beta": 1e-4})
     folder = run_folder(REPO_ROOT, spec).relative_to(REPO_ROOT).as_posix()
     assert folder == "quick/mountain_car/rac-paper-beta0.0001/seed4"
+
+
+def test_policy_files_have_one_key_order_and_a_sorted_one_is_rewritten_to_the_same_bytes(tmp_path):
+    """policy.npz keeps records.policy_order whatever resumes happened: a file written with its best_* keys sorted
+    (as a resumed run's came back from its checkpoint before) is rewritten, arrays unchanged, to the bytes an
+    uninterrupted run writes; every committed policy.npz is in that order."""
+    import io
+    import zipfile
+
+    import numpy as np
+
+    from conftest import REPO_ROOT
+    from records import policy_bytes, policy_order, reorder_policy_file
+
+    parameters = {"theta": np.arange(3.0), "W": np.ones((1, 2)), "b": np.zeros(1), "best_theta": np.arange(3.0) + 1,
+                  "best_W": np.ones((1, 2)) * 2, "best_b": np.ones(1)}
+    shuffled = {**{k: parameters[k] for k in ("theta", "W", "b")},
+                **{k: parameters[k] for k in sorted(k for k in parameters if k.startswith("best_"))}}
+    assert list(policy_order(shuffled)) == list(parameters)
+    path = tmp_path / "policy.npz"
+    buffer = io.BytesIO()
+    np.savez(buffer, **shuffled)
+    path.write_bytes(buffer.getvalue())
+    assert reorder_policy_file(path) and path.read_bytes() == policy_bytes(parameters)
+    assert not reorder_policy_file(path)
+    for policy in (REPO_ROOT / "data" / "results").rglob("policy.npz"):
+        names = [name[:-len(".npy")] for name in zipfile.ZipFile(policy).namelist()]
+        assert names == list(policy_order(dict.fromkeys(names))), policy
