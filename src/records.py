@@ -120,6 +120,58 @@ def existing_run_status(folder: Path, config_hash: str) -> str:
     return "complete"
 
 
+LOCK_FILE = ".lock"
+"""A run folder's lock: held by the sweep computing the run there (lock_run_folder)."""
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:          # alive, another user's
+        return True
+    return True
+
+
+def lock_run_folder(folder: Path) -> tuple[bool, str | None]:
+    """Take the run folder's lock for this process: (True, None); (True, a line) when a stale lock (its process gone
+    from this host) was taken over; (False, a line naming the holder: pid, host, start time) when another live
+    process holds it. The lock is a file created exclusively (O_EXCL), so two sweeps cannot both take it."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path, note = folder / LOCK_FILE, None
+    mine = json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                       "started": dt.datetime.now(dt.UTC).isoformat(timespec="seconds")})
+    for _ in range(3):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                holder = json.loads(path.read_text())
+                pid, host, started = int(holder["pid"]), str(holder["host"]), str(holder["started"])
+            except (OSError, ValueError, KeyError, TypeError):
+                pid, host, started = -1, socket.gethostname(), "?"        # unreadable: stale by construction
+            if host != socket.gethostname() or (pid > 0 and _process_alive(pid)):
+                return False, f"{folder} is being computed by pid {pid} on {host} (since {started}); left to it"
+            path.unlink(missing_ok=True)
+            note = f"{folder}: took over a stale lock of pid {pid} (since {started}; its process is gone)"
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(mine)
+        return True, note
+    return False, f"{folder}: could not take its lock (another process keeps taking it)"
+
+
+def unlock_run_folder(folder: Path) -> None:
+    """Release this process's lock of the run folder (a lock of another process is left alone)."""
+    path = folder / LOCK_FILE
+    try:
+        if int(json.loads(path.read_text())["pid"]) == os.getpid():
+            path.unlink()
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+
+
 def check_writable(out: Path) -> None:
     """Fail early, before any training, if ``out`` cannot be created or written."""
     try:

@@ -36,8 +36,8 @@ import numpy as np
 
 from experiment import (ALGORITHMS, DEFAULT_OUT, RunPaused, RunSpec, checkpoint_progress, config_record,
                         resolve_config, run)
-from records import (RunFolderError, atomic_write_bytes, check_writable, existing_run_status, git_state, run_folder,
-                     write_run)
+from records import (RunFolderError, atomic_write_bytes, check_writable, existing_run_status, git_state,
+                     lock_run_folder, run_folder, unlock_run_folder, write_run)
 from presets import PRESETS
 from names import ChoiceError
 from problems import PROBLEMS, get_problem
@@ -60,7 +60,8 @@ class Outcome:
 
     spec: RunSpec
     status: str
-    """``complete`` (computed now), ``skipped`` (already complete), ``paused`` (time box), or ``failed``."""
+    """``complete`` (computed now), ``skipped`` (already complete), ``paused`` (time box), ``held`` (another live
+    sweep is computing it: left to that one, not done by this one) or ``failed``."""
     final_performance: float = float("nan")
     message: str = ""
     samples: int = 0
@@ -101,8 +102,17 @@ def prepare(spec: RunSpec, out: Path) -> Outcome | None:
 
 
 def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=None) -> Outcome:
-    """The driver's write after a run: the run folder, or error.txt with the traceback."""
+    """The driver's write after a run: the run folder, or error.txt with the traceback; then the folder's lock is
+    released. The folder is checked again first: a run another process completed there meanwhile, or a foreign
+    one, is never overwritten."""
     folder = run_folder(out, spec)
+    try:
+        return _record(spec, out, folder, computed, command, code_state)
+    finally:
+        unlock_run_folder(folder)
+
+
+def _record(spec: RunSpec, out: Path, folder: Path, computed, command: list[str], code_state) -> Outcome:
     result, started, wall = computed
     if result == PAUSED:
         return Outcome(spec, "paused", samples=started, message="paused by the time box; rerun to resume")
@@ -110,6 +120,12 @@ def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=No
         atomic_write_bytes(folder / ERROR_FILE, started.encode())
         last = started.strip().splitlines()[-1] if started.strip() else "unknown error"
         return Outcome(spec, "failed", message=f"{last} (traceback in {folder / ERROR_FILE})")
+    try:
+        if existing_run_status(folder, config_record(spec)["config_hash"]) == "complete":
+            return Outcome(spec, "skipped", result.summary["final_performance"],
+                           message="completed by another process meanwhile; its files kept")
+    except RunFolderError as err:
+        return Outcome(spec, "failed", message=f"not written: {err}")
     write_run(folder, config_record(spec), result, started, wall, command, code_state)
     for stale in (CHECKPOINT, ERROR_FILE):
         (folder / stale).unlink(missing_ok=True)
@@ -226,7 +242,13 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
     for spec in specs:
         early = prepare(spec, out)
         if early is None:
-            due.append(spec)
+            taken, note = lock_run_folder(run_folder(out, spec))
+            if note:
+                print(note, file=sys.stderr)
+            if taken:
+                due.append(spec)
+            else:
+                outcomes[run_folder(out, spec)] = Outcome(spec, "held", message=note)
         else:
             outcomes[run_folder(out, spec)] = early
     from tqdm import tqdm
@@ -261,6 +283,8 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
                      deadline)
     finally:
         bar.close()
+        for spec in due:                               # runs that never came back (Ctrl-C, a crash): let them go
+            unlock_run_folder(run_folder(out, spec))
     return [outcomes[run_folder(out, s)] for s in specs]
 
 
@@ -475,7 +499,7 @@ def summary_table(outcomes: list[Outcome]) -> str:
         groups.setdefault((o.spec.problem, o.spec.algo, o.spec.preset), []).append(o)
     lines = [f"{'problem':<27s} {'algorithm':<11s} {'preset':<8s} {'runs ok':>7s}  final performance (mean ± std)"]
     for (problem, algo, preset), group in groups.items():
-        values = [o.final_performance for o in group if o.status != "failed"]
+        values = [o.final_performance for o in group if o.status in ("complete", "skipped")]
         spread = float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")     # ddof 1, as the tables
         perf = f"{np.mean(values):10.2f} ± {spread:.2f}" if values else "         -"
         lines.append(f"{problem:<27s} {algo:<11s} {preset:<8s} {len(values):>3d}/{len(group):<3d}  {perf}")
@@ -510,9 +534,11 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
     print(summary_table(outcomes))
     failed = [o for o in outcomes if o.status == "failed"]
     paused = [o for o in outcomes if o.status == "paused"]
+    held = [o for o in outcomes if o.status == "held"]
     skipped = sum(o.status == "skipped" for o in outcomes)
-    print(f"{len(outcomes) - len(failed) - len(paused)} of {len(outcomes)} runs complete ({skipped} were already); "
-          f"results in {args.out}")
+    print(f"{len(outcomes) - len(failed) - len(paused) - len(held)} of {len(outcomes)} runs complete ({skipped} were "
+          f"already)" + (f"; {len(held)} left to the live sweep computing them" if held else "")
+          + f"; results in {args.out}")
     if paused:
         print(resumable_line(outcomes, args.out))
     if failed:

@@ -51,6 +51,7 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
     resumed = subprocess.run([*SWEEP, *args, "--out", str(tmp_path / "killed")], env=ENV, capture_output=True,
                              text=True)
     assert resumed.returncode == 0, resumed.stderr
+    assert "took over a stale lock of pid" in resumed.stderr and not (folder / ".lock").exists()
     assert json.loads((folder / "run.json").read_text())["resumed_at_samples"]          # it did resume
     assert not (folder / "checkpoint.npz").exists()
     whole = subprocess.run([*SWEEP, *args, "--out", str(tmp_path / "whole")], env=ENV, capture_output=True,
@@ -58,7 +59,47 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
     assert whole.returncode == 0, whole.stderr
     uninterrupted = tmp_path / "whole" / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed0"
     assert (folder / "curve.csv").read_bytes() == (uninterrupted / "curve.csv").read_bytes()
-    assert _policies_equal(folder, uninterrupted)
+    assert (folder / "policy.npz").read_bytes() == (uninterrupted / "policy.npz").read_bytes()
+
+
+@pytest.mark.slow
+def test_a_second_sweep_leaves_the_runs_a_live_one_holds_and_nothing_is_overwritten(tmp_path):
+    """Two sweeps into one --out, of different configs sharing run folders (the issue's case): the second finds
+    every run folder locked by the first, says so naming its pid, computes nothing and overwrites nothing; the
+    first completes all four runs with its own config and leaves no lock behind."""
+    base = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seeds", "0-3", "--steps", "20000",
+            "--eval-every", "5000", "--best-retest-episodes", "2", "--checkpoint-every", "5000", "--quiet",
+            "--workers", "1", "--out", str(tmp_path)]
+    first = subprocess.Popen([*SWEEP, *base, "--eval-episodes", "2"], env=ENV, start_new_session=True,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    folders = [tmp_path / "custom" / "inverted_pendulum" / "pdrac-paper" / f"seed{seed}" for seed in range(4)]
+    _wait_for(folders[3] / ".lock", first)
+    second = subprocess.run([*SWEEP, *base, "--eval-episodes", "3"], env=ENV, capture_output=True, text=True)
+    assert second.returncode == 0, second.stderr
+    assert second.stderr.count(f"is being computed by pid {first.pid}") == 4
+    assert "0 of 4 runs complete (0 were already); 4 left to the live sweep computing them" in second.stdout
+    _, err = first.communicate(timeout=600)
+    assert first.returncode == 0, err
+    for folder in folders:
+        assert json.loads((folder / "run.json").read_text())["spec"]["eval_episodes"] == 2
+        assert not (folder / ".lock").exists()
+
+
+def test_a_run_folder_lock_is_exclusive_and_a_stale_one_is_taken_over(tmp_path):
+    from records import LOCK_FILE, lock_run_folder, unlock_run_folder
+
+    folder = tmp_path / "run"
+    assert lock_run_folder(folder) == (True, None)
+    taken, note = lock_run_folder(folder)                      # held by a live process (this one)
+    assert not taken and f"being computed by pid {os.getpid()}" in note
+    unlock_run_folder(folder)
+    assert not (folder / LOCK_FILE).exists()
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    holder = {"pid": int(gone.stdout), "host": os.uname().nodename, "started": "2026-12-20T00:00:00+00:00"}
+    (folder / LOCK_FILE).write_text(json.dumps(holder))
+    taken, note = lock_run_folder(folder)
+    assert taken and f"took over a stale lock of pid {holder['pid']}" in note
+    assert json.loads((folder / LOCK_FILE).read_text())["pid"] == os.getpid()
 
 
 @pytest.mark.slow
