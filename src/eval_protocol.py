@@ -73,6 +73,7 @@ import numpy as np
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
 from policy import FrozenLinearPolicy
 from problems import derive_seeds, get_problem, make_env
+from records import RunFolderError, read_policy
 from results import (PAPER_PROTOCOL, Run, add_data_arguments, group_runs, load_runs_reporting, no_runs_message,
                      publish, read_paper_table2)
 
@@ -239,9 +240,9 @@ def generator_score(episodes: list[Episode], cadence: str, seed: int) -> float:
 
 def policy_parameters(run: Run) -> dict[str, dict[str, np.ndarray]]:
     """The run's final and best-so-far policy parameters from its policy.npz (data/README.md)."""
-    with np.load(run.folder / "policy.npz", allow_pickle=False) as saved:
-        return {"final": {k: saved[k] for k in saved.files if not k.startswith("best_")},
-                "best": {k.removeprefix("best_"): saved[k] for k in saved.files if k.startswith("best_")}}
+    saved = read_policy(run.folder / "policy.npz")
+    return {"final": {k: v for k, v in saved.items() if not k.startswith("best_")},
+            "best": {k.removeprefix("best_"): v for k, v in saved.items() if k.startswith("best_")}}
 
 
 def _same(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> bool:
@@ -492,8 +493,12 @@ def main(argv: list[str] | None = None) -> int:
             print(no_runs_message(args.data, ", ".join(args.profiles)), file=sys.stderr)
             return 1
         runs.sort(key=lambda r: (r.key, r.meta["spec"]["seed"]))
-        scores = rescore(runs, args.episodes,
-                         lambda i, n, run: print(f"[{i + 1}/{n}] {_shown(run.folder)}", file=sys.stderr, flush=True))
+        try:
+            scores = rescore(runs, args.episodes, lambda i, n, run: print(f"[{i + 1}/{n}] {_shown(run.folder)}",
+                                                                         file=sys.stderr, flush=True))
+        except RunFolderError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 1
         publish(rescored_table(runs, scores, args.episodes, read_paper_table2()), args.rescored_out)
     publish(perfect_policy_table(args.rescored_out), args.out)
     return 0

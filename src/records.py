@@ -15,6 +15,7 @@ import os
 import platform
 import socket
 import subprocess
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -209,11 +210,22 @@ def policy_bytes(parameters: dict) -> bytes:
     return buffer.getvalue()
 
 
+def read_policy(path: Path) -> dict[str, np.ndarray]:
+    """A policy.npz's arrays, in file order, read as data (never unpickled); RunFolderError naming the file when it
+    is missing, truncated, not an npz or holds an object array."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {name: data[name] for name in data.files}
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as err:
+        reason = "it holds an object array, which is never unpickled" if "allow_pickle" in str(err) else \
+            f"{type(err).__name__}: {err}"
+        raise RunFolderError(f"{path} is not a readable policy file ({reason})") from None
+
+
 def reorder_policy_file(path: Path) -> bool:
     """Rewrite a policy.npz whose keys are not in policy_order (a run resumed before that order was kept), its
     arrays unchanged; True if it was rewritten. What a rerun from the run's spec now writes, byte for byte."""
-    with np.load(path, allow_pickle=False) as data:
-        arrays = {name: data[name] for name in data.files}
+    arrays = read_policy(path)
     if list(arrays) == list(policy_order(arrays)):
         return False
     atomic_write_bytes(path, policy_bytes(arrays))

@@ -41,6 +41,7 @@ from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT, ChoiceError, check_
 from policy import FrozenLinearPolicy
 from problems import Problem, get_problem, make_env
 from profiles import PROFILES
+from records import RunFolderError, read_policy
 from results import DATA, Run, load_runs_reporting, no_runs_message
 
 OUT = REPO_ROOT / "paper" / "figures" / "policies"
@@ -93,8 +94,8 @@ def table_order(problem: str, algorithm: str) -> tuple[int, int]:
 
 def best_policy_parameters(run: Run) -> dict[str, np.ndarray]:
     """The run's best-so-far policy: the ``best_*`` arrays of its policy.npz, with the prefix stripped."""
-    with np.load(run.folder / "policy.npz", allow_pickle=False) as saved:
-        return {key[len("best_"):]: saved[key] for key in saved.files if key.startswith("best_")}
+    return {key[len("best_"):]: value for key, value in read_policy(run.folder / "policy.npz").items()
+            if key.startswith("best_")}
 
 
 # ----------------------------------------------------------------------------- playing and rendering
@@ -355,7 +356,11 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
     for i, run in enumerate(chosen.values(), 1):
         start = time.perf_counter()
-        meta = render_best_policy(run, args.data, args.out, args.max_frames, args.width)
+        try:
+            meta = render_best_policy(run, args.data, args.out, args.max_frames, args.width)
+        except RunFolderError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 1
         path = args.out / gif_name(meta["problem"], meta["algorithm"])
         print(f"[{i}/{len(chosen)}] {path}: {meta['run']} (re-test mean {meta['retest_mean']:.1f}), episode "
               f"return {meta['episode_return']:.1f} in {meta['episode_length']} steps, {meta['frames']} frames, "

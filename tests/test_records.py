@@ -128,3 +128,23 @@ def test_policy_files_have_one_key_order_and_a_sorted_one_is_rewritten_to_the_sa
     for policy in (REPO_ROOT / "data" / "results").rglob("policy.npz"):
         names = [name[:-len(".npy")] for name in zipfile.ZipFile(policy).namelist()]
         assert names == list(policy_order(dict.fromkeys(names))), policy
+
+
+def test_an_unreadable_or_unsafe_policy_file_is_named_in_one_line(tmp_path):
+    """A policy.npz holding an object array (it would need unpickling) or cut short is refused naming the file."""
+    import numpy as np
+    import pytest
+
+    from records import RunFolderError, read_policy
+
+    unsafe = tmp_path / "unsafe.npz"
+    np.savez(unsafe, theta=np.array([{"a": 1}], dtype=object))
+    with pytest.raises(RunFolderError, match=r"unsafe\.npz is not a readable policy file \(it holds an object array"):
+        read_policy(unsafe)
+    cut = tmp_path / "cut.npz"
+    np.savez(cut, theta=np.arange(3.0))
+    cut.write_bytes(cut.read_bytes()[:40])
+    with pytest.raises(RunFolderError, match=r"cut\.npz is not a readable policy file"):
+        read_policy(cut)
+    with pytest.raises(RunFolderError, match=r"missing\.npz is not a readable policy file"):
+        read_policy(tmp_path / "missing.npz")
