@@ -47,11 +47,15 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     run's folder appears with its first file)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:                # a full disk, a kill: the old file stays, no temporary one is left
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def format_curve(curve: list[dict]) -> str:

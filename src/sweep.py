@@ -108,6 +108,8 @@ def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=No
     folder = run_folder(out, spec)
     try:
         return _record(spec, out, folder, computed, command, code_state)
+    except OSError as err:                             # a full disk: this run fails in one line, the sweep goes on
+        return Outcome(spec, "failed", message=f"could not write to {folder}: {err.strerror or err}")
     finally:
         unlock_run_folder(folder)
 

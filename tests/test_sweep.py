@@ -282,3 +282,39 @@ def test_max_hours_exits_0_and_says_what_is_left(tmp_path, capsys):
     with pytest.raises(SystemExit) as bad:
         main([*args, "--max-hours", "0"])
     assert bad.value.code == 2 and "--max-hours must be > 0" in capsys.readouterr().err
+
+
+def test_a_full_disk_fails_the_run_in_one_line_and_leaves_no_temporary_file(tmp_path, monkeypatch):
+    """ENOSPC while the driver writes a run's files (here the error.txt of a crashed run, and a result): the run
+    is failed with one line naming the folder and the cause, the sweep goes on, no hidden temporary file stays,
+    and the folder's lock is released."""
+    import errno
+
+    import records
+    import sweep
+    from records import LOCK_FILE, lock_run_folder
+
+    spec = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=1_000, eval_every=500, eval_episodes=1,
+                   best_retest_episodes=0)
+    folder = run_folder(tmp_path, spec)
+    lock_run_folder(folder)
+    real_open = open
+
+    def full_disk(path, mode="r", *args, **kwargs):
+        if "w" in mode and ".tmp-" in str(path):
+            handle = real_open(path, mode, *args, **kwargs)
+            handle.close()                                  # the temporary file exists, then the disk is full
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real_open(path, mode, *args, **kwargs)
+
+    monkeypatch.setattr("builtins.open", full_disk)
+    outcome = sweep.record(spec, tmp_path, (None, "Traceback ...\nRuntimeError: boom\n", 0.0), ["test"])
+    monkeypatch.setattr("builtins.open", real_open)
+    assert outcome.status == "failed" and outcome.message == f"could not write to {folder}: No space left on device"
+    assert not any(p.name.startswith(".") and ".tmp-" in p.name for p in folder.iterdir())
+    assert not (folder / LOCK_FILE).exists()
+    with pytest.raises(OSError):                            # the helper itself leaves nothing behind either
+        monkeypatch.setattr("builtins.open", full_disk)
+        records.atomic_write_bytes(folder / "x.bin", b"data")
+    monkeypatch.setattr("builtins.open", real_open)
+    assert list(folder.iterdir()) == []
