@@ -31,6 +31,7 @@ import typing
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
+from queue import Empty
 
 import numpy as np
 
@@ -68,20 +69,36 @@ class Outcome:
     """Samples done when paused."""
 
 
+_PROGRESS_QUEUE = None
+"""A local pool worker's queue to the driver's progress bar (set by _init_worker when the pool starts it)."""
+
+
+def _init_worker(queue) -> None:
+    global _PROGRESS_QUEUE
+    _PROGRESS_QUEUE = queue
+
+
 def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress_queue=None,
             deadline: float | None = None):
     """The worker's part: run (or resume) one spec; returns (result, started, wall), (None, traceback, 0),
-    or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch)."""
+    or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch). If the process that
+    started this worker dies (the driver killed), the run checkpoints at its next episode boundary and the worker
+    exits: nothing keeps computing for a driver that cannot write the result."""
     started = dt.datetime.now(dt.UTC)
     t0 = time.perf_counter()
     progress = None
-    if progress_queue is not None:
+    queue = progress_queue if progress_queue is not None else _PROGRESS_QUEUE
+    if queue is not None:
         key = (spec.problem, spec.algo, spec.preset, spec.seed)
-        progress = lambda samples, row: progress_queue.put((key, samples))  # noqa: E731
-    should_pause = None if deadline is None else (lambda: time.time() >= deadline)
+        progress = lambda samples, row: queue.put((key, samples))  # noqa: E731
+    parent = os.getppid()
+    orphaned = lambda: os.getppid() != parent  # noqa: E731
+    should_pause = lambda: orphaned() or (deadline is not None and time.time() >= deadline)  # noqa: E731
     try:
         result = run(spec, progress, Path(checkpoint_path), checkpoint_every, should_pause)
     except RunPaused as paused:
+        if orphaned():
+            os._exit(0)                                # its checkpoint is written; no one waits for the result
         return PAUSED, paused.samples, 0.0
     except Exception:
         return None, traceback.format_exc(), 0.0
@@ -144,17 +161,15 @@ def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: in
     for name, value in ONE_THREAD.items():       # read by the spawned workers when they import numpy
         os.environ.setdefault(name, value)
     context = multiprocessing.get_context("spawn")
-    manager = context.Manager()
-    queue = manager.Queue()
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    queue = context.Queue()                      # inherited by each worker (no manager process to outlive us)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(queue,))
     try:
-        futures = {pool.submit(compute, spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, queue,
+        futures = {pool.submit(compute, spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, None,
                                deadline): spec for spec in due}
         pending = set(futures)
         while pending:
             done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-            while not queue.empty():
-                on_progress(*queue.get())
+            _drain(queue, on_progress)
             for future in done:
                 spec = futures[future]
                 try:
@@ -170,10 +185,17 @@ def _run_local(due: list[RunSpec], out: Path, workers: int, checkpoint_every: in
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        _drain(queue, on_progress)
+        queue.close()
+
+
+def _drain(queue, on_progress) -> None:
+    """Pass every progress report waiting in the workers' queue to ``on_progress``."""
+    while True:
         try:
-            manager.shutdown()
-        except OSError:      # the manager process may already have taken the same Ctrl-C
-            pass
+            on_progress(*queue.get_nowait())
+        except Empty:
+            return
 
 
 def check_ray_address(address: str) -> None:

@@ -318,3 +318,28 @@ def test_a_full_disk_fails_the_run_in_one_line_and_leaves_no_temporary_file(tmp_
         records.atomic_write_bytes(folder / "x.bin", b"data")
     monkeypatch.setattr("builtins.open", real_open)
     assert list(folder.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_killing_the_driver_ends_its_workers_and_keeps_the_checkpoint(tmp_path):
+    """kill -9 of the sweep's driver alone: its worker notices at its next stretch, checkpoints at an episode
+    boundary and exits; no process of the sweep outlives it, and the same command resumes the run."""
+    import psutil
+
+    args = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seed", "0", "--steps", "400000",
+            "--eval-every", "2000", "--eval-episodes", "1", "--best-retest-episodes", "2", "--workers", "1",
+            "--checkpoint-every", "1000000", "--quiet", "--out", str(tmp_path)]
+    folder = tmp_path / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed0"
+    driver = subprocess.Popen([*SWEEP, *args], env=ENV, start_new_session=True, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    _wait_for(folder / ".lock", driver)
+    deadline = time.time() + 60
+    while len(psutil.Process(driver.pid).children(recursive=True)) < 2 and time.time() < deadline:
+        time.sleep(0.2)                                    # the pool worker and the resource tracker
+    children = psutil.Process(driver.pid).children(recursive=True)
+    time.sleep(3)                                          # into its training
+    os.kill(driver.pid, signal.SIGKILL)
+    driver.wait()
+    _, alive = psutil.wait_procs(children, timeout=60)
+    assert not alive, [p.cmdline()[-1][:60] for p in alive]
+    assert (folder / "checkpoint.npz").exists() and not (folder / "run.json").exists()
