@@ -15,7 +15,7 @@ import numpy as np
 import stats
 from experiment import DEFAULT_OUT, RunSpec
 from names import REPO_ROOT
-from records import run_folder
+from records import RunFolderError, run_folder
 from results import Run, read_run
 from sweep import parse_seeds, print_plan, resumable_line, run_sweep
 
@@ -121,7 +121,7 @@ def load_or_explain(cells: dict, data: Path, what: str, how: str) -> dict | None
     """load_cells, or None with the reason on stderr (a foreign folder, or no runs at all yet)."""
     try:
         loaded = load_cells(cells, data)
-    except (OSError, ValueError, KeyError) as err:
+    except (OSError, ValueError, KeyError, RunFolderError) as err:
         print(f"error: {err}", file=sys.stderr)
         return None
     if not any(loaded.values()):

@@ -488,7 +488,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         parser.error("--episodes must be >= 1")
     if args.rescore:
-        runs = [r for r in load_runs_reporting(args.data) if r.key.profile in args.profiles]
+        runs = [r for r in load_runs_reporting(args.data, skip_bad=args.skip_bad_runs)
+                if r.key.profile in args.profiles]
         if not runs:
             print(no_runs_message(args.data, ", ".join(args.profiles)), file=sys.stderr)
             return 1

@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     add_data_arguments(parser)
     parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "paper" / "figures")
     args = parser.parse_args(argv)
-    all_groups = group_runs(load_runs_reporting(args.data, args.profile))
+    all_groups = group_runs(load_runs_reporting(args.data, args.profile, args.skip_bad_runs))
     groups = largest_groups(all_groups)
     if not groups:
         print(no_runs_message(args.data, args.profile), file=sys.stderr)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import hashlib
 import io
 import json
 import os
@@ -236,6 +237,53 @@ def reorder_policy_file(path: Path) -> bool:
     return True
 
 
+DIGESTED_FILES = ("curve.csv", "policy.npz")
+"""The files of a run whose SHA-256 its run.json records (``digests``): a loader refuses a run whose files differ."""
+
+
+def sha256_hex(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def check_digests(folder: Path, meta: dict) -> None:
+    """RunFolderError naming the file when a complete run's curve.csv or policy.npz is missing or is not the file
+    its run.json records (edited, truncated or replaced), or when run.json records no digests."""
+    digests = meta.get("digests")
+    if not isinstance(digests, dict):
+        raise RunFolderError(f"{folder / 'run.json'} records no digests of its files (records.add_digests adds "
+                             "them to a run written before they were kept)")
+    for name in DIGESTED_FILES:
+        path = folder / name
+        try:
+            data = path.read_bytes()
+        except OSError as err:
+            raise RunFolderError(f"{path}: missing or unreadable ({err.strerror or err})") from None
+        if sha256_hex(data) != digests.get(name):
+            raise RunFolderError(f"{path} is not the file its run.json records (its SHA-256 differs: edited, "
+                                 "truncated or replaced)")
+
+
+def add_digests(folder: Path) -> bool:
+    """Record the digests of a complete run's files in its run.json if it has none (a run written before they
+    were kept; nothing is recomputed, the files are taken as they are); True if run.json was rewritten."""
+    path = folder / "run.json"
+    meta = json.loads(path.read_text())
+    if "digests" in meta:
+        return False
+    meta["digests"] = {name: sha256_hex((folder / name).read_bytes()) for name in DIGESTED_FILES}
+    atomic_write_bytes(path, (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+    return True
+
+
+def upgrade_legacy_run(folder: Path) -> bool:
+    """Bring a complete run written by code before policy_order and digests to what a rerun writes now: its
+    policy.npz keys in policy_order, then its digests in run.json (nothing recomputed); True if anything changed."""
+    if "digests" in json.loads((folder / "run.json").read_text()):
+        return False
+    reorder_policy_file(folder / "policy.npz")
+    return add_digests(folder)
+
+
 def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_time: float, command: list[str],
               code_state: tuple[str, bool | None] | None = None) -> None:
     """Write curve.csv, policy.npz and finally run.json, each atomically (a folder with a run.json is complete).
@@ -243,8 +291,9 @@ def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_tim
     ``record`` is experiment.config_record(spec) (spec, resolved config, env id, config hash); ``result`` an
     experiment.RunResult (curve, parameters, summary).
     """
-    atomic_write_bytes(folder / "curve.csv", format_curve(result.curve).encode())
-    atomic_write_bytes(folder / "policy.npz", policy_bytes(result.parameters))
+    files = {"curve.csv": format_curve(result.curve).encode(), "policy.npz": policy_bytes(result.parameters)}
+    for name, data in files.items():
+        atomic_write_bytes(folder / name, data)
     commit, dirty = code_state or git_state()      # a sweep passes the state it started from
     problem = get_problem(record["spec"]["problem"])
     meta = {"schema_version": SCHEMA_VERSION, **record,
@@ -253,5 +302,5 @@ def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_tim
             "git_commit": commit, "git_dirty": dirty, "host": socket.gethostname(),
             "cores": os.cpu_count(), "cpu": cpu_description(), "platform": platform.platform(),
             "started_at": started.isoformat(timespec="seconds"), "wall_time_s": wall_time,
-            "command": command}
+            "command": command, "digests": {name: sha256_hex(data) for name, data in files.items()}}
     atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())

@@ -346,7 +346,7 @@ def main(argv: list[str] | None = None) -> int:
         profiles = chosen_names("profile", args.profiles, REPORTED_PROFILES)
     except ChoiceError as err:
         parser.error(str(err))
-    chosen = best_runs(load_runs_reporting(args.data), problems, algorithms, profiles)
+    chosen = best_runs(load_runs_reporting(args.data, skip_bad=True), problems, algorithms, profiles)
     if not chosen:
         print(no_runs_message(args.data), file=sys.stderr)
         return 1

@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    runs = load_runs_reporting(args.data)
+    runs = load_runs_reporting(args.data, skip_bad=args.skip_bad_runs)
     args.out.write_text(build(runs, verdicts, records, args.data / "results"))
     print(f"wrote {args.out} ({len(runs)} runs)")
     if args.readme:

@@ -14,6 +14,7 @@ import argparse
 import csv
 import io
 import json
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +25,7 @@ import pandas as pd
 
 from names import REPO_ROOT
 from profiles import PROFILES
-from records import compute_seconds
+from records import RunFolderError, check_digests, compute_seconds, upgrade_legacy_run
 
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
@@ -89,20 +90,39 @@ def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
 
 
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
-    """A run folder's curve.csv: samples, eval_return_mean and best_return_mean, one entry per test."""
+    """A run folder's curve.csv: samples, eval_return_mean and best_return_mean, one entry per test, and
+    episode_returns, every test episode's return in order; ValueError naming the file if a row does not parse."""
     with open(folder / "curve.csv") as f:
         rows = list(csv.DictReader(f))
     if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
         raise ValueError(f"curve.csv lacks one of the columns {', '.join(REQUIRED_COLUMNS)}")
-    return {c: np.array([float(r[c]) for r in rows]) for c in ("samples", "eval_return_mean", "best_return_mean")}
+    if any(r[c] is None for r in rows for c in REQUIRED_COLUMNS):
+        raise ValueError(f"{folder / 'curve.csv'} has a row cut short")
+    columns = {c: np.array([float(r[c]) for r in rows]) for c in ("samples", "eval_return_mean", "best_return_mean")}
+    columns["episode_returns"] = np.array([float(x) for r in rows for x in r["eval_returns"].split(";")])
+    return columns
 
 
 def read_run(folder: Path) -> Run:
+    """A complete run, checked: its files are those its run.json records (records.check_digests), and curve.csv
+    agrees with run.json (test rows, the last test at the run's samples, the final performance = the mean of the
+    last 100 test episodes, Sec. V-C). ValueError (or RunFolderError) naming the file and what differs."""
     meta = json.loads((folder / "run.json").read_text())
     for key in ("spec", "config", "final_performance", "final_performance_best", "versions"):
         if key not in meta:
             raise ValueError(f"run.json has no {key!r}")
+    check_digests(folder, meta)
     columns = read_curve(folder)
+    curve = folder / "curve.csv"
+    if "n_tests" in meta and len(columns["samples"]) != int(meta["n_tests"]):
+        raise ValueError(f"{curve} has {len(columns['samples'])} tests, its run.json {meta['n_tests']}")
+    if int(columns["samples"][-1]) != int(meta["spec"]["steps"]):
+        raise ValueError(f"{curve} ends at {int(columns['samples'][-1]):,} samples, the run at "
+                         f"{int(meta['spec']['steps']):,}")
+    recomputed = float(np.mean(columns["episode_returns"][-100:]))
+    if not math.isclose(recomputed, float(meta["final_performance"]), rel_tol=1e-9, abs_tol=1e-9):
+        raise ValueError(f"{folder / 'run.json'} gives final performance {meta['final_performance']}, its curve.csv's "
+                         f"last 100 test episodes {recomputed}")
     return Run(folder, meta, columns["samples"], columns["eval_return_mean"], columns["best_return_mean"])
 
 
@@ -116,7 +136,7 @@ def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
     for meta in sorted(Path(root).rglob("run.json")):
         try:
             run = read_run(meta.parent)
-        except (OSError, ValueError, KeyError, TypeError) as err:
+        except (OSError, ValueError, KeyError, TypeError, RunFolderError) as err:
             problems.append((meta.parent, f"{type(err).__name__}: {err}"))
             continue
         identity = run.meta.get("config_hash", str(meta.parent))
@@ -129,6 +149,9 @@ def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
 def add_data_arguments(parser, profile: bool = True) -> None:
     """The generators' shared flags: where the run folders are, and optionally one profile only."""
     parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
+    parser.add_argument("--skip-bad-runs", action="store_true",
+                        help="go on without run folders that fail their checks (digests, curve.csv against "
+                             "run.json), listing them, instead of stopping")
     if profile:
         parser.add_argument("--profile", help="use only runs of this profile")
 
@@ -143,12 +166,21 @@ def is_table_run(run: Run) -> bool:
     return not run.meta["spec"].get("overrides") and (profile is None or profile.reported)
 
 
-def load_runs_reporting(root: Path, profile: str | None = None) -> list[Run]:
-    """The Table II runs (is_table_run) of load_runs, with every unreadable folder named on stderr,
-    optionally only one profile's runs."""
-    runs, problems = load_runs(root)
+def report_problems(problems: list[tuple[Path, str]], skip_bad: bool) -> None:
+    """Name every run folder that failed its checks on stderr; unless ``skip_bad``, stop the stage with a non-zero
+    exit (SystemExit) so that no table is made without them unnoticed."""
     for folder, reason in problems:
-        print(f"skipped {folder}: {reason}", file=sys.stderr)
+        print(f"{'skipped' if skip_bad else 'bad run'} {folder}: {reason}", file=sys.stderr)
+    if problems and not skip_bad:
+        raise SystemExit(f"error: {len(problems)} run folder{'s' * (len(problems) != 1)} failed their checks "
+                         "(above); fix or move them, or pass --skip-bad-runs to go on without them")
+
+
+def load_runs_reporting(root: Path, profile: str | None = None, skip_bad: bool = False) -> list[Run]:
+    """The Table II runs (is_table_run) of load_runs, optionally only one profile's; a folder that fails its
+    checks stops the stage (report_problems) unless ``skip_bad``."""
+    runs, problems = load_runs(root)
+    report_problems(problems, skip_bad)
     return [r for r in runs if is_table_run(r) and (profile is None or r.key.profile == profile)]
 
 
@@ -289,10 +321,19 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="Write the runs table (data/results/runs.csv) from the run folders.")
     parser.add_argument("--data", type=Path, default=DATA / "results", help="root of the run folders")
     parser.add_argument("--out", type=Path, default=RUNS_CSV, help="the table's path")
+    parser.add_argument("--skip-bad-runs", action="store_true",
+                        help="leave out run folders that fail their checks, listing them, instead of stopping")
+    parser.add_argument("--upgrade-legacy", action="store_true",
+                        help="first bring complete runs written before digests were kept (no 'digests' in run.json) "
+                             "to the current format: policy.npz keys in one order, digests added; nothing is "
+                             "recomputed (records.upgrade_legacy_run)")
     args = parser.parse_args(argv)
+    if args.upgrade_legacy:
+        upgraded = [m.parent for m in sorted(Path(args.data).rglob("run.json")) if upgrade_legacy_run(m.parent)]
+        for folder in upgraded:
+            print(f"upgraded {folder}")
     runs, problems = load_runs(args.data)
-    for folder, reason in problems:
-        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    report_problems(problems, args.skip_bad_runs)
     if not runs:
         print(no_runs_message(args.data), file=sys.stderr)
         return 1

@@ -37,8 +37,8 @@ import numpy as np
 
 from experiment import (ALGORITHMS, DEFAULT_OUT, RunPaused, RunSpec, checkpoint_progress, config_record,
                         resolve_config, run)
-from records import (RunFolderError, atomic_write_bytes, check_writable, existing_run_status, git_state,
-                     lock_run_folder, run_folder, unlock_run_folder, write_run)
+from records import (RunFolderError, atomic_write_bytes, check_digests, check_writable, existing_run_status,
+                     git_state, lock_run_folder, run_folder, unlock_run_folder, write_run)
 from presets import PRESETS
 from names import ChoiceError
 from problems import PROBLEMS, get_problem
@@ -114,6 +114,10 @@ def prepare(spec: RunSpec, out: Path) -> Outcome | None:
         return Outcome(spec, "failed", message=str(err))
     if status == "complete":
         meta = json.loads((folder / "run.json").read_text())
+        try:
+            check_digests(folder, meta)
+        except RunFolderError as err:                  # corrupt, not complete: reported, never overwritten
+            return Outcome(spec, "failed", message=f"{err}; not overwriting it")
         return Outcome(spec, "skipped", meta.get("final_performance", float("nan")))
     return None
 

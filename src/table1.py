@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     add_data_arguments(parser, profile=False)
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "paper" / "tables" / "table1.md")
     args = parser.parse_args(argv)
-    runs = load_runs_reporting(args.data)
+    runs = load_runs_reporting(args.data, skip_bad=args.skip_bad_runs)
     if not runs:
         print(no_runs_message(args.data), file=sys.stderr)
         return 1

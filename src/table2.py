@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--as-paper-protocol", action="store_true",
                         help="insist that the table is the paper's 5M-sample protocol: fails if it is not")
     args = parser.parse_args(argv)
-    groups = group_runs(load_runs_reporting(args.data, args.profile))
+    groups = group_runs(load_runs_reporting(args.data, args.profile, args.skip_bad_runs))
     if not groups:
         print(no_runs_message(args.data, args.profile), file=sys.stderr)
         return 1

@@ -5,24 +5,34 @@ import json
 import numpy as np
 
 from names import PROBLEM_NAMES
+from records import DIGESTED_FILES, policy_bytes, sha256_hex
 
 
 def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000, overrides=None):
-    """A minimal complete run folder with the given final performance and a 3-test curve."""
+    """A minimal complete run folder with the given final performance: a 3-test curve (test returns 0, final / 2,
+    final; each test's one episode returns ``final``, so the final performance is what curve.csv says), a
+    policy.npz, and run.json with the digests of both (a loader checks them)."""
     overrides = overrides or {}
     tag = "".join(f"-{k}{v}" for k, v in sorted(overrides.items()))
     folder = root / profile / problem / f"{algo}-{preset}{tag}" / f"seed{seed}"
     folder.mkdir(parents=True)
+    rows = ["samples,eval_return_mean,best_return_mean,eval_returns"]
+    rows += [f"{s},{v},{max(v, final / 2)},{final}" for s, v in [(0, 0.0), (steps // 2, final / 2), (steps, final)]]
+    (folder / "curve.csv").write_text("\n".join(rows) + "\n")
+    (folder / "policy.npz").write_bytes(policy_bytes({"theta": np.zeros(2), "best_theta": np.ones(2)}))
     meta = {"spec": {"problem": problem, "algo": algo, "preset": preset, "profile": profile, "seed": seed,
                      "steps": steps, "eval_every": steps // 2, "eval_episodes": 1, "overrides": overrides},
             "config": {"alpha": 3e-4}, "final_performance": final, "final_performance_best": final,
             "problem": {"name": problem, "family": "bullet" if problem.startswith("inverted") else "gym"},
             "versions": {"numpy": np.__version__}, "wall_time_s": 1.0, "train_time_s": 1.0, "cores": 2}
-    (folder / "run.json").write_text(json.dumps(meta))
-    rows = ["samples,eval_return_mean,best_return_mean,eval_returns"]
-    rows += [f"{s},{v},{max(v, final / 2)},{v}" for s, v in [(0, 0.0), (steps // 2, final / 2), (steps, final)]]
-    (folder / "curve.csv").write_text("\n".join(rows) + "\n")
+    write_meta(folder, meta)
     return folder
+
+
+def write_meta(folder, meta):
+    """run.json of a synthetic run, with the digests of the folder's curve.csv and policy.npz as they are now."""
+    meta = {**meta, "digests": {name: sha256_hex((folder / name).read_bytes()) for name in DIGESTED_FILES}}
+    (folder / "run.json").write_text(json.dumps(meta))
 
 
 def synthetic(root, gaps, n=10, seed=0):

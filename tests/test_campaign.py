@@ -9,8 +9,9 @@ import campaign
 import checkpoints
 from experiment import DEFAULT_OUT
 from profiles import TRAINING_SAMPLES_PER_SECOND, projected_core_hours
-from records import run_folder
+from records import policy_bytes, run_folder
 from results import REQUIRED_COLUMNS
+from synthetic_runs import write_meta
 from sweep import Outcome, main as sweep_main, print_plan, resumable_line, run_sweep
 
 
@@ -175,15 +176,18 @@ def test_the_sweep_leaves_the_control_profile_to_its_experiments(capsys):
 CURVE_HEAD = ",".join(REQUIRED_COLUMNS)
 
 
-def _complete(root, problem, arm, finals):
-    """Minimal complete campaign runs (run.json with a final performance, a flat two-test curve) for seeds 0, 1, ..."""
+def _complete(root, problem, arm, finals, curve=None):
+    """Minimal complete campaign runs (run.json with a final performance, a flat two-test curve at 0 and 5M
+    samples, or ``curve``'s (samples, return) rows, a policy.npz, the digests) for seeds 0, 1, ..."""
     for seed, value in enumerate(finals):
         folder = run_folder(root, campaign.arm_spec(problem, arm, seed))
         folder.mkdir(parents=True)
         spec = campaign.arm_spec(problem, arm, seed)
-        (folder / "run.json").write_text(json.dumps({"spec": {**vars(spec)}, "config": {}, "final_performance": value,
-                                                     "final_performance_best": value, "versions": {}}))
-        (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,{value},{value},{value}\n10000,{value},{value},{value}\n")
+        rows = curve or [(0, value), (spec.steps, value)]
+        (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n" + "".join(f"{s},{v},{v},{v}\n" for s, v in rows))
+        (folder / "policy.npz").write_bytes(policy_bytes({"theta": np.zeros(2)}))
+        write_meta(folder, {"spec": {**vars(spec)}, "config": {}, "final_performance": value,
+                            "final_performance_best": value, "versions": {}})
 
 
 def test_the_campaign_section_lists_every_run_by_seed(tmp_path):
@@ -249,12 +253,10 @@ def test_the_curve_table_describes_each_difference_and_leaves_the_verdict_to_the
 
 def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     arm = ("ars", "paper")
-    _complete(tmp_path, "mountain_car", arm, [0.0])
-    folder = run_folder(tmp_path, campaign.arm_spec("mountain_car", arm, 0))
-    (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n0,-0.5,-0.5,-0.5\n10000,0.25,0.25,0.25\n")
+    _complete(tmp_path, "mountain_car", arm, [-0.125], curve=[(0, -0.5), (5_000_000, 0.25)])
     curves = campaign.campaign_curves(tmp_path)
     samples, returns = curves["mountain_car", arm][0]
-    assert samples.tolist() == [0.0, 10_000.0] and returns.tolist() == [-0.5, 0.25]
+    assert samples.tolist() == [0.0, 5_000_000.0] and returns.tolist() == [-0.5, 0.25]
     assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign.results_section(tmp_path))
 
 

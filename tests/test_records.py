@@ -63,6 +63,23 @@ def test_foreign_config_hash_is_refused(tmp_path, capsys):
     assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
 
 
+def test_a_truncated_curve_makes_the_folder_corrupt_not_complete(tmp_path, capsys):
+    """A complete run whose curve.csv was cut short (its digest differs) is not skipped as complete: the sweep
+    names it, leaves it as it is and fails; run.json records the digests of the files it wrote."""
+    from records import sha256_hex
+
+    assert _train(tmp_path) == 0
+    folder = _folder(tmp_path)
+    meta = json.loads((folder / "run.json").read_text())
+    assert meta["digests"] == {name: sha256_hex((folder / name).read_bytes()) for name in ("curve.csv", "policy.npz")}
+    curve = folder / "curve.csv"
+    curve.write_text("\n".join(curve.read_text().splitlines()[:2]) + "\n")
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert _train(tmp_path) == 1
+    assert "curve.csv is not the file its run.json records" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == before
+
+
 def test_corrupt_run_json_is_named_and_kept(tmp_path, capsys):
     assert _train(tmp_path) == 0
     meta_path = _folder(tmp_path) / "run.json"
@@ -148,3 +165,24 @@ def test_an_unreadable_or_unsafe_policy_file_is_named_in_one_line(tmp_path):
         read_policy(cut)
     with pytest.raises(RunFolderError, match=r"missing\.npz is not a readable policy file"):
         read_policy(tmp_path / "missing.npz")
+
+
+def test_a_legacy_run_is_upgraded_without_recomputing(tmp_path):
+    """A run written before digests were kept, its best_* keys sorted: upgrade_legacy_run orders its policy.npz
+    and records the digests; the run then loads, and a second upgrade changes nothing."""
+    import numpy as np
+
+    from records import policy_order, upgrade_legacy_run
+    from results import read_run
+    from synthetic_runs import write_run
+
+    folder = write_run(tmp_path, "inverted_pendulum", "pdrac", 0, 1000.0)
+    np.savez(folder / "policy.npz", theta=np.zeros(2), W=np.ones((1, 2)), best_W=np.ones((1, 2)),
+             best_theta=np.ones(2))
+    meta = json.loads((folder / "run.json").read_text())
+    del meta["digests"]
+    (folder / "run.json").write_text(json.dumps(meta))
+    assert upgrade_legacy_run(folder) and not upgrade_legacy_run(folder)
+    with np.load(folder / "policy.npz") as saved:
+        assert saved.files == list(policy_order(dict.fromkeys(saved.files))) == ["theta", "W", "best_theta", "best_W"]
+    assert read_run(folder).final_performance == 1000.0

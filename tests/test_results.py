@@ -3,6 +3,8 @@ is a clear message, a run found twice counts once, override and control-profile 
 and the data's one-line label gives each profile's seeds per cell once."""
 import json
 
+import pytest
+
 import fig3_curves
 import table2
 from results import describe_groups, group_runs, load_runs, load_runs_reporting
@@ -15,7 +17,7 @@ def test_empty_data_is_a_clear_message_not_a_traceback(tmp_path, capsys):
     assert "no complete runs under" in capsys.readouterr().err
 
 
-def test_a_corrupt_run_is_named_and_skipped(tmp_path, capsys):
+def test_a_corrupt_run_stops_the_stage_unless_told_to_skip_it(tmp_path, capsys):
     synthetic(tmp_path / "data", {"pdrac": 30.0}, n=2)
     broken = tmp_path / "data" / "synthetic" / "lunar_lander" / "rac-paper" / "seed1"
     (broken / "run.json").write_text("{ truncated")
@@ -23,9 +25,42 @@ def test_a_corrupt_run_is_named_and_skipped(tmp_path, capsys):
     (bad_curve / "curve.csv").write_text("samples\n0\n")
     runs, problems = load_runs(tmp_path / "data")
     assert {p for p, _ in problems} == {broken, bad_curve} and len(runs) == 46
-    assert table2.main(["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]) == 0
+    args = ["--data", str(tmp_path / "data"), "--out-dir", str(tmp_path / "out")]
+    with pytest.raises(SystemExit, match="2 run folders failed their checks"):
+        table2.main(args)
+    err = capsys.readouterr().err
+    assert f"bad run {broken}" in err and f"bad run {bad_curve}" in err
+    assert table2.main([*args, "--skip-bad-runs"]) == 0
     err = capsys.readouterr().err
     assert f"skipped {broken}" in err and f"skipped {bad_curve}" in err
+
+
+def test_edited_or_truncated_files_are_refused_naming_the_file(tmp_path):
+    """The issue's cases: a final performance edited in run.json (9821.35 on InvertedPendulum), a curve.csv cut to
+    fewer rows (its digest differs), a curve cut mid-line, a policy.npz replaced, a run without digests."""
+    from records import add_digests
+
+    folders = [write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0) for seed in range(5)]
+    meta = json.loads((folders[0] / "run.json").read_text())
+    meta["final_performance"] = 9821.35
+    (folders[0] / "run.json").write_text(json.dumps(meta))
+    curve = (folders[1] / "curve.csv").read_text().splitlines()
+    (folders[1] / "curve.csv").write_text("\n".join(curve[:-1]) + "\n")
+    (folders[2] / "curve.csv").write_text((folders[2] / "curve.csv").read_text()[:-9])
+    (folders[3] / "policy.npz").write_bytes(b"not the policy")
+    meta = json.loads((folders[4] / "run.json").read_text())
+    del meta["digests"]
+    (folders[4] / "run.json").write_text(json.dumps(meta))
+    runs, problems = load_runs(tmp_path)
+    reasons = {folder.name: reason for folder, reason in problems}
+    assert not runs and len(reasons) == 5
+    assert "gives final performance 9821.35, its curve.csv's last 100 test episodes 1000.0" in reasons["seed0"]
+    assert "curve.csv is not the file its run.json records" in reasons["seed1"]
+    assert "curve.csv is not the file its run.json records" in reasons["seed2"]
+    assert "policy.npz is not the file its run.json records" in reasons["seed3"]
+    assert "records no digests" in reasons["seed4"]
+    assert add_digests(folders[4]) and not add_digests(folders[4])
+    assert len(load_runs(tmp_path)[0]) == 1
 
 
 def test_a_run_found_twice_counts_once(tmp_path):
