@@ -325,6 +325,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--data", type=Path, default=DATA / "results",
                         help="folder searched for run folders (default: data/results)")
+    parser.add_argument("--skip-bad-runs", action="store_true",
+                        help="go on without run folders that fail their checks, listing them, instead of stopping")
     parser.add_argument("--out", type=Path, default=OUT,
                         help="folder of the GIFs and their README.md index (default: paper/figures/policies)")
     parser.add_argument("--problems", default=",".join(PROBLEM_NAMES),
@@ -346,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
         profiles = chosen_names("profile", args.profiles, REPORTED_PROFILES)
     except ChoiceError as err:
         parser.error(str(err))
-    chosen = best_runs(load_runs_reporting(args.data, skip_bad=True), problems, algorithms, profiles)
+    chosen = best_runs(load_runs_reporting(args.data, skip_bad=args.skip_bad_runs), problems, algorithms, profiles)
     if not chosen:
         print(no_runs_message(args.data), file=sys.stderr)
         return 1

@@ -213,6 +213,27 @@ def check_ray_address(address: str) -> None:
                               "'ray start --head' or omit --address for a local Ray instance") from None
 
 
+def _write_token(path: str, token: str) -> None:
+    """On a worker: write ``token`` into ``path`` (check_shared_out's probe)."""
+    Path(path).write_text(token)
+
+
+def check_shared_out(out: Path, write_on_worker) -> None:
+    """ConnectionError (one line) unless a file a worker writes under ``out`` appears on the driver: workers write
+    checkpoints and the driver the results into the same folders, so on a cluster --out must be one shared
+    folder. ``write_on_worker(path, token)`` runs _write_token where the runs will run."""
+    token = secrets.token_hex(8)
+    probe = Path(out).resolve() / f".shared-out-probe-{token}"
+    try:
+        write_on_worker(str(probe), token)
+        seen = probe.exists() and probe.read_text() == token
+    finally:
+        probe.unlink(missing_ok=True)
+    if not seen:
+        raise ConnectionError(f"--out {out} is not shared with the Ray workers (a file a worker wrote there does not "
+                              "appear here): give a folder every node mounts at the same path")
+
+
 def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
              code_state, address: str | None, deadline):
     import ray
@@ -230,6 +251,9 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
     try:
         src = str(Path(__file__).resolve().parent)
         env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), **ONE_THREAD}
+        if address:                                    # a cluster: its workers must see the driver's --out
+            writer = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(_write_token)
+            check_shared_out(out, lambda path, token: ray.get(writer.remote(path, token)))
         remote = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(compute)
         refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, None, deadline): spec
                 for spec in due}

@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -343,3 +344,16 @@ def test_killing_the_driver_ends_its_workers_and_keeps_the_checkpoint(tmp_path):
     _, alive = psutil.wait_procs(children, timeout=60)
     assert not alive, [p.cmdline()[-1][:60] for p in alive]
     assert (folder / "checkpoint.npz").exists() and not (folder / "run.json").exists()
+
+
+def test_a_cluster_out_folder_the_workers_do_not_share_is_refused(tmp_path):
+    """With --address, a worker writes a token under --out and the driver must see it: a worker on a node whose
+    --out is another folder (here: writes elsewhere) is refused in one line; a shared one passes, leaving nothing."""
+    from sweep import _write_token, check_shared_out
+
+    check_shared_out(tmp_path, _write_token)
+    assert list(tmp_path.iterdir()) == []
+    elsewhere = tmp_path / "node2"
+    elsewhere.mkdir()
+    with pytest.raises(ConnectionError, match="is not shared with the Ray workers"):
+        check_shared_out(tmp_path, lambda path, token: _write_token(str(elsewhere / Path(path).name), token))
