@@ -16,7 +16,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test benchmark mutants campaign control rho_k rescore render)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test verify benchmark mutants campaign control rho_k rescore render)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
 MAX_HOURS=""
@@ -45,6 +45,9 @@ Stages:
   report       paper/REPORT.md and README.md's results block from paper/verdicts.json, data/ and
                paper/tables/ (src/report.py)
   test         the test suite on both cores (pytest -n 2 tests/)
+  verify       rerun a sample of the committed runs (one medium run per algorithm and a quick one) and compare
+               them with the shipped files byte for byte (src/verify.py; a few minutes on 2 cores; any run
+               or cell: python src/verify.py RUN_FOLDER... or --cell PROFILE/PROBLEM/ALGO-PRESET)
   benchmark    throughput against raw env stepping and stable-baselines3 (src/benchmark.py;
                not part of the main job: it takes a while and wants a quiet machine)
   mutants      the mutation check: single-line bugs in the equations' code, each run against the
@@ -167,6 +170,7 @@ run_stage() {
     rescore)     "$PY" src/eval_protocol.py --rescore ;;
     render)      "$PY" src/render_policies.py ;;
     test)        "$PY" -m pytest -n 2 tests/ ;;
+    verify)      "$PY" src/verify.py ;;
   esac
 }
 

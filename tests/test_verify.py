@@ -1,0 +1,75 @@
+"""src/verify.py: a shipped run rerun from its spec is identical to the byte; a tampered shipped file is found,
+named with its first differing row or array, and the exit code says so; bad input is one line."""
+import json
+
+import numpy as np
+import pytest
+
+import verify
+from sweep import main as sweep_main
+
+ARGS = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seeds", "0-1", "--steps", "1500", "--eval-every",
+        "500", "--eval-episodes", "1", "--best-retest-episodes", "2", "--workers", "1", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def shipped(tmp_path_factory):
+    """Two tiny runs, as a sweep ships them."""
+    root = tmp_path_factory.mktemp("shipped")
+    assert sweep_main([*ARGS, "--out", str(root)]) == 0
+    return root / "custom" / "inverted_pendulum" / "pdrac-paper"
+
+
+def test_an_untouched_run_is_identical_and_a_cell_is_every_seed(shipped, capsys):
+    assert verify.main([str(shipped / "seed0"), "--quiet", "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("verifying 1 run: ") and f"{shipped / 'seed0'}: identical" in out
+    assert "1 of 1 runs identical to the shipped files" in out
+    root = shipped.parent.parent.parent
+    assert verify.main(["--cell", "custom/inverted_pendulum/pdrac-paper", "--data", str(root), "--quiet"]) == 0
+    assert "2 of 2 runs identical" in capsys.readouterr().out
+
+
+def test_a_tampered_curve_policy_or_result_is_named(shipped, tmp_path, capsys):
+    import shutil
+
+    copies = []
+    for i in range(3):
+        copy = tmp_path / f"copy{i}" / "custom" / "inverted_pendulum" / "pdrac-paper" / "seed1"
+        shutil.copytree(shipped / "seed1", copy)
+        copies.append(copy)
+    curve = copies[0] / "curve.csv"
+    rows = curve.read_text().splitlines()
+    rows[2] = rows[2].replace(",", ",9", 1)                     # the second test's row edited
+    curve.write_text("\n".join(rows) + "\n")
+    with np.load(copies[1] / "policy.npz") as saved:
+        arrays = {k: saved[k] for k in saved.files}
+    arrays["W"] = arrays["W"] + 1.0
+    np.savez(copies[1] / "policy.npz", **arrays)
+    meta = json.loads((copies[2] / "run.json").read_text())
+    meta["final_performance"] += 1.0
+    (copies[2] / "run.json").write_text(json.dumps(meta))
+    assert verify.main([*map(str, copies), "--quiet"]) == 1
+    out = capsys.readouterr().out
+    assert f"{copies[0]}: DIFFERS: curve.csv differs first at row 2" in out
+    assert f"{copies[1]}: DIFFERS: policy.npz differs first in W" in out
+    assert f"{copies[2]}: DIFFERS: run.json's final_performance differs" in out
+    assert "0 of 3 runs identical to the shipped files" in out
+
+
+def test_bad_input_is_one_line(tmp_path, capsys):
+    assert verify.main([str(tmp_path)]) == 1
+    assert f"{tmp_path} is not a complete run folder (no run.json)" in capsys.readouterr().err
+    assert verify.main(["--cell", "claims/nowhere/pdrac-paper", "--data", str(tmp_path)]) == 1
+    assert "no complete run of cell 'claims/nowhere/pdrac-paper'" in capsys.readouterr().err
+    (tmp_path / "run.json").write_text("{}")
+    assert verify.main([str(tmp_path)]) == 1
+    assert "no readable spec" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        verify.main(["--workers", "0"])
+
+
+def test_the_default_sample_names_committed_runs():
+    from results import DATA
+
+    assert all((DATA / "results" / name / "run.json").exists() for name in verify.DEFAULT_SAMPLE)
