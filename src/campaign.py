@@ -39,7 +39,7 @@ import pandas as pd
 import stats
 from claims import adjust_family, compare_arms, equivalence_margin, evaluate
 from experiment import DEFAULT_OUT, RunSpec, checkpoint_progress, resolve_config
-from records import compute_seconds, run_folder
+from records import RunFolderError, compute_seconds, run_folder
 from presets import preset_values
 from profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND
 from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
@@ -126,7 +126,10 @@ def _campaign_runs(root: Path):
             for seed in STAGE_ONE + STAGE_TWO:
                 folder = run_folder(root, arm_spec(problem, arm, seed))
                 if (folder / "run.json").exists():
-                    yield problem, arm, seed, read_run(folder)
+                    try:
+                        yield problem, arm, seed, read_run(folder)
+                    except (OSError, ValueError, KeyError, TypeError, RunFolderError):
+                        continue                       # a run that fails its checks: the loaders name it
 
 
 def campaign_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
@@ -456,10 +459,12 @@ def main(argv: list[str] | None = None) -> int:
     # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds
     done_elsewhere = [o for o in outcomes if o.status == "paused" and o.samples == 0
                       and (run_folder(args.out, o.spec) / "run.json").exists()]
-    left = [o for o in outcomes if o not in done_elsewhere]
+    left = [o for o in outcomes if o not in done_elsewhere and o.status != "held"]
     complete = sum(o.status in ("complete", "skipped") for o in outcomes) + len(done_elsewhere)
+    held = [o for o in outcomes if o.status == "held"]
     print(f"{complete} of {len(outcomes)} runs complete"
           + (f" ({len(done_elsewhere)} of them by another process)" if done_elsewhere else "")
+          + (f"; {len(held)} left to the live sweep computing them" if held else "")
           + f"; ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
     resumable = resumable_line(left, Path(args.out), pace)
     if resumable:

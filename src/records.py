@@ -7,13 +7,16 @@ use the same atomic write. This module imports no algorithm: both wings may use 
 """
 from __future__ import annotations
 
+import csv
 import dataclasses
 import datetime as dt
 import hashlib
 import io
 import json
+import math
 import os
 import platform
+import secrets
 import socket
 import subprocess
 import zipfile
@@ -130,49 +133,96 @@ LOCK_FILE = ".lock"
 """A run folder's lock: held by the sweep computing the run there (lock_run_folder)."""
 
 
-def _process_alive(pid: int) -> bool:
+def _boot_id() -> str:
+    """This machine's boot (Linux), so that a lock from before a reboot reads as stale; "" where unknown."""
+    try:
+        return Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    except OSError:
+        return ""
+
+
+def _process_start(pid: int) -> str | None:
+    """The start time (clock ticks since boot, /proc/<pid>/stat) of a live process, "" where unknown, None if
+    there is no such process: a pid reused by another process has another start time."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19]
+    except FileNotFoundError:
+        return None
+    except (OSError, IndexError):
+        pass
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
+        return None
+    except PermissionError:
+        pass
+    return ""
+
+
+def _holder() -> dict:
+    pid = os.getpid()
+    return {"pid": pid, "host": socket.gethostname(), "boot": _boot_id(), "process_start": _process_start(pid) or "",
+            "started": dt.datetime.now(dt.UTC).isoformat(timespec="seconds")}
+
+
+def _stale(holder: dict) -> bool:
+    """Whether a lock's holder is gone: same host, and a reboot since, or no such process, or a pid now of another
+    process; this process's own lock (left by an earlier sweep of it) too. A holder on another host is taken to
+    be alive (its liveness cannot be seen from here)."""
+    if holder.get("host") != socket.gethostname():
         return False
-    except PermissionError:          # alive, another user's
+    if holder.get("boot") and holder.get("boot") != _boot_id():
         return True
-    return True
+    pid = int(holder.get("pid", -1))
+    if pid == os.getpid():
+        return True
+    start = _process_start(pid) if pid > 0 else None
+    return start is None or bool(holder.get("process_start") and start and start != holder["process_start"])
 
 
 def lock_run_folder(folder: Path) -> tuple[bool, str | None]:
-    """Take the run folder's lock for this process: (True, None); (True, a line) when a stale lock (its process gone
-    from this host) was taken over; (False, a line naming the holder: pid, host, start time) when another live
-    process holds it. The lock is a file created exclusively (O_EXCL), so two sweeps cannot both take it."""
+    """Take the run folder's lock for this process: (True, None); (True, a line) when a stale lock (_stale) was
+    taken over; (False, a line naming the holder and the lock file) when another live process holds it. The lock
+    appears with its content in one step (a temporary file hard-linked to .lock, which fails if .lock exists), and
+    a stale one is moved away by an atomic rename before the next try, so two sweeps never both hold it."""
     folder.mkdir(parents=True, exist_ok=True)
     path, note = folder / LOCK_FILE, None
-    mine = json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
-                       "started": dt.datetime.now(dt.UTC).isoformat(timespec="seconds")})
-    for _ in range(3):
+    for _ in range(5):
+        tmp = folder / f".lock.tmp-{os.getpid()}-{secrets.token_hex(4)}"
+        tmp.write_text(json.dumps(_holder()))
         try:
-            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            os.link(tmp, path)
+            return True, note
         except FileExistsError:
-            try:
-                holder = json.loads(path.read_text())
-                pid, host, started = int(holder["pid"]), str(holder["host"]), str(holder["started"])
-            except (OSError, ValueError, KeyError, TypeError):
-                pid, host, started = -1, socket.gethostname(), "?"        # unreadable: stale by construction
-            if host != socket.gethostname() or (pid > 0 and _process_alive(pid)):
-                return False, f"{folder} is being computed by pid {pid} on {host} (since {started}); left to it"
-            path.unlink(missing_ok=True)
-            note = f"{folder}: took over a stale lock of pid {pid} (since {started}; its process is gone)"
-            continue
-        with os.fdopen(fd, "w") as f:
-            f.write(mine)
-        return True, note
-    return False, f"{folder}: could not take its lock (another process keeps taking it)"
+            pass
+        finally:
+            tmp.unlink(missing_ok=True)
+        try:
+            holder = json.loads(path.read_text())
+            pid, started = int(holder["pid"]), str(holder.get("started", "?"))
+        except FileNotFoundError:
+            continue                                   # released meanwhile: try again
+        except (OSError, ValueError, KeyError, TypeError):
+            holder, pid, started = {"host": socket.gethostname(), "pid": -1}, -1, "?"   # garbage: stale
+        if not _stale(holder):
+            return False, (f"{folder} is being computed by pid {pid} on {holder.get('host')} (since {started}); "
+                           f"left to it (if that process is gone, remove {path})")
+        try:
+            os.rename(path, folder / f".lock.stale-{secrets.token_hex(4)}")
+        except FileNotFoundError:
+            continue                                   # another sweep moved it first
+        for moved in folder.glob(".lock.stale-*"):
+            moved.unlink(missing_ok=True)
+        note = f"{folder}: took over a stale lock of pid {pid} (since {started}; its process is gone)"
+    return False, f"{folder}: could not take its lock ({path}: another process keeps taking it)"
 
 
 def unlock_run_folder(folder: Path) -> None:
-    """Release this process's lock of the run folder (a lock of another process is left alone)."""
+    """Release this process's lock of the run folder (a lock of another process or host is left alone)."""
     path = folder / LOCK_FILE
     try:
-        if int(json.loads(path.read_text())["pid"]) == os.getpid():
+        holder = json.loads(path.read_text())
+        if int(holder["pid"]) == os.getpid() and holder.get("host") == socket.gethostname():
             path.unlink()
     except (OSError, ValueError, KeyError, TypeError):
         pass
@@ -219,9 +269,12 @@ def read_policy(path: Path) -> dict[str, np.ndarray]:
     """A policy.npz's arrays, in file order, read as data (never unpickled); RunFolderError naming the file when it
     is missing, truncated, not an npz or holds an object array."""
     try:
-        with np.load(path, allow_pickle=False) as data:
+        data = np.load(path, allow_pickle=False)
+        if not isinstance(data, np.lib.npyio.NpzFile):
+            raise TypeError("an array file, not an npz")
+        with data:
             return {name: data[name] for name in data.files}
-    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as err:
+    except (OSError, ValueError, EOFError, KeyError, TypeError, zipfile.BadZipFile) as err:
         reason = "it holds an object array, which is never unpickled" if "allow_pickle" in str(err) else \
             f"{type(err).__name__}: {err}"
         raise RunFolderError(f"{path} is not a readable policy file ({reason})") from None
@@ -250,8 +303,8 @@ def check_digests(folder: Path, meta: dict) -> None:
     its run.json records (edited, truncated or replaced), or when run.json records no digests."""
     digests = meta.get("digests")
     if not isinstance(digests, dict):
-        raise RunFolderError(f"{folder / 'run.json'} records no digests of its files (records.add_digests adds "
-                             "them to a run written before they were kept)")
+        raise RunFolderError(f"{folder / 'run.json'} records no digests of its files (a run written before they "
+                             "were kept: python src/results.py --upgrade-legacy)")
     for name in DIGESTED_FILES:
         path = folder / name
         try:
@@ -261,6 +314,39 @@ def check_digests(folder: Path, meta: dict) -> None:
         if sha256_hex(data) != digests.get(name):
             raise RunFolderError(f"{path} is not the file its run.json records (its SHA-256 differs: edited, "
                                  "truncated or replaced)")
+
+
+def check_consistency(folder: Path, meta: dict) -> None:
+    """RunFolderError naming the file when a complete run's curve.csv disagrees with its run.json: another number
+    of tests than ``n_tests``, a last test not at the run's samples, a row cut short, or a final performance that
+    is not the mean of the last 100 test episodes (Sec. V-C)."""
+    curve = folder / "curve.csv"
+    try:
+        with open(curve) as f:
+            rows = list(csv.DictReader(f))
+        if not rows or any(r.get(c) is None for r in rows for c in ("samples", "eval_returns")):
+            raise ValueError("a row is cut short or a column is missing")
+        last = int(float(rows[-1]["samples"]))
+        episodes = [float(x) for r in rows for x in r["eval_returns"].split(";")]
+        meta_final, steps = float(meta["final_performance"]), int(meta["spec"]["steps"])
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise RunFolderError(f"{curve} does not parse ({err})") from None
+    if "n_tests" in meta and len(rows) != int(meta["n_tests"]):
+        raise RunFolderError(f"{curve} has {len(rows)} tests, its run.json {meta['n_tests']}")
+    if last != steps:
+        raise RunFolderError(f"{curve} ends at {last:,} samples, the run at {steps:,}")
+    recomputed = float(np.mean(episodes[-100:]))
+    if not (math.isclose(recomputed, meta_final, rel_tol=1e-9, abs_tol=1e-9)
+            or (math.isnan(recomputed) and math.isnan(meta_final))):
+        raise RunFolderError(f"{folder / 'run.json'} gives final performance {meta_final}, its curve.csv's last "
+                             f"{min(100, len(episodes))} test episodes {recomputed}")
+
+
+def check_run(folder: Path, meta: dict) -> None:
+    """check_digests, then check_consistency: what every loader, and the sweep before it skips a complete run,
+    asks of a run folder."""
+    check_digests(folder, meta)
+    check_consistency(folder, meta)
 
 
 def add_digests(folder: Path) -> bool:

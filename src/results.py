@@ -14,7 +14,6 @@ import argparse
 import csv
 import io
 import json
-import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +24,7 @@ import pandas as pd
 
 from names import REPO_ROOT
 from profiles import PROFILES
-from records import RunFolderError, check_digests, compute_seconds, upgrade_legacy_run
+from records import RunFolderError, check_run, compute_seconds, upgrade_legacy_run
 
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
@@ -90,8 +89,8 @@ def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
 
 
 def read_curve(folder: Path) -> dict[str, np.ndarray]:
-    """A run folder's curve.csv: samples, eval_return_mean and best_return_mean, one entry per test, and
-    episode_returns, every test episode's return in order; ValueError naming the file if a row does not parse."""
+    """A run folder's curve.csv: samples, eval_return_mean and best_return_mean, one entry per test; ValueError
+    naming the file if a row is cut short."""
     with open(folder / "curve.csv") as f:
         rows = list(csv.DictReader(f))
     if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
@@ -99,7 +98,6 @@ def read_curve(folder: Path) -> dict[str, np.ndarray]:
     if any(r[c] is None for r in rows for c in REQUIRED_COLUMNS):
         raise ValueError(f"{folder / 'curve.csv'} has a row cut short")
     columns = {c: np.array([float(r[c]) for r in rows]) for c in ("samples", "eval_return_mean", "best_return_mean")}
-    columns["episode_returns"] = np.array([float(x) for r in rows for x in r["eval_returns"].split(";")])
     return columns
 
 
@@ -111,18 +109,8 @@ def read_run(folder: Path) -> Run:
     for key in ("spec", "config", "final_performance", "final_performance_best", "versions"):
         if key not in meta:
             raise ValueError(f"run.json has no {key!r}")
-    check_digests(folder, meta)
+    check_run(folder, meta)
     columns = read_curve(folder)
-    curve = folder / "curve.csv"
-    if "n_tests" in meta and len(columns["samples"]) != int(meta["n_tests"]):
-        raise ValueError(f"{curve} has {len(columns['samples'])} tests, its run.json {meta['n_tests']}")
-    if int(columns["samples"][-1]) != int(meta["spec"]["steps"]):
-        raise ValueError(f"{curve} ends at {int(columns['samples'][-1]):,} samples, the run at "
-                         f"{int(meta['spec']['steps']):,}")
-    recomputed = float(np.mean(columns["episode_returns"][-100:]))
-    if not math.isclose(recomputed, float(meta["final_performance"]), rel_tol=1e-9, abs_tol=1e-9):
-        raise ValueError(f"{folder / 'run.json'} gives final performance {meta['final_performance']}, its curve.csv's "
-                         f"last 100 test episodes {recomputed}")
     return Run(folder, meta, columns["samples"], columns["eval_return_mean"], columns["best_return_mean"])
 
 
@@ -329,9 +317,12 @@ def main(argv: list[str] | None = None) -> int:
                              "recomputed (records.upgrade_legacy_run)")
     args = parser.parse_args(argv)
     if args.upgrade_legacy:
-        upgraded = [m.parent for m in sorted(Path(args.data).rglob("run.json")) if upgrade_legacy_run(m.parent)]
-        for folder in upgraded:
-            print(f"upgraded {folder}")
+        for meta in sorted(Path(args.data).rglob("run.json")):
+            try:
+                if upgrade_legacy_run(meta.parent):
+                    print(f"upgraded {meta.parent}")
+            except (OSError, ValueError, KeyError, TypeError, RunFolderError) as err:
+                print(f"not upgraded {meta.parent}: {type(err).__name__}: {err}", file=sys.stderr)
     runs, problems = load_runs(args.data)
     report_problems(problems, args.skip_bad_runs)
     if not runs:

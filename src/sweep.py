@@ -37,7 +37,7 @@ import numpy as np
 
 from experiment import (ALGORITHMS, DEFAULT_OUT, RunPaused, RunSpec, checkpoint_progress, config_record,
                         resolve_config, run)
-from records import (RunFolderError, atomic_write_bytes, check_digests, check_writable, existing_run_status,
+from records import (RunFolderError, atomic_write_bytes, check_run, check_writable, existing_run_status,
                      git_state, lock_run_folder, run_folder, unlock_run_folder, write_run)
 from presets import PRESETS
 from names import ChoiceError
@@ -71,19 +71,29 @@ class Outcome:
 
 _PROGRESS_QUEUE = None
 """A local pool worker's queue to the driver's progress bar (set by _init_worker when the pool starts it)."""
+_DRIVER_PID = None
+"""A local pool worker's driver (its parent when the pool started it); None under Ray, whose raylet is the parent."""
 
 
 def _init_worker(queue) -> None:
-    global _PROGRESS_QUEUE
-    _PROGRESS_QUEUE = queue
+    global _PROGRESS_QUEUE, _DRIVER_PID
+    _PROGRESS_QUEUE, _DRIVER_PID = queue, os.getppid()
+
+
+def _orphaned() -> bool:
+    """Whether this local pool worker's driver is gone (the worker has been re-parented)."""
+    return _DRIVER_PID is not None and os.getppid() != _DRIVER_PID
 
 
 def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress_queue=None,
             deadline: float | None = None):
     """The worker's part: run (or resume) one spec; returns (result, started, wall), (None, traceback, 0),
-    or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch). If the process that
-    started this worker dies (the driver killed), the run checkpoints at its next episode boundary and the worker
-    exits: nothing keeps computing for a driver that cannot write the result."""
+    or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch). A local pool worker
+    whose driver has died does not start a run, pauses a running one at its next stretch (the checkpoint written
+    at an episode boundary) and exits, whatever the run's end: nothing computes for a driver that cannot write the
+    result, nor waits for one."""
+    if _orphaned():
+        os._exit(0)
     started = dt.datetime.now(dt.UTC)
     t0 = time.perf_counter()
     progress = None
@@ -91,18 +101,18 @@ def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress
     if queue is not None:
         key = (spec.problem, spec.algo, spec.preset, spec.seed)
         progress = lambda samples, row: queue.put((key, samples))  # noqa: E731
-    parent = os.getppid()
-    orphaned = lambda: os.getppid() != parent  # noqa: E731
-    should_pause = lambda: orphaned() or (deadline is not None and time.time() >= deadline)  # noqa: E731
+    should_pause = lambda: _orphaned() or (deadline is not None and time.time() >= deadline)  # noqa: E731
     try:
         result = run(spec, progress, Path(checkpoint_path), checkpoint_every, should_pause)
     except RunPaused as paused:
-        if orphaned():
-            os._exit(0)                                # its checkpoint is written; no one waits for the result
-        return PAUSED, paused.samples, 0.0
+        outcome = PAUSED, paused.samples, 0.0
     except Exception:
-        return None, traceback.format_exc(), 0.0
-    return result, started, time.perf_counter() - t0
+        outcome = None, traceback.format_exc(), 0.0
+    else:
+        outcome = result, started, time.perf_counter() - t0
+    if _orphaned():
+        os._exit(0)
+    return outcome
 
 
 def prepare(spec: RunSpec, out: Path) -> Outcome | None:
@@ -115,7 +125,7 @@ def prepare(spec: RunSpec, out: Path) -> Outcome | None:
     if status == "complete":
         meta = json.loads((folder / "run.json").read_text())
         try:
-            check_digests(folder, meta)
+            check_run(folder, meta)
         except RunFolderError as err:                  # corrupt, not complete: reported, never overwritten
             return Outcome(spec, "failed", message=f"{err}; not overwriting it")
         return Outcome(spec, "skipped", meta.get("final_performance", float("nan")))
@@ -145,8 +155,8 @@ def _record(spec: RunSpec, out: Path, folder: Path, computed, command: list[str]
         return Outcome(spec, "failed", message=f"{last} (traceback in {folder / ERROR_FILE})")
     try:
         if existing_run_status(folder, config_record(spec)["config_hash"]) == "complete":
-            return Outcome(spec, "skipped", result.summary["final_performance"],
-                           message="completed by another process meanwhile; its files kept")
+            kept = json.loads((folder / "run.json").read_text()).get("final_performance", float("nan"))
+            return Outcome(spec, "skipped", kept, message="completed by another process meanwhile; its files kept")
     except RunFolderError as err:
         return Outcome(spec, "failed", message=f"not written: {err}")
     write_run(folder, config_record(spec), result, started, wall, command, code_state)
@@ -218,20 +228,23 @@ def _write_token(path: str, token: str) -> None:
     Path(path).write_text(token)
 
 
-def check_shared_out(out: Path, write_on_worker) -> None:
-    """ConnectionError (one line) unless a file a worker writes under ``out`` appears on the driver: workers write
-    checkpoints and the driver the results into the same folders, so on a cluster --out must be one shared
-    folder. ``write_on_worker(path, token)`` runs _write_token where the runs will run."""
-    token = secrets.token_hex(8)
-    probe = Path(out).resolve() / f".shared-out-probe-{token}"
-    try:
-        write_on_worker(str(probe), token)
-        seen = probe.exists() and probe.read_text() == token
-    finally:
-        probe.unlink(missing_ok=True)
-    if not seen:
-        raise ConnectionError(f"--out {out} is not shared with the Ray workers (a file a worker wrote there does not "
-                              "appear here): give a folder every node mounts at the same path")
+def check_shared_out(out: Path, writers: dict) -> None:
+    """ConnectionError (one line) unless a file each node's worker writes under ``out`` appears on the driver:
+    workers write checkpoints and the driver the results into the same folders, so on a cluster --out must be
+    one folder every node shares. ``writers``: node name -> write(path, token), running _write_token there."""
+    for node, write in writers.items():
+        token = secrets.token_hex(8)
+        probe = Path(out).resolve() / f".shared-out-probe-{token}"
+        try:
+            write(str(probe), token)
+            seen = probe.exists() and probe.read_text() == token
+        except Exception:                              # the folder is not there on that node: not shared
+            seen = False
+        finally:
+            probe.unlink(missing_ok=True)
+        if not seen:
+            raise ConnectionError(f"--out {out} is not shared with the Ray worker on node {node} (a file it wrote "
+                                  "there does not appear here): give a folder every node mounts at the same path")
 
 
 def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int, command, on_done, on_progress,
@@ -251,9 +264,15 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
     try:
         src = str(Path(__file__).resolve().parent)
         env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), **ONE_THREAD}
-        if address:                                    # a cluster: its workers must see the driver's --out
-            writer = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(_write_token)
-            check_shared_out(out, lambda path, token: ray.get(writer.remote(path, token)))
+        if address:                                    # a cluster: every node's workers must see the driver's --out
+            from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+            writer = ray.remote(num_cpus=0, runtime_env={"env_vars": env_vars})(_write_token)
+            nodes = [n for n in ray.nodes() if n.get("Alive")]
+            check_shared_out(out, {n.get("NodeManagerAddress", n["NodeID"]): (
+                lambda path, token, node=n["NodeID"]: ray.get(writer.options(
+                    scheduling_strategy=NodeAffinitySchedulingStrategy(node_id=node, soft=False)).remote(path, token)))
+                for n in nodes})
         remote = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(compute)
         refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), checkpoint_every, None, deadline): spec
                 for spec in due}
@@ -290,19 +309,30 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
     command = command or []
     code_state = git_state()                           # the code this sweep runs, recorded in every run.json
     outcomes: dict[Path, Outcome] = {}                 # keyed by run folder
-    due = []
-    for spec in specs:
-        early = prepare(spec, out)
-        if early is None:
-            taken, note = lock_run_folder(run_folder(out, spec))
-            if note:
-                print(note, file=sys.stderr)
-            if taken:
-                due.append(spec)
+    due: list[RunSpec] = []
+    try:
+        for spec in specs:
+            early = prepare(spec, out)
+            if early is None:
+                taken, note = lock_run_folder(run_folder(out, spec))
+                if note:
+                    print(note, file=sys.stderr)
+                if taken:
+                    due.append(spec)
+                else:
+                    outcomes[run_folder(out, spec)] = Outcome(spec, "held", message=note)
             else:
-                outcomes[run_folder(out, spec)] = Outcome(spec, "held", message=note)
-        else:
-            outcomes[run_folder(out, spec)] = early
+                outcomes[run_folder(out, spec)] = early
+        return _run_due(specs, due, outcomes, out, workers, backend, checkpoint_every, address, command, code_state,
+                        show_progress, deadline)
+    finally:
+        for spec in due:                               # runs that never came back (Ctrl-C, a crash): let them go
+            unlock_run_folder(run_folder(out, spec))
+
+
+def _run_due(specs, due, outcomes, out, workers, backend, checkpoint_every, address, command, code_state,
+             show_progress, deadline) -> list[Outcome]:
+    """run_sweep's part once the due runs are locked: the progress bar, the backend, the outcomes in order."""
     from tqdm import tqdm
     total = sum(s.steps for s in due)
     bar = tqdm(total=total, unit="sample", unit_scale=True, file=sys.stderr, disable=not show_progress or None,
@@ -335,8 +365,6 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
                      deadline)
     finally:
         bar.close()
-        for spec in due:                               # runs that never came back (Ctrl-C, a crash): let them go
-            unlock_run_folder(run_folder(out, spec))
     return [outcomes[run_folder(out, s)] for s in specs]
 
 

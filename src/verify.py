@@ -69,9 +69,12 @@ def verify(folders: list[Path], workers: int, show_progress: bool = True) -> lis
     """(shipped folder, first difference or None) for every folder, rerun into a temporary folder."""
     specs = [spec_of(folder) for folder in folders]
     with tempfile.TemporaryDirectory(prefix="pdrac-verify-") as tmp:
-        outcomes = run_sweep(specs, Path(tmp), workers, command=["verify.py"], show_progress=show_progress)
+        unique = list({run_folder(Path(tmp), spec): spec for spec in specs}.values())   # one rerun per spec
+        done = dict(zip((run_folder(Path(tmp), spec) for spec in unique),
+                        run_sweep(unique, Path(tmp), workers, command=["verify.py"], show_progress=show_progress)))
         results = []
-        for folder, spec, outcome in zip(folders, specs, outcomes):
+        for folder, spec in zip(folders, specs):
+            outcome = done[run_folder(Path(tmp), spec)]
             if outcome.status != "complete":
                 results.append((folder, f"the rerun {outcome.status}: {outcome.message}"))
             else:

@@ -54,13 +54,41 @@ def test_edited_or_truncated_files_are_refused_naming_the_file(tmp_path):
     runs, problems = load_runs(tmp_path)
     reasons = {folder.name: reason for folder, reason in problems}
     assert not runs and len(reasons) == 5
-    assert "gives final performance 9821.35, its curve.csv's last 100 test episodes 1000.0" in reasons["seed0"]
+    assert "gives final performance 9821.35, its curve.csv's last 3 test episodes 1000.0" in reasons["seed0"]
     assert "curve.csv is not the file its run.json records" in reasons["seed1"]
     assert "curve.csv is not the file its run.json records" in reasons["seed2"]
     assert "policy.npz is not the file its run.json records" in reasons["seed3"]
     assert "records no digests" in reasons["seed4"]
     assert add_digests(folders[4]) and not add_digests(folders[4])
     assert len(load_runs(tmp_path)[0]) == 1
+
+
+def test_a_curve_that_disagrees_with_its_run_json_is_refused_even_with_fresh_digests(tmp_path):
+    """The checks behind the digests: curve.csv edited and the digests recomputed (as a careless hand would) still
+    fails when it disagrees with run.json: another number of tests, a last test at other samples, another final
+    performance; a run whose final performance is nan in both agrees."""
+    from synthetic_runs import write_meta
+
+    cases = {}
+    for seed, edit in enumerate(("rows", "samples", "returns")):
+        folder = write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0)
+        meta = json.loads((folder / "run.json").read_text())
+        meta["n_tests"] = 3
+        rows = (folder / "curve.csv").read_text().splitlines()
+        if edit == "rows":
+            rows = rows[:-1]
+        elif edit == "samples":
+            rows[-1] = rows[-1].replace("20000,", "19000,", 1)
+        else:
+            rows[-1] = rows[-1].rsplit(",", 1)[0] + ",10.0"
+        (folder / "curve.csv").write_text("\n".join(rows) + "\n")
+        write_meta(folder, meta)
+        cases[folder] = edit
+    _, problems = load_runs(tmp_path)
+    reasons = {cases[folder]: reason for folder, reason in problems}
+    assert "has 2 tests, its run.json 3" in reasons["rows"]
+    assert "ends at 19,000 samples, the run at 20,000" in reasons["samples"]
+    assert "gives final performance 1000.0, its curve.csv's last 3 test episodes 670.0" in reasons["returns"]
 
 
 def test_a_run_found_twice_counts_once(tmp_path):

@@ -87,20 +87,37 @@ def test_a_second_sweep_leaves_the_runs_a_live_one_holds_and_nothing_is_overwrit
 
 
 def test_a_run_folder_lock_is_exclusive_and_a_stale_one_is_taken_over(tmp_path):
-    from records import LOCK_FILE, lock_run_folder, unlock_run_folder
+    """A lock held by a live process is left to it (the message names the lock file); once that process is gone,
+    or if its pid now belongs to another process (another start time), or after a reboot (another boot id), the
+    lock is taken over; this process's own leftover lock is taken back; no temporary file stays."""
+    from records import LOCK_FILE, _process_start, lock_run_folder, unlock_run_folder
 
     folder = tmp_path / "run"
     assert lock_run_folder(folder) == (True, None)
-    taken, note = lock_run_folder(folder)                      # held by a live process (this one)
-    assert not taken and f"being computed by pid {os.getpid()}" in note
+    assert lock_run_folder(folder)[0]                          # this process's own: taken back
     unlock_run_folder(folder)
     assert not (folder / LOCK_FILE).exists()
-    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
-    holder = {"pid": int(gone.stdout), "host": os.uname().nodename, "started": "2026-12-20T00:00:00+00:00"}
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        holder = {"pid": sleeper.pid, "host": os.uname().nodename, "boot": Path(
+            "/proc/sys/kernel/random/boot_id").read_text().strip(), "process_start": _process_start(sleeper.pid),
+            "started": "2026-12-20T00:00:00+00:00"}
+        (folder / LOCK_FILE).write_text(json.dumps(holder))
+        taken, note = lock_run_folder(folder)
+        assert not taken and f"being computed by pid {sleeper.pid}" in note and f"remove {folder / LOCK_FILE}" in note
+        for stale in ({"process_start": "1"}, {"boot": "another-boot"}):
+            (folder / LOCK_FILE).write_text(json.dumps({**holder, **stale}))
+            taken, note = lock_run_folder(folder)
+            assert taken and f"took over a stale lock of pid {sleeper.pid}" in note
+            unlock_run_folder(folder)
+    finally:
+        sleeper.kill()
+        sleeper.wait()
     (folder / LOCK_FILE).write_text(json.dumps(holder))
     taken, note = lock_run_folder(folder)
-    assert taken and f"took over a stale lock of pid {holder['pid']}" in note
+    assert taken and "took over a stale lock" in note
     assert json.loads((folder / LOCK_FILE).read_text())["pid"] == os.getpid()
+    assert sorted(p.name for p in folder.iterdir()) == [LOCK_FILE]
 
 
 @pytest.mark.slow
@@ -351,9 +368,12 @@ def test_a_cluster_out_folder_the_workers_do_not_share_is_refused(tmp_path):
     --out is another folder (here: writes elsewhere) is refused in one line; a shared one passes, leaving nothing."""
     from sweep import _write_token, check_shared_out
 
-    check_shared_out(tmp_path, _write_token)
+    check_shared_out(tmp_path, {"head": _write_token, "node1": _write_token})
     assert list(tmp_path.iterdir()) == []
     elsewhere = tmp_path / "node2"
     elsewhere.mkdir()
-    with pytest.raises(ConnectionError, match="is not shared with the Ray workers"):
-        check_shared_out(tmp_path, lambda path, token: _write_token(str(elsewhere / Path(path).name), token))
+    with pytest.raises(ConnectionError, match="is not shared with the Ray worker on node node2"):
+        check_shared_out(tmp_path, {"head": _write_token, "node2": lambda path, token: _write_token(
+            str(elsewhere / Path(path).name), token)})
+    with pytest.raises(ConnectionError, match="on node node3"):          # the folder missing there: not shared
+        check_shared_out(tmp_path, {"node3": lambda path, token: _write_token(str(tmp_path / "no" / "x"), token)})
