@@ -124,3 +124,9 @@ def test_a_missing_verdicts_file_names_the_file(tmp_path, capsys):
     assert report.main(["--verdicts", str(tmp_path / "none.json"), "--out", str(tmp_path / "R.md"),
                         "--readme", ""]) == 1
     assert "none.json" in capsys.readouterr().err
+
+
+def test_the_front_page_is_at_most_150_lines():
+    from conftest import REPO_ROOT
+
+    assert len((REPO_ROOT / "README.md").read_text().splitlines()) <= 150
