@@ -316,14 +316,20 @@ def check_digests(folder: Path, meta: dict) -> None:
                                  "truncated or replaced)")
 
 
-def check_consistency(folder: Path, meta: dict) -> None:
-    """RunFolderError naming the file when a complete run's curve.csv disagrees with its run.json: another number
-    of tests than ``n_tests``, a last test not at the run's samples, a row cut short, or a final performance that
-    is not the mean of the last 100 test episodes (Sec. V-C)."""
+def read_curve_rows(folder: Path) -> list[dict]:
+    """A run folder's curve.csv as its rows (column -> text), the one place it is parsed."""
+    with open(folder / "curve.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def check_consistency(folder: Path, meta: dict, rows: list[dict] | None = None) -> None:
+    """RunFolderError naming the file when a complete run's curve.csv (``rows``: read_curve_rows, read here if not
+    given) disagrees with its run.json: another number of tests than ``n_tests``, a last test not at the run's
+    samples, a row cut short, or a final performance that is not the mean of the last 100 test episodes
+    (Sec. V-C)."""
     curve = folder / "curve.csv"
     try:
-        with open(curve) as f:
-            rows = list(csv.DictReader(f))
+        rows = read_curve_rows(folder) if rows is None else rows
         if not rows or any(r.get(c) is None for r in rows for c in ("samples", "eval_returns")):
             raise ValueError("a row is cut short or a column is missing")
         last = int(float(rows[-1]["samples"]))
@@ -342,11 +348,16 @@ def check_consistency(folder: Path, meta: dict) -> None:
                              f"{min(100, len(episodes))} test episodes {recomputed}")
 
 
-def check_run(folder: Path, meta: dict) -> None:
+def check_run(folder: Path, meta: dict, rows: list[dict] | None = None) -> None:
     """check_digests, then check_consistency: what every loader, and the sweep before it skips a complete run,
     asks of a run folder."""
     check_digests(folder, meta)
-    check_consistency(folder, meta)
+    check_consistency(folder, meta, rows)
+
+
+def run_json_bytes(meta: dict) -> bytes:
+    """run.json's text: sorted keys, two-space indent, a final newline."""
+    return (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode()
 
 
 def add_digests(folder: Path) -> bool:
@@ -357,7 +368,7 @@ def add_digests(folder: Path) -> bool:
     if "digests" in meta:
         return False
     meta["digests"] = {name: sha256_hex((folder / name).read_bytes()) for name in DIGESTED_FILES}
-    atomic_write_bytes(path, (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+    atomic_write_bytes(path, run_json_bytes(meta))
     return True
 
 
@@ -389,4 +400,4 @@ def write_run(folder: Path, record: dict, result, started: dt.datetime, wall_tim
             "cores": os.cpu_count(), "cpu": cpu_description(), "platform": platform.platform(),
             "started_at": started.isoformat(timespec="seconds"), "wall_time_s": wall_time,
             "command": command, "digests": {name: sha256_hex(data) for name, data in files.items()}}
-    atomic_write_bytes(folder / "run.json", (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode())
+    atomic_write_bytes(folder / "run.json", run_json_bytes(meta))

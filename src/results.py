@@ -24,7 +24,7 @@ import pandas as pd
 
 from names import REPO_ROOT
 from profiles import PROFILES
-from records import RunFolderError, check_run, compute_seconds, upgrade_legacy_run
+from records import RunFolderError, check_run, compute_seconds, read_curve_rows, upgrade_legacy_run
 
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
@@ -88,11 +88,10 @@ def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
     return float(np.trapezoid(returns, samples) / (samples[-1] - samples[0]))
 
 
-def read_curve(folder: Path) -> dict[str, np.ndarray]:
-    """A run folder's curve.csv: samples, eval_return_mean and best_return_mean, one entry per test; ValueError
-    naming the file if a row is cut short."""
-    with open(folder / "curve.csv") as f:
-        rows = list(csv.DictReader(f))
+def read_curve(folder: Path, rows: list[dict] | None = None) -> dict[str, np.ndarray]:
+    """A run folder's curve.csv (``rows``: records.read_curve_rows, read here if not given): samples,
+    eval_return_mean and best_return_mean, one entry per test; ValueError naming the file if a row is cut short."""
+    rows = read_curve_rows(folder) if rows is None else rows
     if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
         raise ValueError(f"curve.csv lacks one of the columns {', '.join(REQUIRED_COLUMNS)}")
     if any(r[c] is None for r in rows for c in REQUIRED_COLUMNS):
@@ -109,8 +108,9 @@ def read_run(folder: Path) -> Run:
     for key in ("spec", "config", "final_performance", "final_performance_best", "versions"):
         if key not in meta:
             raise ValueError(f"run.json has no {key!r}")
-    check_run(folder, meta)
-    columns = read_curve(folder)
+    rows = read_curve_rows(folder)
+    check_run(folder, meta, rows)
+    columns = read_curve(folder, rows)
     return Run(folder, meta, columns["samples"], columns["eval_return_mean"], columns["best_return_mean"])
 
 
