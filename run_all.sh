@@ -37,8 +37,8 @@ Stages:
                (notebooks/sec3_primal_dual_derivation.ipynb, via src/notebook_walkthrough.py)
   train        Sec. V-C: the profile's sweep (src/sweep.py): all six problems x the four
                algorithms x the profile's presets and seeds; complete runs are skipped
-  tables       Sec. V-B/VI: the runs table data/results/runs.csv (src/results.py), the verdicts
-               paper/verdicts.json (src/claims.py), Table I, Table II with its statistics, the
+  tables       Sec. V-B/VI: the runs table data/results/runs.csv (src/tabulate_runs.py), the verdicts
+               paper/verdicts.json (src/judge_claims.py), Table I, Table II with its statistics, the
                evaluation-protocol finding and the two controls' tables and figures, from data/
                (src/table1.py, table2.py, eval_protocol.py, matched_control.py, rho_k_sweep.py)
   figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
@@ -68,7 +68,7 @@ Stages:
   render       GIFs of the best committed policy per problem and algorithm
                (src/render_policies.py -> paper/figures/policies/)
 
-Profiles (for the train stage; defined in src/profiles.py):
+Profiles (for the train stage; defined in src/runs/profiles.py):
   smoke   2,000 samples per run, seed 0, paper preset: a plumbing check only
   quick   150,000 samples per run, seeds 0-2, paper preset (default)
   medium  170,000 samples per run, seeds 0-4, both presets (44 min on 2 cores; committed)
@@ -155,7 +155,7 @@ run_stage() {
     fig1)        "$PY" src/fig1_bias.py ;;
     notebook)    "$PY" src/notebook_walkthrough.py ;;
     train)       "$PY" src/sweep.py --profile "$PROFILE" ;;
-    tables)      "$PY" src/results.py && "$PY" src/claims.py \
+    tables)      "$PY" src/tabulate_runs.py && "$PY" src/judge_claims.py \
                    && "$PY" src/table1.py >/dev/null && "$PY" src/table2.py >/dev/null && "$PY" src/eval_protocol.py \
                    && "$PY" src/matched_control.py --no-train --quiet >/dev/null \
                    && "$PY" src/matched_control.py --profile claims --no-train --quiet >/dev/null \

@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import RunSpec, resolve_config, run
-from records import package_versions
-from results import publish
-from names import REPO_ROOT
+from analysis.runs_table import publish
+from runs.experiment import RunSpec, resolve_config, run
+from runs.folders import package_versions
+from runs.paths import REPO_ROOT
 
 PROBLEM = "inverted_pendulum"
 TABLE = REPO_ROOT / "paper" / "tables" / "authors_switches_ip.md"

@@ -38,12 +38,12 @@ from pathlib import Path
 
 import numpy as np
 
-from compiled import LEARNERS
-from names import ALGORITHM_IDS as ALGOS
-from names import REPO_ROOT
-from policy import clip_to_bounds
-from problems import PROBLEMS as PROBLEM_SPECS
-from sweep import ONE_THREAD
+from algorithms.compiled import LEARNERS
+from algorithms.names import ALGORITHM_IDS as ALGOS
+from algorithms.policy import clip_to_bounds
+from algorithms.problems import PROBLEMS as PROBLEM_SPECS
+from runs.batch import ONE_THREAD
+from runs.paths import REPO_ROOT
 
 PROBLEMS = tuple(PROBLEM_SPECS)
 SB3_ROLLOUT = 2048
@@ -74,7 +74,7 @@ def _peak_mb() -> float:
 
 def measure_raw(problem_name: str, steps: int) -> tuple[float, float, float]:
     """Raw env steps/s with pre-drawn actions like training's (N(0, 1), clipped) and uniform ones; peak MB."""
-    from problems import get_problem, make_env
+    from algorithms.problems import get_problem, make_env
 
     env = make_env(get_problem(problem_name))
     low, high = env.action_space.low, env.action_space.high
@@ -100,8 +100,8 @@ def measure_training(problem_name: str, algo: str, preset: str, learner: str, st
     afterwards, separately: deterministic test episodes of the trained policy in a separate env
     (experiment.evaluate), at least ``steps // 10`` env steps of them.
     """
-    from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
-    from problems import derive_seeds, get_problem, make_env
+    from algorithms.problems import derive_seeds, get_problem, make_env
+    from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
 
     spec = RunSpec(problem=problem_name, algo=algo, preset=preset, steps=steps, overrides={"learner": learner})
     seeds = derive_seeds(0)
@@ -122,7 +122,7 @@ def measure_training(problem_name: str, algo: str, preset: str, learner: str, st
 
 def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
     """SB3 PPO (linear actor) training samples/s by its own sample count, and the process's peak memory (MB)."""
-    from peer_check_sb3 import make_sb3_ppo
+    from algorithms.sb3_ppo import make_sb3_ppo
 
     model, _ = make_sb3_ppo(problem_name, 0)
     start = time.perf_counter()
@@ -133,7 +133,7 @@ def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
 def measure_compile_seconds(cache_dir: str | None) -> float:
     """Seconds a fresh process needs to import compiled.py and run every kernel once, with this cache dir
     (None: the cache every run uses, warm once anything ran)."""
-    code = ("import sys, time; sys.path.insert(0, 'src'); t = time.perf_counter(); import compiled; "
+    code = ("import sys, time; sys.path.insert(0, 'src'); t = time.perf_counter(); from algorithms import compiled; "
             "compiled.warm_up(); print(time.perf_counter() - t)")
     env = {**os.environ, **({} if cache_dir is None else {"NUMBA_CACHE_DIR": cache_dir})}
     done = subprocess.run([sys.executable, "-c", code], cwd=REPO_ROOT, env=env, capture_output=True, text=True,
@@ -161,10 +161,10 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[str
     """
     import timeit
 
-    from critic import MLPCritic
-    from optim import PlainStep
-    from pdrac import PeriodicPrimalDualRule
-    from policy import LinearGaussianPolicy, ObservationNormaliser
+    from algorithms.critic import MLPCritic
+    from algorithms.optim import PlainStep
+    from algorithms.pdrac import PeriodicPrimalDualRule
+    from algorithms.policy import LinearGaussianPolicy, ObservationNormaliser
 
     rng = np.random.default_rng(0)
     policy, critic = LinearGaussianPolicy(obs_dim, act_dim, 1.0, rng), MLPCritic(obs_dim, rng)
@@ -232,14 +232,14 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[st
 
     import numba
 
-    import compiled as c
+    from algorithms import compiled as c
 
     hidden = 64
     layout, rng = c.ArenaLayout.for_dimensions(obs_dim, act_dim, (hidden, hidden)), np.random.default_rng(0)
     floats = layout.view("floats")
     floats[c.F_SIGMA], floats[c.F_OBS_CLIP], floats[c.F_GAMMA], floats[c.F_LOSS_SCALE] = 1.0, 5.0, 0.99, 1.0
     floats[c.F_ALPHA], floats[c.F_BETA], floats[c.F_RHO] = 1e-9, 1e-9, 1.0
-    from critic import MLPCritic
+    from algorithms.critic import MLPCritic
 
     net = MLPCritic(obs_dim, rng)                            # the run's initialisation (normc)
     layout.view("params")[:] = net.params
@@ -321,10 +321,10 @@ import gymnasium
 steps = [("python, numpy, gymnasium", peak())]
 import numba
 steps.append(("+ numba (LLVM)", peak()))
-import compiled
+from algorithms import compiled
 compiled.warm_up()
 steps.append(("+ the compiled kernels, loaded from the JIT cache", peak()))
-from problems import get_problem, make_env
+from algorithms.problems import get_problem, make_env
 envs = []
 for name in ("+ the training env", "+ the separate test env"):
     envs.append(make_env(get_problem(sys.argv[1])))
@@ -364,7 +364,7 @@ def _in_fresh_process(function, *args) -> tuple:
 
 def test_steps_per_run(problem: str) -> int:
     """Test steps of one paper-profile run, an upper bound: 500 tests x 5 full-length episodes."""
-    from problems import get_problem, make_env
+    from algorithms.problems import get_problem, make_env
 
     env = make_env(get_problem(problem))
     limit = env.spec.max_episode_steps
@@ -466,7 +466,7 @@ def main(argv: list[str] | None = None) -> int:
         text += "\n".join(_in_fresh_process(breakdown_section, args.quick)
                            + _in_fresh_process(compiled_breakdown_section, args.quick) + memory_section()) + "\n"
     print(text)
-    from results import publish
+    from analysis.runs_table import publish
     publish(text, args.out)
     return 0
 
@@ -479,7 +479,7 @@ def report(args, problems, variants, raw, raw_uniform, rates, memory, eval_rates
     """The markdown of paper/tables/benchmark.md."""
     from importlib.metadata import version
 
-    from records import package_versions
+    from runs.folders import package_versions
 
     versions = {**package_versions(), "numba": version("numba"), "stable_baselines3": version("stable_baselines3")}
     cpu = platform.processor()

@@ -21,14 +21,22 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
-from critic import MLPCritic, td_error
-from optim import PlainStep
-from pdrac import (PDRACConfig, PeriodicPrimalDualRule, closed_form_update, dual_mu, dual_objective,
-                   exponential_weights, make_pdrac, period_weights)
-from policy import LinearGaussianPolicy
-from problems import derive_seeds, get_problem, make_env
-from rac import RACConfig, RegularGradientStep, StepwiseActorCritic, make_rac
-from names import REPO_ROOT
+from algorithms.critic import MLPCritic, td_error
+from algorithms.optim import PlainStep
+from algorithms.pdrac import (
+    PDRACConfig,
+    PeriodicPrimalDualRule,
+    closed_form_update,
+    dual_mu,
+    dual_objective,
+    exponential_weights,
+    make_pdrac,
+    period_weights,
+)
+from algorithms.policy import LinearGaussianPolicy
+from algorithms.problems import derive_seeds, get_problem, make_env
+from algorithms.rac import RACConfig, RegularGradientStep, StepwiseActorCritic, make_rac
+from runs.paths import REPO_ROOT
 
 RHOS = (0.5, 0.9, 0.95, 1.0)
 HORIZONS = (0, 1, 4, 20, 100)
@@ -259,7 +267,7 @@ def check_pdrac_is_rac_on_trajectories(steps: int = 5_000) -> tuple[Check, Check
 
 def theta_after(algo: str, preset: str, seed: int, steps: int, **overrides) -> np.ndarray:
     """Policy parameters after ``steps`` samples of a run of experiment's RunSpec (compiled learner)."""
-    from experiment import RunSpec, _new_agent
+    from runs.experiment import RunSpec, _new_agent
 
     spec = RunSpec(problem="inverted_pendulum", algo=algo, preset=preset, steps=steps, seed=seed, overrides=overrides)
     env = make_env(get_problem(spec.problem))
@@ -298,7 +306,7 @@ def check_windowed_adam_moves_like_smaller_rac_steps(steps: int = 30_000, seeds:
     """The authors' rule in closed loop: one Adam step on K times a rho-weighted window mean every K samples
     moves like RAC-Adam (PD-RAC's alpha) with an actor step between beta / sqrt(K) and beta / K, not beta:
     Adam normalises the step, so K samples buy one step of size ~beta instead of K of them."""
-    from presets import preset_values
+    from algorithms.presets import preset_values
 
     pdrac = preset_values("authors", "inverted_pendulum", "pdrac")
     alpha, beta, K = pdrac["alpha"], pdrac["beta"], pdrac["K"]

@@ -10,7 +10,7 @@ The schemes (re-created from the facts in paper/authors_code.md §1.6):
   * PPO-Linear: the same generator, called at every PPO iteration (every 2048 training samples).
   * PD-RAC and ARS: only full episodes are recorded (PD-RAC throws the unfinished one away; ARS plays
     exactly 5 episodes from a reset), on the training env.
-  * ours (src/experiment.py): full episodes from a reset in a separate env.
+  * ours (src/runs/experiment.py): full episodes from a reset in a separate env.
 
 Part 1, the perfect policy (``python src/eval_protocol.py``, a second): a perfect policy keeps the pole up
 for the whole 1000-step episode, earning +1 a step, so every full test episode returns 1000. A 5M-sample
@@ -70,12 +70,21 @@ from typing import NamedTuple
 
 import numpy as np
 
-from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from policy import FrozenLinearPolicy
-from problems import derive_seeds, get_problem, make_env
-from records import RunFolderError, read_policies
-from results import (PAPER_PROTOCOL, Run, add_data_arguments, group_runs, load_runs_reporting, no_runs_message,
-                     publish, read_paper_table2)
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
+from algorithms.policy import FrozenLinearPolicy
+from algorithms.problems import derive_seeds, get_problem, make_env
+from analysis.runs_table import (
+    PAPER_PROTOCOL,
+    Run,
+    add_data_arguments,
+    group_runs,
+    load_runs_reporting,
+    no_runs_message,
+    publish,
+    read_paper_table2,
+)
+from runs.folders import RunFolderError, read_policies
+from runs.paths import REPO_ROOT
 
 EPISODE = 1000          # InvertedPendulumBulletEnv-v0's time limit
 HORIZON = 2048          # the authors' timesteps_per_actorbatch, the test generator's segment length

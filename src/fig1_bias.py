@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pdrac import PeriodicPrimalDualRule, closed_form_update
-from names import REPO_ROOT
+from algorithms.pdrac import PeriodicPrimalDualRule, closed_form_update
+from runs.paths import REPO_ROOT
 
 ROTATION = np.deg2rad(25.0)
 _R = np.array([[np.cos(ROTATION), -np.sin(ROTATION)], [np.sin(ROTATION), np.cos(ROTATION)]])

@@ -16,7 +16,7 @@ InvertedDoublePendulum. Runs of the ``control`` profile (profiles.py: the medium
 by seed); with the authors' 5M-sample schedule horizon a short run is the first part of a 5M run. With
 ``--profile claims``: the campaign's 5M runs (campaign.py), which have the first three arms, without the
 mask, on each of the campaign's problems (MountainCar's too). Per
-setting, PD-RAC against each RAC arm by src/claims.py's rules: Welch's t-test, Holm within the arm's settings,
+setting, PD-RAC against each RAC arm by src/analysis/claims.py's rules: Welch's t-test, Holm within the arm's settings,
 Mann-Whitney U, the paired (by seed) mean difference, and an equivalence test (TOST) within 10% of PD-RAC's mean in
 that setting (the paper's values are 5M-sample scores, out of scale at a short budget). The verdicts and numbers are
 also written as data (tables/matched_control*.json), which report.py reads.
@@ -36,18 +36,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from campaign import PROBLEMS as CAMPAIGN_PROBLEMS
-from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
-                      save_figure, train_missing)
-from experiment import RunSpec, resolve_config
-from fig3_curves import BAND_OVERSHOOT, draw_runs, legend_below, seeds_range
-from names import PROBLEM_NAMES
-from presets import preset_values
-from profiles import CAMPAIGN_PROFILE, PROFILES
-from results import publish, read_paper_table2
-from claims import COMPARISON_STATUSES, Claim, adjust_family, claim_status, compare_arms, equivalence_margin, json_safe
-from render import control_line, number
-from stats import ALPHA, EQUIVALENCE_MARGIN
+from algorithms.names import PROBLEM_NAMES
+from algorithms.presets import preset_values
+from analysis.campaign_plan import PROBLEMS as CAMPAIGN_PROBLEMS
+from analysis.claims import (
+    COMPARISON_STATUSES,
+    Claim,
+    adjust_family,
+    claim_status,
+    compare_arms,
+    equivalence_margin,
+    json_safe,
+)
+from analysis.control_runs import (
+    add_arguments,
+    budget_spec,
+    checked_seeds,
+    finals,
+    load_or_explain,
+    mean_ci,
+    paired_difference,
+    save_figure,
+    train_missing,
+)
+from analysis.plots import BAND_OVERSHOOT, draw_runs, legend_below, seeds_range
+from analysis.render import control_line, number
+from analysis.runs_table import publish, read_paper_table2
+from analysis.stats import ALPHA, EQUIVALENCE_MARGIN
+from runs.experiment import RunSpec, resolve_config
+from runs.profiles import CAMPAIGN_PROFILE, PROFILES
 
 PRESET = "authors"
 PAPER = read_paper_table2()
@@ -195,12 +212,12 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
                 f"{versions.get('pybullet')}." if versions else ""), "",
              "## Verdict", ""]
     lines += [f"- {control_line(v)}" for v in verdicts(rows, profile_arms(profile))]
-    lines += ["", f"Reading (src/claims.py's rules, REPORT.md's opening): per setting PD-RAC is *ahead* / *behind* "
-              f"the RAC arm at Holm p < {ALPHA} (Welch, Holm within the arm's settings), else *equivalent* where TOST "
-              f"puts the difference within ±{EQUIVALENCE_MARGIN:.0%} of the PD-RAC arm's mean in the setting, else "
-              "*no significant difference*, with the minimum detectable difference (Welch, power 0.8) at the "
-              "family's strictest Holm level; a statement is *supported* when PD-RAC is ahead in every setting, *not "
-              "supported* when it is behind or equivalent in one.", "",
+    lines += ["", "Reading (src/analysis/claims.py's rules, REPORT.md's opening): per setting PD-RAC is *ahead* / "
+              f"*behind* the RAC arm at Holm p < {ALPHA} (Welch, Holm within the arm's settings), else *equivalent* "
+              f"where TOST puts the difference within ±{EQUIVALENCE_MARGIN:.0%} of the PD-RAC arm's mean in the "
+              "setting, else *no significant difference*, with the minimum detectable difference (Welch, power 0.8) "
+              "at the family's strictest Holm level; a statement is *supported* when PD-RAC is ahead in every "
+              "setting, *not supported* when it is behind or equivalent in one.", "",
               "## Final performance per arm", "",
               "| setting | arm | alpha | beta | runs | mean ± std | 95% CI | best, re-tested | per seed |",
               "|---|---|---|---|---|---|---|---|---|"]

@@ -21,12 +21,12 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import RunSpec, evaluate, run
-from records import package_versions
-from problems import PROBLEMS, derive_seeds, get_problem, make_env
-from results import publish
-from names import REPO_ROOT
-
+from algorithms.problems import PROBLEMS, derive_seeds, get_problem, make_env
+from algorithms.sb3_ppo import make_sb3_ppo
+from analysis.runs_table import publish
+from runs.experiment import RunSpec, evaluate, run
+from runs.folders import package_versions
+from runs.paths import REPO_ROOT
 
 
 class _SB3Policy:
@@ -38,27 +38,6 @@ class _SB3Policy:
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         action, _ = self.model.predict(self.normaliser.normalize_obs(obs[None, :]), deterministic=True)
         return action[0]
-
-
-def make_sb3_ppo(problem_name: str, seed: int):
-    """SB3 PPO with a linear actor and a 64-64 tanh critic, set up like our PPO-Linear; (model, VecNormalize)."""
-    import torch
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.logger import Logger
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    torch.set_num_threads(1)
-    problem = get_problem(problem_name)
-    seeds = derive_seeds(seed)
-    vec_env = VecNormalize(DummyVecEnv([lambda: make_env(problem)]), norm_obs=True, norm_reward=False,
-                           clip_obs=5.0)
-    vec_env.seed(seeds.train_env)
-    model = PPO("MlpPolicy", vec_env, learning_rate=3e-4, n_steps=2048, batch_size=64, n_epochs=10,
-                gamma=0.99, gae_lambda=0.95, clip_range=0.2, ent_coef=0.0, seed=seeds.agent, device="cpu",
-                policy_kwargs={"net_arch": {"pi": [], "vf": [64, 64]}, "activation_fn": torch.nn.Tanh,
-                               "log_std_init": 0.0})
-    model.set_logger(Logger(folder=None, output_formats=[]))   # SB3's default makes a /tmp/SB3-<date> folder per run
-    return model, vec_env
 
 
 def run_sb3(problem_name: str, seed: int, steps: int, eval_every: int) -> tuple[float, float]:

@@ -37,12 +37,13 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT, ChoiceError, parse_names
-from policy import FrozenLinearPolicy
-from problems import Problem, get_problem, make_env
-from profiles import PROFILES
-from records import RunFolderError, read_policies
-from results import DATA, Run, load_runs_reporting, no_runs_message
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, ChoiceError, parse_names
+from algorithms.policy import FrozenLinearPolicy
+from algorithms.problems import Problem, get_problem, make_env
+from analysis.runs_table import DATA, Run, load_runs_reporting, no_runs_message
+from runs.folders import RunFolderError, read_policies
+from runs.paths import REPO_ROOT
+from runs.profiles import PROFILES
 
 OUT = REPO_ROOT / "paper" / "figures" / "policies"
 SHIPPED_PROFILES = ("quick", "medium")

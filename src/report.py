@@ -1,7 +1,7 @@
 """Sec. VI: paper/REPORT.md, the reproduction report, and the README's results block, rendered from
-paper/verdicts.json (src/claims.py), data/ and paper/tables/.
+paper/verdicts.json (src/analysis/claims.py), data/ and paper/tables/.
 
-REPORT.md opens with the verdict rules, Table II cell by cell and the claims of Sec. VI (src/render.py, from
+REPORT.md opens with the verdict rules, Table II cell by cell and the claims of Sec. VI (src/analysis/render.py, from
 verdicts.json), then the 5M runs by seed, what explains the PD-RAC-RAC gap, what was run (counts from
 verdicts.json; versions and hardware from the runs' run.json), the derivation checks, the figures and the
 generated tables. The README's block between render.README_BEGIN and README_END is rewritten from the same JSON.
@@ -17,12 +17,12 @@ import json
 import sys
 from pathlib import Path
 
-import render
-from campaign import results_section
-from claims import VERDICTS_JSON, read_verdicts
-from names import REPO_ROOT
-from profiles import CAMPAIGN_PROFILE
-from results import DATA, add_data_arguments, describe_groups, group_runs, load_runs_reporting
+from analysis import render
+from analysis.campaign_plan import results_section
+from analysis.claims import VERDICTS_JSON, read_verdicts
+from analysis.runs_table import DATA, add_data_arguments, describe_groups, group_runs, load_runs_reporting
+from runs.paths import REPO_ROOT
+from runs.profiles import CAMPAIGN_PROFILE
 
 PAPER_DIR = REPO_ROOT / "paper"
 
@@ -191,7 +191,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     add_data_arguments(parser, profile=False)
-    parser.add_argument("--verdicts", type=Path, default=VERDICTS_JSON, help="verdicts.json (python src/claims.py)")
+    parser.add_argument("--verdicts", type=Path, default=VERDICTS_JSON,
+                        help="verdicts.json (python src/judge_claims.py)")
     parser.add_argument("--out", type=Path, default=PAPER_DIR / "REPORT.md")
     parser.add_argument("--readme", default=str(REPO_ROOT / "README.md"),
                         help="the README whose results block is rewritten ('' for none)")

@@ -24,15 +24,25 @@ import sys
 
 import numpy as np
 
-from controls import (add_arguments, budget_spec, checked_seeds, finals, load_or_explain, mean_ci, paired_difference,
-                      paired_finals, save_figure, train_missing)
-from experiment import RunSpec, resolve_config
-from names import PROBLEM_NAMES
-from profiles import PROFILES
-from render import rho_k_line
-from results import publish
-import stats
-from stats import ALPHA, holm
+from algorithms.names import PROBLEM_NAMES
+from analysis import stats
+from analysis.control_runs import (
+    add_arguments,
+    budget_spec,
+    checked_seeds,
+    finals,
+    load_or_explain,
+    mean_ci,
+    paired_difference,
+    paired_finals,
+    save_figure,
+    train_missing,
+)
+from analysis.render import rho_k_line
+from analysis.runs_table import publish
+from analysis.stats import ALPHA, holm
+from runs.experiment import RunSpec, resolve_config
+from runs.profiles import PROFILES
 
 PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup")
 RHOS = (0.5, 0.8, 0.95, 1.0)

@@ -13,8 +13,9 @@ import csv
 import sys
 from pathlib import Path
 
-from names import ALGORITHM_NAMES, REPO_ROOT
-from results import DATA, add_data_arguments, load_runs_reporting, no_runs_message, publish
+from algorithms.names import ALGORITHM_NAMES
+from analysis.runs_table import DATA, add_data_arguments, load_runs_reporting, no_runs_message, publish
+from runs.paths import REPO_ROOT
 
 COLUMNS = {  # Table I column -> the config field of each algorithm that holds it
     "alpha": {"rac": "alpha", "pdrac": "alpha", "ppo_linear": "alpha"},

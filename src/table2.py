@@ -5,8 +5,8 @@ Per (problem, algorithm, preset, profile): runs, samples per run, final performa
 (the paper's format; std with ddof = 1), a 95% t-interval of the mean, and the interquartile mean with a
 95% percentile-bootstrap interval (scipy.stats.bootstrap, 2,000 resamples, seed 0), next to the paper's
 Table II value; PD-RAC against each competitor per problem: the difference, Welch's t-test and a Mann-Whitney U
-test, unadjusted. The verdicts (Holm within each claim's family, Table II cell by cell) are src/claims.py's,
-in paper/verdicts.json and REPORT.md's opening. Reads data/ only; the statistics are src/stats.py's.
+test, unadjusted. The verdicts (Holm within each claim's family, Table II cell by cell) are src/analysis/claims.py's,
+in paper/verdicts.json and REPORT.md's opening. Reads data/ only; the statistics are src/analysis/stats.py's.
 
     python src/table2.py                          # paper/tables/table2.md and table2.tex
     python src/table2.py --data DIR --profile quick
@@ -18,12 +18,23 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import stats
-from claims import COMPETITORS
-from render import number
-from names import ALGORITHM_NAMES, PROBLEM_NAMES, REPO_ROOT
-from results import (add_data_arguments, describe_groups, group_runs, is_paper_protocol, load_runs_reporting,
-                     no_runs_message, publish, read_paper_table2)
+
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
+from analysis import stats
+from analysis.claims import COMPETITORS
+from analysis.render import number
+from analysis.runs_table import (
+    add_data_arguments,
+    describe_groups,
+    group_runs,
+    is_paper_protocol,
+    load_runs_reporting,
+    no_runs_message,
+    publish,
+    read_paper_table2,
+)
+from runs.paths import REPO_ROOT
+
 
 def cell_stats(values: np.ndarray) -> dict:
     """n, mean, std (ddof 1), 95% t-interval, IQM and its 95% bootstrap interval of one cell's runs."""

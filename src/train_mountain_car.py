@@ -4,7 +4,7 @@ See --help for every flag.
 """
 import sys
 
-from sweep import main
+from runs.batch import main
 
 if __name__ == "__main__":
     sys.exit(main(problem="mountain_car"))

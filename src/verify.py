@@ -28,11 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from experiment import RunSpec, training_pace
-from names import ALGORITHM_IDS
-from records import RunFolderError, blas_core, compute_seconds, read_policy, run_folder
-from results import DATA
-from sweep import run_sweep
+from algorithms.names import ALGORITHM_IDS
+from analysis.runs_table import DATA
+from runs.batch import run_sweep
+from runs.experiment import RunSpec, training_pace
+from runs.folders import RunFolderError, blas_core, compute_seconds, read_policy, run_folder
 
 RESULT_KEYS = ("final_performance", "final_performance_best", "final_performance_episodes", "n_tests",
                "best_policy_retest_mean", "best_policy_retest_std", "best_policy_retest_episodes")
@@ -128,7 +128,7 @@ def kernel_note(folder: Path, here: str) -> str:
 
 def kernel_available(core: str) -> bool:
     """Whether this machine's OpenBLAS runs ``core`` when asked (OPENBLAS_CORETYPE), checked in a child process."""
-    script = "import sys; sys.path.insert(0, sys.argv[1]); import records; print(records.blas_core())"
+    script = "import sys; sys.path.insert(0, sys.argv[1]); from runs import folders; print(folders.blas_core())"
     done = subprocess.run([sys.executable, "-c", script, str(Path(__file__).resolve().parent)], capture_output=True,
                           text=True, env={**os.environ, "OPENBLAS_CORETYPE": core})
     return done.returncode == 0 and done.stdout.strip().lower() == core.lower()

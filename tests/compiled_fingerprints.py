@@ -27,8 +27,8 @@ PPO-Linear's compiled batch passes under both presets (the authors' schedules an
 
 def fingerprint(problem: str, algo: str, preset: str, overrides: tuple = ()) -> str:
     """sha256 (first 16 hex digits) of a SAMPLES-sample compiled run: parameters, returns, one test episode."""
-    from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
-    from problems import derive_seeds, get_problem, make_env
+    from algorithms.problems import derive_seeds, get_problem, make_env
+    from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
 
     spec = RunSpec(problem=problem, algo=algo, preset=preset, steps=SAMPLES,
                    overrides={**dict(overrides), "learner": "compiled"})
@@ -105,7 +105,7 @@ FINGERPRINTS: dict[tuple[str, str, str, tuple], str] = {
 
 
 if __name__ == "__main__":
-    from problems import PROBLEMS
+    from algorithms.problems import PROBLEMS
 
     for problem in sorted(PROBLEMS):
         for algo, preset, overrides in CASES:

@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 
-from names import PROBLEM_NAMES
-from records import DIGESTED_FILES, policy_bytes, sha256_hex
+from algorithms.names import PROBLEM_NAMES
+from runs.folders import DIGESTED_FILES, policy_bytes, sha256_hex
 
 
 def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000, overrides=None):

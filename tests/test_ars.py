@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from ars import ARS, ARSConfig, RunningStateStats
-from problems import get_problem, make_env
+from algorithms.ars import ARS, ARSConfig, RunningStateStats
+from algorithms.problems import get_problem, make_env
 
 
 def _agent(**kwargs):

@@ -56,7 +56,7 @@ def test_the_breakdown_times_dv_dw2_on_the_critics_real_operands():
     import torch
 
     import benchmark
-    from critic import MLPCritic
+    from algorithms.critic import MLPCritic
     rng = np.random.default_rng(0)
     critic, z_pair = MLPCritic(5, rng), rng.uniform(-1, 1, (2, 5))
     critic._h1[...] = 1e-310                                   # what np.empty may leave there

@@ -6,18 +6,20 @@ import numpy as np
 import pytest
 
 import campaign
-import checkpoints
-from experiment import DEFAULT_OUT
-from profiles import TRAINING_SAMPLES_PER_SECOND, projected_core_hours
-from records import policy_bytes, run_folder
-from results import REQUIRED_COLUMNS
+from analysis import campaign_plan
+from analysis.runs_table import REQUIRED_COLUMNS
+from runs import checkpoints
+from runs.batch import Outcome, print_plan, resumable_line, run_sweep
+from runs.batch import main as sweep_main
+from runs.experiment import DEFAULT_OUT
+from runs.folders import policy_bytes, run_folder
+from runs.profiles import TRAINING_SAMPLES_PER_SECOND, projected_core_hours
 from synthetic_runs import write_meta
-from sweep import Outcome, main as sweep_main, print_plan, resumable_line, run_sweep
 
 
 def test_arms_per_problem_and_the_matched_control_gets_pdracs_step_sizes():
-    specs = campaign.claim_specs(["inverted_pendulum", "lunar_lander"], [0, 1])
-    assert len(specs) == 2 * 2 * len(campaign.ARMS)
+    specs = campaign_plan.claim_specs(["inverted_pendulum", "lunar_lander"], [0, 1])
+    assert len(specs) == 2 * 2 * len(campaign_plan.ARMS)
     assert [s.seed for s in specs[:14]] == [0] * 14                      # seed-major: a stage fills cell by cell
     assert all(s.steps == 5_000_000 and s.eval_every == 10_000 and s.profile == "claims" for s in specs)
     matched = {s.problem: s.overrides for s in specs if s.algo == "rac" and s.overrides}
@@ -32,8 +34,8 @@ def test_bipedal_walker_runs_last_and_problems_picks_problems(tmp_path, capsys):
     """The issue runs BipedalWalker "last, when the rest is done": its runs of every seed come after all the
     other problems' (those seed-major, BipedalWalker's arm-major: a cell's seeds together, so its verdicts
     come pair of cells by pair); --problems narrows the runs, not the ledger's cells."""
-    specs = campaign.claim_specs(["bipedal_walker", "mountain_car"], [0, 1])
-    arms = len(campaign.ARMS)
+    specs = campaign_plan.claim_specs(["bipedal_walker", "mountain_car"], [0, 1])
+    arms = len(campaign_plan.ARMS)
     assert [(s.problem, s.seed) for s in specs[:2 * arms:arms]] == [("mountain_car", 0), ("mountain_car", 1)]
     walker = specs[2 * arms:]
     assert [(s.problem, s.algo, s.preset, s.seed) for s in walker[:4]] == [
@@ -50,8 +52,8 @@ def test_bipedal_walker_runs_last_and_problems_picks_problems(tmp_path, capsys):
 
 def test_cells_run_a_cells_seeds_together_in_the_order_given(tmp_path, capsys):
     """--cells picks cells by name and runs them cell-major, in the order given (stage two's order)."""
-    assert len(campaign.CELL_IDS) == len(campaign.PROBLEMS) * len(campaign.ARMS)
-    specs = campaign.cell_specs(["lunar_lander/rac-authors-matched", "inverted_pendulum/pdrac-paper"], [5, 6])
+    assert len(campaign_plan.CELL_IDS) == len(campaign_plan.PROBLEMS) * len(campaign_plan.ARMS)
+    specs = campaign_plan.cell_specs(["lunar_lander/rac-authors-matched", "inverted_pendulum/pdrac-paper"], [5, 6])
     assert [(s.problem, s.algo, s.preset, s.seed, bool(s.overrides)) for s in specs] == [
         ("lunar_lander", "rac", "authors", 5, True), ("lunar_lander", "rac", "authors", 6, True),
         ("inverted_pendulum", "pdrac", "paper", 5, False), ("inverted_pendulum", "pdrac", "paper", 6, False)]
@@ -74,7 +76,7 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
 
 def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path, capsys, monkeypatch):
     """Two campaigns on disjoint seeds share one data folder: the seed-4 one finishes runs the other left."""
-    finished_elsewhere = campaign.arm_spec("mountain_car", ("ars", "paper"), 0)
+    finished_elsewhere = campaign_plan.arm_spec("mountain_car", ("ars", "paper"), 0)
 
     def sweep_while_another_process_finishes_one(*args, **kwargs):
         outcomes = run_sweep(*args, **kwargs)
@@ -90,7 +92,7 @@ def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path
 
 
 def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, capsys):
-    spec = campaign.arm_spec("mountain_car", ("ppo_linear", "paper"), 0)
+    spec = campaign_plan.arm_spec("mountain_car", ("ppo_linear", "paper"), 0)
     run_folder(tmp_path, spec).mkdir(parents=True)
     (run_folder(tmp_path, spec) / "run.json").write_text("{}")
     assert campaign.main(["--algo", "ppo_linear,ars", "--seeds", "0-1", "--out", str(tmp_path), "--dry-run"]) == 0
@@ -110,9 +112,9 @@ def _paused_at(folder, samples: int, seconds: float) -> None:
 
 
 def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
-    specs = campaign.claim_specs(["mountain_car"], [0, 1])
-    done, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[len(campaign.ARMS)])
-    broken = run_folder(tmp_path, specs[len(campaign.ARMS) + 1])
+    specs = campaign_plan.claim_specs(["mountain_car"], [0, 1])
+    done, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[len(campaign_plan.ARMS)])
+    broken = run_folder(tmp_path, specs[len(campaign_plan.ARMS) + 1])
     done.mkdir(parents=True)
     (done / "run.json").write_text(json.dumps({"wall_time_s": 60.0, "train_time_s": 6000.0, "eval_time_s": 1100.0,
                                                "retest_time_s": 100.0, "git_commit": "abcdef123"}))  # resumed once
@@ -120,7 +122,7 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     _paused_at(paused, 2_500_000, 3600.0)                 # half-way, at the pace of the complete run
     broken.mkdir(parents=True)
     (broken / "checkpoint.npz").write_bytes(b"")
-    text = campaign.ledger(specs, tmp_path, campaign.campaign_pace(specs, tmp_path))
+    text = campaign_plan.ledger(specs, tmp_path, campaign_plan.campaign_pace(specs, tmp_path))
     assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text
     assert "| mountain_car/rac-paper | 0-1 | 0 | 1 | 1 |" in text
     assert "| mountain_car/pdrac-authors | 0-1 | 0 | 0 | 2 |" in text
@@ -128,22 +130,22 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     assert "abcdef1" in text and "1 of 14 runs complete." in text
     assert ("Paused part-way: mountain_car/pdrac-paper seed 1 at 2,500,000 samples; mountain_car/rac-paper seed 1 at "
             "an unreadable checkpoint.") in text
-    pace = campaign.campaign_pace(specs, tmp_path)
-    left = 1.0 + projected_core_hours(specs[1:len(campaign.ARMS)] + specs[len(campaign.ARMS) + 1:], pace)
+    pace = campaign_plan.campaign_pace(specs, tmp_path)
+    left = 1.0 + projected_core_hours(specs[1:len(campaign_plan.ARMS)] + specs[len(campaign_plan.ARMS) + 1:], pace)
     assert f"left: about {left:,.1f} at the campaign's own pace" in text
 
 
 def test_the_campaigns_pace_comes_from_its_own_runs(tmp_path):
     """Measured where the campaign has runs of an algorithm, profiles.py's rate at the machine's measured pace
     on that problem where not, profiles.py's rate on a problem without runs."""
-    specs = campaign.claim_specs(["mountain_car"], [0])
+    specs = campaign_plan.claim_specs(["mountain_car"], [0])
     complete, paused = run_folder(tmp_path, specs[0]), run_folder(tmp_path, specs[1])    # PD-RAC and RAC, paper
     complete.mkdir(parents=True)
     (complete / "run.json").write_text(json.dumps({"train_time_s": 2000.0, "eval_time_s": 400.0,
                                                    "retest_time_s": 100.0}))
     paused.mkdir(parents=True)
     _paused_at(paused, 1_000_000, 500.0)
-    pace = campaign.campaign_pace(campaign.claim_specs(campaign.PROBLEMS, [0]), tmp_path)
+    pace = campaign_plan.campaign_pace(campaign_plan.claim_specs(campaign_plan.PROBLEMS, [0]), tmp_path)
     rates = TRAINING_SAMPLES_PER_SECOND["mountain_car"]
     assert pace["mountain_car"]["pdrac"] == 5_000_000 / 2500.0 and pace["mountain_car"]["rac"] == 2000.0
     machine = float(np.median([2000.0 / rates["pdrac"], 2000.0 / rates["rac"]]))
@@ -152,7 +154,7 @@ def test_the_campaigns_pace_comes_from_its_own_runs(tmp_path):
 
 
 def test_the_plan_counts_what_paused_runs_have_done(tmp_path, capsys):
-    spec = campaign.arm_spec("mountain_car", ("pdrac", "paper"), 0)
+    spec = campaign_plan.arm_spec("mountain_car", ("pdrac", "paper"), 0)
     run_folder(tmp_path, spec).mkdir(parents=True)
     _paused_at(run_folder(tmp_path, spec), 4_000_000, 100.0)
     rates = {"mountain_car": {"pdrac": 1000.0}}                 # 1M samples left: 1,000 s
@@ -180,9 +182,9 @@ def _complete(root, problem, arm, finals, curve=None):
     """Minimal complete campaign runs (run.json with a final performance, a flat two-test curve at 0 and 5M
     samples, or ``curve``'s (samples, return) rows, a policy.npz, the digests) for seeds 0, 1, ..."""
     for seed, value in enumerate(finals):
-        folder = run_folder(root, campaign.arm_spec(problem, arm, seed))
+        folder = run_folder(root, campaign_plan.arm_spec(problem, arm, seed))
         folder.mkdir(parents=True)
-        spec = campaign.arm_spec(problem, arm, seed)
+        spec = campaign_plan.arm_spec(problem, arm, seed)
         rows = curve or [(0, value), (spec.steps, value)]
         (folder / "curve.csv").write_text(f"{CURVE_HEAD}\n" + "".join(f"{s},{v},{v},{v}\n" for s, v in rows))
         (folder / "policy.npz").write_bytes(policy_bytes({"theta": np.zeros(2)}))
@@ -194,7 +196,7 @@ def test_the_campaign_section_lists_every_run_by_seed(tmp_path):
     """The 5M runs seed by seed beside the paper's Table II value (the verdicts are claims.py's, not here)."""
     _complete(tmp_path, "inverted_pendulum", ("pdrac", "authors"), [1000.0, 999.5, 76.0])
     _complete(tmp_path, "inverted_pendulum", ("rac", "authors"), [15.0, 16.0])
-    text = "\n".join(campaign.results_section(tmp_path))
+    text = "\n".join(campaign_plan.results_section(tmp_path))
     assert "| Inverted Pendulum | PD-RAC (authors) | 0, 1, 2 | 1000.0, 999.5, 76.0 | 691.8 ± 533.3 | 1000.0 ± 0.0 |" \
         in text
     assert "| Inverted Pendulum | RAC (authors) | 0, 1 | 15.0, 16.0 | 15.5 ± 0.7 | 215.4 ± 356.5 |" in text
@@ -202,7 +204,7 @@ def test_the_campaign_section_lists_every_run_by_seed(tmp_path):
 
 
 def test_the_campaign_section_before_any_run(tmp_path):
-    text = "\n".join(campaign.results_section(tmp_path))
+    text = "\n".join(campaign_plan.results_section(tmp_path))
     assert "stage one (seeds 0-4): 0 of 210 runs complete; stage two (seeds 5-9): 0 complete" in text
     assert text.startswith("## At the paper's budget (5M samples): the claims campaign, run by run\n")
     assert "| problem |" not in text
@@ -210,17 +212,17 @@ def test_the_campaign_section_before_any_run(tmp_path):
 
 def test_the_campaign_section_counts_both_stages_and_lists_stage_two_seeds(tmp_path):
     """The committed campaign has all 210 stage-one runs; a stage-two seed is listed beside them."""
-    text = "\n".join(campaign.results_section(DEFAULT_OUT))
+    text = "\n".join(campaign_plan.results_section(DEFAULT_OUT))
     assert "stage one (seeds 0-4): 210 of 210 runs complete" in text
     _complete(tmp_path, "mountain_car", ("ars", "paper"), [0.0] * 6)
-    text = "\n".join(campaign.results_section(tmp_path))
+    text = "\n".join(campaign_plan.results_section(tmp_path))
     assert "stage one (seeds 0-4): 5 of 210 runs complete; stage two (seeds 5-9): 1 complete" in text
     assert "| Mountain Car Continuous | ARS (paper) | 0, 1, 2, 3, 4, 5 |" in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():
     """Trapezoid by hand: (0 + 10) / 2 * 10 + (10 + 30) / 2 * 10 = 250 over 20 samples."""
-    from results import curve_area
+    from analysis.runs_table import curve_area
 
     assert curve_area(np.array([0.0, 10.0, 20.0]), np.array([0.0, 10.0, 30.0])) == 12.5
 
@@ -230,7 +232,7 @@ def _curves(level: dict, seeds: int = 5) -> dict:
     each seed shifted by a multiple of its index (so that the areas vary, and differ between arms)."""
     samples = np.arange(0.0, 50_000.0, 10_000.0)
     return {(p, a): {s: (samples, np.full(5, level.get((p, a), 0.0) + s * (1 + i / 10))) for s in range(seeds)}
-            for p in campaign.PROBLEMS for i, a in enumerate(campaign.ARMS)}
+            for p in campaign_plan.PROBLEMS for i, a in enumerate(campaign_plan.ARMS)}
 
 
 def _row(text: str, label: str) -> list[str]:
@@ -239,25 +241,26 @@ def _row(text: str, label: str) -> list[str]:
 
 def test_the_curve_table_describes_each_difference_and_leaves_the_verdict_to_the_claims():
     pd_authors, rac_authors = ("pdrac", "authors"), ("rac", "authors")
-    ahead = {(p, pd_authors): 50.0 for p in campaign.PROBLEMS}
-    text = "\n".join(campaign.curve_shape_section(_curves(ahead)))
+    ahead = {(p, pd_authors): 50.0 for p in campaign_plan.PROBLEMS}
+    text = "\n".join(campaign_plan.curve_shape_section(_curves(ahead)))
     row = _row(text, "PD-RAC (authors) vs RAC (authors)")
     assert row[1] == "+49.8 (ahead at 100%, behind at 0% of tests; n = 5/5)"      # 50 - 2 x (1.3 - 1.2)
-    assert len(row) == 1 + len(campaign.PROBLEMS) and "**" not in text
+    assert len(row) == 1 + len(campaign_plan.PROBLEMS) and "**" not in text
     behind = {**ahead, ("mountain_car", rac_authors): 100.0}
-    row = _row("\n".join(campaign.curve_shape_section(_curves(behind))), "PD-RAC (authors) vs RAC (authors)")
+    row = _row("\n".join(campaign_plan.curve_shape_section(_curves(behind))), "PD-RAC (authors) vs RAC (authors)")
     assert row[5].startswith("-50.") and "behind at 100%" in row[5]
-    row = _row("\n".join(campaign.curve_shape_section(_curves(ahead, seeds=4))), "PD-RAC (authors) vs RAC (authors)")
+    row = _row("\n".join(campaign_plan.curve_shape_section(_curves(ahead, seeds=4))),
+               "PD-RAC (authors) vs RAC (authors)")
     assert row[1].startswith("+49.8") and row[1].endswith("; n = 4/4)")  # 50 - 1.5 x 0.1
 
 
 def test_the_campaign_section_reads_the_runs_curves(tmp_path):
     arm = ("ars", "paper")
     _complete(tmp_path, "mountain_car", arm, [-0.125], curve=[(0, -0.5), (5_000_000, 0.25)])
-    curves = campaign.campaign_curves(tmp_path)
+    curves = campaign_plan.campaign_curves(tmp_path)
     samples, returns = curves["mountain_car", arm][0]
     assert samples.tolist() == [0.0, 5_000_000.0] and returns.tolist() == [-0.5, 0.25]
-    assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign.results_section(tmp_path))
+    assert "ARS's test returns span [-0.5, 0.25] over 1 seed" in "\n".join(campaign_plan.results_section(tmp_path))
 
 
 
@@ -266,14 +269,14 @@ def _runs_table(cells: dict):
     """A 5M runs table: (problem, arm) -> final performances (curve area = final performance)."""
     import pandas as pd
 
-    from results import RUNS_COLUMNS
+    from analysis.runs_table import RUNS_COLUMNS
 
     rows = []
     for (problem, arm), values in cells.items():
         for seed, value in enumerate(values):
-            rows.append({"cell": campaign.table_cell(problem, arm), "profile": "claims", "problem": problem,
+            rows.append({"cell": campaign_plan.table_cell(problem, arm), "profile": "claims", "problem": problem,
                          "algo": arm[0], "preset": arm[1], "overrides": json.dumps(
-                             campaign.matched_overrides(problem, arm[1]) if len(arm) == 3 else {}, sort_keys=True),
+                             campaign_plan.matched_overrides(problem, arm[1]) if len(arm) == 3 else {}, sort_keys=True),
                          "seed": seed, "steps": 5_000_000, "eval_every": 10_000, "eval_episodes": 5, "n_tests": 501,
                          "final_performance": float(value), "final_performance_best": float(value),
                          "best_policy_retest_mean": float("nan"), "curve_area": float(value),
@@ -290,7 +293,7 @@ def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide(
     left out."""
     from scipy import stats
 
-    from results import read_paper_table2
+    from analysis.runs_table import read_paper_table2
 
     lunar = {"problem": "lunar_lander", "theirs": "rac", "theirs_preset": "paper",
              "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2}
@@ -305,7 +308,7 @@ def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide(
         {"profile": "medium", "paper_budget": False, "preset": "paper", "claims": [
             {"claim": "better-than-rac", "measure": "final_performance", "status": "inconclusive",
              "comparisons": [{**lunar, "problem": "mountain_car"}]}]}]}
-    questions = campaign.open_questions(verdicts, _runs_table({}), read_paper_table2())
+    questions = campaign_plan.open_questions(verdicts, _runs_table({}), read_paper_table2())
     (better,) = questions["lunar_lander/pdrac-paper"]
     assert better["could_change"] and better["difference"] == pytest.approx(155.77 + 16.73)   # the paper's gap
     df = 18.0                                                              # equal spreads and sizes
@@ -314,8 +317,8 @@ def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide(
     (cell,) = questions["inverted_pendulum/ars-paper"]
     assert not cell["could_change"] and cell["difference"] == 100.0
     assert questions["mountain_car/pdrac-paper"] == []                      # a shorter budget's claims do not count
-    pace = {p: {a: 5000.0 for a in ("pdrac", "rac", "ars", "ppo_linear")} for p in campaign.PROBLEMS}
-    order = [c["cell"] for c in campaign.value_order(questions, pace)]
+    pace = {p: {a: 5000.0 for a in ("pdrac", "rac", "ars", "ppo_linear")} for p in campaign_plan.PROBLEMS}
+    order = [c["cell"] for c in campaign_plan.value_order(questions, pace)]
     assert order[:3] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper", "inverted_pendulum/ars-paper"]
     assert not any(cell.startswith("bipedal_walker/") for cell in order)
-    assert len(order) == len(campaign.FIRST_PROBLEMS) * len(campaign.ARMS)
+    assert len(order) == len(campaign_plan.FIRST_PROBLEMS) * len(campaign_plan.ARMS)

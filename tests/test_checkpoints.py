@@ -6,9 +6,9 @@ import pickle
 import numpy as np
 import pytest
 
-import checkpoints
-from experiment import RunPaused, RunSpec, checkpoint_progress, run
-from records import RunFolderError, format_curve
+from runs import checkpoints
+from runs.experiment import RunPaused, RunSpec, checkpoint_progress, run
+from runs.folders import RunFolderError, format_curve
 
 
 def _paused_run(spec: RunSpec, path, after_asks: int = 3):

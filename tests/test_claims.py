@@ -1,4 +1,4 @@
-"""src/claims.py: the claims of Sec. VI and Table II's cells judged by the fixed rules, on runs tables of known
+"""src/analysis/claims.py: the claims of Sec. VI and Table II's cells judged by the fixed rules, on runs tables of known
 effect; statuses and numbers, checked against scipy and statsmodels, never against sentences."""
 import json
 
@@ -8,9 +8,10 @@ import pytest
 from scipy import stats as scipy_stats
 from statsmodels.stats.multitest import multipletests
 
-import claims
-from names import PROBLEM_NAMES
-from results import RUNS_COLUMNS, RUNS_CSV, format_runs_table, read_paper_table2, read_runs_table
+import judge_claims
+from algorithms.names import PROBLEM_NAMES
+from analysis import claims
+from analysis.runs_table import RUNS_COLUMNS, RUNS_CSV, format_runs_table, read_paper_table2, read_runs_table
 
 PAPER = read_paper_table2()
 
@@ -213,9 +214,9 @@ def test_the_committed_verdicts_are_those_of_the_committed_runs_table():
 
 def test_bad_inputs_are_refused_in_one_line(tmp_path, capsys):
     (tmp_path / "runs.csv").write_text("cell,seed\nx,0\n")
-    assert claims.main(["--runs", str(tmp_path / "runs.csv"), "--out", str(tmp_path / "v.json")]) == 1
+    assert judge_claims.main(["--runs", str(tmp_path / "runs.csv"), "--out", str(tmp_path / "v.json")]) == 1
     assert "columns cell, seed are not runs.csv's" in capsys.readouterr().err
-    assert claims.main(["--runs", str(tmp_path / "missing.csv"), "--out", str(tmp_path / "v.json")]) == 1
+    assert judge_claims.main(["--runs", str(tmp_path / "missing.csv"), "--out", str(tmp_path / "v.json")]) == 1
     assert "missing.csv" in capsys.readouterr().err
     (tmp_path / "v.json").write_text('{"rules": {}}')
     with pytest.raises(ValueError, match=r"not verdicts\.json of these rules"):

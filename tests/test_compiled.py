@@ -35,9 +35,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from algorithms.problems import PROBLEMS, derive_seeds, get_problem, make_env
 from compiled_fingerprints import FINGERPRINTS, fingerprint
-from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
-from problems import PROBLEMS, derive_seeds, get_problem, make_env
+from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
 
 STEPS = 5_000
 """Samples of a compiled-vs-reference comparison: several episode ends on every problem (the longest
@@ -190,7 +190,7 @@ def test_compiled_test_episodes_equal_the_reference(algo):
 @pytest.mark.parametrize("learner", ["compiled", "reference"])
 @pytest.mark.parametrize("problem", ["inverted_pendulum", "lunar_lander"])
 def test_a_diverging_run_stops_with_a_clear_error(problem, learner):
-    from optim import RunDiverged
+    from algorithms.optim import RunDiverged
 
     agent = _agent(make_env(get_problem(problem)), problem, "rac", "paper", learner, {"alpha": 1e10, "beta": 1e300})
     with pytest.raises(RunDiverged, match=r"diverged at sample \d+: non-finite .*alpha=1e\+10, beta=1e\+300"):
@@ -208,7 +208,7 @@ def _numerics_elsewhere() -> dict[str, str]:
     """Environment variables that make this machine compute as an older one would: numpy without its
     run-time SIMD kernels (X86_V3 = AVX2, X86_V4 = AVX-512, ...), OpenBLAS with its Prescott (SSE3)
     kernels, numba compiling for a generic x86-64 instead of this CPU."""
-    from records import cpu_simd_features
+    from runs.folders import cpu_simd_features
 
     return {"NPY_DISABLE_CPU_FEATURES": " ".join(cpu_simd_features()), "OPENBLAS_CORETYPE": "Prescott",
             "NUMBA_CPU_NAME": "generic"}

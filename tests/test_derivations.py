@@ -7,12 +7,19 @@ import numpy as np
 import pytest
 
 import derivations
+from algorithms.pdrac import PDRACConfig
 from conftest import REPO_ROOT
-from derivations import (Check, check_eq9_lines, check_eq15_as_printed, check_eq17_is_eq11_maximiser,
-                         check_pdrac_is_rac_on_trajectories, check_periodic_rule_accumulator,
-                         check_periodic_rule_reduces_to_rac, check_rho1_is_arithmetic_average, train_theta)
-from pdrac import PDRACConfig
-
+from derivations import (
+    Check,
+    check_eq9_lines,
+    check_eq15_as_printed,
+    check_eq17_is_eq11_maximiser,
+    check_pdrac_is_rac_on_trajectories,
+    check_periodic_rule_accumulator,
+    check_periodic_rule_reduces_to_rac,
+    check_rho1_is_arithmetic_average,
+    train_theta,
+)
 
 TABLE = Path("paper") / "tables" / "derivations.md"
 

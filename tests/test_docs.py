@@ -2,7 +2,7 @@
 cited entry exists), CITATION.cff names the paper, and the README keeps its order."""
 import re
 
-from names import REPO_ROOT
+from runs.paths import REPO_ROOT
 
 ERRATA = (REPO_ROOT / "paper" / "errata.md").read_text()
 
@@ -29,7 +29,7 @@ def test_every_errata_entry_has_an_anchor_a_summary_row_and_a_contents_link():
 
 def test_every_erratum_cited_elsewhere_exists():
     known = set(entry_numbers(ERRATA))
-    files = [*REPO_ROOT.glob("src/*.py"), REPO_ROOT / "README.md", *REPO_ROOT.glob("paper/*.md"),
+    files = [*REPO_ROOT.glob("src/**/*.py"), REPO_ROOT / "README.md", *REPO_ROOT.glob("paper/*.md"),
              REPO_ROOT / "data" / "README.md", *REPO_ROOT.glob("notebooks/*.ipynb")]
     for path in files:
         for n in re.findall(r"errat(?:a|um)(?:\.md)?,? E(\d+)", path.read_text()):

@@ -6,12 +6,20 @@ import gymnasium as gym
 import numpy as np
 
 import eval_protocol
-from eval_protocol import (authors_test_calls, authors_test_generator, episode_of, generator_score, play_episodes,
-                           rescore_policy, simulate, verdict)
-from names import REPO_ROOT
-from policy import FrozenLinearPolicy
-from problems import get_problem
-from results import read_run
+from algorithms.policy import FrozenLinearPolicy
+from algorithms.problems import get_problem
+from analysis.runs_table import read_run
+from eval_protocol import (
+    authors_test_calls,
+    authors_test_generator,
+    episode_of,
+    generator_score,
+    play_episodes,
+    rescore_policy,
+    simulate,
+    verdict,
+)
+from runs.paths import REPO_ROOT
 
 MOUNTAIN_CAR_RUN = REPO_ROOT / "data" / "results" / "medium" / "mountain_car" / "ppo_linear-paper" / "seed0"
 

@@ -1,4 +1,4 @@
-"""src/experiment.py (Sec. V-C): one run end to end: determinism, every problem x algorithm x preset,
+"""src/runs/experiment.py (Sec. V-C): one run end to end: determinism, every problem x algorithm x preset,
 the final performance (mean of the last 100 test episodes), the re-tested best policy, parameter snapshots,
 and committed runs rerunning byte-identically from their spec."""
 import json
@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
+from algorithms.problems import PROBLEMS
 from conftest import REPO_ROOT
-from experiment import RunSpec, run
-from problems import PROBLEMS
+from runs.experiment import RunSpec, run
 from training_runs import _folder, _train
 
 
@@ -48,9 +48,9 @@ def test_every_problem_trains_every_algorithm_under_both_presets(problem, preset
 def test_the_best_policy_is_retested_on_fresh_episodes(algo):
     """run.json's best_policy_retest_* is the saved best policy played again, from the run's
     own retest seed stream; replaying policy.npz's best_* arrays independently gives the same returns."""
-    from experiment import evaluate
-    from policy import FrozenLinearPolicy
-    from problems import derive_seeds, get_problem, make_env
+    from algorithms.policy import FrozenLinearPolicy
+    from algorithms.problems import derive_seeds, get_problem, make_env
+    from runs.experiment import evaluate
 
     spec = RunSpec(problem="inverted_pendulum", algo=algo, steps=3000, eval_every=1000, eval_episodes=2,
                    best_retest_episodes=4, seed=1)
@@ -69,8 +69,8 @@ def test_the_best_policy_is_retested_on_fresh_episodes(algo):
 def test_parameters_are_a_snapshot_that_later_training_leaves_alone(algo):
     """policy.npz's best_* arrays are the policy at the best test: agent.parameters() shares no memory
     with the live agent (once the normaliser's running sums did, so best_obs_sum was the final sum)."""
-    from experiment import _new_agent
-    from problems import derive_seeds, get_problem, make_env
+    from algorithms.problems import derive_seeds, get_problem, make_env
+    from runs.experiment import _new_agent
 
     spec = RunSpec(problem="inverted_pendulum", algo=algo, steps=4000, seed=3)
     agent = _new_agent(spec, make_env(get_problem(spec.problem)), derive_seeds(spec.seed))
@@ -97,8 +97,8 @@ def test_final_performance_is_the_mean_of_the_last_100_test_episodes():
 def test_a_committed_run_reruns_byte_identically_from_its_spec(tmp_path, folder):
     """data/results/ is reproducible: a shipped run, rerun from its run.json spec with this code, gives the same
     curve.csv and policy.npz byte for byte (MountainCar runs take seconds; every shipped run is made the same way)."""
-    from experiment import config_record
-    from records import write_run
+    from runs.experiment import config_record
+    from runs.folders import write_run
 
     shipped = REPO_ROOT / "data" / "results" / folder
     if not (shipped / "run.json").exists():
@@ -113,8 +113,8 @@ def test_a_committed_run_reruns_byte_identically_from_its_spec(tmp_path, folder)
 
 def test_a_run_that_raises_closes_its_envs(monkeypatch):
     """experiment.run closes the train and test envs however its loop ends, a diverging run included."""
-    import experiment
-    from optim import RunDiverged
+    from algorithms.optim import RunDiverged
+    from runs import experiment
 
     closed = []
 

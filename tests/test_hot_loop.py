@@ -11,12 +11,12 @@ comparison holds whatever BLAS kernel the CPU selects.
 import numpy as np
 import pytest
 
-from ars import ARS
-from critic import MLPCritic, td_error
-from experiment import ALGORITHMS, RunSpec, resolve_config
-from optim import PlainStep
-from pdrac import PeriodicPrimalDualRule
-from problems import PROBLEMS, derive_seeds, get_problem, make_env
+from algorithms.ars import ARS
+from algorithms.critic import MLPCritic, td_error
+from algorithms.optim import PlainStep
+from algorithms.pdrac import PeriodicPrimalDualRule
+from algorithms.problems import PROBLEMS, derive_seeds, get_problem, make_env
+from runs.experiment import ALGORITHMS, RunSpec, resolve_config
 
 STEPS = 1500
 

@@ -7,8 +7,8 @@ fails because an algorithm is broken, fix the algorithm, not the threshold.
 import numpy as np
 import pytest
 
-from experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
-from problems import derive_seeds, get_problem, make_env
+from algorithms.problems import derive_seeds, get_problem, make_env
+from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
 
 
 def best_test_return(algo: str, threshold: float, learner: str, seed: int = 0, budget: int = 100_000,

@@ -5,8 +5,8 @@ import json
 import pytest
 
 import matched_control as mc
-from experiment import resolve_config
-from profiles import PROFILES
+from runs.experiment import resolve_config
+from runs.profiles import PROFILES
 
 
 def test_the_arms_have_the_step_sizes_of_the_authors_code():
@@ -31,7 +31,7 @@ def test_the_arms_have_the_step_sizes_of_the_authors_code():
 def test_the_claims_profile_reads_the_campaigns_runs_mountain_car_included():
     """--profile claims compares the runs campaign.py trains: the same specs, of its three arms (not beta / sqrt(K)),
     on each of its problems (MountainCar too, which the control profile has not), without the terminal mask."""
-    from campaign import PROBLEMS, arm_spec
+    from analysis.campaign_plan import PROBLEMS, arm_spec
 
     cells = mc.control_specs([0, 3], "claims")
     assert [s.problem for s in mc.profile_settings("claims")] == list(PROBLEMS)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-from optim import Adam, PlainStep, linear_decay, make_optimizer
+from algorithms.optim import Adam, PlainStep, linear_decay, make_optimizer
 
 
 def test_adam_matches_torch_when_eps_is_zero():

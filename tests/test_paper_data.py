@@ -4,8 +4,8 @@ import re
 
 import pytest
 
+from algorithms.presets import PRESETS
 from conftest import REPO_ROOT
-from presets import PRESETS
 
 PAPER = REPO_ROOT.parent / "shared" / "paper" / "pd-rac-paper.md"
 DATA = REPO_ROOT / "data" / "paper"

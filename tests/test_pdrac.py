@@ -1,12 +1,18 @@
-"""src/pdrac.py (Sec. III): the PD-RAC actor rule (Eqs. 15-19, Algorithm 1), the authors' windowed rule and
+"""src/algorithms/pdrac.py (Sec. III): the PD-RAC actor rule (Eqs. 15-19, Algorithm 1), the authors' windowed rule and
 PD-RAC's config (Table I). The derivation checks (Eqs. 8-19, rho = 1 => RAC) are in test_derivations.py."""
 import numpy as np
 import pytest
 
-from optim import PlainStep
-from pdrac import (PDRACConfig, PeriodicPrimalDualRule, WindowedMeanRule, closed_form_update, dual_mu,
-                   exponential_weights)
-from rac import RACConfig
+from algorithms.optim import PlainStep
+from algorithms.pdrac import (
+    PDRACConfig,
+    PeriodicPrimalDualRule,
+    WindowedMeanRule,
+    closed_form_update,
+    dual_mu,
+    exponential_weights,
+)
+from algorithms.rac import RACConfig
 
 
 def test_exponential_weights_and_mu_hand_computed():

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 import torch
 
-from critic import MLPCritic, td_error
+from algorithms.critic import MLPCritic, td_error
+from algorithms.policy import LinearGaussianPolicy, ObservationNormaliser, normc
 from derivations import check_compatible_features_vs_autograd, check_critic_vs_autograd
-from policy import LinearGaussianPolicy, ObservationNormaliser, normc
 
 
 def test_compatible_features_match_autograd():

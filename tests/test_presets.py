@@ -3,9 +3,9 @@ import math
 
 import pytest
 
-from experiment import ALGORITHMS, RunSpec, resolve_config
-from presets import PRESETS, preset_values
-from problems import PROBLEMS
+from algorithms.presets import PRESETS, preset_values
+from algorithms.problems import PROBLEMS
+from runs.experiment import ALGORITHMS, RunSpec, resolve_config
 
 
 @pytest.mark.parametrize("family", ["gym", "bullet"])
@@ -79,7 +79,7 @@ def test_overrides_win_over_the_preset():
 def _agent(problem: str, algo: str, preset: str, budget: int):
     import numpy as np
 
-    from problems import derive_seeds, get_problem, make_env
+    from algorithms.problems import derive_seeds, get_problem, make_env
 
     seeds = derive_seeds(1)
     config = resolve_config(RunSpec(problem=problem, algo=algo, preset=preset, steps=budget))

@@ -2,8 +2,15 @@
 import numpy as np
 import pytest
 
-from names import ChoiceError
-from problems import (PROBLEMS, RunningRewardNormaliser, TrainingRewardProcessor, derive_seeds, get_problem, make_env)
+from algorithms.names import ChoiceError
+from algorithms.problems import (
+    PROBLEMS,
+    RunningRewardNormaliser,
+    TrainingRewardProcessor,
+    derive_seeds,
+    get_problem,
+    make_env,
+)
 
 EXPECTED_IDS = {
     "bipedal_walker": ("BipedalWalker-v3", 24, 4),
@@ -33,8 +40,12 @@ def test_env_builds_with_expected_spaces(name):
 @pytest.mark.parametrize("name", sorted(EXPECTED_IDS))
 def test_env_passes_gymnasiums_passive_checks(name, recwarn):
     """make_env leaves gymnasium's PassiveEnvChecker out (a per-step cost); its checks are made here."""
-    from gymnasium.utils.passive_env_checker import (check_action_space, check_observation_space,
-                                                     env_reset_passive_checker, env_step_passive_checker)
+    from gymnasium.utils.passive_env_checker import (
+        check_action_space,
+        check_observation_space,
+        env_reset_passive_checker,
+        env_step_passive_checker,
+    )
     env = make_env(get_problem(name))
     check_observation_space(env.observation_space)
     check_action_space(env.action_space)
@@ -97,9 +108,9 @@ def test_reward_processor_switches():
 
 def test_one_list_of_algorithm_names_for_both_wings():
     """names.py holds the ids; the training wing's registry and the presets use exactly those."""
-    from experiment import ALGORITHMS
-    from names import ALGORITHM_IDS
-    from presets import PRESETS
+    from algorithms.names import ALGORITHM_IDS
+    from algorithms.presets import PRESETS
+    from runs.experiment import ALGORITHMS
 
     assert tuple(ALGORITHMS) == ALGORITHM_IDS
     assert all(set(family) == set(ALGORITHM_IDS) for preset in PRESETS.values() for family in preset.values())

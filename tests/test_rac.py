@@ -1,8 +1,8 @@
-"""src/rac.py (Sec. II): RAC's actor rule, the regular gradient step of Eq. 5."""
+"""src/algorithms/rac.py (Sec. II): RAC's actor rule, the regular gradient step of Eq. 5."""
 import numpy as np
 
-from optim import PlainStep
-from rac import RegularGradientStep
+from algorithms.optim import PlainStep
+from algorithms.rac import RegularGradientStep
 
 
 def test_rac_rule_is_eq5():

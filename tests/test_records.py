@@ -1,4 +1,4 @@
-"""src/records.py (Sec. V-C): what a run folder holds (curve.csv, run.json, policy.npz), its layout and
+"""src/runs/folders.py (Sec. V-C): what a run folder holds (curve.csv, run.json, policy.npz), its layout and
 curve format, and when an existing folder is skipped, rerun or refused (foreign config, corrupt run.json,
 unwritable output)."""
 import csv
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from experiment import RunSpec
-from records import CURVE_COLUMNS, format_curve, run_folder
+from runs.experiment import RunSpec
+from runs.folders import CURVE_COLUMNS, format_curve, run_folder
 from training_runs import SMALL, _folder, _train, main
 
 
@@ -66,7 +66,7 @@ def test_foreign_config_hash_is_refused(tmp_path, capsys):
 def test_a_truncated_curve_makes_the_folder_corrupt_not_complete(tmp_path, capsys):
     """A complete run whose curve.csv was cut short (its digest differs) is not skipped as complete: the sweep
     names it, leaves it as it is and fails; run.json records the digests of the files it wrote."""
-    from records import sha256_hex
+    from runs.folders import sha256_hex
 
     assert _train(tmp_path) == 0
     folder = _folder(tmp_path)
@@ -129,7 +129,7 @@ def test_policy_files_have_one_key_order_and_a_sorted_one_is_rewritten_to_the_sa
     import numpy as np
 
     from conftest import REPO_ROOT
-    from records import policy_bytes, policy_order, reorder_policy_file
+    from runs.folders import policy_bytes, policy_order, reorder_policy_file
 
     parameters = {"theta": np.arange(3.0), "W": np.ones((1, 2)), "b": np.zeros(1), "best_theta": np.arange(3.0) + 1,
                   "best_W": np.ones((1, 2)) * 2, "best_b": np.ones(1)}
@@ -152,7 +152,7 @@ def test_an_unreadable_or_unsafe_policy_file_is_named_in_one_line(tmp_path):
     import numpy as np
     import pytest
 
-    from records import RunFolderError, read_policy
+    from runs.folders import RunFolderError, read_policy
 
     unsafe = tmp_path / "unsafe.npz"
     np.savez(unsafe, theta=np.array([{"a": 1}], dtype=object))
@@ -172,8 +172,8 @@ def test_a_legacy_run_is_upgraded_without_recomputing(tmp_path):
     and records the digests; the run then loads, and a second upgrade changes nothing."""
     import numpy as np
 
-    from records import policy_order, upgrade_legacy_run
-    from results import read_run
+    from analysis.runs_table import read_run
+    from runs.folders import policy_order, upgrade_legacy_run
     from synthetic_runs import write_run
 
     folder = write_run(tmp_path, "inverted_pendulum", "pdrac", 0, 1000.0)

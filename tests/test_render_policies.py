@@ -8,12 +8,12 @@ import pytest
 from PIL import Image
 
 import render_policies
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
+from algorithms.policy import FrozenLinearPolicy
+from algorithms.problems import get_problem, make_env
+from analysis.runs_table import Run
 from conftest import REPO_ROOT
-from experiment import evaluate
-from names import ALGORITHM_NAMES, PROBLEM_NAMES
-from policy import FrozenLinearPolicy
-from problems import get_problem, make_env
-from results import Run
+from runs.experiment import evaluate
 
 COMMITTED = REPO_ROOT / "data" / "results"
 RUNS = ("quick/mountain_car/pdrac-paper/seed0", "quick/inverted_pendulum/pdrac-paper/seed0")

@@ -5,9 +5,8 @@ import json
 
 import pytest
 
-import claims
-import render
-from results import RUNS_COLUMNS, load_runs, read_paper_table2, runs_table
+from analysis import claims, render
+from analysis.runs_table import RUNS_COLUMNS, load_runs, read_paper_table2, read_runs_table, runs_table
 from synthetic_runs import synthetic, write_run
 
 
@@ -116,7 +115,7 @@ def test_a_report_of_no_runs_says_so(tmp_path):
     (tmp_path / "empty").mkdir()
     empty = tmp_path / "runs.csv"
     empty.write_text(",".join(RUNS_COLUMNS) + "\n")
-    verdicts = claims.evaluate(claims.read_runs_table(empty), read_paper_table2())
+    verdicts = claims.evaluate(read_runs_table(empty), read_paper_table2())
     (tmp_path / "v.json").write_text(claims.format_verdicts(verdicts))
     assert report.main(["--data", str(tmp_path / "empty"), "--verdicts", str(tmp_path / "v.json"), "--out",
                         str(tmp_path / "R.md"), "--readme", ""]) == 0

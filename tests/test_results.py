@@ -1,13 +1,13 @@
-"""src/results.py (Sec. VI): loading and validating run folders: a corrupt run is named and skipped, empty data
-is a clear message, a run found twice counts once, override and control-profile runs stay out of table cells,
-and the data's one-line label gives each profile's seeds per cell once."""
+"""src/analysis/runs_table.py and src/tabulate_runs.py (Sec. VI): loading and validating run folders: a corrupt run is
+named and skipped, empty data is a clear message, a run found twice counts once, override and control-profile runs
+stay out of table cells, and the data's one-line label gives each profile's seeds per cell once."""
 import json
 
 import pytest
 
 import fig3_curves
 import table2
-from results import describe_groups, group_runs, load_runs, load_runs_reporting
+from analysis.runs_table import describe_groups, group_runs, load_runs, load_runs_reporting
 from synthetic_runs import synthetic, write_run
 
 
@@ -38,7 +38,7 @@ def test_a_corrupt_run_stops_the_stage_unless_told_to_skip_it(tmp_path, capsys):
 def test_edited_or_truncated_files_are_refused_naming_the_file(tmp_path):
     """The issue's cases: a final performance edited in run.json (9821.35 on InvertedPendulum), a curve.csv cut to
     fewer rows (its digest differs), a curve cut mid-line, a policy.npz replaced, a run without digests."""
-    from records import add_digests
+    from runs.folders import add_digests
 
     folders = [write_run(tmp_path, "inverted_pendulum", "pdrac", seed, 1000.0) for seed in range(5)]
     meta = json.loads((folders[0] / "run.json").read_text())
@@ -128,31 +128,32 @@ def test_the_label_gives_a_profiles_seeds_per_cell_once_as_a_range(tmp_path):
 def test_the_runs_table_has_one_row_per_run_with_its_cell_and_curve_area(tmp_path):
     """runs.csv: one row per complete run, named cells, the curve area by the trapezoid rule (a 3-test curve at
     0, 0.5 and 1 of the budget, returns 0, final / 2, final: area = final / 2), stable bytes, read back alike."""
-    import results
+    import tabulate_runs
+    from analysis import runs_table
 
     write_run(tmp_path, "lunar_lander", "pdrac", 1, 40.0)
     write_run(tmp_path, "lunar_lander", "pdrac", 0, 80.0)
     write_run(tmp_path, "lunar_lander", "rac", 0, 10.0, preset="authors", overrides={"alpha": 0.0004})
     runs, _ = load_runs(tmp_path)
-    table = results.runs_table(runs)
-    assert list(table.columns) == list(results.RUNS_COLUMNS)
+    table = runs_table.runs_table(runs)
+    assert list(table.columns) == list(runs_table.RUNS_COLUMNS)
     assert table["cell"].tolist() == ["synthetic/lunar_lander/pdrac-paper"] * 2 + [
         "synthetic/lunar_lander/rac-authors-alpha0.0004"]
     assert table["seed"].tolist() == [0, 1, 0] and table["curve_area"].tolist() == [40.0, 20.0, 5.0]
     assert table["overrides"].tolist() == ["{}", "{}", '{"alpha": 0.0004}']
-    assert results.main(["--data", str(tmp_path), "--out", str(tmp_path / "runs.csv")]) == 0
+    assert tabulate_runs.main(["--data", str(tmp_path), "--out", str(tmp_path / "runs.csv")]) == 0
     text = (tmp_path / "runs.csv").read_text()
-    assert results.format_runs_table(results.read_runs_table(tmp_path / "runs.csv")) == text
+    assert runs_table.format_runs_table(runs_table.read_runs_table(tmp_path / "runs.csv")) == text
 
 
 def test_the_committed_runs_table_is_the_committed_run_folders():
     """data/results/runs.csv regenerates to the byte from the run folders, and data/README.md documents every
     column."""
-    import results
+    from analysis import runs_table
     from conftest import REPO_ROOT
 
-    runs, problems = load_runs(results.DATA / "results")
+    runs, problems = load_runs(runs_table.DATA / "results")
     assert not problems
-    assert results.format_runs_table(results.runs_table(runs)) == results.RUNS_CSV.read_text()
+    assert runs_table.format_runs_table(runs_table.runs_table(runs)) == runs_table.RUNS_CSV.read_text()
     readme = (REPO_ROOT / "data" / "README.md").read_text()
-    assert all(f"| `{column}` |" in readme for column in results.RUNS_COLUMNS)
+    assert all(f"| `{column}` |" in readme for column in runs_table.RUNS_COLUMNS)

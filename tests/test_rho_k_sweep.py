@@ -3,10 +3,10 @@ import dataclasses
 
 import pytest
 
-import render
 import rho_k_sweep as rk
-from experiment import RunSpec, resolve_config, run
-from records import format_curve
+from analysis import render
+from runs.experiment import RunSpec, resolve_config, run
+from runs.folders import format_curve
 
 
 def test_the_grid_names_rho_and_k_in_every_cell_and_keeps_the_paper_preset_otherwise():

@@ -1,5 +1,5 @@
-"""src/stats.py (Sec. VI): Holm and Welch's TOST against statsmodels, Welch, Mann-Whitney and Fisher against scipy,
-the rest (t-interval, Welch-Satterthwaite df, minimum detectable difference, the zero-spread rank test, IQM,
+"""src/analysis/stats.py (Sec. VI): Holm and Welch's TOST against statsmodels, Welch, Mann-Whitney and Fisher against
+scipy, the rest (t-interval, Welch-Satterthwaite df, minimum detectable difference, the zero-spread rank test, IQM,
 mean ± std and its formatting) against hand-computed values; and the TOST / 90% confidence interval duality."""
 import math
 from fractions import Fraction
@@ -10,7 +10,7 @@ import scipy.stats
 from statsmodels.stats.multitest import multipletests
 from statsmodels.stats.weightstats import ttost_ind
 
-import stats
+from analysis import stats
 
 
 def _random_pairs():

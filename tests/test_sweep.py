@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from experiment import RunSpec
-from records import run_folder
-from sweep import main, parse_seeds, run_sweep
+from runs.batch import main, parse_seeds, run_sweep
+from runs.experiment import RunSpec
+from runs.folders import run_folder
 
 SWEEP = [sys.executable, str(REPO_ROOT / "src" / "sweep.py")]
 ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "PYTHONPATH": str(REPO_ROOT / "tests")}
@@ -90,7 +90,7 @@ def test_a_run_folder_lock_is_exclusive_and_a_stale_one_is_taken_over(tmp_path):
     """A lock held by a live process is left to it (the message names the lock file); once that process is gone,
     or if its pid now belongs to another process (another start time), or after a reboot (another boot id), the
     lock is taken over; this process's own leftover lock is taken back; no temporary file stays."""
-    from records import LOCK_FILE, _process_start, lock_run_folder, unlock_run_folder
+    from runs.folders import LOCK_FILE, _process_start, lock_run_folder, unlock_run_folder
 
     folder = tmp_path / "run"
     assert lock_run_folder(folder) == (True, None)
@@ -162,11 +162,11 @@ def test_a_crashing_run_is_recorded_and_the_others_complete(tmp_path):
 def test_a_run_folder_appears_with_its_first_file_and_may_vanish_while_the_run_waits(tmp_path, monkeypatch):
     """No empty folder for a run not yet started; one removed meanwhile (find -empty -delete) is made again by the
     run's checkpoint or the crash's error.txt, so neither the run nor the sweep fails for it."""
-    import sweep
+    from runs import batch
 
     specs = [RunSpec(problem="crashing_env:CrashingEnv-v0", algo="rac", steps=1000, eval_every=500, eval_episodes=1),
              RunSpec(problem="inverted_pendulum", algo="rac", steps=1000, eval_every=500, eval_episodes=1)]
-    prepare = sweep.prepare
+    prepare = batch.prepare
 
     def prepare_then_clean(spec, out):
         early = prepare(spec, out)
@@ -175,7 +175,7 @@ def test_a_run_folder_appears_with_its_first_file_and_may_vanish_while_the_run_w
         run_folder(out, spec).rmdir()
         return early
 
-    monkeypatch.setattr(sweep, "prepare", prepare_then_clean)
+    monkeypatch.setattr(batch, "prepare", prepare_then_clean)
     outcomes = run_sweep(specs, tmp_path, workers=1, checkpoint_every=200, show_progress=False)
     assert [o.status for o in outcomes] == ["failed", "complete"]
     assert (run_folder(tmp_path, specs[0]) / "error.txt").exists()
@@ -261,8 +261,8 @@ def test_parse_seeds():
 
 def test_a_time_boxed_run_pauses_at_an_episode_boundary_and_resumes_bit_identically(tmp_path):
     """should_pause (what --max-hours asks) stops a run with a checkpoint; resuming ends as one whole run."""
-    from experiment import RunPaused, run
-    from records import format_curve
+    from runs.experiment import RunPaused, run
+    from runs.folders import format_curve
 
     spec = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=12_000, eval_every=2_000, eval_episodes=1,
                    best_retest_episodes=2)
@@ -280,7 +280,7 @@ def test_a_time_boxed_run_pauses_at_an_episode_boundary_and_resumes_bit_identica
     whole = run(spec)
     assert format_curve(resumed.curve) == format_curve(whole.curve)       # curve.csv, byte for byte
     assert resumed.summary["resumed_at_samples"] == [paused.value.samples]
-    from records import blas_core
+    from runs.folders import blas_core
     assert resumed.summary["blas_cores"] == [blas_core()] * 2 and whole.summary["blas_cores"] == [blas_core()]
     for key, value in whole.parameters.items():
         np.testing.assert_array_equal(resumed.parameters[key], value, err_msg=key)
@@ -310,9 +310,8 @@ def test_a_full_disk_fails_the_run_in_one_line_and_leaves_no_temporary_file(tmp_
     and the folder's lock is released."""
     import errno
 
-    import records
-    import sweep
-    from records import LOCK_FILE, lock_run_folder
+    from runs import batch, folders
+    from runs.folders import LOCK_FILE, lock_run_folder
 
     spec = RunSpec(problem="inverted_pendulum", algo="pdrac", steps=1_000, eval_every=500, eval_episodes=1,
                    best_retest_episodes=0)
@@ -328,14 +327,14 @@ def test_a_full_disk_fails_the_run_in_one_line_and_leaves_no_temporary_file(tmp_
         return real_open(path, mode, *args, **kwargs)
 
     monkeypatch.setattr("builtins.open", full_disk)
-    outcome = sweep.record(spec, tmp_path, (None, "Traceback ...\nRuntimeError: boom\n", 0.0), ["test"])
+    outcome = batch.record(spec, tmp_path, (None, "Traceback ...\nRuntimeError: boom\n", 0.0), ["test"])
     monkeypatch.setattr("builtins.open", real_open)
     assert outcome.status == "failed" and outcome.message == f"could not write to {folder}: No space left on device"
     assert not any(p.name.startswith(".") and ".tmp-" in p.name for p in folder.iterdir())
     assert not (folder / LOCK_FILE).exists()
     with pytest.raises(OSError):                            # the helper itself leaves nothing behind either
         monkeypatch.setattr("builtins.open", full_disk)
-        records.atomic_write_bytes(folder / "x.bin", b"data")
+        folders.atomic_write_bytes(folder / "x.bin", b"data")
     monkeypatch.setattr("builtins.open", real_open)
     assert list(folder.iterdir()) == []
 
@@ -368,7 +367,7 @@ def test_killing_the_driver_ends_its_workers_and_keeps_the_checkpoint(tmp_path):
 def test_a_cluster_out_folder_the_workers_do_not_share_is_refused(tmp_path):
     """With --address, a worker writes a token under --out and the driver must see it: a worker on a node whose
     --out is another folder (here: writes elsewhere) is refused in one line; a shared one passes, leaving nothing."""
-    from sweep import _write_token, check_shared_out
+    from runs.batch import _write_token, check_shared_out
 
     check_shared_out(tmp_path, {"head": _write_token, "node1": _write_token})
     assert list(tmp_path.iterdir()) == []

@@ -1,15 +1,16 @@
-"""src/table2.py (Sec. VI): Table II's statistics (src/stats.py's Welch, Mann-Whitney, Holm, t and IQM intervals,
-TOST, the minimum detectable difference) on synthetic data sets whose statistics are known, the claims judged on
-such data sets end to end (run folders -> runs table -> src/claims.py), and the script's files and labels."""
+"""src/table2.py (Sec. VI): Table II's statistics (src/analysis/stats.py's Welch, Mann-Whitney, Holm, t and IQM
+intervals, TOST, the minimum detectable difference) on synthetic data sets whose statistics are known, the claims
+judged on such data sets end to end (run folders -> runs table -> src/analysis/claims.py), and the script's files and
+labels."""
 import json
 
 import numpy as np
 import pytest
 
-import claims
 import table2
-from results import group_runs, load_runs, read_paper_table2, runs_table
-from stats import compare, holm, mdd_summary, tost, zero_spread_test
+from analysis import claims
+from analysis.runs_table import group_runs, load_runs, read_paper_table2, runs_table
+from analysis.stats import compare, holm, mdd_summary, tost, zero_spread_test
 from synthetic_runs import synthetic, write_run
 from table2 import cell_stats, comparisons
 
@@ -155,7 +156,7 @@ def test_paper_layout_cells_and_largest_groups(tmp_path):
     assert "| 50.0 (1 run) <br>paper - |" in long
     markdown, latex = table2.build({k: g for k, g in groups.items() if k[3] == "long"}, {})
     assert "| 50.00 (1 run) | [-, -] |" in markdown and " & 50.00 (1 run) & " in latex
-    from results import largest_groups
+    from analysis.runs_table import largest_groups
     largest = largest_groups(groups)
     assert {k[2:] for k in largest} == {("paper", "long", 40_000), ("authors", "short", 10_000)}
     write_run(data, "mountain_car", "pdrac", 2, 30.0, profile="short", steps=10_000)   # now 3 short runs

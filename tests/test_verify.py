@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import verify
-from sweep import main as sweep_main
+from runs.batch import main as sweep_main
 
 ARGS = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seeds", "0-1", "--steps", "1500", "--eval-every",
         "500", "--eval-episodes", "1", "--best-retest-episodes", "2", "--workers", "1", "--quiet"]
@@ -71,7 +71,7 @@ def test_bad_input_is_one_line(tmp_path, capsys):
 
 
 def test_the_default_sample_names_committed_runs():
-    from results import DATA
+    from analysis.runs_table import DATA
 
     assert all((DATA / "results" / name / "run.json").exists() for name in verify.DEFAULT_SAMPLE)
 
@@ -83,7 +83,7 @@ def test_the_blas_kernel_of_every_segment_is_recorded_and_an_ars_run_of_another_
     OpenBLAS lacks that kernel, on its default with a note."""
     import shutil
 
-    from records import blas_core
+    from runs.folders import blas_core
 
     here = blas_core()
     assert json.loads((shipped / "seed0" / "run.json").read_text())["blas_cores"] == [here]

@@ -4,13 +4,12 @@ The analysis wing reads data/ only: it never trains and never imports an algorit
 one that holds a run.json; anything unreadable (a corrupt run.json, a curve.csv with missing columns
 or rows that do not parse) is reported by path and skipped, and the rest is still used.
 
-``python src/results.py`` writes data/results/runs.csv: one row per complete run (RUNS_COLUMNS, documented
+``python src/tabulate_runs.py`` writes data/results/runs.csv: one row per complete run (RUNS_COLUMNS, documented
 column by column in data/README.md), in a stable order and with stable bytes; a reviewer loads it with
-``pandas.read_csv``, and the verdicts (src/claims.py) are computed from it (read_runs_table).
+``pandas.read_csv``, and the verdicts (src/analysis/claims.py) are computed from it (read_runs_table).
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import io
 import json
@@ -22,9 +21,9 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from names import REPO_ROOT
-from profiles import PROFILES
-from records import RunFolderError, check_run, compute_seconds, read_curve_rows, upgrade_legacy_run
+from runs.folders import RunFolderError, check_run, compute_seconds, read_curve_rows
+from runs.paths import REPO_ROOT
+from runs.profiles import PROFILES
 
 DATA = REPO_ROOT / "data"
 PAPER_PROTOCOL = {"steps": 5_000_000, "eval_every": 10_000, "runs": 30}
@@ -294,7 +293,7 @@ def read_runs_table(path: Path = RUNS_CSV) -> pd.DataFrame:
                                          "blas_cores": str},
                             keep_default_na=False, na_values={"best_policy_retest_mean": ["nan"]})
     except pd.errors.EmptyDataError:
-        raise ValueError(f"{path}: empty (rerun python src/results.py)") from None
+        raise ValueError(f"{path}: empty (rerun python src/tabulate_runs.py)") from None
     except pd.errors.ParserError as err:
         raise ValueError(f"{path}: not a runs table ({str(err).splitlines()[0]})") from None
     if tuple(table.columns) != RUNS_COLUMNS:
@@ -306,37 +305,3 @@ def read_runs_table(path: Path = RUNS_CSV) -> pd.DataFrame:
     if len(twice):
         raise ValueError(f"{path}: {twice['cell'].iloc[0]} seed {twice['seed'].iloc[0]} appears more than once")
     return table
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Write the runs table (data/results/runs.csv) from the run folders.")
-    parser.add_argument("--data", type=Path, default=DATA / "results", help="root of the run folders")
-    parser.add_argument("--out", type=Path, default=RUNS_CSV, help="the table's path")
-    parser.add_argument("--skip-bad-runs", action="store_true",
-                        help="leave out run folders that fail their checks, listing them, instead of stopping")
-    parser.add_argument("--upgrade-legacy", action="store_true",
-                        help="first bring complete runs written before digests were kept (no 'digests' in run.json) "
-                             "to the current format: policy.npz keys in one order, digests added; nothing is "
-                             "recomputed (records.upgrade_legacy_run)")
-    args = parser.parse_args(argv)
-    if args.upgrade_legacy:
-        for meta in sorted(Path(args.data).rglob("run.json")):
-            try:
-                if upgrade_legacy_run(meta.parent):
-                    print(f"upgraded {meta.parent}")
-            except (OSError, ValueError, KeyError, TypeError, RunFolderError) as err:
-                print(f"not upgraded {meta.parent}: {type(err).__name__}: {err}", file=sys.stderr)
-    runs, problems = load_runs(args.data)
-    report_problems(problems, args.skip_bad_runs)
-    if not runs:
-        print(no_runs_message(args.data), file=sys.stderr)
-        return 1
-    table = runs_table(runs)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(format_runs_table(table))
-    print(f"wrote {args.out} ({len(table)} runs in {table['cell'].nunique()} cells)")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,8 +1,8 @@
 """Sec. VI: the paper's claims as data, each judged by one fixed set of rules, written to paper/verdicts.json.
 
-Reads the runs table (data/results/runs.csv, src/results.py) and the paper's Table II (data/paper/); writes
+Reads the runs table (data/results/runs.csv, src/analysis/runs_table.py) and the paper's Table II (data/paper/); writes
 numbers and statuses only. The pages (REPORT.md's opening, the README's results block) are rendered from the
-JSON by src/render.py; nothing reads a verdict back out of a sentence.
+JSON by src/analysis/render.py; nothing reads a verdict back out of a sentence.
 
 The rules (stated once here and, from the same numbers, on REPORT.md's opening by render.rules):
   * Holm within each claim's own family: a claim over six problems is a family of six comparisons, a one-cell
@@ -28,24 +28,23 @@ The rules (stated once here and, from the same numbers, on REPORT.md's opening b
     runs there, Fisher's exact test of the counts is given beside the means (informational: it then equals the
     rank test).
 
-    python src/claims.py                       # paper/verdicts.json from data/results/runs.csv
+    python src/judge_claims.py                       # paper/verdicts.json from data/results/runs.csv
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-import stats
-from names import ALGORITHM_IDS, PROBLEM_NAMES, REPO_ROOT
-from profiles import CAMPAIGN_PROFILE, PROFILES
-from results import PAPER_PROTOCOL, RUNS_CSV, read_paper_table2, read_runs_table
+from algorithms.names import ALGORITHM_IDS, PROBLEM_NAMES
+from analysis import stats
+from analysis.runs_table import PAPER_PROTOCOL
+from runs.paths import REPO_ROOT
+from runs.profiles import CAMPAIGN_PROFILE, PROFILES
 
 VERDICTS_JSON = REPO_ROOT / "paper" / "verdicts.json"
 PROBLEMS = tuple(PROBLEM_NAMES)
@@ -413,33 +412,8 @@ def read_verdicts(path: Path = VERDICTS_JSON) -> dict:
     except json.JSONDecodeError as err:
         raise ValueError(f"{path}: not JSON ({err})") from None
     if not isinstance(verdicts, dict) or verdicts.get("rules") != json_safe(RULES):
-        raise ValueError(f"{path}: not verdicts.json of these rules (rerun python src/claims.py)")
+        raise ValueError(f"{path}: not verdicts.json of these rules (rerun python src/judge_claims.py)")
     missing = [key for key in ("counts", "claims", "budgets") if key not in verdicts]
     if missing:
-        raise ValueError(f"{path}: no {', '.join(missing)} (rerun python src/claims.py)")
+        raise ValueError(f"{path}: no {', '.join(missing)} (rerun python src/judge_claims.py)")
     return verdicts
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument("--runs", type=Path, default=RUNS_CSV, help="the runs table (python src/results.py)")
-    parser.add_argument("--out", type=Path, default=VERDICTS_JSON)
-    args = parser.parse_args(argv)
-    try:
-        table = read_runs_table(args.runs)
-        paper = read_paper_table2()
-        if table.empty:
-            raise ValueError(f"{args.runs}: no runs (train some first: ./run_all.sh train)")
-    except (OSError, ValueError, KeyError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 1
-    verdicts = all_verdicts(table, paper)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(format_verdicts(verdicts))
-    print(f"wrote {args.out} ({len(verdicts['budgets'])} budgets, {len(CLAIMS)} claims)")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -29,11 +29,11 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-import compiled
-from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
-from critic import td_error
-from optim import OPTIMIZERS, RunDiverged, make_optimizer
-from names import check_choice
+from algorithms import compiled
+from algorithms.actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
+from algorithms.critic import td_error
+from algorithms.names import check_choice
+from algorithms.optim import OPTIMIZERS, RunDiverged, make_optimizer
 
 
 @dataclass(frozen=True)

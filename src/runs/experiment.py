@@ -18,16 +18,17 @@ from pathlib import Path
 
 import numpy as np
 
-import checkpoints
-from ars import ARSConfig, make_ars
-from pdrac import PDRACConfig, make_pdrac
-from ppo_linear import PPOConfig, make_ppo_linear
-from presets import PRESETS, preset_values
-from policy import FrozenLinearPolicy
-from names import REPO_ROOT, check_choice
-from problems import Problem, derive_seeds, get_problem, make_env
-from rac import RACConfig, make_rac
-from records import RunFolderError, blas_core, policy_order
+from algorithms.ars import ARSConfig, make_ars
+from algorithms.names import check_choice
+from algorithms.pdrac import PDRACConfig, make_pdrac
+from algorithms.policy import FrozenLinearPolicy
+from algorithms.ppo_linear import PPOConfig, make_ppo_linear
+from algorithms.presets import PRESETS, preset_values
+from algorithms.problems import Problem, derive_seeds, get_problem, make_env
+from algorithms.rac import RACConfig, make_rac
+from runs import checkpoints
+from runs.folders import RunFolderError, blas_core, policy_order
+from runs.paths import REPO_ROOT
 
 DEFAULT_OUT = REPO_ROOT / "data" / "results"
 

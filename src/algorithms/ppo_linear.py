@@ -24,11 +24,11 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-import compiled
-from actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
-from optim import Adam, RunDiverged
-from policy import log_prob_batch
-from names import check_choice
+from algorithms import compiled
+from algorithms.actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
+from algorithms.names import check_choice
+from algorithms.optim import Adam, RunDiverged
+from algorithms.policy import log_prob_batch
 
 CLIP_SCHEDULES = ("constant", "linear")
 

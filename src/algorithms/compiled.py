@@ -51,10 +51,8 @@ from pathlib import Path
 
 import numpy as np
 
-from names import REPO_ROOT
-
 if "NUMBA_CACHE_DIR" not in os.environ:       # must be set before numba is imported
-    _venv = REPO_ROOT / ".venv"
+    _venv = Path(__file__).resolve().parents[2] / ".venv"     # the repository's .venv
     os.environ["NUMBA_CACHE_DIR"] = str(_venv / "numba-cache" if _venv.is_dir()
                                         else Path(tempfile.gettempdir()) / "pdrac-numba-cache")
 
@@ -724,7 +722,7 @@ def train_stepwise(agent, n_samples: int) -> None:
     live in locals and are written back to the agent where Python code reads them (episode ends, the
     loop's end).
     """
-    from optim import RunDiverged
+    from algorithms.optim import RunDiverged
 
     state: StepwiseState = agent.compiled
     cfg, env, rng, obs_norm = agent.config, agent.env, agent.rng, agent.obs_norm

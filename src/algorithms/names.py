@@ -4,11 +4,6 @@ analysis wing uses it as the training wing does; adding an algorithm means its o
 """
 from __future__ import annotations
 
-from pathlib import Path
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
-"""The repository's root folder (src/, data/, paper/, tests/ are below it)."""
-
 ALGORITHM_NAMES = {"pdrac": "PD-RAC", "rac": "RAC", "ars": "ARS", "ppo_linear": "PPO-Linear"}
 """Algorithm id (``--algo``) -> the name the paper prints, in Table II's row order."""
 ALGORITHM_IDS = tuple(ALGORITHM_NAMES)

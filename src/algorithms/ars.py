@@ -22,11 +22,11 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from compiled import LEARNERS, linear_policy_action, welford_add_one, welford_apply
-from optim import RunDiverged
-from policy import clip_to_bounds
-from names import check_choice
-from problems import TrainingRewardProcessor
+from algorithms.compiled import LEARNERS, linear_policy_action, welford_add_one, welford_apply
+from algorithms.names import check_choice
+from algorithms.optim import RunDiverged
+from algorithms.policy import clip_to_bounds
+from algorithms.problems import TrainingRewardProcessor
 
 REWARD_STD_OVER = ("selected", "all")
 STATE_STATS_UPDATES = ("iteration", "every_state")

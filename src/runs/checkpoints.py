@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from records import atomic_write_bytes
+from runs.folders import atomic_write_bytes
 
 SCHEMA_VERSION = 1
 SKIPPED = frozenset({"env", "config"})

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 
-import stats
-from experiment import DEFAULT_OUT, RunSpec
-from names import REPO_ROOT
-from records import RunFolderError, run_folder
-from results import Run, read_run
-from sweep import parse_seeds, print_plan, resumable_line, run_sweep
+from analysis import stats
+from analysis.runs_table import Run, read_run
+from runs.batch import parse_seeds, print_plan, resumable_line, run_sweep
+from runs.experiment import DEFAULT_OUT, RunSpec
+from runs.folders import RunFolderError, run_folder
+from runs.paths import REPO_ROOT
 
 SPEC_FIELDS = ("problem", "algo", "preset", "seed", "steps", "overrides")
 """The fields of a run.json spec that must equal the control's spec for the run to count."""

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from names import ChoiceError
+from algorithms.names import ChoiceError
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compiled import linear_policy_action
+from algorithms.compiled import linear_policy_action
 
 
 def clip_to_bounds(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:

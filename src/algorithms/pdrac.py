@@ -33,8 +33,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from names import check_choice
-from rac import RACConfig, StepwiseActorCritic
+from algorithms.names import check_choice
+from algorithms.rac import RACConfig, StepwiseActorCritic
 
 ACTOR_RULES = ("periodic", "windowed")
 

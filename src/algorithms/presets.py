@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from problems import get_problem
+from algorithms.problems import get_problem
 
 AUTHORS_SIGMA = math.exp(0.05)
 """The authors' fixed log-std 0.05: sigma = e^0.05 ~ 1.051 (paper/authors_code.md §1.2)."""

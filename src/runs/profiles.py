@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from names import ALGORITHM_IDS
+from algorithms.names import ALGORITHM_IDS
 
 
 @dataclass(frozen=True)

@@ -14,12 +14,12 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from compiled import LEARNERS, linear_policy_action
-from critic import MLPCritic
-from optim import RunDiverged, linear_decay
-from policy import LinearGaussianPolicy, ObservationNormaliser, clip_to_bounds
-from names import check_choice
-from problems import TrainingRewardProcessor
+from algorithms.compiled import LEARNERS, linear_policy_action
+from algorithms.critic import MLPCritic
+from algorithms.names import check_choice
+from algorithms.optim import RunDiverged, linear_decay
+from algorithms.policy import LinearGaussianPolicy, ObservationNormaliser, clip_to_bounds
+from algorithms.problems import TrainingRewardProcessor
 
 LR_SCHEDULES = ("constant", "linear")
 

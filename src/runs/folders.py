@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from names import REPO_ROOT
-from problems import get_problem
+from algorithms.problems import get_problem
+from runs.paths import REPO_ROOT
 
 SCHEMA_VERSION = 1
 """Version of run.json's layout."""
@@ -343,7 +343,7 @@ def check_digests(folder: Path, meta: dict) -> None:
     digests = meta.get("digests")
     if not isinstance(digests, dict):
         raise RunFolderError(f"{folder / 'run.json'} records no digests of its files (a run written before they "
-                             "were kept: python src/results.py --upgrade-legacy)")
+                             "were kept: python src/tabulate_runs.py --upgrade-legacy)")
     for name in DIGESTED_FILES:
         path = folder / name
         try:

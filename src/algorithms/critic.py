@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from policy import normc
+from algorithms.policy import normc
 
 
 class MLPCritic:

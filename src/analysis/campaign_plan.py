@@ -1,0 +1,362 @@
+"""The claims campaign's plan (Sec. V-C at 5M samples): its arms and cells, its stages, stage two's order by what a
+run can decide (open_questions, value_order), its pace and its ledger (PROGRESS.md), and the campaign's section of
+REPORT.md (results_section). src/campaign.py runs it; report.py and matched_control.py read it.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
+from algorithms.presets import preset_values
+from analysis import stats
+from analysis.claims import adjust_family, compare_arms, equivalence_margin
+from analysis.runs_table import FIGURE_MIN_RUNS, curve_area, read_paper_table2, read_run
+from runs.batch import CHECKPOINT, remaining_core_hours
+from runs.experiment import RunSpec, checkpoint_progress, resolve_config
+from runs.folders import RunFolderError, compute_seconds, run_folder
+from runs.paths import REPO_ROOT
+from runs.profiles import CAMPAIGN_PROFILE, PROFILES, TRAINING_SAMPLES_PER_SECOND
+
+PROFILE = PROFILES[CAMPAIGN_PROFILE]
+FIRST_PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pendulum_swingup", "lunar_lander",
+                  "mountain_car")
+LAST_PROBLEMS = ("bipedal_walker",)
+PROBLEMS = FIRST_PROBLEMS + LAST_PROBLEMS
+"""Every problem of the campaign; the issue runs LAST_PROBLEMS last, when the rest is done."""
+ARMS = (("pdrac", "paper"), ("rac", "paper"), ("pdrac", "authors"), ("rac", "authors"), ("ppo_linear", "paper"),
+        ("ars", "paper"), ("rac", "authors", "matched"))
+"""(algorithm, preset[, "matched"]): "matched" = RAC with PD-RAC's alpha and beta of the same preset and problem."""
+
+
+def matched_overrides(problem: str, preset: str) -> dict:
+    """PD-RAC's step sizes of this preset on this problem, for the matched-settings RAC control."""
+    pdrac = preset_values(preset, problem, "pdrac")
+    return {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}
+
+
+def arm_spec(problem: str, arm: tuple, seed: int) -> RunSpec:
+    """The campaign's run of one arm (an entry of ARMS) on one problem and seed."""
+    algo, preset, *matched = arm
+    spec = RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=PROFILE.steps,
+                   eval_every=PROFILE.eval_every, eval_episodes=PROFILE.eval_episodes,
+                   best_retest_episodes=PROFILE.best_retest_episodes, profile=PROFILE.name,
+                   overrides=matched_overrides(problem, preset) if matched else {})
+    resolve_config(spec)
+    return spec
+
+
+def claim_specs(problems, seeds) -> list[RunSpec]:
+    """Every run of the campaign for these problems and seeds. The first problems seed-major (every cell gains a
+    seed before any gains the next); the runs of LAST_PROBLEMS after all the others', arm-major (a cell's seeds
+    before the next cell's, in ARMS' order): at about an hour a run, BipedalWalker's verdicts then come a pair
+    of cells at a time (PD-RAC and RAC of one preset) instead of all at the end."""
+    first = [arm_spec(problem, arm, seed) for seed in seeds for problem in problems if problem not in LAST_PROBLEMS
+             for arm in ARMS]
+    last = [arm_spec(problem, arm, seed) for problem in problems if problem in LAST_PROBLEMS for arm in ARMS
+            for seed in seeds]
+    return first + last
+
+
+def cell_id(problem: str, arm: tuple) -> str:
+    """A cell's name on the command line (``--cells``): problem/algorithm-preset, ``-matched`` for the control."""
+    algo, preset, *matched = arm
+    return f"{problem}/{algo}-{preset}" + ("-matched" if matched else "")
+
+
+CELL_IDS = {cell_id(problem, arm): (problem, arm) for problem in PROBLEMS for arm in ARMS}
+"""Every cell of the campaign by its ``--cells`` name."""
+
+
+def cell_specs(cells: list[str], seeds) -> list[RunSpec]:
+    """The runs of these cells (CELL_IDS names) and seeds, cell-major in the order given: a cell's seeds run
+    together, so that its verdict arrives before the next cell's runs start."""
+    return [arm_spec(*CELL_IDS[cell], seed) for cell in cells for seed in seeds]
+
+
+def arm_name(arm: tuple) -> str:
+    algo, preset, *matched = arm
+    return (f"RAC with PD-RAC's alpha, beta ({preset})" if matched
+            else f"{ALGORITHM_NAMES[algo]} ({preset})")
+
+
+STAGE_ONE = tuple(range(5))
+"""The first stage's seeds."""
+STAGE_TWO = tuple(range(5, 10))
+"""The second stage's seeds."""
+STAGE_TWO_SEEDS = len(STAGE_ONE) + len(STAGE_TWO)
+"""The seeds a cell has once stage two is complete: the n the order projects its tests to."""
+FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
+"""Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
+
+
+def _campaign_runs(root: Path):
+    """(problem, arm, seed, run) of every run of stage one or two complete under ``root`` (results.read_run)."""
+    for problem in PROBLEMS:
+        for arm in ARMS:
+            for seed in STAGE_ONE + STAGE_TWO:
+                folder = run_folder(root, arm_spec(problem, arm, seed))
+                if (folder / "run.json").exists():
+                    try:
+                        yield problem, arm, seed, read_run(folder)
+                    except (OSError, ValueError, KeyError, TypeError, RunFolderError):
+                        continue                       # a run that fails its checks: the loaders name it
+
+
+def campaign_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
+    """(problem, arm) -> {seed: final performance} of the campaign's runs complete under ``root``."""
+    finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
+    for problem, arm, seed, run in _campaign_runs(root):
+        finals[problem, arm][seed] = run.final_performance
+    return finals
+
+
+def campaign_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.ndarray, np.ndarray]]]:
+    """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the campaign's
+    runs complete under ``root``, one entry per test."""
+    curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in PROBLEMS for a in ARMS}
+    for problem, arm, seed, run in _campaign_runs(root):
+        curves[problem, arm][seed] = (run.samples, run.eval_return_mean)
+    return curves
+
+
+def _values(values: list[float]) -> str:
+    return ", ".join(f"{v:.1f}" for v in values)
+
+
+CURVE_COMPARISONS = ((("pdrac", "paper"), ("rac", "paper")), (("pdrac", "authors"), ("rac", "authors")),
+                     (("pdrac", "paper"), ("ars", "paper")), (("pdrac", "authors"), ("ars", "paper")),
+                     (("pdrac", "paper"), ("ppo_linear", "paper")))
+"""Sec. VI-A reads Fig. 3: PD-RAC's curve "clearly better than RAC" and above ARS "on all six problems" (each preset
+of PD-RAC against RAC of the same preset and the paper preset's ARS); PPO-Linear ("competitive" on some) last."""
+
+
+def _curve_comparison(ours: dict, theirs: dict) -> str:
+    """One problem's cell of the curve table (two arms' {seed: (samples, returns)}): the difference of the mean
+    curve areas and the shares of tests at which the seed-mean curve is ahead and behind."""
+    areas_ours = [curve_area(*curve) for curve in ours.values()]
+    areas_theirs = [curve_area(*curve) for curve in theirs.values()]
+    n_tests = min(len(returns) for _, returns in (*ours.values(), *theirs.values()))
+    mean_ours = np.mean([returns[:n_tests] for _, returns in ours.values()], axis=0)
+    mean_theirs = np.mean([returns[:n_tests] for _, returns in theirs.values()], axis=0)
+    ahead, behind = float(np.mean(mean_ours > mean_theirs)), float(np.mean(mean_ours < mean_theirs))
+    diff = float(np.mean(areas_ours) - np.mean(areas_theirs))
+    return f"{diff:+.1f} (ahead at {ahead:.0%}, behind at {behind:.0%} of tests; n = {len(ours)}/{len(theirs)})"
+
+
+def curve_shape_section(curves: dict) -> list[str]:
+    """How Fig. 3's 5M curves differ, described (the tests of Sec. VI-A's claims on the curve areas are in the
+    claims table, from paper/verdicts.json): per comparison and problem the difference of the curve areas
+    (results.curve_area, mean over seeds) and the shares of tests where the seed-mean curve is ahead and behind."""
+    head = [PROBLEM_NAMES[p] for p in PROBLEMS]
+    lines = ["Per problem: PD-RAC's curve area (its mean test return over the 5M samples) minus the competitor's, "
+             "the shares of tests at which PD-RAC's seed-mean curve is ahead and behind (the rest are ties, e.g. both "
+             "at InvertedPendulum's 1000), and the seeds on each side. Whether a difference is significant, "
+             "equivalent or neither: the claims table at the top (measure *curve area*).", "",
+             "| comparison | " + " | ".join(head) + " |", "|---|" + "---|" * len(head)]
+    for ours, theirs in CURVE_COMPARISONS:
+        cells = [_curve_comparison(curves[p, ours], curves[p, theirs]) if curves[p, ours] and curves[p, theirs]
+                 else "-" for p in PROBLEMS]
+        lines.append(f"| {arm_name(ours)} vs {arm_name(theirs)} | " + " | ".join(cells) + " |")
+    ars = curves["mountain_car", ("ars", "paper")]
+    if ars:
+        returns = np.concatenate([r for _, r in ars.values()])
+        low, high = float(returns.min()) + 0.0, float(returns.max()) + 0.0      # + 0.0: no "-0"
+        lines += ["", f"ARS on Mountain Car (the paper's footnote 3: its curve \"overlaps with X-axis\", final 0): "
+                  f"our paper-preset ARS's test returns span [{low:.3g}, {high:.3g}] over {len(ars)} "
+                  f"seed{'s' * (len(ars) != 1)}."]
+    return lines + [""]
+
+
+def results_section(root: Path) -> list[str]:
+    """The campaign's runs for REPORT.md: every cell by seed (stages one and two) beside the paper's Table II, and
+    how the 5M curves differ (described; the verdicts on the same runs come from paper/verdicts.json)."""
+    finals, paper = campaign_finals(root), read_paper_table2()
+    done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (STAGE_ONE, STAGE_TWO)}
+    lines = ["## At the paper's budget (5M samples): the claims campaign, run by run", "",
+             f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
+             f"every {PROFILE.eval_every:,}; stage one (seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}): {done[STAGE_ONE]} of "
+             f"{len(finals) * len(STAGE_ONE)} runs complete; stage two (seeds {STAGE_TWO[0]}-{STAGE_TWO[-1]}): "
+             f"{done[STAGE_TWO]} complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
+             "`./run_all.sh campaign --seeds 5-9 --max-hours H`). Final performance = mean return of the last 100 "
+             "test episodes (Sec. V-C). The verdicts on these runs: the tables at the top.", ""]
+    if not any(done.values()):
+        return lines
+    lines += ["| problem | arm | seeds complete | final performance by seed | mean ± std | paper (Table II, 30 runs) |",
+              "|---|---|---|---|---|---|"]
+    for (problem, arm), cell in finals.items():
+        if not cell:
+            continue
+        values = list(cell.values())
+        spread = f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}" if len(values) > 1 else f"{values[0]:.1f}"
+        reference = paper.get((arm[0], problem)) if len(arm) == 2 else None
+        lines.append(f"| {PROBLEM_NAMES[problem]} | {arm_name(arm)} | {', '.join(map(str, cell))} | {_values(values)} "
+                     f"| {spread} | {f'{reference[0]:.1f} ± {reference[1]:.1f}' if reference else '-'} |")
+    waiting = [f"{PROBLEM_NAMES[p]} / {arm_name(a)}" for (p, a), cell in finals.items() if not cell]
+    if waiting:
+        lines += ["", f"No run complete yet in {len(waiting)} cells: {'; '.join(waiting)} (how far their paused runs "
+                      "are: PROGRESS.md)."]
+    lines += ["", "### The learning curves at 5M samples (Fig. 3, Sec. VI-A)", ""]
+    if FIG3_CLAIMS.exists():
+        lines += [f"![Fig. 3 at 5M samples](figures/{FIG3_CLAIMS.name}) (`python src/fig3_curves.py`: the campaign's "
+                  f"Table II arms, mean over the seeds complete, 95% CI where there are {FIGURE_MIN_RUNS} or more)", ""]
+    return lines + curve_shape_section(campaign_curves(root))
+
+
+def table_cell(problem: str, arm: tuple) -> str:
+    """A campaign cell's name in the runs table (results.RUNS_COLUMNS' ``cell``: its folder below data/results)."""
+    return run_folder(Path(), arm_spec(problem, arm, 0)).parent.as_posix()
+
+
+def matched_control_comparisons(table: pd.DataFrame, paper: dict) -> list[dict]:
+    """The 5M matched-settings control from the runs table, by claims.py's rules (as matched_control.py judges it):
+    per problem the authors' PD-RAC against RAC with PD-RAC's step sizes, one Holm family over the problems."""
+    rows = []
+    for problem in PROBLEMS:
+        a, b = (table[table["cell"] == table_cell(problem, arm)]["final_performance"].to_numpy(float)
+                for arm in (("pdrac", "authors"), ("rac", "authors", "matched")))
+        margin = equivalence_margin(paper, problem, "rac_matched", a, True, True)
+        rows.append({"problem": problem, **compare_arms(a, b, margin)})
+    adjust_family(rows, "matched-control/rac_matched")
+    return rows
+
+
+def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int = STAGE_TWO_SEEDS) -> dict:
+    """campaign cell id -> the open tests its runs take part in at 5M (the claims profile): Table II's
+    *consistent* cells, the comparisons of the claims still *inconclusive*, and the 5M matched-settings control's
+    comparisons with no significant difference. Each with the MDD projected to ``seeds`` runs a side from the
+    spreads seen so far (at the test's Holm level) and the difference it would have to detect (the observed one;
+    for a claim on final performance the paper's Table II gap if larger): ``could_change`` when the projected MDD
+    falls below that difference."""
+    questions: dict[str, list[dict]] = {cell: [] for cell in CELL_IDS}
+
+    def add(cells, what, mdd, target):
+        for cell in cells:
+            questions[cell].append({"test": what, "mdd": mdd, "difference": target, "could_change": mdd < target})
+
+    for entry in verdicts["budgets"]:
+        if entry["profile"] != PROFILE.name or not entry["paper_budget"]:
+            continue
+        preset = entry["preset"]
+        for cell in entry.get("cells", []):
+            if cell["status"] == "consistent" and "mdd" in cell:
+                mdd = stats.mdd_summary(cell["ours"]["std"], seeds, cell["paper"]["std"], cell["paper"]["n"],
+                                        cell["mdd_alpha"])
+                add([f"{cell['problem']}/{cell['algo']}-{preset}"], f"Table II {cell['algo']}-{preset}", mdd,
+                    abs(cell["diff"]))
+        for result in (r for r in entry["claims"] if r["status"] == "inconclusive"):
+            for c in (c for c in result["comparisons"] if c["status"] == "no significant difference"):
+                mdd = stats.mdd_summary(c["std"][0], seeds, c["std"][1], seeds, c["mdd_alpha"])
+                target = abs(c["diff"])
+                if result["measure"] == "final_performance":
+                    target = max(target, abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0]))
+                add([f"{c['problem']}/pdrac-{preset}", f"{c['problem']}/{c['theirs']}-{c['theirs_preset']}"],
+                    f"{result['claim']} ({result['measure']}, {preset})", mdd, target)
+    for row in matched_control_comparisons(table, paper):
+        if row["status"] == "no significant difference":
+            mdd = stats.mdd_summary(row["std"][0], seeds, row["std"][1], seeds, row["mdd_alpha"])
+            add([f"{row['problem']}/pdrac-authors", f"{row['problem']}/rac-authors-matched"],
+                "matched control (authors)", mdd, abs(row["diff"]))
+    return questions
+
+
+def value_order(questions: dict, pace: dict) -> list[dict]:
+    """The cells in the order stage two runs them: most tests that 10 seeds could decide first, then most open
+    tests, then the cheapest (core-hours of a cell's stage-two runs at ``pace``); BipedalWalker's cells only where
+    they could decide one (the rest stay at five seeds)."""
+    plan = []
+    for cell, items in questions.items():
+        problem, arm = CELL_IDS[cell]
+        could = sum(q["could_change"] for q in items)
+        if problem in LAST_PROBLEMS and not could:
+            continue
+        hours = (STAGE_TWO_SEEDS - len(STAGE_ONE)) * PROFILE.steps / pace[problem][arm[0]] / 3600.0
+        plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
+    return sorted(plan, key=lambda c: (-c["could_change"], -c["open"], c["core_hours"], c["cell"]))
+
+
+def print_order(plan: list[dict]) -> None:
+    """--dry-run's account of the order: per cell what 10 seeds could decide and what it costs."""
+    print(f"stage two's order ({len(plan)} cells; MDD projected to {STAGE_TWO_SEEDS} seeds a side):")
+    for rank, c in enumerate(plan, 1):
+        best = sorted(c["tests"], key=lambda q: q["mdd"] - q["difference"])[:2]
+        why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}" for q in best) or "no open test"
+        print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, "
+              f"{c['core_hours']:.1f} core-hours ({why})")
+
+
+def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]]:
+    """Samples per core-second per problem and algorithm as this campaign's own runs among ``specs`` took them
+    (tests and re-test included; the median over complete runs and paused runs' checkpoints): at 5M samples
+    test episodes run longer than at the medium budget profiles.py's rates come from. Where an algorithm has
+    no run yet, profiles.py's rate times the median ratio of measured to profiles.py rates of the problem's
+    other algorithms (the machine's pace on that problem); profiles.py's rates where a problem has none."""
+    taken: dict[str, dict[str, list[float]]] = {}
+    for spec in specs:
+        folder = run_folder(out, spec)
+        if (folder / "run.json").exists():
+            samples, seconds = spec.steps, compute_seconds(json.loads((folder / "run.json").read_text()))
+        else:
+            samples, seconds = checkpoint_progress(folder / CHECKPOINT) or (0, 0.0)
+        if samples > 0 and seconds > 0:
+            taken.setdefault(spec.problem, {}).setdefault(spec.algo, []).append(samples / seconds)
+    pace = {}
+    for problem, table in TRAINING_SAMPLES_PER_SECOND.items():
+        measured = {algo: float(np.median(rates)) for algo, rates in taken.get(problem, {}).items()}
+        machine = float(np.median([measured[algo] / table[algo] for algo in measured])) if measured else 1.0
+        pace[problem] = {algo: measured.get(algo, machine * rate) for algo, rate in table.items()}
+    return pace
+
+
+PACE_SOURCE = "the campaign's own pace (campaign.campaign_pace: its runs' samples per core-second)"
+
+
+def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> str:
+    """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders; core-hours left at
+    ``pace`` (campaign_pace)."""
+    cells: dict[str, dict] = {}
+    commits: set[str] = set()
+    paused: list[str] = []
+    spent = paused_hours = left = 0.0
+    for spec in specs:
+        folder = run_folder(out, spec)
+        name = folder.parent.relative_to(out / spec.profile).as_posix()
+        cell = cells.setdefault(name, {"complete": 0, "running": 0, "left": 0, "seeds": set()})
+        cell["seeds"].add(spec.seed)
+        meta_path = folder / "run.json"
+        if meta_path.exists():
+            meta = json.loads(meta_path.read_text())
+            cell["complete"] += 1
+            spent += compute_seconds(meta) / 3600.0
+            commits.add(str(meta.get("git_commit", "unknown"))[:7])
+            continue
+        if (folder / CHECKPOINT).exists():
+            cell["running"] += 1
+            progress = checkpoint_progress(folder / CHECKPOINT)
+            paused_hours += progress[1] / 3600.0 if progress else 0.0
+            paused.append(f"{name} seed {spec.seed} at "
+                          + (f"{progress[0]:,} samples" if progress else "an unreadable checkpoint"))
+        else:
+            cell["left"] += 1
+        left += remaining_core_hours([spec], out, pace)
+    lines = ["# The claims campaign: progress", "",
+             f"Generated by `python src/campaign.py` (`./run_all.sh campaign`). Profile `{PROFILE.name}`: "
+             f"{PROFILE.steps:,} samples per run (the paper's budget), a {PROFILE.eval_episodes}-episode test every "
+             f"{PROFILE.eval_every:,}; *running* = paused with a committed checkpoint. Core-hours spent: {spent:,.1f} "
+             "by the complete runs (training, tests and re-test, every segment of a resumed run; the figure "
+             f"data/results/runs.csv and the README give) and {paused_hours:,.1f} by the paused ones so far; left: "
+             f"about {left:,.1f} at {PACE_SOURCE}. Runs completed at commits: "
+             f"{', '.join(sorted(commits)) or 'none yet'}.", "",
+             "| cell (problem / algorithm-preset[-overrides]) | seeds | complete | running | left |",
+             "|---|---|---|---|---|"]
+    for name, cell in cells.items():
+        seeds = sorted(cell["seeds"])
+        lines.append(f"| {name} | {seeds[0]}-{seeds[-1]} | {cell['complete']} | {cell['running']} | {cell['left']} |")
+    done = sum(c["complete"] for c in cells.values())
+    lines += ["", f"{done} of {len(specs)} runs complete."]
+    if paused:
+        lines += ["", "Paused part-way: " + "; ".join(paused) + "."]
+    return "\n".join(lines) + "\n"
