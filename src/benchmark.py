@@ -144,8 +144,8 @@ def measure_compile_seconds(cache_dir: str | None) -> float:
 def critic_outer_inputs(critic, z_pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The operands of dV/dW2 = h1 d2^T for z(s) = z_pair[0] (Fig. 2): h1 (64,), d2 = dV/db2 (64,).
 
-    Taken from critic.forward's activations and values_and_grad's dV/db2; the critic's ``_h1`` buffer is the
-    compiled learner's scratch and holds whatever memory np.empty gave it (often subnormal numbers, 10x slower).
+    Taken from critic.forward's activations and values_and_grad's dV/db2, so that the timed outer product runs on
+    the values a real step has (not on whatever memory np.empty gives: often subnormal numbers, 10x slower).
     """
     critic.values_and_grad(z_pair)
     _, (_, h1, _) = critic.forward(z_pair[:1])

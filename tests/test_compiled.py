@@ -233,3 +233,49 @@ def test_the_compiled_numerics_do_not_depend_on_the_cpu(tmp_path):
                           capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stdout.split() == [FINGERPRINTS[case] for case in cases]
+
+
+def test_the_kernels_critic_offsets_are_critic_param_shapes_layout():
+    """The kernels' one copy of the critic's layout (compiled._critic_offsets) starts each block where
+    critic.param_shapes puts it, for the paper's widths and for odd ones."""
+    from algorithms import compiled
+    from algorithms.critic import param_count, param_shapes
+
+    for obs_dim, hidden in ((4, (64, 64)), (24, (64, 64)), (3, (5, 7))):
+        sizes = [int(np.prod(shape)) for shape in param_shapes(obs_dim, hidden)]
+        starts = np.cumsum(sizes)[:-1]
+        assert compiled._critic_offsets.py_func(obs_dim, *hidden) == tuple(int(s) for s in starts)
+        assert sum(sizes) == param_count(obs_dim, hidden)
+
+
+@pytest.mark.parametrize("algo,preset,overrides", [("rac", "paper", {}), ("rac", "authors", {}),
+                                                   ("pdrac", "paper", {}), ("pdrac", "authors", {})])
+def test_the_explicit_state_round_trips_and_is_what_the_compiled_path_carries(algo, preset, overrides):
+    """Each object the compiled path mirrors (the critic, both optimisers, the actor rule of each kind) exposes its
+    state through state() / load_state(): after a short compiled run, loading one agent's state into a fresh agent
+    of the same spec gives it the same state; state() hands out the arrays themselves; a rule names its KIND."""
+    spec = RunSpec(problem="inverted_pendulum", algo=algo, preset=preset, steps=600,
+                   overrides={**overrides, "learner": "compiled"})
+    seeds = derive_seeds(3)
+
+    def agent():
+        return ALGORITHMS[algo][1](make_env(get_problem("inverted_pendulum")), resolve_config(spec),
+                                   np.random.default_rng(seeds.agent), seeds.train_env, 600)
+
+    first, second = agent(), agent()
+    first.train(300)
+    assert first.critic.state()["params"] is first.critic.params
+    rule_state = first.actor_rule.state()
+    assert first.actor_rule.KIND in ("rac", "periodic", "windowed")
+    second.critic.load_state(first.critic.state())
+    second.critic_optimizer.load_state(first.critic_optimizer.state())
+    second.actor_rule.load_state(rule_state)
+    for name in ("params", "grad"):
+        np.testing.assert_array_equal(second.critic.state()[name], first.critic.state()[name])
+    moments = first.critic_optimizer.state()
+    assert set(moments) == ({"m", "v", "t"} if first.config.optimizer == "adam" else set())
+    for key, value in rule_state.items():
+        if isinstance(value, np.ndarray):
+            np.testing.assert_array_equal(second.actor_rule.state()[key], value)
+        elif key != "optimizer":
+            assert second.actor_rule.state()[key] == value

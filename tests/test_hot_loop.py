@@ -40,7 +40,7 @@ def plain_train(agent, n_samples: int) -> None:
     z_next = None                      # z(s') of the previous sample, the next sample's z(s)
     for _ in range(n_samples):
         if agent._obs is None:
-            agent._begin_episode()
+            agent.begin_episode()
             z = np.clip((agent._obs - agent.obs_norm.mean) / agent.obs_norm.std, -cfg.obs_clip, cfg.obs_clip)
         else:
             z = z_next
@@ -75,7 +75,7 @@ def plain_train(agent, n_samples: int) -> None:
         if terminated or truncated:
             agent.obs_norm.update(np.asarray(agent._episode_states))
             rule.end_episode(policy.theta, agent._beta)
-            agent._end_episode()
+            agent.end_episode()
         else:
             agent._obs = next_obs
             agent._episode_states.append(next_obs)

@@ -105,13 +105,28 @@ class LinearActorCriticAgent:
         """True between two episodes: the env holds no episode in progress (a checkpoint can be taken)."""
         return self._obs is None
 
-    def _begin_episode(self) -> None:
+    @property
+    def episode_return(self) -> float:
+        """The raw-reward return of the episode in progress so far."""
+        return self._episode_return
+
+    @episode_return.setter
+    def episode_return(self, value: float) -> None:
+        self._episode_return = value
+
+    def hold_episode(self, obs: np.ndarray, episode_return: float) -> None:
+        """Leave the episode in progress at state ``obs`` with its return so far: the next ``train`` call goes on
+        from there (how the compiled path hands an unfinished episode back)."""
+        self._obs, self._episode_return = obs, episode_return
+
+    def begin_episode(self) -> None:
         """Reset the env (seeded the first time only) and the per-episode state."""
         self._obs, _ = self.env.reset(seed=self._env_seed)
         self._env_seed = None
         self._episode_return = 0.0
 
-    def _end_episode(self) -> None:
+    def end_episode(self) -> None:
+        """Record the finished episode's return; the next step resets the env."""
         self.finished_episode_returns.append(float(self._episode_return))
         self._obs = None
 

@@ -66,6 +66,8 @@ NOISE_BLOCK = 4096
 # Codes of the integer settings and state of ``stepwise_sample`` (one int64 array, ``ints``).
 OPT_SGD, OPT_ADAM = 0, 1
 RULE_RAC, RULE_PERIODIC, RULE_WINDOWED = 0, 1, 2
+RULE_CODES = {"rac": RULE_RAC, "periodic": RULE_PERIODIC, "windowed": RULE_WINDOWED}
+"""An actor rule's KIND -> its code in ``ints``."""
 (I_CRITIC_OPT, I_ACTOR_OPT, I_RULE, I_K, I_OFF_BY_ONE, I_CRITIC_ADAM_T, I_ACTOR_ADAM_T,
  I_PERIOD_K, I_STORED, I_T, I_T0, N_INTS) = range(12)
 # ... and of the float ones (one float64 array, ``floats``).
@@ -134,6 +136,17 @@ def _sample_action(theta, act_dim, obs_dim, z, sigma, eps, low, high, a, mu, a_e
 
 
 @jit
+def _critic_offsets(obs_dim, h1_dim, h2_dim):
+    """Where b1, W2, b2, w3 and b3 start in the flat params: critic.param_shapes' layout (W1 starts at 0), the
+    kernels' one copy of it (tests/test_compiled.py holds the two to each other)."""
+    o_b1 = obs_dim * h1_dim
+    o_W2 = o_b1 + h1_dim
+    o_b2 = o_W2 + h1_dim * h2_dim
+    o_w3 = o_b2 + h2_dim
+    return o_b1, o_W2, o_b2, o_w3, o_w3 + h2_dim
+
+
+@jit
 def _critic_values_and_grad(params, obs_dim, h1_dim, h2_dim, z_pair, h1, h2, grad):
     """V(s), V(s') for z_pair = [z(s), z(s')]; grad <- dV(s)/d params   (critic.MLPCritic, Fig. 2).
 
@@ -141,11 +154,7 @@ def _critic_values_and_grad(params, obs_dim, h1_dim, h2_dim, z_pair, h1, h2, gra
     product accumulates over its inner index in order, written as rows times a scalar so that the
     compiler can vectorise across the outputs.
     """
-    o_b1 = obs_dim * h1_dim
-    o_W2 = o_b1 + h1_dim
-    o_b2 = o_W2 + h1_dim * h2_dim
-    o_w3 = o_b2 + h2_dim
-    o_b3 = o_w3 + h2_dim
+    o_b1, o_W2, o_b2, o_w3, o_b3 = _critic_offsets(obs_dim, h1_dim, h2_dim)
     W1 = params[:o_b1].reshape((obs_dim, h1_dim))
     W2 = params[o_W2:o_b2].reshape((h1_dim, h2_dim))
     _tanh_layer(z_pair, W1, params[o_b1:o_W2], h1)    # h1 = tanh(z W1 + b1)
@@ -426,11 +435,7 @@ def _dense(x, W, out):
 @jit
 def _critic_views(params, obs_dim, h1_dim, h2_dim):
     """W1 (obs, h1), b1, W2 (h1, h2), b2, w3 (h2,), b3 (1,): critic.py's flat layout, as views."""
-    o_b1 = obs_dim * h1_dim
-    o_W2 = o_b1 + h1_dim
-    o_b2 = o_W2 + h1_dim * h2_dim
-    o_w3 = o_b2 + h2_dim
-    o_b3 = o_w3 + h2_dim
+    o_b1, o_W2, o_b2, o_w3, o_b3 = _critic_offsets(obs_dim, h1_dim, h2_dim)
     return (params[:o_b1].reshape((obs_dim, h1_dim)), params[o_b1:o_W2],
             params[o_W2:o_b2].reshape((h1_dim, h2_dim)), params[o_b2:o_w3], params[o_w3:o_b3], params[o_b3:])
 
@@ -616,8 +621,10 @@ class ArenaLayout:
                        adam: bool = False) -> ArenaLayout:
         """A zeroed arena for a policy (obs_dim, act_dim) and a critic of these hidden widths, with an actor
         window of ``window_rows`` rows and, with ``adam``, room for both optimisers' moments."""
+        from algorithms.critic import param_count  # here: critic.py's import of policy.py imports this module
+
         size, (h1, h2) = act_dim * obs_dim + act_dim, hidden
-        n_params = obs_dim * h1 + h1 + h1 * h2 + 2 * h2 + 1
+        n_params = param_count(obs_dim, hidden)
         sizes = {"floats": N_FLOATS, "noise": NOISE_BLOCK * act_dim, "params": n_params, "grad": n_params,
                  "critic_m": n_params * adam, "critic_v": n_params * adam, "actor_m": size * adam,
                  "actor_v": size * adam, "h1": 2 * h1, "h2": 2 * h2, "window": window_rows * size,
@@ -647,51 +654,46 @@ class StepwiseState:
 
     def __init__(self, agent) -> None:
         cfg, policy, critic, rule = agent.config, agent.policy, agent.critic, agent.actor_rule
-        act_dim, size = policy.act_dim, policy.theta.size
-        critic_m, critic_v = self._moments(agent.critic_optimizer)
-        actor_m, actor_v = self._moments(getattr(rule, "optimizer", None))
-        window = getattr(rule, "buffer", np.zeros((0, size)))
+        act_dim, obs_dim, size = policy.act_dim, policy.obs_dim, policy.theta.size
+        rule_state, empty = rule.state(), np.zeros(0)
+        critic_moments, actor_moments = agent.critic_optimizer.state(), rule_state.get("optimizer", {})
         self._agent_arrays = {       # segment -> the agent's array it mirrors during a call (copied both ways)
-            "theta": policy.theta, "params": critic.params, "grad": critic.grad, "h1": critic._h1,
-            "h2": critic._h2, "critic_m": critic_m, "critic_v": critic_v, "actor_m": actor_m,
-            "actor_v": actor_v, "anchor": getattr(rule, "anchor", np.zeros(0)),
-            "acc": getattr(rule, "acc", np.zeros(0)), "window": window, "z_pair": agent._z_pair}
-        obs_dim = policy.obs_dim
+            "theta": policy.theta, **critic.state(), "z_pair": agent.z_pair,
+            "critic_m": critic_moments.get("m", empty), "critic_v": critic_moments.get("v", empty),
+            "actor_m": actor_moments.get("m", empty), "actor_v": actor_moments.get("v", empty),
+            "anchor": rule_state.get("anchor", empty), "acc": rule_state.get("acc", empty),
+            "window": rule_state.get("buffer", np.zeros((0, size)))}
+        h1_dim, h2_dim = critic.b1.size, critic.b2.size
         sizes = {"floats": N_FLOATS, "a": act_dim, "mu": act_dim, "a_env": act_dim, "phi": size, "work": size,
                  "noise": NOISE_BLOCK * act_dim, "obs_mean": obs_dim, "obs_std": obs_dim, "low": act_dim,
-                 "high": act_dim, **{name: array.size for name, array in self._agent_arrays.items()}}
-        self.layout = ArenaLayout(sizes, window.shape[0])
+                 "high": act_dim, "h1": 2 * h1_dim, "h2": 2 * h2_dim,      # the critic's activations: scratch
+                 **{name: array.size for name, array in self._agent_arrays.items()}}
+        self.layout = ArenaLayout(sizes, self._agent_arrays["window"].shape[0])
         view = self.layout.view
         view("low")[...], view("high")[...] = agent.action_low, agent.action_high      # fixed by the env
         self.noise = NoiseBlock(act_dim, view("noise", (NOISE_BLOCK, act_dim)))
         self.a, self.mu, self.a_env, self.phi, self.work = (view(n) for n in ("a", "mu", "a_env", "phi", "work"))
         self.ints, self.floats = self.layout.meta[:N_INTS], view("floats")
         self.ints[I_CRITIC_OPT] = self.ints[I_ACTOR_OPT] = OPT_ADAM if cfg.optimizer == "adam" else OPT_SGD
-        self.ints[I_RULE] = {"RegularGradientStep": RULE_RAC, "PeriodicPrimalDualRule": RULE_PERIODIC,
-                             "WindowedMeanRule": RULE_WINDOWED}[type(rule).__name__]
+        self.ints[I_RULE] = RULE_CODES[rule.KIND]
         self.ints[I_K] = getattr(cfg, "K", 1)
         self.ints[I_OFF_BY_ONE] = int(getattr(cfg, "window_off_by_one", False))
         self.floats[F_GAMMA], self.floats[F_LOSS_SCALE] = cfg.gamma, cfg.critic_loss_scale
         self.floats[F_SIGMA], self.floats[F_RHO] = policy.sigma, getattr(cfg, "rho", 1.0)
         self.floats[F_ADAM_EPS], self.floats[F_OBS_CLIP] = cfg.adam_eps, cfg.obs_clip
 
-    @staticmethod
-    def _moments(optimizer) -> tuple[np.ndarray, np.ndarray]:
-        empty = np.zeros(0)
-        return (optimizer.m, optimizer.v) if optimizer is not None and hasattr(optimizer, "m") else (empty, empty)
-
     def load(self, agent) -> None:
         """The agent's arrays, its state normaliser and its scalar state into the arena."""
         for name, array in self._agent_arrays.items():
             self.layout.view(name, array.shape)[...] = array
         self.load_normaliser(agent.obs_norm)
-        ints, floats, rule = self.ints, self.floats, agent.actor_rule
-        ints[I_CRITIC_ADAM_T] = getattr(agent.critic_optimizer, "t", 0)
-        ints[I_ACTOR_ADAM_T] = getattr(getattr(rule, "optimizer", None), "t", 0)
-        ints[I_PERIOD_K], floats[F_WEIGHT_SUM] = getattr(rule, "k", 0), getattr(rule, "weight_sum", 0.0)
-        ints[I_STORED], ints[I_T], ints[I_T0] = (getattr(rule, name, 0) for name in ("stored", "t", "t0"))
+        ints, floats, rule_state = self.ints, self.floats, agent.actor_rule.state()
+        ints[I_CRITIC_ADAM_T] = agent.critic_optimizer.state().get("t", 0)
+        ints[I_ACTOR_ADAM_T] = rule_state.get("optimizer", {}).get("t", 0)
+        ints[I_PERIOD_K], floats[F_WEIGHT_SUM] = rule_state.get("k", 0), rule_state.get("weight_sum", 0.0)
+        ints[I_STORED], ints[I_T], ints[I_T0] = (rule_state.get(name, 0) for name in ("stored", "t", "t0"))
         if not agent.at_episode_boundary:
-            floats[F_ALPHA], floats[F_BETA] = agent._alpha, agent._beta
+            floats[F_ALPHA], floats[F_BETA] = agent.step_sizes
 
     def load_normaliser(self, obs_norm) -> None:
         """The state normaliser's mean and std into the arena (read only by the kernels; its episode-end
@@ -700,19 +702,22 @@ class StepwiseState:
         self.layout.view("obs_std")[...] = obs_norm.std
 
     def store(self, agent) -> None:
-        """The arena's learned arrays and scalar state back into the agent's objects."""
-        for name, array in self._agent_arrays.items():
-            array[...] = self.layout.view(name, array.shape)
-        ints, floats, rule = self.ints, self.floats, agent.actor_rule
-        if hasattr(agent.critic_optimizer, "t"):
-            agent.critic_optimizer.t = int(ints[I_CRITIC_ADAM_T])
-        optimizer = getattr(rule, "optimizer", None)
-        if hasattr(optimizer, "t"):
-            optimizer.t = int(ints[I_ACTOR_ADAM_T])
-        if hasattr(rule, "weight_sum"):
-            rule.k, rule.weight_sum = int(ints[I_PERIOD_K]), float(floats[F_WEIGHT_SUM])
-        if hasattr(rule, "t0"):
-            rule.stored, rule.t, rule.t0 = int(ints[I_STORED]), int(ints[I_T]), int(ints[I_T0])
+        """The arena's learned arrays and scalar state back into the agent's objects, through their load_state."""
+        arena = {name: self.layout.view(name, array.shape) for name, array in self._agent_arrays.items()}
+        ints, floats, policy = self.ints, self.floats, agent.policy
+        policy.theta[...], agent.z_pair[...] = arena["theta"], arena["z_pair"]
+        agent.critic.load_state({"params": arena["params"], "grad": arena["grad"]})
+        critic_moments = {"m": arena["critic_m"], "v": arena["critic_v"], "t": int(ints[I_CRITIC_ADAM_T])}
+        agent.critic_optimizer.load_state(critic_moments if agent.critic_optimizer.state() else {})
+        rule = agent.actor_rule
+        kept = rule.state()                     # the rule's own keys: only those are loaded back
+        arena_state = {"anchor": arena["anchor"], "acc": arena["acc"], "buffer": arena["window"],
+                       "k": int(ints[I_PERIOD_K]), "weight_sum": float(floats[F_WEIGHT_SUM]),
+                       "stored": int(ints[I_STORED]), "t": int(ints[I_T]), "t0": int(ints[I_T0])}
+        if "optimizer" in kept:
+            actor_moments = {"m": arena["actor_m"], "v": arena["actor_v"], "t": int(ints[I_ACTOR_ADAM_T])}
+            arena_state["optimizer"] = actor_moments if kept["optimizer"] else {}
+        rule.load_state({key: arena_state[key] for key in kept})
 
 
 def train_stepwise(agent, n_samples: int) -> None:
@@ -732,16 +737,16 @@ def train_stepwise(agent, n_samples: int) -> None:
     reward_processor = agent.reward_processor
     mask_terminal, identity_reward = cfg.terminal_mask, reward_processor.is_identity
     state.load(agent)
-    samples, row, episode_return = agent.samples, noise.next, agent._episode_return
-    states, next_obs = agent._episode_states, None
+    samples, row, episode_return = agent.samples, noise.next, agent.episode_return
+    states, next_obs = agent.episode_states, None
     try:
         for _ in range(n_samples):
-            if next_obs is None and agent._obs is None:
+            if next_obs is None and agent.at_episode_boundary:
                 agent.samples = samples          # the episode's step sizes follow the sample count
-                agent._begin_episode()           # env reset, z(s_0), the episode's step sizes
-                states, episode_return = agent._episode_states, 0.0
-                z_pair[0] = agent._z_pair[0]
-                floats[F_ALPHA], floats[F_BETA] = agent._alpha, agent._beta
+                agent.begin_episode()           # env reset, z(s_0), the episode's step sizes
+                states, episode_return = agent.episode_states, 0.0
+                z_pair[0] = agent.z_pair[0]
+                floats[F_ALPHA], floats[F_BETA] = agent.step_sizes
                 if row == NOISE_BLOCK:
                     row = noise.refill(rng)
                 finite = stepwise_first_action(row, arena, meta)
@@ -757,11 +762,11 @@ def train_stepwise(agent, n_samples: int) -> None:
             status = stepwise_sample(next_obs, r, bool(terminated and mask_terminal), done, row, arena, meta)
             samples += 1
             if done:
-                agent.samples, agent._episode_return = samples, episode_return
+                agent.samples, agent.episode_return = samples, episode_return
                 obs_norm.update(np.asarray(states))
                 state.load_normaliser(obs_norm)
                 states.clear()
-                agent._end_episode()
+                agent.end_episode()
                 next_obs = None
                 agent.check_finite(theta, params)
             else:
@@ -772,7 +777,7 @@ def train_stepwise(agent, n_samples: int) -> None:
     finally:
         agent.samples, noise.next = samples, row
         if next_obs is not None:                 # mid-episode: the env's current state
-            agent._obs, agent._episode_return = next_obs, episode_return
+            agent.hold_episode(next_obs, episode_return)
         state.store(agent)
 
 
@@ -815,6 +820,8 @@ def ppo_update(agent, orders: np.ndarray, z: np.ndarray, actions: np.ndarray, lo
 def warm_up() -> None:
     """Run every kernel once on small inputs (float32 and float64 states): compiles them, or loads them
     from the JIT cache, so that a process pays this once before its first sample (see the benchmark)."""
+    from algorithms.critic import param_count
+
     obs_dim, act_dim = 3, 2
     layout = ArenaLayout.for_dimensions(obs_dim, act_dim, (4, 4), window_rows=3, adam=True)
     ints, floats = layout.meta[:N_INTS], layout.view("floats")
@@ -833,7 +840,7 @@ def warm_up() -> None:
         count = welford_add_one(state, np.zeros(obs_dim), np.zeros(obs_dim), 0)
         welford_apply(np.zeros(obs_dim), np.zeros(obs_dim), count, np.zeros(obs_dim), np.ones(obs_dim))
     # PPO-Linear's batch passes (its states are always float64: the normaliser's output).
-    n_params = obs_dim * 4 + 4 + 4 * 4 + 4 + 4 + 1
+    n_params = param_count(obs_dim, (4, 4))
     params, theta = np.zeros(n_params), np.zeros(act_dim * obs_dim + act_dim)
     z, actions, rows = np.ones((2, obs_dim)), np.zeros((2, act_dim)), np.zeros(2)
     W, b = theta[:act_dim * obs_dim].reshape((act_dim, obs_dim)), theta[act_dim * obs_dim:]

@@ -20,14 +20,28 @@ import numpy as np
 from algorithms.policy import normc
 
 
+def param_shapes(obs_dim: int, hidden: tuple[int, int]) -> list[tuple[int, ...]]:
+    """The layout of the flat ``params``, in order: W1 (obs, h1), b1 (h1,), W2 (h1, h2), b2 (h2,), w3 (h2,), b3 (1,).
+
+    Its one definition: MLPCritic's views and the compiled arena's sizes follow it; the compiled kernels take the
+    same offsets from the dimensions (compiled._critic_offsets, held to this by tests/test_compiled.py)."""
+    h1, h2 = hidden
+    return [(obs_dim, h1), (h1,), (h1, h2), (h2,), (h2,), (1,)]
+
+
+def param_count(obs_dim: int, hidden: tuple[int, int]) -> int:
+    """len(params) of a critic of these dimensions."""
+    return sum(int(np.prod(shape)) for shape in param_shapes(obs_dim, hidden))
+
+
 class MLPCritic:
     """64-64 tanh value network with a hand-written backward pass (Fig. 2)."""
 
     def __init__(self, obs_dim: int, rng: np.random.Generator, hidden: tuple[int, int] = (64, 64),
                  output_init_std: float = 0.1) -> None:
         h1, h2 = hidden
-        self._shapes = [(obs_dim, h1), (h1,), (h1, h2), (h2,), (h2,), (1,)]
-        self.params = np.zeros(sum(int(np.prod(s)) for s in self._shapes))
+        self._shapes = param_shapes(obs_dim, hidden)
+        self.params = np.zeros(param_count(obs_dim, hidden))
         self.grad = np.zeros_like(self.params)
         self._bind_views()
         # Baselines' normc initialisation (paper/authors_code.md §1.2), biases at 0.
@@ -35,21 +49,25 @@ class MLPCritic:
         self.W2[...] = normc(rng, h2, h1, 1.0).T
         self.w3[...] = normc(rng, 1, h2, output_init_std)[0]
 
-    _VIEWS = ("W1", "b1", "W2", "b2", "w3", "b3", "_gW1", "_gb1", "_gW2", "_gb2", "_gw3", "_gb3", "_h1", "_h2")
+    _VIEWS = ("W1", "b1", "W2", "b2", "w3", "b3", "_gW1", "_gb1", "_gW2", "_gb2", "_gw3", "_gb3")
 
     def _bind_views(self) -> None:
-        """The layer matrices (and their gradients) are views into the flat params (and grad).
-
-        Also allocates the activation buffers the compiled learner writes into (compiled.py); they are
-        scratch, not state (checkpoints.py skips every name in ``_VIEWS``).
-        """
+        """The layer matrices (and their gradients) are views into the flat params (and grad); checkpoints.py
+        skips every name in ``_VIEWS``."""
         sizes = [int(np.prod(s)) for s in self._shapes]
         offsets = np.cumsum([0] + sizes)
         self.W1, self.b1, self.W2, self.b2, self.w3, self.b3 = (
             self.params[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, self._shapes))
         (self._gW1, self._gb1, self._gW2, self._gb2, self._gw3, self._gb3) = (
             self.grad[o:o + n].reshape(s) for o, n, s in zip(offsets, sizes, self._shapes))
-        self._h1, self._h2 = np.empty((2, self._shapes[1][0])), np.empty((2, self._shapes[3][0]))
+
+    def state(self) -> dict[str, np.ndarray]:
+        """{"params": the flat parameters, "grad": dV/d params of the last step}: the arrays themselves, (P,)."""
+        return {"params": self.params, "grad": self.grad}
+
+    def load_state(self, state: dict[str, np.ndarray]) -> None:
+        """Copy ``state`` (the keys of ``state()``) in; the layer views stay bound."""
+        self.params[...], self.grad[...] = state["params"], state["grad"]
 
     def values(self, z: np.ndarray) -> np.ndarray:
         """V for a batch of normalised states: (n, obs_dim) -> (n,)."""

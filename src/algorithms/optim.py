@@ -41,6 +41,13 @@ class PlainStep:
         np.multiply(grad, lr, out=self._buf)     # lr * grad, without allocating
         params += self._buf
 
+    def state(self) -> dict:
+        """A plain step keeps no state: {}."""
+        return {}
+
+    def load_state(self, state: dict) -> None:
+        """Nothing to load (``state`` is {})."""
+
 
 class Adam:
     """Baselines-style Adam on an ascent direction (see the module docstring)."""
@@ -64,6 +71,14 @@ class Adam:
         np.divide(self.m, self._buf, out=self._buf)
         self._buf *= scale
         params += self._buf
+
+    def state(self) -> dict:
+        """{"m": first moments, "v": second moments (the arrays themselves, shape (size,)), "t": steps taken}."""
+        return {"m": self.m, "v": self.v, "t": self.t}
+
+    def load_state(self, state: dict) -> None:
+        """Copy ``state`` (the keys of ``state()``) in; the arrays keep their identity."""
+        self.m[...], self.v[...], self.t = state["m"], state["v"], int(state["t"])
 
 
 def make_optimizer(name: str, size: int, eps: float = 1e-5):

@@ -112,6 +112,9 @@ class PeriodicPrimalDualRule:
     acc = sum_j rho^(k-1-j) g_j and S = sum_j rho^(k-1-j). Memory and time per step are O(d).
     """
 
+    KIND = "periodic"
+    """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
+
     def __init__(self, rho: float, K: int, theta: np.ndarray) -> None:
         self.rho, self.K = rho, K
         self.anchor = theta.copy()            # theta_nK, the period's start
@@ -135,6 +138,16 @@ class PeriodicPrimalDualRule:
     def end_episode(self, theta: np.ndarray, beta: float) -> None:
         self._restart(theta)                                          # Alg. 1 line 19
 
+    def state(self) -> dict:
+        """{"anchor": theta_nK, "acc": the weighted sum (the arrays themselves), "k": steps in the period,
+        "weight_sum": S}."""
+        return {"anchor": self.anchor, "acc": self.acc, "k": self.k, "weight_sum": self.weight_sum}
+
+    def load_state(self, state: dict) -> None:
+        """Copy ``state`` (the keys of ``state()``) in; the arrays keep their identity."""
+        self.anchor[...], self.acc[...] = state["anchor"], state["acc"]
+        self.k, self.weight_sum = int(state["k"]), float(state["weight_sum"])
+
     def _restart(self, theta: np.ndarray) -> None:
         self.anchor[...] = theta
         self.acc[...] = 0.0
@@ -154,6 +167,9 @@ class WindowedMeanRule:
     ``off_by_one`` step K's gradient is dropped exactly as in their code; without it every window holds
     exactly K gradients and none is lost.
     """
+
+    KIND = "windowed"
+    """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
 
     def __init__(self, rho: float, K: int, theta: np.ndarray, optimizer, off_by_one: bool) -> None:
         self.rho, self.K, self.optimizer, self.off_by_one = rho, K, optimizer, off_by_one
@@ -178,6 +194,18 @@ class WindowedMeanRule:
         if self.stored and n > 0:
             self._apply(theta, n, beta)
         self.stored = self.t = self.t0 = 0
+
+    def state(self) -> dict:
+        """{"optimizer": the optimiser's state(), "buffer": the stored gradients (K + 1, d), the array itself,
+        "stored", "t", "t0": the counters of the class docstring}."""
+        return {"optimizer": self.optimizer.state(), "buffer": self.buffer, "stored": self.stored, "t": self.t,
+                "t0": self.t0}
+
+    def load_state(self, state: dict) -> None:
+        """Copy ``state`` (the keys of ``state()``) in; the buffer keeps its identity."""
+        self.optimizer.load_state(state["optimizer"])
+        self.buffer[...] = state["buffer"]
+        self.stored, self.t, self.t0 = int(state["stored"]), int(state["t"]), int(state["t0"])
 
     def _apply(self, theta: np.ndarray, n: int, beta: float) -> None:
         w = self.rho ** np.arange(n, 0, -1, dtype=np.float64)

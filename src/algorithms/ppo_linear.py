@@ -137,7 +137,7 @@ class PPOLinear(LinearActorCriticAgent):
         """Take n_samples env steps; after every ``horizon``-th step of a batch, learn from it."""
         for _ in range(n_samples):
             if self._obs is None:
-                self._begin_episode()
+                self.begin_episode()
             t = self._t
             if t == 0:
                 self._decay = self.lr_multiplier()
@@ -155,7 +155,7 @@ class PPOLinear(LinearActorCriticAgent):
             self._ended[t] = float(term or trunc)
             self.samples += 1
             if term or trunc:
-                self._end_episode()
+                self.end_episode()
             else:
                 self._obs = next_obs
             self._t += 1

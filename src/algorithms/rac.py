@@ -57,8 +57,18 @@ class RACConfig(LinearActorCriticConfig):
 class RegularGradientStep:
     """Eq. 5: one optimiser step theta <- theta + beta g_t after every step (plain, or Adam)."""
 
+    KIND = "rac"
+    """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
+
     def __init__(self, optimizer) -> None:
         self.optimizer = optimizer
+
+    def state(self) -> dict:
+        """{"optimizer": the optimiser's state()}: the rule itself keeps nothing between steps."""
+        return {"optimizer": self.optimizer.state()}
+
+    def load_state(self, state: dict) -> None:
+        self.optimizer.load_state(state["optimizer"])
 
     def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
         self.optimizer.step(theta, g, beta)
@@ -85,8 +95,23 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         self._episode_states: list[np.ndarray] = []     # the episode's states, for the normaliser at its end
         self._alpha = self._beta = 0.0                  # the episode's step sizes (the schedule)
 
-    def _begin_episode(self) -> None:
-        super()._begin_episode()
+    @property
+    def z_pair(self) -> np.ndarray:
+        """[z(s_t), z(s_t+1)], shape (2, obs_dim), the array itself: row 0 is the current normalised state."""
+        return self._z_pair
+
+    @property
+    def episode_states(self) -> list[np.ndarray]:
+        """The raw states of the episode in progress (the list itself), for the normaliser at its end."""
+        return self._episode_states
+
+    @property
+    def step_sizes(self) -> tuple[float, float]:
+        """(alpha, beta) of the episode in progress: the schedule's value at its start."""
+        return self._alpha, self._beta
+
+    def begin_episode(self) -> None:
+        super().begin_episode()
         self._episode_states = [self._obs]
         self.obs_norm(self._obs, out=self._z_pair[0])
         decay = self.lr_multiplier()                    # the authors fix it for a whole episode
@@ -106,7 +131,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         identity_reward = self.reward_processor.is_identity
         for _ in range(n_samples):
             if self._obs is None:
-                self._begin_episode()
+                self.begin_episode()
             a, mu = policy.sample_with_mean(z_s, self.rng)
             if not np.isfinite(a).all():
                 raise RunDiverged.at(self.samples, "action", cfg)
@@ -125,7 +150,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
                 self.obs_norm.update(np.asarray(self._episode_states))
                 self._episode_states.clear()
                 self.actor_rule.end_episode(policy.theta, self._beta)                # Alg. 1 l. 19
-                self._end_episode()
+                self.end_episode()
                 self.check_finite()
             else:
                 self._obs = next_obs

@@ -1,0 +1,80 @@
+"""src/'s layout holds: the scripts stand flat on top, the shared modules in three wings beneath, imported one way
+(scripts -> analysis -> runs -> algorithms); no script imports another; and the compiled path reaches the reference
+objects only through their explicit state (state() / load_state(), a rule's KIND), never a private attribute."""
+import ast
+import json
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO_ROOT
+
+SRC = REPO_ROOT / "src"
+WINGS = ("algorithms", "runs", "analysis")
+"""Bottom to top: a wing may import the wings before it in this tuple, never one after it."""
+SCRIPTS = sorted(path.stem for path in SRC.glob("*.py"))
+
+
+def wing_modules(wing: str) -> list[str]:
+    return sorted(f"{wing}.{path.stem}" for path in (SRC / wing).glob("*.py") if path.stem != "__init__")
+
+
+def imported_roots(path) -> set[str]:
+    """The top-level names of every module a file imports (at any depth of its code)."""
+    roots = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            roots |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            roots.add(node.module.split(".")[0])
+    return roots
+
+
+def test_the_wings_hold_the_shared_modules_and_src_holds_only_scripts():
+    assert {path.name for path in SRC.iterdir() if path.is_dir() and path.name != "__pycache__"} == set(WINGS)
+    for script in SCRIPTS:
+        text = (SRC / f"{script}.py").read_text()
+        assert 'if __name__ == "__main__":' in text, f"src/{script}.py is not a script: move it into a wing"
+
+
+@pytest.mark.parametrize("wing", WINGS)
+def test_importing_a_wing_pulls_in_nothing_from_a_higher_wing_or_a_script(wing):
+    """Every module of the wing imported in a fresh interpreter: sys.modules then holds no module of a wing above
+    it and no script."""
+    higher = WINGS[WINGS.index(wing) + 1:]
+    code = ("import json, sys; sys.path.insert(0, sys.argv[1]); import importlib\n"
+            "for name in sys.argv[2:]: importlib.import_module(name)\n"
+            "print(json.dumps(sorted(sys.modules)))")
+    done = subprocess.run([sys.executable, "-c", code, str(SRC), *wing_modules(wing)], capture_output=True,
+                          text=True, cwd=REPO_ROOT, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    loaded = json.loads(done.stdout)
+    wrong = [m for m in loaded if m.split(".")[0] in higher or m in SCRIPTS]
+    assert not wrong, f"importing {wing} loads {wrong}"
+
+
+def test_no_wing_module_imports_upward_and_no_script_imports_a_script():
+    """The same rule read from the source, import statements inside functions included."""
+    for wing in WINGS:
+        higher = set(WINGS[WINGS.index(wing) + 1:]) | set(SCRIPTS)
+        for path in (SRC / wing).glob("*.py"):
+            upward = imported_roots(path) & higher
+            assert not upward, f"{path.relative_to(REPO_ROOT)} imports {sorted(upward)}"
+    for script in SCRIPTS:
+        others = imported_roots(SRC / f"{script}.py") & (set(SCRIPTS) - {script})
+        assert not others, f"src/{script}.py imports the script(s) {sorted(others)}: what they share belongs in a wing"
+
+
+def test_the_compiled_path_touches_no_private_attribute_and_dispatches_on_no_class_name():
+    """compiled.py reads the reference objects only through their public state: no ``x._name`` of another
+    object (its own ``self._name`` is its own), no ``type(x).__name__`` dispatch."""
+    tree = ast.parse((SRC / "algorithms" / "compiled.py").read_text())
+    private = sorted({f"{ast.unparse(node.value)}.{node.attr}" for node in ast.walk(tree)
+                      if isinstance(node, ast.Attribute) and node.attr.startswith("_")
+                      and not (node.attr.startswith("__") and node.attr.endswith("__"))
+                      and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))})
+    assert not private, f"compiled.py reaches into private attributes: {private}"
+    names = [ast.unparse(node) for node in ast.walk(tree)
+             if isinstance(node, ast.Attribute) and node.attr == "__name__"]
+    assert not names, f"compiled.py dispatches on class names: {names}"
