@@ -267,11 +267,11 @@ def check_pdrac_is_rac_on_trajectories(steps: int = 5_000) -> tuple[Check, Check
 
 def theta_after(algo: str, preset: str, seed: int, steps: int, **overrides) -> np.ndarray:
     """Policy parameters after ``steps`` samples of a run of experiment's RunSpec (compiled learner)."""
-    from runs.experiment import RunSpec, _new_agent
+    from runs.experiment import RunSpec, new_agent
 
     spec = RunSpec(problem="inverted_pendulum", algo=algo, preset=preset, steps=steps, seed=seed, overrides=overrides)
     env = make_env(get_problem(spec.problem))
-    agent = _new_agent(spec, env, derive_seeds(seed))
+    agent = new_agent(spec, env, derive_seeds(seed))
     agent.train(steps)
     env.close()
     return agent.policy.theta.copy()

@@ -91,8 +91,8 @@ MUTANTS = (
     # Eqs. 18-19 and the authors' windowed rule (pdrac.py)
     Mutant("periodic-rho", "src/algorithms/pdrac.py", "self.acc *= self.rho", "self.acc *= 1.0", PDRAC),
     Mutant("periodic-factor", "src/algorithms/pdrac.py",
-           "np.multiply(self.acc, beta * (self.K / self.weight_sum), out=theta)",
-           "np.multiply(self.acc, beta, out=theta)", PDRAC),
+           "theta[...] = self.acc * (beta * (self.K / self.weight_sum)) + self.anchor",
+           "theta[...] = self.acc * beta + self.anchor", PDRAC),
     Mutant("window-weights", "src/algorithms/pdrac.py", "w = self.rho ** np.arange(n, 0, -1, dtype=np.float64)",
            "w = self.rho ** np.arange(0, n, dtype=np.float64)", PDRAC),
     # PPO-Linear's compiled batch passes (compiled.py)
@@ -120,8 +120,8 @@ MUTANTS = (
            'top = np.argsort(scores.max(axis=1), kind="stable")[: cfg.top_directions]', ARS),
     # optimisers (optim.py)
     Mutant("adam-eps-inside-sqrt", "src/algorithms/optim.py",
-           "np.sqrt(self.v, out=self._buf)\n        self._buf += self.eps",
-           "np.sqrt(self.v + self.eps, out=self._buf)", OPTIM),
+           "params += self.m / (np.sqrt(self.v) + self.eps) * scale",
+           "params += self.m / np.sqrt(self.v + self.eps) * scale", OPTIM),
     Mutant("adam-eps-ignored", "src/algorithms/optim.py", "return Adam(size, eps=eps)", "return Adam(size)", OPTIM),
     Mutant("adam-bias-correction", "src/algorithms/optim.py",
            "scale = lr * np.sqrt(1.0 - self.beta2**self.t) / (1.0 - self.beta1**self.t)",
@@ -136,8 +136,8 @@ MUTANTS = (
            "step = lr * math.sqrt(1.0 - ADAM_BETA2 ** float(t)) / (1.0 - ADAM_BETA1 ** float(t))",
            "step = lr / (1.0 - ADAM_BETA1 ** float(t))", COMPILED),
     Mutant("ars-state-std-floor", "src/algorithms/ars.py",
-           "np.sqrt(np.maximum(self.m2 / self.count, 1e-2), out=self.applied_std)",
-           "np.sqrt(np.maximum(self.m2 / self.count, 1.0), out=self.applied_std)", ARS),
+           "self.applied_std[...] = np.sqrt(np.maximum(self.m2 / self.count, 1e-2))",
+           "self.applied_std[...] = np.sqrt(np.maximum(self.m2 / self.count, 1.0))", ARS),
     # the statistics (stats.py) and the verdict rules (claims.py)
     Mutant("t-interval-normal-quantile", "src/analysis/stats.py",
            "return stats.t.ppf((1 + level) / 2, n - 1) * np.asarray(std)",

@@ -119,3 +119,48 @@ def test_an_object_array_is_refused_without_being_unpickled(tmp_path):
     path.write_bytes(buffer.getvalue())
     with pytest.raises(checkpoints.CheckpointError, match="corrupt or not a checkpoint"):
         checkpoints.load(path)
+
+
+class _Before:
+    """An object as an older version kept it: with a scratch buffer."""
+
+    def __init__(self):
+        self.theta, self._buf, self.k = np.arange(3.0), np.zeros(3), 2
+
+
+class _After:
+    """The same object once the buffer is gone; checkpoints of the older version name it retired."""
+
+    RETIRED_FIELDS = ("_buf",)
+
+    def __init__(self):
+        self.theta, self.k = np.zeros(3), 0
+
+
+def test_a_retired_scratch_field_of_an_older_checkpoint_is_ignored_and_an_unknown_one_refused():
+    """A checkpoint written before a scratch buffer was dropped still restores (the committed checkpoints of
+    paused campaign runs hold such buffers); a field the class does not retire is still refused."""
+    arrays = {}
+    tree = checkpoints.capture(_Before(), "x", arrays)
+    tree["object"] = "_After"
+    after = _After()
+    checkpoints.restore(after, tree, arrays, "x")
+    assert after.k == 2 and after.theta.tolist() == [0.0, 1.0, 2.0]
+    tree["fields"]["_other"] = 1
+    with pytest.raises(checkpoints.CheckpointError, match=r"unknown \['_other'\]"):
+        checkpoints.restore(_After(), tree, arrays, "x")
+
+
+def test_the_committed_checkpoints_of_paused_runs_restore_into_this_code():
+    """Every checkpoint under data/ (a paused claims run, resumed on another machine) loads into the agent this code
+    builds from the run's spec, retired scratch and all."""
+    from algorithms.problems import derive_seeds, get_problem
+    from analysis.campaign_plan import PROBLEMS, claim_specs
+    from runs.experiment import DEFAULT_OUT, load_checkpoint
+    from runs.folders import run_folder
+
+    specs = {run_folder(DEFAULT_OUT, spec): spec for spec in claim_specs(PROBLEMS, range(10))}
+    for path in sorted(DEFAULT_OUT.rglob("checkpoint.npz")):
+        spec = specs[path.parent]
+        agent, *_ = load_checkpoint(path, spec, get_problem(spec.problem), derive_seeds(spec.seed))
+        assert agent.samples > 0, path

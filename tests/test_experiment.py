@@ -70,10 +70,10 @@ def test_parameters_are_a_snapshot_that_later_training_leaves_alone(algo):
     """policy.npz's best_* arrays are the policy at the best test: agent.parameters() shares no memory
     with the live agent (once the normaliser's running sums did, so best_obs_sum was the final sum)."""
     from algorithms.problems import derive_seeds, get_problem, make_env
-    from runs.experiment import _new_agent
+    from runs.experiment import new_agent
 
     spec = RunSpec(problem="inverted_pendulum", algo=algo, steps=4000, seed=3)
-    agent = _new_agent(spec, make_env(get_problem(spec.problem)), derive_seeds(spec.seed))
+    agent = new_agent(spec, make_env(get_problem(spec.problem)), derive_seeds(spec.seed))
     agent.train(2000)
     snapshot = agent.parameters()
     copies = {k: v.copy() for k, v in snapshot.items()}

@@ -111,7 +111,7 @@ class RunningStateStats:
         """Make the current statistics the ones z(.) uses."""
         if self.count:
             self.applied_mean[...] = self.mean
-            np.sqrt(np.maximum(self.m2 / self.count, 1e-2), out=self.applied_std)
+            self.applied_std[...] = np.sqrt(np.maximum(self.m2 / self.count, 1e-2))
 
     def __call__(self, state: np.ndarray) -> np.ndarray:
         return (state - self.applied_mean) / self.applied_std

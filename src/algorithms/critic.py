@@ -104,10 +104,10 @@ class MLPCritic:
         self._gw3[...] = dv @ h2
         self._gb3[0] = dv.sum()
         d2 = (dv[:, None] * self.w3[None, :]) * (1.0 - h2 * h2)
-        np.matmul(h1.T, d2, out=self._gW2)
+        self._gW2[...] = h1.T @ d2
         self._gb2[...] = d2.sum(axis=0)
         d1 = (d2 @ self.W2.T) * (1.0 - h1 * h1)
-        np.matmul(z.T, d1, out=self._gW1)
+        self._gW1[...] = z.T @ d1
         self._gb1[...] = d1.sum(axis=0)
         return self.grad
 

@@ -33,13 +33,14 @@ class RunDiverged(ArithmeticError):
 class PlainStep:
     """params <- params + lr * grad."""
 
+    RETIRED_FIELDS = ("_buf",)
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+
     def __init__(self, size: int) -> None:
         self.size = size
-        self._buf = np.zeros(size)
 
     def step(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
-        np.multiply(grad, lr, out=self._buf)     # lr * grad, without allocating
-        params += self._buf
+        params += grad * lr
 
     def state(self) -> dict:
         """A plain step keeps no state: {}."""
@@ -52,12 +53,14 @@ class PlainStep:
 class Adam:
     """Baselines-style Adam on an ascent direction (see the module docstring)."""
 
+    RETIRED_FIELDS = ("_buf",)
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+
     def __init__(self, size: int, beta1: float = 0.9, beta2: float = 0.999, eps: float = 1e-5) -> None:
         self.beta1, self.beta2, self.eps = beta1, beta2, eps
         self.m = np.zeros(size)
         self.v = np.zeros(size)
         self.t = 0
-        self._buf = np.zeros(size)
 
     def step(self, params: np.ndarray, grad: np.ndarray, lr: float) -> None:
         self.t += 1
@@ -66,11 +69,7 @@ class Adam:
         self.v *= self.beta2
         self.v += (1.0 - self.beta2) * grad * grad
         scale = lr * np.sqrt(1.0 - self.beta2**self.t) / (1.0 - self.beta1**self.t)
-        np.sqrt(self.v, out=self._buf)
-        self._buf += self.eps
-        np.divide(self.m, self._buf, out=self._buf)
-        self._buf *= scale
-        params += self._buf
+        params += self.m / (np.sqrt(self.v) + self.eps) * scale
 
     def state(self) -> dict:
         """{"m": first moments, "v": second moments (the arrays themselves, shape (size,)), "t": steps taken}."""

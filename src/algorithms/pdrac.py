@@ -114,6 +114,8 @@ class PeriodicPrimalDualRule:
 
     KIND = "periodic"
     """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
+    RETIRED_FIELDS = ("_buf",)
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
 
     def __init__(self, rho: float, K: int, theta: np.ndarray) -> None:
         self.rho, self.K = rho, K
@@ -121,18 +123,15 @@ class PeriodicPrimalDualRule:
         self.acc = np.zeros_like(theta)       # sum_j rho^(k-1-j) g_(nK+j)
         self.weight_sum = 0.0                 # S
         self.k = 0                            # steps taken in this period
-        self._buf = np.zeros_like(theta)
 
     def step(self, theta: np.ndarray, g: np.ndarray, beta: float) -> None:
-        np.multiply(g, beta, out=self._buf)
-        theta += self._buf                                            # Eq. 19 (Alg. 1 line 12)
+        theta += g * beta                                             # Eq. 19 (Alg. 1 line 12)
         self.acc *= self.rho
         self.acc += g                                                 # Alg. 1 line 9
         self.weight_sum = self.rho * self.weight_sum + 1.0
         self.k += 1
         if self.k == self.K:                                          # Eq. 18 (Alg. 1 lines 13-16)
-            np.multiply(self.acc, beta * (self.K / self.weight_sum), out=theta)
-            theta += self.anchor
+            theta[...] = self.acc * (beta * (self.K / self.weight_sum)) + self.anchor
             self._restart(theta)
 
     def end_episode(self, theta: np.ndarray, beta: float) -> None:

@@ -55,16 +55,10 @@ class ObservationNormaliser:
         self.mean = self.sum / self.count
         self.std = np.sqrt(np.maximum(self.sumsq / self.count - np.square(self.mean), 1e-2))
 
-    def __call__(self, state: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """z(s), shape (obs_dim,) -> (obs_dim,) (or batched (n, obs_dim) -> (n, obs_dim)).
-
-        With ``out`` the result is written there (the hot loop's buffers). min(max(.)) is
-        np.clip's definition, without np.clip's per-call Python overhead.
-        """
-        z = np.subtract(state, self.mean, out=out)
-        np.divide(z, self.std, out=z)
-        np.maximum(z, -self.clip, out=z)
-        return np.minimum(z, self.clip, out=z)
+    def __call__(self, state: np.ndarray) -> np.ndarray:
+        """z(s) = min(max((s - m) / sd, -clip), clip), shape (obs_dim,) -> (obs_dim,) (or batched (n, obs_dim) ->
+        (n, obs_dim)); min(max(.)) is np.clip's definition, without np.clip's per-call Python overhead."""
+        return np.minimum(np.maximum((state - self.mean) / self.std, -self.clip), self.clip)
 
 
 def log_prob_batch(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -82,17 +76,17 @@ class LinearGaussianPolicy:
             raise ValueError(f"sigma must be > 0, got {sigma}")
         self.obs_dim, self.act_dim, self.sigma = obs_dim, act_dim, sigma
         self.theta = np.zeros(act_dim * obs_dim + act_dim)
-        self._phi = np.zeros_like(self.theta)
         self._bind_views()
         self.W[...] = normc(rng, act_dim, obs_dim, init_std)
 
-    _VIEWS = ("W", "b", "_phi_W", "_phi_b")
+    _VIEWS = ("W", "b")
+    RETIRED_FIELDS = ("_phi",)
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
 
     def _bind_views(self) -> None:
-        """W, b (and Phi's parts) are views into the flat vectors theta (and Phi)."""
+        """W and b are views into the flat vector theta (checkpoints.py skips every name in ``_VIEWS``)."""
         n = self.act_dim * self.obs_dim
         self.W, self.b = self.theta[:n].reshape(self.act_dim, self.obs_dim), self.theta[n:]
-        self._phi_W, self._phi_b = self._phi[:n].reshape(self.act_dim, self.obs_dim), self._phi[n:]
 
     def mean(self, z: np.ndarray) -> np.ndarray:
         """mu(z) = W z + b, shape (act_dim,)."""
@@ -112,14 +106,12 @@ class LinearGaussianPolicy:
         return float(log_prob_batch(self.W, self.b, self.sigma, z[None, :], a[None, :])[0])
 
     def compatible_features(self, z: np.ndarray, a: np.ndarray, mu: np.ndarray | None = None) -> np.ndarray:
-        """Phi(s, a) = d ln pi / d theta, shape (len(theta),). Returns an internal buffer.
+        """Phi(s, a) = d ln pi / d theta = [vec(u z^T), u], shape (len(theta),), u = (a - mu(z)) / sigma^2.
 
         ``mu`` = mu(z) under the current theta, if the caller has it (saves recomputing it).
         """
         u = (a - (self.mean(z) if mu is None else mu)) / self.sigma**2
-        np.multiply(u[:, None], z[None, :], out=self._phi_W)
-        self._phi_b[...] = u
-        return self._phi
+        return np.concatenate(((u[:, None] * z[None, :]).ravel(), u))
 
 
 class FrozenLinearPolicy:

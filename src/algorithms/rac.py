@@ -80,6 +80,9 @@ class RegularGradientStep:
 class StepwiseActorCritic(LinearActorCriticAgent):
     """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring)."""
 
+    RETIRED_FIELDS = ("_critic_step", "_g")
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+
     def __init__(self, env: gym.Env, config: RACConfig, make_actor_rule, rng: np.random.Generator,
                  env_seed: int, total_steps: int) -> None:
         """``make_actor_rule(theta, optimizer)`` builds the actor rule for the initial policy parameters;
@@ -88,8 +91,6 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         self.actor_rule = make_actor_rule(
             self.policy.theta, make_optimizer(config.optimizer, self.policy.theta.size, config.adam_eps))
         self.critic_optimizer = make_optimizer(config.optimizer, self.critic.params.size, config.adam_eps)
-        self._critic_step = np.zeros_like(self.critic.params)
-        self._g = np.zeros_like(self.policy.theta)
         self._z_pair = np.zeros((2, self.policy.obs_dim))
         self.compiled = compiled.StepwiseState(self) if config.learner == "compiled" else None
         self._episode_states: list[np.ndarray] = []     # the episode's states, for the normaliser at its end
@@ -113,7 +114,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
     def begin_episode(self) -> None:
         super().begin_episode()
         self._episode_states = [self._obs]
-        self.obs_norm(self._obs, out=self._z_pair[0])
+        self._z_pair[0] = self.obs_norm(self._obs)
         decay = self.lr_multiplier()                    # the authors fix it for a whole episode
         self._alpha, self._beta = self.config.alpha * decay, self.config.beta * decay
 
@@ -125,25 +126,23 @@ class StepwiseActorCritic(LinearActorCriticAgent):
         if self.compiled is not None:
             compiled.train_stepwise(self, n_samples)
             return
-        cfg, policy, critic, z_pair, g = self.config, self.policy, self.critic, self._z_pair, self._g
-        z_s, z_next, critic_step = z_pair[0], z_pair[1], self._critic_step
+        cfg, policy, critic, z_pair = self.config, self.policy, self.critic, self._z_pair
         mask_terminal, loss_scale, gamma = cfg.terminal_mask, cfg.critic_loss_scale, cfg.gamma
         identity_reward = self.reward_processor.is_identity
         for _ in range(n_samples):
             if self._obs is None:
                 self.begin_episode()
-            a, mu = policy.sample_with_mean(z_s, self.rng)
+            a, mu = policy.sample_with_mean(z_pair[0], self.rng)
             if not np.isfinite(a).all():
                 raise RunDiverged.at(self.samples, "action", cfg)
             next_obs, reward, terminated, truncated, _ = self.env.step(self.clip_action(a))
             self._episode_return += reward
             r = float(reward if identity_reward else self.reward_processor(reward, next_obs))
-            self.obs_norm(next_obs, out=z_next)
+            z_pair[1] = self.obs_norm(next_obs)                                         # z(s')
             v_s, v_next = critic.values_and_grad(z_pair)
             delta = td_error(r, v_s, v_next, gamma, terminated and mask_terminal)       # Eq. 3
-            np.multiply(critic.grad, loss_scale * delta, out=critic_step)
-            self.critic_optimizer.step(critic.params, critic_step, self._alpha)       # Eq. 4
-            np.multiply(policy.compatible_features(z_s, a, mu), delta, out=g)         # g_t
+            self.critic_optimizer.step(critic.params, critic.grad * (loss_scale * delta), self._alpha)  # Eq. 4
+            g = policy.compatible_features(z_pair[0], a, mu) * delta                   # g_t
             self.actor_rule.step(policy.theta, g, self._beta)                        # Eq. 5 / 17-19
             self.samples += 1
             if terminated or truncated:
@@ -155,7 +154,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
             else:
                 self._obs = next_obs
                 self._episode_states.append(next_obs)
-                z_s[...] = z_next
+                z_pair[0] = z_pair[1]
 
 
 def make_rac(env: gym.Env, config: RACConfig, rng: np.random.Generator, env_seed: int,

@@ -103,7 +103,9 @@ def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoin
     live = {} if live is None else live
     if not (isinstance(tree, dict) and tree.get("object") == type(target).__name__ and "fields" in tree):
         raise CheckpointError(f"{where}: expected the state of a {type(target).__name__}")
-    saved, skip = tree["fields"], _skipped(target)
+    retired = frozenset(getattr(type(target), "RETIRED_FIELDS", ()))    # scratch an older checkpoint may hold
+    saved = {k: v for k, v in tree["fields"].items() if k not in retired}
+    skip = _skipped(target)
     current = {k: v for k, v in vars(target).items() if k not in skip}
     if set(saved) != set(current):
         extra, missing = sorted(set(saved) - set(current)), sorted(set(current) - set(saved))

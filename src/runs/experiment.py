@@ -197,7 +197,7 @@ def _restored_env(problem: Problem, seed: int, rng_state: dict):
     return env
 
 
-def _new_agent(spec: RunSpec, env, seeds):
+def new_agent(spec: RunSpec, env, seeds):
     return ALGORITHMS[spec.algo][1](env, resolve_config(spec), np.random.default_rng(seeds.agent), seeds.train_env,
                                     spec.steps)
 
@@ -208,7 +208,7 @@ def training_pace(spec: RunSpec, samples: int = 3_000, warm_up: int = 500) -> fl
     problem = get_problem(spec.problem)
     env = make_env(problem)
     try:
-        agent = _new_agent(spec, env, derive_seeds(spec.seed))
+        agent = new_agent(spec, env, derive_seeds(spec.seed))
         agent.train(warm_up)
         first, start = agent.samples, time.perf_counter()
         agent.train(warm_up + samples)
@@ -226,7 +226,7 @@ def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book
     checkpoints.save(path, header, {"agent": agent, "book": book})
 
 
-def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
+def load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
     """(agent, book, train_env, eval_env, blas_cores) from a checkpoint of this very run (blas_cores: the BLAS
     kernel of each segment before it, "unrecorded" for checkpoints older than that record); raises
     RunFolderError otherwise.
@@ -240,7 +240,7 @@ def _load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
                                  f"{header.get('config_hash')}); {keep}")
         train_env = _restored_env(problem, seeds.train_env, header["train_env_rng"])
         eval_env = _restored_env(problem, seeds.eval_env, header["eval_env_rng"])
-        agent, book = _new_agent(spec, train_env, seeds), _Bookkeeping()
+        agent, book = new_agent(spec, train_env, seeds), _Bookkeeping()
         live = checkpoints.restore(agent, header["objects"]["agent"], arrays, "agent")
         checkpoints.restore(book, header["objects"]["book"], arrays, "book", live)
         blas_cores = [str(core) for core in header.get("blas_cores", ["unrecorded"] * (len(book.resumed_at) + 1))]
@@ -259,7 +259,7 @@ def _saved_number(tree):
 
 def checkpoint_progress(path: Path) -> tuple[int, float] | None:
     """(samples trained, seconds spent training and testing) that a paused run's checkpoint records, over all
-    its segments; None if the file cannot be read as a checkpoint. Reads data only, like _load_checkpoint."""
+    its segments; None if the file cannot be read as a checkpoint. Reads data only, like load_checkpoint."""
     try:
         header, _ = checkpoints.load(path)
         agent, book = header["objects"]["agent"]["fields"], header["objects"]["book"]["fields"]
@@ -286,13 +286,13 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
     problem = get_problem(spec.problem)
     seeds = derive_seeds(spec.seed)
     if checkpoint_path is not None and checkpoint_path.exists():
-        agent, book, train_env, eval_env, blas_cores = _load_checkpoint(checkpoint_path, spec, problem, seeds)
+        agent, book, train_env, eval_env, blas_cores = load_checkpoint(checkpoint_path, spec, problem, seeds)
         book.resumed_at.append(agent.samples)
         blas_cores.append(blas_core())
     else:
         blas_cores = [blas_core()]
         train_env, eval_env = make_env(problem), make_env(problem)
-        agent = _new_agent(spec, train_env, seeds)
+        agent = new_agent(spec, train_env, seeds)
         book = _Bookkeeping(next_checkpoint=checkpoint_every or 0)
         row = _test(agent, eval_env, spec, book, seeds.eval_env)
         if progress is not None:
