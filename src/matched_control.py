@@ -253,7 +253,7 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
 
 def make_figure(loaded: dict, profile: str):
     """Per setting, each arm's test return over training: the mean with its 95% t-interval, or the seeds
-    themselves where that band would leave their range (fig3_curves.draw_runs); one legend under the panels."""
+    themselves where that band would leave their range (plots.draw_runs); one legend under the panels."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
     from matplotlib.ticker import EngFormatter

@@ -49,7 +49,7 @@ OUT = REPO_ROOT / "paper" / "figures" / "policies"
 SHIPPED_PROFILES = ("quick", "medium")
 """The profiles whose runs are committed (data/README.md); other profiles' runs compete only if asked for."""
 REPORTED_PROFILES = [name for name, profile in PROFILES.items() if profile.reported]
-"""Profiles of Table II's runs (results.is_table_run); a control profile's runs are not a cell's."""
+"""Profiles of Table II's runs (runs_table.is_table_run); a control profile's runs are not a cell's."""
 FRAME_MS = 50
 """How long each frame shows (20 frames a second, whatever the env's own rate: the caption counts steps)."""
 LAST_FRAME_MS = 1500

@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--upgrade-legacy", action="store_true",
                         help="first bring complete runs written before digests were kept (no 'digests' in run.json) "
                              "to the current format: policy.npz keys in one order, digests added; nothing is "
-                             "recomputed (records.upgrade_legacy_run)")
+                             "recomputed (folders.upgrade_legacy_run)")
     args = parser.parse_args(argv)
     if args.upgrade_legacy:
         for meta in sorted(Path(args.data).rglob("run.json")):

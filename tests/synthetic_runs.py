@@ -1,4 +1,4 @@
-"""Synthetic run folders whose statistics are known, shared by the Sec. VI tests (test_results.py,
+"""Synthetic run folders whose statistics are known, shared by the Sec. VI tests (test_runs_table.py,
 test_table1.py, test_table2.py, test_fig3_curves.py, test_report.py)."""
 import json
 

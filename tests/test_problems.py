@@ -107,7 +107,7 @@ def test_reward_processor_switches():
 
 
 def test_one_list_of_algorithm_names_for_both_wings():
-    """names.py holds the ids; the training wing's registry and the presets use exactly those."""
+    """algorithms/names.py holds the ids; the runs' registry and the presets use exactly those."""
     from algorithms.names import ALGORITHM_IDS
     from algorithms.presets import PRESETS
     from runs.experiment import ALGORITHMS

@@ -1,6 +1,6 @@
-"""The names both wings share: the repository root, the algorithms' and problems' ids with their display names,
-and the check that a name is one of the valid choices. It imports nothing of the algorithms or the envs, so the
-analysis wing uses it as the training wing does; adding an algorithm means its own file, presets.py and a line here.
+"""The names every wing shares: the algorithms' and problems' ids with their display names, and the check that a
+name is one of the valid choices. It imports nothing of the algorithms or the envs, so the analysis uses it as the
+runs do; adding an algorithm means its own file, presets.py and a line here.
 """
 from __future__ import annotations
 

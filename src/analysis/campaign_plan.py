@@ -94,7 +94,7 @@ FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 
 
 def _campaign_runs(root: Path):
-    """(problem, arm, seed, run) of every run of stage one or two complete under ``root`` (results.read_run)."""
+    """(problem, arm, seed, run) of every run of stage one or two complete under ``root`` (runs_table.read_run)."""
     for problem in PROBLEMS:
         for arm in ARMS:
             for seed in STAGE_ONE + STAGE_TWO:
@@ -150,7 +150,7 @@ def _curve_comparison(ours: dict, theirs: dict) -> str:
 def curve_shape_section(curves: dict) -> list[str]:
     """How Fig. 3's 5M curves differ, described (the tests of Sec. VI-A's claims on the curve areas are in the
     claims table, from paper/verdicts.json): per comparison and problem the difference of the curve areas
-    (results.curve_area, mean over seeds) and the shares of tests where the seed-mean curve is ahead and behind."""
+    (runs_table.curve_area, mean over seeds) and the shares of tests where the seed-mean curve is ahead and behind."""
     head = [PROBLEM_NAMES[p] for p in PROBLEMS]
     lines = ["Per problem: PD-RAC's curve area (its mean test return over the 5M samples) minus the competitor's, "
              "the shares of tests at which PD-RAC's seed-mean curve is ahead and behind (the rest are ties, e.g. both "
@@ -311,7 +311,7 @@ def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]
     return pace
 
 
-PACE_SOURCE = "the campaign's own pace (campaign.campaign_pace: its runs' samples per core-second)"
+PACE_SOURCE = "the campaign's own pace (campaign_plan.campaign_pace: its runs' samples per core-second)"
 
 
 def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> str:

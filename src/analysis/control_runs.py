@@ -2,7 +2,7 @@
 the run folders their specs name, the paired-by-seed difference, and a figure written as PNG and PDF.
 
 A control experiment is a set of cells, each a list of RunSpecs (one per seed) of the ``control`` profile
-(profiles.py); its runs stay out of Table II's cells (results.is_table_run) and are read here.
+(profiles.py); its runs stay out of Table II's cells (runs_table.is_table_run) and are read here.
 """
 from __future__ import annotations
 

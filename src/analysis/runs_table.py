@@ -1,6 +1,6 @@
 """Sec. VI: load and validate the run folders in data/, and the one table of runs the analysis reads.
 
-The analysis wing reads data/ only: it never trains and never imports an algorithm. A run folder is
+The runs table is read from data/ only: this module never trains and imports no algorithm. A run folder is
 one that holds a run.json; anything unreadable (a corrupt run.json, a curve.csv with missing columns
 or rows that do not parse) is reported by path and skipped, and the rest is still used.
 
@@ -88,7 +88,7 @@ def curve_area(samples: np.ndarray, returns: np.ndarray) -> float:
 
 
 def read_curve(folder: Path, rows: list[dict] | None = None) -> dict[str, np.ndarray]:
-    """A run folder's curve.csv (``rows``: records.read_curve_rows, read here if not given): samples,
+    """A run folder's curve.csv (``rows``: folders.read_curve_rows, read here if not given): samples,
     eval_return_mean and best_return_mean, one entry per test; ValueError naming the file if a row is cut short."""
     rows = read_curve_rows(folder) if rows is None else rows
     if not rows or any(c not in rows[0] for c in REQUIRED_COLUMNS):
@@ -100,7 +100,7 @@ def read_curve(folder: Path, rows: list[dict] | None = None) -> dict[str, np.nda
 
 
 def read_run(folder: Path) -> Run:
-    """A complete run, checked: its files are those its run.json records (records.check_digests), and curve.csv
+    """A complete run, checked: its files are those its run.json records (folders.check_digests), and curve.csv
     agrees with run.json (test rows, the last test at the run's samples, the final performance = the mean of the
     last 100 test episodes, Sec. V-C). ValueError (or RunFolderError) naming the file and what differs."""
     meta = json.loads((folder / "run.json").read_text())

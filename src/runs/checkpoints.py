@@ -138,7 +138,7 @@ def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoin
 
 
 def save(path: Path, header: dict, objects: dict[str, object]) -> None:
-    """Write ``objects`` (name -> object) and ``header`` as one .npz, atomically (records.atomic_write_bytes)."""
+    """Write ``objects`` (name -> object) and ``header`` as one .npz, atomically (folders.atomic_write_bytes)."""
     arrays: dict[str, np.ndarray] = {}
     seen: dict[int, str] = {}                  # shared across the objects: the book refers to agent arrays
     trees = {name: capture(obj, name, arrays, seen) for name, obj in objects.items()}

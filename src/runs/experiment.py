@@ -2,10 +2,10 @@
 
 A run is a pure function of its RunSpec (problem, algorithm, preset, seed, budget, overrides):
 ``run(spec)`` trains, tests the deterministic (mean-action) policy every ``eval_every`` samples in a
-separate evaluation env, and returns the curve, the final parameters and a summary. records.py
+separate evaluation env, and returns the curve, the final parameters and a summary. folders.py
 stores them in a run folder (run.json last, so a folder with a run.json is complete).
 
-Sweeps of many runs, their command line and their backends are in sweep.py.
+Sweeps of many runs, their command line and their backends are in batch.py (src/sweep.py runs it).
 """
 from __future__ import annotations
 
@@ -220,7 +220,7 @@ def training_pace(spec: RunSpec, samples: int = 3_000, warm_up: int = 500) -> fl
 def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book: _Bookkeeping,
                      blas_cores: list[str]) -> None:
     """checkpoints.save: the agent and the bookkeeping as data, the envs by their RNG states (between episodes),
-    and the BLAS kernel of every segment so far (records.blas_core)."""
+    and the BLAS kernel of every segment so far (folders.blas_core)."""
     header = {"config_hash": config_record(spec)["config_hash"], "train_env_rng": _env_rng_state(train_env),
               "eval_env_rng": _env_rng_state(eval_env), "blas_cores": blas_cores}
     checkpoints.save(path, header, {"agent": agent, "book": book})

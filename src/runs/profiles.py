@@ -73,7 +73,7 @@ TRAINING_SAMPLES_PER_SECOND = {
 """Samples per second of one sweep worker, tests and the best policy's re-test included, per problem and
 algorithm: medians over the committed medium-profile runs (both presets, compiled learner, two workers on a
 2-core VM; samples / (train + test + re-test time) from their run.json). Only used to project a sweep's cost
-(``--dry-run``; the claims campaign projects from its own runs, campaign.campaign_pace);
+(``--dry-run``; the claims campaign projects from its own runs, campaign_plan.campaign_pace);
 paper/tables/benchmark.md measures throughput properly, on an idle machine."""
 
 

@@ -120,7 +120,7 @@ def test_run_folder_layout():
 
 
 def test_policy_files_have_one_key_order_and_a_sorted_one_is_rewritten_to_the_same_bytes(tmp_path):
-    """policy.npz keeps records.policy_order whatever resumes happened: a file written with its best_* keys sorted
+    """policy.npz keeps folders.policy_order whatever resumes happened: a file written with its best_* keys sorted
     (as a resumed run's came back from its checkpoint before) is rewritten, arrays unchanged, to the bytes an
     uninterrupted run writes; every committed policy.npz is in that order."""
     import io
