@@ -38,8 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from algorithms.compiled import LEARNERS
 from algorithms.names import ALGORITHM_IDS as ALGOS
+from algorithms.names import LEARNERS
 from algorithms.policy import clip_to_bounds
 from algorithms.problems import PROBLEMS as PROBLEM_SPECS
 from runs.batch import ONE_THREAD
@@ -172,19 +172,19 @@ def learner_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[str
     state = rng.standard_normal(obs_dim)
     low, high = -np.ones(act_dim), np.ones(act_dim)
     a, mu = policy.sample_with_mean(z_pair[0], rng)
-    critic_step, critic_opt = np.zeros_like(critic.params), PlainStep(critic.params.size)
+    critic_opt = PlainStep(critic.params.size)
     g, rule = np.zeros_like(policy.theta), PeriodicPrimalDualRule(0.95, 5, policy.theta)
     h1_row, d2 = critic_outer_inputs(critic, z_pair)
     pieces = [
         ("a drawn from pi_theta, Eq. 22", lambda: policy.sample_with_mean(z_pair[0], rng)),
         ("clip a to the action bounds", lambda: clip_to_bounds(a, low, high)),
-        ("z(s') = clip((s' - m) / sd)", lambda: obs_norm(state, out=z_pair[1])),
+        ("z(s') = clip((s' - m) / sd)", lambda: obs_norm(state)),
         ("critic V(s), V(s') and dV(s)/dv, Fig. 2", lambda: critic.values_and_grad(z_pair)),
         ("  of which dV/dW2 = h1 d2^T (64 x 64)",
          lambda: h1_row[:, None] * d2[None, :]),
         ("critic step, Eq. 4 (delta dV, alpha x, +=)",
-         lambda: (np.multiply(critic.grad, 0.1, out=critic_step), critic_opt.step(critic.params, critic_step, 3e-4))),
-        ("g = delta Phi(s, a)", lambda: np.multiply(policy.compatible_features(z_pair[0], a, mu), 0.1, out=g)),
+         lambda: critic_opt.step(critic.params, critic.grad * 0.1, 3e-4)),
+        ("g = delta Phi(s, a)", lambda: policy.compatible_features(z_pair[0], a, mu) * 0.1),
         ("actor rule, Eqs. 18-19", lambda: rule.step(policy.theta, g, 3e-5)),
     ]
     return [(name, min(timeit.repeat(fn, number=number, repeat=5)) / number * 1e6) for name, fn in pieces]

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
+from algorithms.agents import ALGORITHMS
 from algorithms.critic import MLPCritic, td_error
 from algorithms.optim import PlainStep
 from algorithms.pdrac import (
@@ -30,12 +31,11 @@ from algorithms.pdrac import (
     dual_mu,
     dual_objective,
     exponential_weights,
-    make_pdrac,
     period_weights,
 )
 from algorithms.policy import LinearGaussianPolicy
 from algorithms.problems import derive_seeds, get_problem, make_env
-from algorithms.rac import RACConfig, RegularGradientStep, StepwiseActorCritic, make_rac
+from algorithms.rac import RACConfig, RegularGradientStep, StepwiseActorCritic
 from runs.paths import REPO_ROOT
 
 RHOS = (0.5, 0.9, 0.95, 1.0)
@@ -243,7 +243,7 @@ def check_periodic_rule_is_reweighted_rac(steps: int = 5_000) -> Check:
 def train_theta(algo: str, config, problem: str = "inverted_pendulum", seed: int = 0,
                 steps: int = 5_000) -> np.ndarray:
     """Policy parameters after ``steps`` samples of RAC or PD-RAC (same seeds: same init and draws)."""
-    factory = {"rac": make_rac, "pdrac": make_pdrac}[algo]
+    factory = ALGORITHMS[algo][1]                  # on the path the config names, as the runs
     seeds = derive_seeds(seed)
     env = make_env(get_problem(problem))
     agent = factory(env, config, np.random.default_rng(seeds.agent), seeds.train_env, steps)

@@ -70,8 +70,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from algorithms.agents import frozen_policy
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
-from algorithms.policy import FrozenLinearPolicy
 from algorithms.problems import derive_seeds, get_problem, make_env
 from analysis.runs_table import (
     PAPER_PROTOCOL,
@@ -253,10 +253,10 @@ def _same(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> bool:
 
 
 def rescore_policy(parameters: dict[str, np.ndarray], problem, run_seed: int, episodes: int,
-                   compiled: bool = True) -> dict[str, float]:
-    """Scheme -> the score of one frozen policy (module docstring, part 2)."""
+                   learner: str = "compiled") -> dict[str, float]:
+    """Scheme -> the score of one frozen policy (module docstring, part 2), its actions summed as ``learner``."""
     env = make_env(problem)
-    policy = FrozenLinearPolicy(parameters, env.action_space.low, env.action_space.high, compiled)
+    policy = frozen_policy(parameters, env.action_space.low, env.action_space.high, learner)
     env.close()
     seeds = derive_seeds(run_seed)
     on_training_seed = full_episodes(policy, problem, seeds.train_env, episodes)
@@ -270,11 +270,11 @@ def rescore_run(run: Run, episodes: int = RESCORE_EPISODES) -> dict[tuple[str, s
     (a best policy identical to the final one is played once: the same policy, seeds and so scores)."""
     problem = get_problem(run.meta["spec"]["problem"])
     seed = int(run.meta["spec"]["seed"])
-    compiled = run.meta["config"].get("learner", "compiled") == "compiled"      # as retest_best_policy
+    learner = run.meta["config"].get("learner", "compiled")      # as retest_best_policy
     parameters = read_policies(run.folder / "policy.npz")
-    final = rescore_policy(parameters["final"], problem, seed, episodes, compiled)
+    final = rescore_policy(parameters["final"], problem, seed, episodes, learner)
     best = final if _same(parameters["final"], parameters["best"]) else \
-        rescore_policy(parameters["best"], problem, seed, episodes, compiled)
+        rescore_policy(parameters["best"], problem, seed, episodes, learner)
     return {**{("final", s): v for s, v in final.items()}, **{("best", s): v for s, v in best.items()}}
 
 

@@ -157,8 +157,8 @@ MUTANTS = (
 
 
 def _copy_of_repo(dest: Path) -> Path:
-    """src/, tests/ and data/paper/ copied to dest (what the selected tests read)."""
-    for part in ("src", "tests", "data/paper", "notebooks"):
+    """src/, tests/, data/paper/, paper/tables/ and notebooks/ copied to dest (what the selected tests read)."""
+    for part in ("src", "tests", "data/paper", "paper/tables", "notebooks"):
         shutil.copytree(REPO_ROOT / part, dest / part, ignore=shutil.ignore_patterns("__pycache__"))
     return dest
 

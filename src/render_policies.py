@@ -37,8 +37,8 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from algorithms.agents import frozen_policy
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, ChoiceError, parse_names
-from algorithms.policy import FrozenLinearPolicy
 from algorithms.problems import Problem, get_problem, make_env
 from analysis.runs_table import DATA, Run, load_runs_reporting, no_runs_message
 from runs.folders import RunFolderError, read_policies
@@ -127,7 +127,7 @@ def bullet_frame(env, width: int) -> Image.Image:
     return Image.fromarray(np.reshape(np.asarray(rgba, dtype=np.uint8), (height, width, 4))[:, :, :3])
 
 
-def play_episode(problem: Problem, parameters: dict, compiled: bool, seed: int,
+def play_episode(problem: Problem, parameters: dict, learner: str, seed: int,
                  draw_at: list[int] | None = None, width: int = 320) -> tuple[float, int, list[Image.Image]]:
     """(return, length, frames) of one deterministic episode of the policy from a fresh env reset with ``seed``,
     summed as experiment.evaluate sums a test episode. With ``draw_at`` the states of those step numbers are
@@ -139,7 +139,7 @@ def play_episode(problem: Problem, parameters: dict, compiled: bool, seed: int,
         # particles (Box2D bodies that collide with the ground only) and fades them per drawn frame, so with
         # frames skipped they linger longer than on screen; the equal-returns check covers them.
         env.unwrapped.render_mode = "rgb_array"
-    policy = FrozenLinearPolicy(parameters, env.action_space.low, env.action_space.high, compiled)
+    policy = frozen_policy(parameters, env.action_space.low, env.action_space.high, learner)
     wanted = set(draw_at or ())
     obs, _ = env.reset(seed=seed)
     frames = [draw(env, width)] if 0 in wanted else []
@@ -222,11 +222,11 @@ def render_best_policy(run: Run, data_root: Path, out: Path, max_frames: int, wi
     problem_name, algorithm, preset, profile, samples = run.key
     problem = get_problem(problem_name)
     parameters = read_policies(run.folder / "policy.npz")["best"]
-    compiled = run.meta["config"].get("learner", "compiled") == "compiled"
+    learner = run.meta["config"].get("learner", "compiled")
     seed = int(run.meta["seeds"]["retest_env"])
-    episode_return, length, _ = play_episode(problem, parameters, compiled, seed)
+    episode_return, length, _ = play_episode(problem, parameters, learner, seed)
     steps = frame_steps(length, max_frames)
-    drawn_return, drawn_length, frames = play_episode(problem, parameters, compiled, seed, steps, width)
+    drawn_return, drawn_length, frames = play_episode(problem, parameters, learner, seed, steps, width)
     if (drawn_return, drawn_length) != (episode_return, length):
         raise RuntimeError(f"{run.folder}: rendering changed the episode (return {drawn_return!r} in {drawn_length} "
                            f"steps, {episode_return!r} in {length} without rendering)")

@@ -51,7 +51,7 @@ def test_the_compile_time_is_measured_with_the_cache_asked_for(monkeypatch):
 
 
 def test_the_breakdown_times_dv_dw2_on_the_critics_real_operands():
-    """h1 and d2 of the timed outer product are Fig. 2's, not a scratch buffer's leftovers (subnormals time 10x)."""
+    """h1 and d2 of the timed outer product are Fig. 2's (not whatever memory np.empty gives: subnormals time 10x)."""
     import numpy as np
     import torch
 
@@ -59,7 +59,6 @@ def test_the_breakdown_times_dv_dw2_on_the_critics_real_operands():
     from algorithms.critic import MLPCritic
     rng = np.random.default_rng(0)
     critic, z_pair = MLPCritic(5, rng), rng.uniform(-1, 1, (2, 5))
-    critic._h1[...] = 1e-310                                   # what np.empty may leave there
     h1, d2 = benchmark.critic_outer_inputs(critic, z_pair)
     z = torch.tensor(z_pair[0])
     W1, b1, W2, b2 = (torch.tensor(a, requires_grad=True) for a in (critic.W1, critic.b1, critic.W2, critic.b2))

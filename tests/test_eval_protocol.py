@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 
 import eval_protocol
-from algorithms.policy import FrozenLinearPolicy
+from algorithms.agents import frozen_policy
 from algorithms.problems import get_problem
 from analysis.runs_table import read_run
 from eval_protocol import (
@@ -68,7 +68,7 @@ def test_the_generator_records_partial_episodes_as_computed_by_hand():
     # Call 1: E1 ends at t=3 (6), E2 at 11 (8), E3 at 15 (20); at t=20 E4 is 5 steps in: stop.
     # Call 2: E4's last step (2), E1 at 24 (6); at t=30 E2 is 6 steps in. Call 3: E2's last 2 steps (2), E3 (20).
     env = ScriptedEnv([[1.0, 2.0, 3.0], [1.0] * 8, [5.0] * 4, [2.0] * 6])
-    policy = FrozenLinearPolicy(STILL_POLICY, env.action_space.low, env.action_space.high)
+    policy = frozen_policy(STILL_POLICY, env.action_space.low, env.action_space.high)
     calls = authors_test_calls(play_episodes(policy, env, 0), horizon=10, min_episodes=2)
     assert [next(calls) for _ in range(3)] == [[6.0, 8.0, 20.0], [2.0, 6.0], [2.0, 20.0]]
 

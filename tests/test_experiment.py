@@ -57,7 +57,7 @@ def test_the_best_policy_is_retested_on_fresh_episodes(algo):
     result = run(spec)
     best = {k[len("best_"):]: v for k, v in result.parameters.items() if k.startswith("best_")}
     env = make_env(get_problem("inverted_pendulum"))
-    replayed, _ = evaluate(FrozenLinearPolicy(best, env.action_space.low, env.action_space.high, compiled=False),
+    replayed, _ = evaluate(FrozenLinearPolicy(best, env.action_space.low, env.action_space.high),
                            env, 4, derive_seeds(1).retest_env)
     assert result.summary["best_policy_retest_episodes"] == 4
     assert result.summary["best_policy_retest_mean"] == pytest.approx(np.mean(replayed), rel=1e-12)

@@ -78,3 +78,27 @@ def test_the_compiled_path_touches_no_private_attribute_and_dispatches_on_no_cla
     names = [ast.unparse(node) for node in ast.walk(tree)
              if isinstance(node, ast.Attribute) and node.attr == "__name__"]
     assert not names, f"compiled.py dispatches on class names: {names}"
+
+
+REFERENCE_MODULES = ("policy", "critic", "optim", "actor_critic", "rac", "pdrac", "ars", "ppo_linear")
+"""The algorithm modules a reader checks the maths in: plain numpy, no compiled path."""
+
+
+def test_the_reference_modules_import_no_compiled_code_and_the_path_is_chosen_in_one_place():
+    """The algorithm modules import neither compiled.py nor numba, and write no ``out=`` buffer; in the algorithms
+    and runs wings only algorithms/agents.py reads which path a config names."""
+    for name in REFERENCE_MODULES:
+        path = SRC / "algorithms" / f"{name}.py"
+        tree = ast.parse(path.read_text())
+        modules = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module}
+        aliases = {alias.name for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
+                   for alias in node.names}
+        assert not {"algorithms.compiled", "numba"} & (modules | aliases) and "compiled" not in aliases, name
+        out_buffers = [ast.unparse(node) for node in ast.walk(tree) if isinstance(node, ast.keyword)
+                       and node.arg == "out"]
+        assert not out_buffers, f"{name}.py writes into out= buffers: {out_buffers}"
+    for wing in ("algorithms", "runs"):
+        for path in (SRC / wing).glob("*.py"):
+            chooses = [ast.unparse(node) for node in ast.walk(ast.parse(path.read_text()))
+                       if isinstance(node, ast.Compare) and "learner" in ast.unparse(node.left)]
+            assert path.name == "agents.py" or not chooses, f"{path.name} chooses the path: {chooses}"

@@ -8,8 +8,8 @@ import pytest
 from PIL import Image
 
 import render_policies
+from algorithms.agents import frozen_policy
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
-from algorithms.policy import FrozenLinearPolicy
 from algorithms.problems import get_problem, make_env
 from analysis.runs_table import Run
 from conftest import REPO_ROOT
@@ -35,7 +35,7 @@ def unrendered_return(folder: Path) -> float:
     with np.load(folder / "policy.npz", allow_pickle=False) as saved:
         best = {k[len("best_"):]: saved[k] for k in saved.files if k.startswith("best_")}
     env = make_env(get_problem(meta["spec"]["problem"]))
-    policy = FrozenLinearPolicy(best, env.action_space.low, env.action_space.high)
+    policy = frozen_policy(best, env.action_space.low, env.action_space.high)
     (episode_return,), _ = evaluate(policy, env, 1, meta["seeds"]["retest_env"])
     env.close()
     return episode_return
@@ -69,7 +69,7 @@ def test_drawing_leaves_lunar_lander_alone():
     with np.load(folder / "policy.npz", allow_pickle=False) as saved:
         best = {k[len("best_"):]: saved[k] for k in saved.files if k.startswith("best_")}
     drawn_return, length, frames = render_policies.play_episode(
-        get_problem("lunar_lander"), best, True, run_meta["seeds"]["retest_env"], [0, 40, 80], 240)
+        get_problem("lunar_lander"), best, "compiled", run_meta["seeds"]["retest_env"], [0, 40, 80], 240)
     assert drawn_return == unrendered_return(folder) and len(frames) == 3 and length > 80
     assert frames[0].size == (240, 160)
 

@@ -14,9 +14,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from algorithms.compiled import LEARNERS, linear_policy_action
 from algorithms.critic import MLPCritic
-from algorithms.names import check_choice
+from algorithms.names import LEARNERS, check_choice
 from algorithms.optim import RunDiverged, linear_decay
 from algorithms.policy import LinearGaussianPolicy, ObservationNormaliser, clip_to_bounds
 from algorithms.problems import TrainingRewardProcessor
@@ -56,7 +55,8 @@ class LinearActorCriticConfig:
     """Samples T of the linear schedule max(1 - t/T, 0): None = the run's own budget; the authors' code
     decays over its 5,000,000-sample runs, so with T = 5M a shorter run is the first part of theirs."""
     learner: str = "compiled"
-    """``compiled`` (compiled.py: one numba call per sample and test step) or ``reference`` (the numpy code)."""
+    """``compiled`` (compiled.py: one numba call per sample and test step) or ``reference`` (the numpy code of this
+    module and the algorithm's; algorithms/agents.py puts an agent on the path this names)."""
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std",
@@ -80,6 +80,12 @@ class LinearActorCriticAgent:
     at the first step that needs it; the env's first reset is its only seeded one.
     """
 
+    HOOKS = ("deterministic_action",)
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
+    code, not state: checkpoints skip them."""
+    RETIRED_FIELDS = ("_test_action",)
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+
     def __init__(self, env: gym.Env, config: LinearActorCriticConfig, rng: np.random.Generator,
                  env_seed: int, total_steps: int) -> None:
         obs_dim = env.observation_space.shape[0]
@@ -92,7 +98,6 @@ class LinearActorCriticAgent:
                                                         config.reward_normalisation)
         self.action_low = env.action_space.low.astype(np.float64)
         self.action_high = env.action_space.high.astype(np.float64)
-        self._test_action = np.zeros(act_dim)
         self.samples = 0
         self.finished_episode_returns: list[float] = []
         """Raw-reward returns of training episodes finished since the caller last cleared it."""
@@ -107,7 +112,8 @@ class LinearActorCriticAgent:
 
     @property
     def episode_return(self) -> float:
-        """The raw-reward return of the episode in progress so far."""
+        """The raw-reward return of the episode in progress so far (between episodes: the last one's, until the next
+        begins)."""
         return self._episode_return
 
     @episode_return.setter
@@ -141,12 +147,6 @@ class LinearActorCriticAgent:
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
         """The test-time action: the policy mean, clipped to the action bounds."""
-        if self.config.learner == "compiled":
-            norm, policy = self.obs_norm, self.policy
-            if not linear_policy_action(obs, norm.mean, norm.std, norm.clip, policy.W, policy.b, self.action_low,
-                                        self.action_high, self._test_action):
-                raise RunDiverged.at(self.samples, "test action", self.config)
-            return self._test_action
         return self.clip_action(self.policy.mean(self.obs_norm(obs)))
 
     def check_finite(self, theta: np.ndarray | None = None, critic_params: np.ndarray | None = None) -> None:

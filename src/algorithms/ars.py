@@ -22,8 +22,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from algorithms.compiled import LEARNERS, linear_policy_action, welford_add_one, welford_apply
-from algorithms.names import check_choice
+from algorithms.names import LEARNERS, check_choice
 from algorithms.optim import RunDiverged
 from algorithms.policy import clip_to_bounds
 from algorithms.problems import TrainingRewardProcessor
@@ -80,6 +79,10 @@ class ARSConfig:
 class RunningStateStats:
     """Welford mean / variance of states; z = (s - mean) / sqrt(max(var, 1e-2)), identity before data."""
 
+    HOOKS = ("add_and_apply_one",)
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
+    code, not state: checkpoints skip them."""
+
     def __init__(self, obs_dim: int) -> None:
         self.count = 0
         self.mean = np.zeros(obs_dim)
@@ -98,14 +101,10 @@ class RunningStateStats:
         self.m2 += delta**2 * (self.count * n / total)
         self.count = total
 
-    def add_and_apply_one(self, state: np.ndarray, compiled: bool) -> None:
-        """``add`` one state and ``apply`` at once (the authors' every-state update), in numba if ``compiled``."""
-        if compiled:
-            self.count = welford_add_one(state, self.mean, self.m2, self.count)
-            welford_apply(self.mean, self.m2, self.count, self.applied_mean, self.applied_std)
-        else:
-            self.add(state[None, :])
-            self.apply()
+    def add_and_apply_one(self, state: np.ndarray) -> None:
+        """``add`` one state and ``apply`` at once (the authors' every-state update)."""
+        self.add(state[None, :])
+        self.apply()
 
     def apply(self) -> None:
         """Make the current statistics the ones z(.) uses."""
@@ -120,6 +119,12 @@ class RunningStateStats:
 class ARS:
     """ARS V2-t on one training env."""
 
+    HOOKS = ("policy_action",)
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
+    code, not state: checkpoints skip them."""
+    RETIRED_FIELDS = ("_action_buffer", "_no_bias")
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+
     def __init__(self, env: gym.Env, config: ARSConfig, rng: np.random.Generator, env_seed: int) -> None:
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
         self.env, self.config, self.rng = env, config, rng
@@ -128,7 +133,6 @@ class ARS:
         self.reward_processor = TrainingRewardProcessor(normalise=config.reward_normalisation)
         self.action_low = env.action_space.low.astype(np.float64)
         self.action_high = env.action_space.high.astype(np.float64)
-        self._action_buffer, self._no_bias = np.zeros(act_dim), np.zeros(act_dim)
         self._policy = np.zeros_like(self.M)          # the rollout's perturbed policy
         self._visited: list[np.ndarray] = []          # the rollout's states, for the statistics at its end
         self._score, self._discount, self._raw_return, self._length = 0.0, 1.0, 0.0, 0
@@ -168,7 +172,7 @@ class ARS:
         for _ in range(n_samples):
             if self._obs is None:
                 self._begin_rollout()
-            obs, reward, terminated, truncated, _ = self.env.step(self._action(self._policy, self._obs))
+            obs, reward, terminated, truncated, _ = self.env.step(self.policy_action(self._policy, self._obs))
             self.samples += 1
             self._length += 1
             self._raw_return += reward
@@ -176,7 +180,7 @@ class ARS:
             self._score += self._discount * r
             self._discount *= cfg.gamma
             if cfg.state_stats_update == "every_state":
-                self.stats.add_and_apply_one(obs, cfg.learner == "compiled")
+                self.stats.add_and_apply_one(obs)
             else:
                 self._visited.append(obs)
             self._obs = obs
@@ -197,22 +201,16 @@ class ARS:
             self._update(self._deltas, self._scores)
             self._new_iteration()
 
-    def _action(self, policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
-        """clip(policy z(s)) to the action bounds; RunDiverged if it is not finite."""
-        if self.config.learner == "compiled":
-            stats = self.stats
-            finite = linear_policy_action(obs, stats.applied_mean, stats.applied_std, np.inf, policy, self._no_bias,
-                                          self.action_low, self.action_high, self._action_buffer)
-            action = self._action_buffer
-        else:
-            action = clip_to_bounds(policy @ self.stats(obs), self.action_low, self.action_high)
-            finite = np.isfinite(action).all()
-        if not finite:
+    def policy_action(self, policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """clip(policy z(s)) to the action bounds, policy (act_dim, obs_dim); RunDiverged if it is not finite."""
+        action = clip_to_bounds(policy @ self.stats(obs), self.action_low, self.action_high)
+        if not np.isfinite(action).all():
             raise RunDiverged.at(self.samples, "action", self.config)
         return action
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
-        return self._action(self.M, obs)
+        """The test-time action: M z(s), clipped to the action bounds."""
+        return self.policy_action(self.M, obs)
 
     def parameters(self) -> dict[str, np.ndarray]:
         return {"M": self.M.copy(), "obs_mean": self.stats.applied_mean.copy(),

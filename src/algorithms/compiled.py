@@ -4,9 +4,11 @@ and PPO-Linear's batch passes (values, log-probabilities, the epochs of minibatc
 The code a reader follows for the maths is the numpy reference in rac.py, pdrac.py, critic.py,
 policy.py and optim.py (Eqs. 3-5, 17-19, 22 and Fig. 2). This module computes the same steps in the
 same order, fused into compiled functions, because at these sizes numpy's fixed per-call cost, not
-arithmetic, was most of a sample (paper/tables/benchmark.md). It is selected by the config field
-``learner``: ``compiled`` or ``reference`` (``--set learner=reference``); tests/test_compiled.py
-holds the two paths to 1e-10 relative after 5,000 samples on every problem and preset.
+arithmetic, was most of a sample (paper/tables/benchmark.md). ``attach`` puts an agent the reference code built
+on this path, replacing the methods its class lists in HOOKS on that instance; algorithms/agents.py calls it when the
+config field ``learner`` says ``compiled`` (``--set learner=reference`` keeps the numpy); tests/test_compiled.py
+holds the two paths to 1e-10 relative after 5,000 samples on every problem and preset. This module reads the
+reference objects only through their public state (state() / load_state(), a rule's KIND; tests/test_layout.py).
 
 What one call of ``stepwise_sample`` does, after env.step returned (s', r) for the action a_t:
     z(s') = clip((s' - m) / sd, -c, c)                                  (state normaliser)
@@ -51,6 +53,10 @@ from pathlib import Path
 
 import numpy as np
 
+from algorithms.critic import param_count
+from algorithms.optim import RunDiverged
+from algorithms.policy import FrozenLinearPolicy
+
 if "NUMBA_CACHE_DIR" not in os.environ:       # must be set before numba is imported
     _venv = Path(__file__).resolve().parents[2] / ".venv"     # the repository's .venv
     os.environ["NUMBA_CACHE_DIR"] = str(_venv / "numba-cache" if _venv.is_dir()
@@ -58,8 +64,6 @@ if "NUMBA_CACHE_DIR" not in os.environ:       # must be set before numba is impo
 
 import numba
 
-LEARNERS = ("compiled", "reference")
-"""Values of the config field ``learner``: this module's path, or the numpy reference."""
 NOISE_BLOCK = 4096
 """Rows of standard-normal action noise drawn from the run's Generator at a time."""
 
@@ -621,8 +625,6 @@ class ArenaLayout:
                        adam: bool = False) -> ArenaLayout:
         """A zeroed arena for a policy (obs_dim, act_dim) and a critic of these hidden widths, with an actor
         window of ``window_rows`` rows and, with ``adam``, room for both optimisers' moments."""
-        from algorithms.critic import param_count  # here: critic.py's import of policy.py imports this module
-
         size, (h1, h2) = act_dim * obs_dim + act_dim, hidden
         n_params = param_count(obs_dim, hidden)
         sizes = {"floats": N_FLOATS, "noise": NOISE_BLOCK * act_dim, "params": n_params, "grad": n_params,
@@ -727,8 +729,6 @@ def train_stepwise(agent, n_samples: int) -> None:
     live in locals and are written back to the agent where Python code reads them (episode ends, the
     loop's end).
     """
-    from algorithms.optim import RunDiverged
-
     state: StepwiseState = agent.compiled
     cfg, env, rng, obs_norm = agent.config, agent.env, agent.rng, agent.obs_norm
     arena, meta, floats, noise, a_env = state.layout.arena, state.layout.meta, state.floats, state.noise, state.a_env
@@ -817,11 +817,88 @@ def ppo_update(agent, orders: np.ndarray, z: np.ndarray, actions: np.ndarray, lo
         critic_adam.t)
 
 
+class FrozenCompiledPolicy(FrozenLinearPolicy):
+    """policy.FrozenLinearPolicy's deterministic action on this path: W z(s) + b summed in order
+    (linear_policy_action), the sums a compiled run's own tests took."""
+
+    def __init__(self, parameters: dict[str, np.ndarray], low: np.ndarray, high: np.ndarray) -> None:
+        super().__init__(parameters, low, high)
+        self.action = np.zeros(self.W.shape[0])
+
+    def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
+        linear_policy_action(obs, self.mean, self.std, self.clip, self.W, self.b, self.low, self.high, self.action)
+        return self.action
+
+
+def attach(agent) -> None:
+    """Put ``agent``, as the reference code built it, on the compiled path: each method its class lists in HOOKS is
+    replaced on this instance by this module's kernel for it (the same maths, the same draws from the run's
+    Generator, sums in a fixed order). algorithms/agents.py calls it when ``config.learner == "compiled"``."""
+    from algorithms.ars import ARS
+    from algorithms.ppo_linear import PPOLinear
+    from algorithms.rac import StepwiseActorCritic
+
+    if isinstance(agent, StepwiseActorCritic):                 # RAC and PD-RAC: one kernel call per sample
+        agent.compiled = StepwiseState(agent)
+        agent.train = lambda n_samples: train_stepwise(agent, n_samples)
+        agent.deterministic_action = _linear_test_action(agent)
+    elif isinstance(agent, PPOLinear):                         # PPO-Linear: the batch passes
+        agent.deterministic_action = _linear_test_action(agent)
+        agent.sample_action = lambda z: gaussian_action(agent.policy, z, agent.rng)
+        agent.batch_values = lambda z: critic_values(agent.critic, z)
+        agent.batch_log_probs = lambda z, actions: log_probs(agent.policy, z, actions)
+        agent.update_epochs = lambda *batch: _ppo_update_epochs(agent, *batch)
+    elif isinstance(agent, ARS):                               # ARS: each step's action and state statistics
+        agent.policy_action = _ars_action(agent)
+        agent.stats.add_and_apply_one = _welford_step(agent.stats)
+    else:
+        raise TypeError(f"no compiled path for a {type(agent).__qualname__}")
+
+
+def _linear_test_action(agent):
+    """An actor-critic agent's deterministic_action on this path: clip(W z(s) + b) into one buffer."""
+    out = np.zeros(agent.policy.act_dim)
+
+    def deterministic_action(obs: np.ndarray) -> np.ndarray:
+        norm, policy = agent.obs_norm, agent.policy
+        if not linear_policy_action(obs, norm.mean, norm.std, norm.clip, policy.W, policy.b, agent.action_low,
+                                    agent.action_high, out):
+            raise RunDiverged.at(agent.samples, "test action", agent.config)
+        return out
+    return deterministic_action
+
+
+def _ppo_update_epochs(agent, z, actions, logp_old, adv, returns, clip: float, alpha: float, beta: float) -> None:
+    """ppo_linear.PPOLinear.update_epochs on this path: the epochs' shuffles drawn first, in the reference's order."""
+    cfg = agent.config
+    orders = np.stack([agent.rng.permutation(cfg.horizon) for _ in range(cfg.epochs)])
+    ppo_update(agent, orders, z, actions, logp_old, adv, returns, clip, alpha, beta)
+
+
+def _ars_action(agent):
+    """ars.ARS.policy_action on this path: clip(policy z(s)) (no bias, no state clip) into one buffer."""
+    act_dim = agent.action_low.shape[0]
+    no_bias, out, stats = np.zeros(act_dim), np.zeros(act_dim), agent.stats
+
+    def policy_action(policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        if not linear_policy_action(obs, stats.applied_mean, stats.applied_std, np.inf, policy, no_bias,
+                                    agent.action_low, agent.action_high, out):
+            raise RunDiverged.at(agent.samples, "action", agent.config)
+        return out
+    return policy_action
+
+
+def _welford_step(stats):
+    """ars.RunningStateStats.add_and_apply_one on this path: one Welford update, then the applied statistics."""
+    def add_and_apply_one(state: np.ndarray) -> None:
+        stats.count = welford_add_one(state, stats.mean, stats.m2, stats.count)
+        welford_apply(stats.mean, stats.m2, stats.count, stats.applied_mean, stats.applied_std)
+    return add_and_apply_one
+
+
 def warm_up() -> None:
     """Run every kernel once on small inputs (float32 and float64 states): compiles them, or loads them
     from the JIT cache, so that a process pays this once before its first sample (see the benchmark)."""
-    from algorithms.critic import param_count
-
     obs_dim, act_dim = 3, 2
     layout = ArenaLayout.for_dimensions(obs_dim, act_dim, (4, 4), window_rows=3, adam=True)
     ints, floats = layout.meta[:N_INTS], layout.view("floats")

@@ -18,6 +18,11 @@ SHORT_PROBLEM_NAMES = {"bipedal_walker": "BipedalWalker", "inverted_double_pendu
 """Problem id -> the short name of the compact tables (the README's results block)."""
 
 
+LEARNERS = ("compiled", "reference")
+"""Values of every config's ``learner``: compiled.py's path, or the plain numpy reference (algorithms/agents.py
+chooses)."""
+
+
 class ChoiceError(ValueError):
     """A name that is not one of the valid choices; the message lists them."""
 

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from algorithms.compiled import linear_policy_action
-
 
 def clip_to_bounds(x: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """x clipped to [low, high]: np.clip's definition min(max(x, low), high), without np.clip's
@@ -122,20 +120,15 @@ class FrozenLinearPolicy:
     policy can be tested again later, e.g. the best-so-far one on fresh episodes.
     """
 
-    def __init__(self, parameters: dict[str, np.ndarray], low: np.ndarray, high: np.ndarray,
-                 compiled: bool = True) -> None:
+    def __init__(self, parameters: dict[str, np.ndarray], low: np.ndarray, high: np.ndarray) -> None:
         self.W = np.array(parameters["W"] if "W" in parameters else parameters["M"], dtype=np.float64)
         self.b = np.array(parameters["b"], dtype=np.float64) if "b" in parameters else np.zeros(self.W.shape[0])
         self.mean = np.array(parameters["obs_mean"], dtype=np.float64)
         self.std = np.array(parameters["obs_std"], dtype=np.float64)
         self.clip = float(parameters["obs_clip"]) if "obs_clip" in parameters else np.inf
         self.low, self.high = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
-        self.compiled = compiled
-        self._action = np.zeros(self.W.shape[0])
 
     def deterministic_action(self, obs: np.ndarray) -> np.ndarray:
-        if self.compiled:
-            linear_policy_action(obs, self.mean, self.std, self.clip, self.W, self.b, self.low, self.high, self._action)
-            return self._action
+        """clip_to_bounds(W z(s) + b); compiled.FrozenCompiledPolicy computes it with the compiled path's sums."""
         z = np.minimum(np.maximum((obs - self.mean) / self.std, -self.clip), self.clip)
         return clip_to_bounds(self.W @ z + self.b, self.low, self.high)

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from algorithms import compiled
 from algorithms.actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from algorithms.names import check_choice
 from algorithms.optim import Adam, RunDiverged
@@ -113,25 +112,23 @@ def clipped_surrogate(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray,
 class PPOLinear(LinearActorCriticAgent):
     """PPO with a linear actor; ``train(n)`` collects and learns for exactly n samples."""
 
+    HOOKS = ("deterministic_action", "sample_action", "batch_values", "batch_log_probs", "update_epochs")
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
+    code, not state: checkpoints skip them."""
+    RETIRED_FIELDS = ("_test_action", "_actor_grad")
+    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+
     def __init__(self, env: gym.Env, config: PPOConfig, rng: np.random.Generator, env_seed: int,
                  total_steps: int) -> None:
         super().__init__(env, config, rng, env_seed, total_steps)
         self.actor_optimizer = Adam(self.policy.theta.size, eps=config.adam_eps)
         self.critic_optimizer = Adam(self.critic.params.size, eps=config.adam_eps)
-        self._actor_grad = np.zeros_like(self.policy.theta)
-        self._bind_views()
         H, obs_dim, act_dim = config.horizon, self.policy.obs_dim, self.policy.act_dim
         self._states, self._next_states = np.zeros((H, obs_dim)), np.zeros((H, obs_dim))
         self._actions, self._rewards = np.zeros((H, act_dim)), np.zeros(H)
         self._terminated, self._ended = np.zeros(H), np.zeros(H)
         self._t = 0                                   # samples in the current batch
         self._decay = 1.0                             # the schedule, set at the batch's start as PPO1
-
-    def _bind_views(self) -> None:
-        n = self.policy.W.size
-        self._actor_grad_W, self._actor_grad_b = self._actor_grad[:n].reshape(self.policy.W.shape), self._actor_grad[n:]
-
-    _VIEWS = ("_actor_grad_W", "_actor_grad_b")
 
     def train(self, n_samples: int) -> None:
         """Take n_samples env steps; after every ``horizon``-th step of a batch, learn from it."""
@@ -142,8 +139,7 @@ class PPOLinear(LinearActorCriticAgent):
             if t == 0:
                 self._decay = self.lr_multiplier()
             z = self.obs_norm(self._obs)
-            a = (compiled.gaussian_action(self.policy, z, self.rng) if self.config.learner == "compiled"
-                 else self.policy.sample(z, self.rng))
+            a = self.sample_action(z)
             if not np.isfinite(a).all():
                 raise RunDiverged.at(self.samples, "action", self.config)
             next_obs, reward, term, trunc, _ = self.env.step(self.clip_action(a))
@@ -166,35 +162,45 @@ class PPOLinear(LinearActorCriticAgent):
                 self.check_finite()
 
     def _learn(self, states, actions, rewards, next_states, terminated, ended, decay: float) -> None:
-        """Steps 2-4 of the module docstring on one batch (on the compiled path: compiled.py's passes)."""
-        cfg, policy, critic = self.config, self.policy, self.critic
-        fast = cfg.learner == "compiled"
+        """Steps 2-4 of the module docstring on one batch."""
+        cfg = self.config
         self.obs_norm.update(states)
         z, z_next = self.obs_norm(states), self.obs_norm(next_states)
-        values_of = (lambda x: compiled.critic_values(critic, x)) if fast else critic.values
-        values, next_values = values_of(z), values_of(z_next)
+        values, next_values = self.batch_values(z), self.batch_values(z_next)
         adv = gae(rewards, values, next_values, terminated, ended, cfg.gamma, cfg.gae_lambda)
         returns = adv + values
         if cfg.standardise_advantages:
             adv = (adv - adv.mean()) / (adv.std() + 1e-8)
-        logp_old = (compiled.log_probs(policy, z, actions) if fast
-                    else log_prob_batch(policy.W, policy.b, policy.sigma, z, actions))
+        logp_old = self.batch_log_probs(z, actions)
         clip = cfg.clip * (decay if cfg.clip_schedule == "linear" else 1.0)
-        alpha, beta = cfg.alpha * decay, cfg.beta * decay
+        self.update_epochs(z, actions, logp_old, adv, returns, clip, cfg.alpha * decay, cfg.beta * decay)
+
+    def sample_action(self, z: np.ndarray) -> np.ndarray:
+        """a ~ pi(. | z) of Eq. 22 from the run's Generator, shape (act_dim,)."""
+        return self.policy.sample(z, self.rng)
+
+    def batch_values(self, z: np.ndarray) -> np.ndarray:
+        """V for a batch of normalised states, (n, obs_dim) -> (n,)."""
+        return self.critic.values(z)
+
+    def batch_log_probs(self, z: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """ln pi(a_n | z_n) under the current policy, (n, obs_dim), (n, act_dim) -> (n,)."""
+        policy = self.policy
+        return log_prob_batch(policy.W, policy.b, policy.sigma, z, actions)
+
+    def update_epochs(self, z: np.ndarray, actions: np.ndarray, logp_old: np.ndarray, adv: np.ndarray,
+                      returns: np.ndarray, clip: float, alpha: float, beta: float) -> None:
+        """Step 4: ``epochs`` passes over the batch (H rows) in shuffled minibatches, one Adam step of the actor on
+        the clipped surrogate and one of the critic on the value loss per minibatch."""
+        cfg, policy, critic = self.config, self.policy, self.critic
         H, mb = cfg.horizon, cfg.minibatch_size
-        if fast:
-            orders = np.stack([self.rng.permutation(H) for _ in range(cfg.epochs)])
-            compiled.ppo_update(self, orders, z, actions, logp_old, adv, returns, clip, alpha, beta)
-            return
         for _ in range(cfg.epochs):
             order = self.rng.permutation(H)
             for start in range(0, H - mb + 1, mb):
                 idx = order[start:start + mb]
                 _, dW, db = clipped_surrogate(policy.W, policy.b, policy.sigma, z[idx], actions[idx],
                                               logp_old[idx], adv[idx], clip)
-                self._actor_grad_W[...] = dW
-                self._actor_grad_b[...] = db
-                self.actor_optimizer.step(policy.theta, self._actor_grad, beta)
+                self.actor_optimizer.step(policy.theta, np.concatenate((dW.ravel(), db)), beta)
                 v, cache = critic.forward(z[idx])
                 critic.backward(cache, -2.0 * cfg.vf_coef * (v - returns[idx]) / mb)  # ascent on -loss
                 self.critic_optimizer.step(critic.params, critic.grad, alpha)

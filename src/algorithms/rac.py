@@ -29,7 +29,6 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from algorithms import compiled
 from algorithms.actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
 from algorithms.critic import td_error
 from algorithms.names import check_choice
@@ -80,6 +79,9 @@ class RegularGradientStep:
 class StepwiseActorCritic(LinearActorCriticAgent):
     """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring)."""
 
+    HOOKS = ("train",)
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
+    code, not state: checkpoints skip them."""
     RETIRED_FIELDS = ("_critic_step", "_g")
     """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
 
@@ -92,7 +94,7 @@ class StepwiseActorCritic(LinearActorCriticAgent):
             self.policy.theta, make_optimizer(config.optimizer, self.policy.theta.size, config.adam_eps))
         self.critic_optimizer = make_optimizer(config.optimizer, self.critic.params.size, config.adam_eps)
         self._z_pair = np.zeros((2, self.policy.obs_dim))
-        self.compiled = compiled.StepwiseState(self) if config.learner == "compiled" else None
+        self.compiled = None        # the compiled path's arena (compiled.attach); its noise block is run state
         self._episode_states: list[np.ndarray] = []     # the episode's states, for the normaliser at its end
         self._alpha = self._beta = 0.0                  # the episode's step sizes (the schedule)
 
@@ -121,11 +123,8 @@ class StepwiseActorCritic(LinearActorCriticAgent):
     def train(self, n_samples: int) -> None:
         """Run n_samples env steps, each followed by one critic and one actor update.
 
-        With ``learner="compiled"`` compiled.train_stepwise runs this same loop; below is the reference.
+        On the compiled path compiled.train_stepwise replaces it (compiled.attach): the same loop, fused.
         """
-        if self.compiled is not None:
-            compiled.train_stepwise(self, n_samples)
-            return
         cfg, policy, critic, z_pair = self.config, self.policy, self.critic, self._z_pair
         mask_terminal, loss_scale, gamma = cfg.terminal_mask, cfg.critic_loss_scale, cfg.gamma
         identity_reward = self.reward_processor.is_identity

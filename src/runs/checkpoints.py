@@ -33,8 +33,15 @@ class CheckpointError(ValueError):
     """A checkpoint file that is not one of this run's (foreign, truncated, tampered or of another schema)."""
 
 
+def _declared(obj, name: str) -> frozenset:
+    """The names every class of ``obj``'s hierarchy lists in its attribute ``name``."""
+    return frozenset(field for cls in type(obj).__mro__ for field in vars(cls).get(name, ()))
+
+
 def _skipped(obj) -> frozenset:
-    return SKIPPED | frozenset(getattr(type(obj), "_VIEWS", ()))
+    """Not saved, not compared: SKIPPED, a class's views of its own arrays (``_VIEWS``) and the methods the compiled
+    path puts on an instance (``HOOKS``, compiled.attach): code, not state."""
+    return SKIPPED | frozenset(getattr(type(obj), "_VIEWS", ())) | _declared(obj, "HOOKS")
 
 
 def _is_plain(value) -> bool:
@@ -103,7 +110,7 @@ def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoin
     live = {} if live is None else live
     if not (isinstance(tree, dict) and tree.get("object") == type(target).__name__ and "fields" in tree):
         raise CheckpointError(f"{where}: expected the state of a {type(target).__name__}")
-    retired = frozenset(getattr(type(target), "RETIRED_FIELDS", ()))    # scratch an older checkpoint may hold
+    retired = _declared(target, "RETIRED_FIELDS")                       # scratch an older checkpoint may hold
     saved = {k: v for k, v in tree["fields"].items() if k not in retired}
     skip = _skipped(target)
     current = {k: v for k, v in vars(target).items() if k not in skip}

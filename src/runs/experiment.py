@@ -18,27 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-from algorithms.ars import ARSConfig, make_ars
+from algorithms.agents import ALGORITHMS, frozen_policy
 from algorithms.names import check_choice
-from algorithms.pdrac import PDRACConfig, make_pdrac
-from algorithms.policy import FrozenLinearPolicy
-from algorithms.ppo_linear import PPOConfig, make_ppo_linear
 from algorithms.presets import PRESETS, preset_values
 from algorithms.problems import Problem, derive_seeds, get_problem, make_env
-from algorithms.rac import RACConfig, make_rac
 from runs import checkpoints
 from runs.folders import RunFolderError, blas_core, policy_order
 from runs.paths import REPO_ROOT
 
 DEFAULT_OUT = REPO_ROOT / "data" / "results"
 
-ALGORITHMS = {
-    "pdrac": (PDRACConfig, make_pdrac),
-    "rac": (RACConfig, make_rac),
-    "ars": (ARSConfig, make_ars),
-    "ppo_linear": (PPOConfig, make_ppo_linear),
-}
-"""Algorithm name -> (config dataclass, factory(env, config, rng, env_seed, total_steps) -> agent)."""
 
 class RunPaused(Exception):
     """A run stopped on request (a time box) after writing its checkpoint; rerunning resumes it."""
@@ -322,7 +311,7 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
         eval_env.close()
     start = time.perf_counter()
     retest = retest_best_policy(book.best_parameters, problem, seeds.retest_env, spec.best_retest_episodes,
-                                agent.config.learner == "compiled")
+                                agent.config.learner)
 
     last, last_best = book.test_returns[-100:], book.best_test_returns[-100:]
     summary = {"final_performance": float(np.mean(last)), "final_performance_best": float(np.mean(last_best)),
@@ -334,12 +323,12 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
     return RunResult(curve=book.curve, parameters=parameters, summary=summary)
 
 
-def retest_best_policy(best_parameters: dict, problem: Problem, seed: int, episodes: int, compiled: bool) -> dict:
+def retest_best_policy(best_parameters: dict, problem: Problem, seed: int, episodes: int, learner: str) -> dict:
     """Mean and std of ``episodes`` fresh deterministic episodes of the best-so-far policy (run.json keys)."""
     if episodes == 0:
         return {"best_policy_retest_mean": None, "best_policy_retest_std": None, "best_policy_retest_episodes": 0}
     env = make_env(problem)
-    policy = FrozenLinearPolicy(best_parameters, env.action_space.low, env.action_space.high, compiled)
+    policy = frozen_policy(best_parameters, env.action_space.low, env.action_space.high, learner)
     returns, _ = evaluate(policy, env, episodes, seed)
     env.close()
     return {"best_policy_retest_mean": float(np.mean(returns)), "best_policy_retest_std": float(np.std(returns)),
