@@ -144,12 +144,11 @@ def measure_compile_seconds(cache_dir: str | None) -> float:
 def critic_outer_inputs(critic, z_pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The operands of dV/dW2 = h1 d2^T for z(s) = z_pair[0] (Fig. 2): h1 (64,), d2 = dV/db2 (64,).
 
-    Taken from critic.forward's activations and values_and_grad's dV/db2, so that the timed outer product runs on
+    Taken from critic.forward's activations (dV/db2 as values_and_grad computes it), so that the timed product runs on
     the values a real step has (not on whatever memory np.empty gives: often subnormal numbers, 10x slower).
     """
-    critic.values_and_grad(z_pair)
-    _, (_, h1, _) = critic.forward(z_pair[:1])
-    return h1[0], critic._gb2.copy()
+    _, (_, h1, h2) = critic.forward(z_pair[:1])
+    return h1[0], critic.w3 * (1.0 - h2[0] * h2[0])             # dV/db2 = w3 (1 - h2^2), as values_and_grad
 
 
 def learner_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[str, float]]:

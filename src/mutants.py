@@ -40,7 +40,7 @@ class Mutant:
 
 
 POLICY = ("tests/test_policy_critic.py",)
-CRITIC = ("tests/test_policy_critic.py", "tests/test_hot_loop.py::test_plain_critic_pass_equals_the_buffered_one")
+CRITIC = ("tests/test_policy_critic.py", "tests/test_hot_loop.py::test_plain_critic_pass_equals_the_reference_one")
 COMPILED = ("tests/test_compiled.py::test_compiled_learner_equals_the_reference_on_replayed_trajectories",)
 COMPILED_PPO = ("tests/test_compiled.py::test_compiled_ppo_linear_equals_the_reference_on_replayed_trajectories",)
 PDRAC = ("tests/test_pdrac.py", "tests/test_derivations.py")

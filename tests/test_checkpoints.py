@@ -2,6 +2,7 @@
 import io
 import json
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,6 +150,30 @@ def test_a_retired_scratch_field_of_an_older_checkpoint_is_ignored_and_an_unknow
     tree["fields"]["_other"] = 1
     with pytest.raises(checkpoints.CheckpointError, match=r"unknown \['_other'\]"):
         checkpoints.restore(_After(), tree, arrays, "x")
+
+
+OLD_CHECKPOINTS = Path(__file__).resolve().parent / "old_checkpoints"
+"""Paused checkpoints written by the code of commit 80045d3, before scratch buffers were retired and the compiled
+path became hooks (old_checkpoints/make_old_checkpoints.py says how): the format of the campaign's committed ones."""
+
+
+@pytest.mark.parametrize("algo,preset", [("rac", "paper"), ("pdrac", "authors"), ("ars", "paper"),
+                                         ("ppo_linear", "paper")])
+def test_a_checkpoint_of_the_older_code_resumes_into_the_uninterrupted_run(tmp_path, algo, preset):
+    """Today's code resumes the older code's checkpoint (retired scratch and all) and ends where an uninterrupted
+    run of today's code ends: the same curve, parameters and final performance, to the bit."""
+    spec = RunSpec(problem="inverted_pendulum", algo=algo, preset=preset, seed=1, steps=6000, eval_every=2000,
+                   eval_episodes=1, best_retest_episodes=2)
+    path = tmp_path / "checkpoint.npz"
+    path.write_bytes((OLD_CHECKPOINTS / f"inverted_pendulum-{algo}-{preset}.npz").read_bytes())
+    assert 4000 <= checkpoint_progress(path)[0] < 6000
+    resumed, whole = run(spec, checkpoint_path=path, checkpoint_every=1000), run(spec)
+    assert format_curve(resumed.curve) == format_curve(whole.curve)
+    assert resumed.parameters.keys() == whole.parameters.keys()
+    assert all(np.array_equal(resumed.parameters[k], whole.parameters[k]) for k in whole.parameters)
+    assert resumed.summary["final_performance"] == whole.summary["final_performance"]
+    assert resumed.summary["resumed_at_samples"] == [checkpoint_progress(OLD_CHECKPOINTS /
+                                                                         f"inverted_pendulum-{algo}-{preset}.npz")[0]]
 
 
 def test_the_committed_checkpoints_of_paused_runs_restore_into_this_code():

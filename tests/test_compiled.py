@@ -26,6 +26,7 @@ and test_the_compiled_numerics_do_not_depend_on_the_cpu asks for the same hashes
 OpenBLAS's and numba's CPU-specific kernels switched off (the machines of a campaign differ).
 """
 import dataclasses
+import inspect
 import os
 import subprocess
 import sys
@@ -279,3 +280,27 @@ def test_the_explicit_state_round_trips_and_is_what_the_compiled_path_carries(al
             np.testing.assert_array_equal(second.actor_rule.state()[key], value)
         elif key != "optimizer":
             assert second.actor_rule.state()[key] == value
+
+
+@pytest.mark.parametrize("algo", ["rac", "pdrac", "ars", "ppo_linear"])
+def test_attach_replaces_exactly_the_declared_hooks_and_a_checkpoint_saves_no_function(algo):
+    """compiled.attach puts on an instance exactly the methods its class hierarchy lists in HOOKS (so a checkpoint
+    skips all of them and saves no code); a second attach is refused; a stray function is refused by capture."""
+    from algorithms import compiled
+    from runs import checkpoints
+
+    spec = RunSpec(problem="inverted_pendulum", algo=algo, preset="paper", steps=300)
+    seeds = derive_seeds(0)
+    agent = ALGORITHMS[algo][1](make_env(get_problem("inverted_pendulum")), resolve_config(spec),
+                                np.random.default_rng(seeds.agent), seeds.train_env, 300)
+    owners = [agent, *([agent.stats] if algo == "ars" else [])]
+    for owner in owners:
+        functions = {name for name, value in vars(owner).items() if inspect.isroutine(value)}
+        assert functions == set(checkpoints._declared(owner, "HOOKS")), type(owner).__name__
+    arrays = {}
+    checkpoints.capture(agent, "agent", arrays)                # no TypeError: every hook is skipped
+    with pytest.raises(ValueError, match="compiled path already"):
+        compiled.attach(agent)
+    agent.stray = lambda: None
+    with pytest.raises(TypeError, match="a function is code"):
+        checkpoints.capture(agent, "agent", {})

@@ -1,12 +1,10 @@
-"""The buffered numpy loop of RAC / PD-RAC / ARS (the reference path, ``learner="reference"``)
-gives bit-identical results to a plain, allocating version of it (the compiled path is tests/test_compiled.py).
+"""The reference loop of RAC / PD-RAC / ARS (``learner="reference"``) gives bit-identical results to a second,
+independently written textbook copy of it (the compiled path is tests/test_compiled.py).
 
-The hot loop writes into preallocated buffers, replaces np.clip by min(max(.)), reuses mu(z) and
-converts values to Python floats. None of that may change a single bit: here a plain, allocating,
-textbook version of the same loop (written out below, as the code read before the speed work) runs
-beside the fast one on every problem, under both presets, and the parameters, episode returns and
-RNG state must be equal with ``==``, not ``allclose``. Being computed on the same machine, the
-comparison holds whatever BLAS kernel the CPU selects.
+The reference replaces np.clip by min(max(.)), reuses mu(z) and converts values to Python floats. None of that may
+change a single bit: here the textbook copy (written out below) runs beside it on every problem, under both presets,
+and the parameters, episode returns and RNG state must be equal with ``==``, not ``allclose``. Being computed on the
+same machine, the comparison holds whatever BLAS kernel the CPU selects.
 """
 import numpy as np
 import pytest
@@ -94,7 +92,7 @@ def _agent(problem: str, algo: str, preset: str):
                                np.random.default_rng(seeds.agent), seeds.train_env, STEPS)
 
 
-def test_plain_critic_pass_equals_the_buffered_one():
+def test_plain_critic_pass_equals_the_reference_one():
     rng = np.random.default_rng(0)
     for obs_dim in (2, 5, 24):
         critic = MLPCritic(obs_dim, rng)

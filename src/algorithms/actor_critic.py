@@ -81,8 +81,8 @@ class LinearActorCriticAgent:
     """
 
     HOOKS = ("deterministic_action",)
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
-    code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
+    besides those the parent classes list; code, not state: checkpoints skip them."""
     RETIRED_FIELDS = ("_test_action",)
     """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
 

@@ -7,8 +7,10 @@ same order, fused into compiled functions, because at these sizes numpy's fixed 
 arithmetic, was most of a sample (paper/tables/benchmark.md). ``attach`` puts an agent the reference code built
 on this path, replacing the methods its class lists in HOOKS on that instance; algorithms/agents.py calls it when the
 config field ``learner`` says ``compiled`` (``--set learner=reference`` keeps the numpy); tests/test_compiled.py
-holds the two paths to 1e-10 relative after 5,000 samples on every problem and preset. This module reads the
-reference objects only through their public state (state() / load_state(), a rule's KIND; tests/test_layout.py).
+holds the two paths to 1e-10 relative after 5,000 samples on every problem and preset. This module reaches the
+reference objects only through public names (StepwiseState through state() / load_state() and a rule's KIND; the
+PPO and ARS kernels through the optimiser's and the statistics' public arrays); tests/test_layout.py checks that
+it touches no private attribute.
 
 What one call of ``stepwise_sample`` does, after env.step returned (s', r) for the action a_t:
     z(s') = clip((s' - m) / sd, -c, c)                                  (state normaliser)
@@ -553,7 +555,7 @@ def _surrogate_gradient(W, b, sigma, z, a, logp_old, adv, clip, direction):
 def _ppo_epochs(orders, minibatch, z, actions, logp_old, adv, returns, clip, vf_coef, sigma, beta, alpha, eps,
                theta, act_dim, actor_m, actor_v, actor_t,
                params, obs_dim, h1_dim, h2_dim, critic_m, critic_v, critic_t):
-    """ppo_linear.PPOLinear._learn's loop: for each epoch's order (epochs, H) and each whole minibatch of it,
+    """ppo_linear.PPOLinear.update_epochs's loop: for each epoch's order (epochs, H) and each whole minibatch of it,
     one Adam ascent step on the clipped surrogate (step size beta), then one on the value loss
     -vf_coef mean((V - R)^2) (step size alpha). Returns the two Adam step counts."""
     n_w = act_dim * obs_dim
@@ -806,7 +808,7 @@ def log_probs(policy, z: np.ndarray, a: np.ndarray) -> np.ndarray:
 
 def ppo_update(agent, orders: np.ndarray, z: np.ndarray, actions: np.ndarray, logp_old: np.ndarray,
                adv: np.ndarray, returns: np.ndarray, clip: float, alpha: float, beta: float) -> None:
-    """The epochs of ppo_linear.PPOLinear._learn on the compiled path, in place on the agent's policy,
+    """The epochs of ppo_linear.PPOLinear.update_epochs on the compiled path, in place on the agent's policy,
     critic and both Adam states; ``orders`` (epochs, H) are the epochs' shuffles, drawn by the caller."""
     cfg, policy, critic = agent.config, agent.policy, agent.critic
     actor_adam, critic_adam = agent.actor_optimizer, agent.critic_optimizer
@@ -838,6 +840,8 @@ def attach(agent) -> None:
     from algorithms.ppo_linear import PPOLinear
     from algorithms.rac import StepwiseActorCritic
 
+    if any(name in vars(agent) for name in type(agent).HOOKS):
+        raise ValueError("this agent is on the compiled path already (a second arena would drop its drawn noise)")
     if isinstance(agent, StepwiseActorCritic):                 # RAC and PD-RAC: one kernel call per sample
         agent.compiled = StepwiseState(agent)
         agent.train = lambda n_samples: train_stepwise(agent, n_samples)

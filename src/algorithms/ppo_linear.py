@@ -112,10 +112,10 @@ def clipped_surrogate(W: np.ndarray, b: np.ndarray, sigma: float, z: np.ndarray,
 class PPOLinear(LinearActorCriticAgent):
     """PPO with a linear actor; ``train(n)`` collects and learns for exactly n samples."""
 
-    HOOKS = ("deterministic_action", "sample_action", "batch_values", "batch_log_probs", "update_epochs")
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
-    code, not state: checkpoints skip them."""
-    RETIRED_FIELDS = ("_test_action", "_actor_grad")
+    HOOKS = ("sample_action", "batch_values", "batch_log_probs", "update_epochs")
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
+    besides those the parent classes list; code, not state: checkpoints skip them."""
+    RETIRED_FIELDS = ("_actor_grad",)
     """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
 
     def __init__(self, env: gym.Env, config: PPOConfig, rng: np.random.Generator, env_seed: int,

@@ -18,9 +18,9 @@ max(1 - samples/total, 0), fixed at each episode start), ``terminal_mask=False``
 PD-RAC (pdrac.py) is this same loop with another actor rule: that is how "with rho = 1 PD-RAC is
 RAC" becomes a statement the tests can check on real trajectories.
 
-The loop is the hot path of a sweep, so it allocates nothing per sample (every array op writes into a
-buffer) and avoids numpy's slower wrappers; tests/test_hot_loop.py checks that it stays bit-identical
-to a plain, allocating version of the same steps. paper/tables/benchmark.md shows where its time goes.
+This is the reference a reader checks the maths against: plain numpy, one line per equation (the runs use
+compiled.py's fused version of the same loop, chosen by algorithms/agents.py and held to this one by
+tests/test_compiled.py; tests/test_hot_loop.py holds it to a second, independently written copy).
 """
 from __future__ import annotations
 
@@ -80,8 +80,8 @@ class StepwiseActorCritic(LinearActorCriticAgent):
     """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring)."""
 
     HOOKS = ("train",)
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides);
-    code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
+    besides those the parent classes list; code, not state: checkpoints skip them."""
     RETIRED_FIELDS = ("_critic_step", "_g")
     """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
 
@@ -94,7 +94,8 @@ class StepwiseActorCritic(LinearActorCriticAgent):
             self.policy.theta, make_optimizer(config.optimizer, self.policy.theta.size, config.adam_eps))
         self.critic_optimizer = make_optimizer(config.optimizer, self.critic.params.size, config.adam_eps)
         self._z_pair = np.zeros((2, self.policy.obs_dim))
-        self.compiled = None        # the compiled path's arena (compiled.attach); its noise block is run state
+        self.compiled = None        # compiled.attach puts its arena here; kept on the reference class because a
+        # checkpoint saves the agent's fields (the arena's noise block is run state)
         self._episode_states: list[np.ndarray] = []     # the episode's states, for the normaliser at its end
         self._alpha = self._beta = 0.0                  # the episode's step sizes (the schedule)
 

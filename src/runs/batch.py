@@ -269,7 +269,7 @@ def _run_ray(due: list[RunSpec], out: Path, workers: int, checkpoint_every: int,
         os.environ.setdefault("RAY_AUTH_TOKEN", secrets.token_hex(32))
         ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, _temp_dir=temp)
     try:
-        src = str(Path(__file__).resolve().parent)
+        src = str(Path(__file__).resolve().parents[1])     # src/: the scripts' folder, above the wings
         env_vars = {"PYTHONPATH": os.pathsep.join([src, *sys.path]), **ONE_THREAD}
         if address:                                    # a cluster: every node's workers must see the driver's --out
             from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy

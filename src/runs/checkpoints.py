@@ -14,6 +14,8 @@ by the agent and by a dict of its parameters) is saved once and restored as one 
 """
 from __future__ import annotations
 
+import functools
+import inspect
 import io
 import json
 import zipfile
@@ -34,14 +36,15 @@ class CheckpointError(ValueError):
 
 
 def _declared(obj, name: str) -> frozenset:
-    """The names every class of ``obj``'s hierarchy lists in its attribute ``name``."""
+    """The names every class of ``obj``'s hierarchy lists in its attribute ``name`` (_VIEWS, HOOKS,
+    RETIRED_FIELDS): each class lists its own, a subclass inherits its parents'."""
     return frozenset(field for cls in type(obj).__mro__ for field in vars(cls).get(name, ()))
 
 
 def _skipped(obj) -> frozenset:
     """Not saved, not compared: SKIPPED, a class's views of its own arrays (``_VIEWS``) and the methods the compiled
     path puts on an instance (``HOOKS``, compiled.attach): code, not state."""
-    return SKIPPED | frozenset(getattr(type(obj), "_VIEWS", ())) | _declared(obj, "HOOKS")
+    return SKIPPED | _declared(obj, "_VIEWS") | _declared(obj, "HOOKS")
 
 
 def _is_plain(value) -> bool:
@@ -62,6 +65,9 @@ def capture(obj, prefix: str, arrays: dict[str, np.ndarray], seen: dict[int, str
         return {"scalar": obj.dtype.str, "value": obj.item()}
     if _is_plain(obj):
         return obj
+    if inspect.isroutine(obj) or isinstance(obj, functools.partial):
+        raise TypeError(f"{prefix}: a function is code, not state (a method the compiled path puts on an instance "
+                        "belongs in its class's HOOKS)")
     if isinstance(obj, (list, tuple)):
         return {"list" if isinstance(obj, list) else "tuple":
                 [capture(v, f"{prefix}.{i}", arrays, seen) for i, v in enumerate(obj)]}
