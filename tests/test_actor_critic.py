@@ -53,7 +53,7 @@ def test_the_defaults_are_table_1s_shared_values():
 
 
 @pytest.mark.parametrize("name", POSITIVE_FIELDS)
-@pytest.mark.parametrize("value", [0.0, -1e-3, math.nan])
+@pytest.mark.parametrize("value", [0.0, -1e-3, math.nan, True])
 def test_a_step_size_or_scale_that_is_not_positive_is_refused_by_name(name, value):
     with pytest.raises(ValueError, match=f"^{name} must be > 0, got {value}$"):
         LinearActorCriticConfig(**{name: value})
@@ -79,7 +79,7 @@ def test_an_unknown_choice_is_refused_naming_every_valid_one(field, value, messa
     assert str(refused.value) == message and isinstance(refused.value, ValueError)
 
 
-@pytest.mark.parametrize("horizon", [0, -5, True, False])
+@pytest.mark.parametrize("horizon", [0, -5, True, False, 2.5, "100"])
 def test_a_schedule_horizon_below_1_or_a_bool_is_refused(horizon):
     with pytest.raises(ValueError, match=f"schedule_horizon must be None or an integer >= 1, got {horizon!r}"):
         LinearActorCriticConfig(lr_schedule="linear", schedule_horizon=horizon)

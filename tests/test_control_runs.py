@@ -257,3 +257,10 @@ def test_save_figure_writes_png_and_a_pdf_with_stable_bytes(tmp_path):
     cr.save_figure(fig, tmp_path / "figures", "control")
     plt.close(fig)
     assert (tmp_path / "figures" / "control.pdf").read_bytes() == first
+
+
+def test_a_run_with_a_tuple_override_is_its_cells_not_refused(tmp_path):
+    """run.json holds a tuple override as a JSON list (``--set hidden=32,32``); the spec's tuple still matches it."""
+    write(tmp_path, 0, 10.0, overrides={"hidden": (32, 32)})
+    loaded = cr.load_cells({"rac": [spec(0, overrides={"hidden": (32, 32)})]}, tmp_path)
+    np.testing.assert_array_equal(cr.finals(loaded["rac"]), [10.0])

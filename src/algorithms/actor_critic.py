@@ -61,13 +61,14 @@ class LinearActorCriticConfig:
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std",
                      "adam_eps"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+            value = getattr(self, name)
+            if isinstance(value, bool) or not value > 0:
+                raise ValueError(f"{name} must be > 0, got {value}")
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma must lie in [0, 1], got {self.gamma}")
         check_choice("lr_schedule", self.lr_schedule, LR_SCHEDULES)
-        if self.schedule_horizon is not None and (isinstance(self.schedule_horizon, bool)
-                                                  or self.schedule_horizon < 1):
+        horizon = self.schedule_horizon
+        if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1):
             raise ValueError(f"schedule_horizon must be None or an integer >= 1, got {self.schedule_horizon!r}")
         check_choice("learner", self.learner, LEARNERS)
 

@@ -7,6 +7,7 @@ A control experiment is a set of cells, each a list of RunSpecs (one per seed) o
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -34,7 +35,7 @@ def load_cells(cells: dict, data: Path) -> dict:
                 continue
             run = read_run(folder)
             recorded = {k: run.meta["spec"].get(k) for k in SPEC_FIELDS}
-            expected = {k: getattr(spec, k) for k in SPEC_FIELDS}
+            expected = json.loads(json.dumps({k: getattr(spec, k) for k in SPEC_FIELDS}))   # as run.json holds it
             if recorded != expected:
                 raise ValueError(f"{folder}/run.json records {recorded}, not the control's {expected}")
             runs.append(run)
