@@ -82,10 +82,9 @@ class LinearActorCriticAgent:
     """
 
     HOOKS = ("deterministic_action",)
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
-    besides those the parent classes list; code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance (besides the parents'); see checkpoints.py's HOOKS."""
     RETIRED_FIELDS = ("_test_action",)
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, env: gym.Env, config: LinearActorCriticConfig, rng: np.random.Generator,
                  env_seed: int, total_steps: int) -> None:

@@ -7,6 +7,8 @@ maths against) and compiled.py's kernels (``config.learner``: ``compiled``, the 
 """
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from algorithms import compiled
@@ -30,14 +32,7 @@ def make_agent(algo: str, env, config, rng: np.random.Generator, env_seed: int, 
     return agent
 
 
-def _builder(algo: str):
-    def build(env, config, rng: np.random.Generator, env_seed: int, total_steps: int):
-        return make_agent(algo, env, config, rng, env_seed, total_steps)
-    build.__doc__ = f"make_agent({algo!r}, ...): {algo}'s agent on the path its config names."
-    return build
-
-
-ALGORITHMS = {algo: (config_class, _builder(algo)) for algo, (config_class, _) in REFERENCE_BUILDERS.items()}
+ALGORITHMS = {algo: (config_class, partial(make_agent, algo)) for algo, (config_class, _) in REFERENCE_BUILDERS.items()}
 """Algorithm id -> (config dataclass, factory(env, config, rng, env_seed, total_steps) -> agent on its path)."""
 
 

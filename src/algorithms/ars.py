@@ -80,8 +80,7 @@ class RunningStateStats:
     """Welford mean / variance of states; z = (s - mean) / sqrt(max(var, 1e-2)), identity before data."""
 
     HOOKS = ("add_and_apply_one",)
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
-    besides those the parent classes list; code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance (besides the parents'); see checkpoints.py's HOOKS."""
 
     def __init__(self, obs_dim: int) -> None:
         self.count = 0
@@ -120,10 +119,9 @@ class ARS:
     """ARS V2-t on one training env."""
 
     HOOKS = ("policy_action",)
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
-    besides those the parent classes list; code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance (besides the parents'); see checkpoints.py's HOOKS."""
     RETIRED_FIELDS = ("_action_buffer", "_no_bias")
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, env: gym.Env, config: ARSConfig, rng: np.random.Generator, env_seed: int) -> None:
         obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]

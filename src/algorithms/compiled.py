@@ -706,22 +706,22 @@ class StepwiseState:
         self.layout.view("obs_std")[...] = obs_norm.std
 
     def store(self, agent) -> None:
-        """The arena's learned arrays and scalar state back into the agent's objects, through their load_state."""
-        arena = {name: self.layout.view(name, array.shape) for name, array in self._agent_arrays.items()}
-        ints, floats, policy = self.ints, self.floats, agent.policy
-        policy.theta[...], agent.z_pair[...] = arena["theta"], arena["z_pair"]
-        agent.critic.load_state({"params": arena["params"], "grad": arena["grad"]})
-        critic_moments = {"m": arena["critic_m"], "v": arena["critic_v"], "t": int(ints[I_CRITIC_ADAM_T])}
-        agent.critic_optimizer.load_state(critic_moments if agent.critic_optimizer.state() else {})
-        rule = agent.actor_rule
-        kept = rule.state()                     # the rule's own keys: only those are loaded back
-        arena_state = {"anchor": arena["anchor"], "acc": arena["acc"], "buffer": arena["window"],
-                       "k": int(ints[I_PERIOD_K]), "weight_sum": float(floats[F_WEIGHT_SUM]),
-                       "stored": int(ints[I_STORED]), "t": int(ints[I_T]), "t0": int(ints[I_T0])}
-        if "optimizer" in kept:
-            actor_moments = {"m": arena["actor_m"], "v": arena["actor_v"], "t": int(ints[I_ACTOR_ADAM_T])}
-            arena_state["optimizer"] = actor_moments if kept["optimizer"] else {}
-        rule.load_state({key: arena_state[key] for key in kept})
+        """The arena's learned arrays back into the agent's own (the arrays its objects' state() handed out, in
+        place), then its scalar state through load_state."""
+        for name, array in self._agent_arrays.items():
+            array[...] = self.layout.view(name, array.shape)
+        ints, floats, optimizer, rule = self.ints, self.floats, agent.critic_optimizer, agent.actor_rule
+        optimizer.load_state(_replaced(optimizer.state(), t=int(ints[I_CRITIC_ADAM_T])))
+        rule_state = _replaced(rule.state(), k=int(ints[I_PERIOD_K]), weight_sum=float(floats[F_WEIGHT_SUM]),
+                               stored=int(ints[I_STORED]), t=int(ints[I_T]), t0=int(ints[I_T0]))
+        if "optimizer" in rule_state:
+            rule_state["optimizer"] = _replaced(rule_state["optimizer"], t=int(ints[I_ACTOR_ADAM_T]))
+        rule.load_state(rule_state)
+
+
+def _replaced(state: dict, **scalars) -> dict:
+    """``state`` (an object's state()) with those of ``scalars`` it has replaced: the rest stays as it was."""
+    return {key: scalars.get(key, value) for key, value in state.items()}
 
 
 def train_stepwise(agent, n_samples: int) -> None:

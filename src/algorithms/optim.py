@@ -34,7 +34,7 @@ class PlainStep:
     """params <- params + lr * grad."""
 
     RETIRED_FIELDS = ("_buf",)
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, size: int) -> None:
         self.size = size
@@ -54,7 +54,7 @@ class Adam:
     """Baselines-style Adam on an ascent direction (see the module docstring)."""
 
     RETIRED_FIELDS = ("_buf",)
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, size: int, beta1: float = 0.9, beta2: float = 0.999, eps: float = 1e-5) -> None:
         self.beta1, self.beta2, self.eps = beta1, beta2, eps

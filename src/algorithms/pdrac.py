@@ -115,7 +115,7 @@ class PeriodicPrimalDualRule:
     KIND = "periodic"
     """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
     RETIRED_FIELDS = ("_buf",)
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, rho: float, K: int, theta: np.ndarray) -> None:
         self.rho, self.K = rho, K

@@ -79,7 +79,7 @@ class LinearGaussianPolicy:
 
     _VIEWS = ("W", "b")
     RETIRED_FIELDS = ("_phi",)
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def _bind_views(self) -> None:
         """W and b are views into the flat vector theta (checkpoints.py skips every name in ``_VIEWS``)."""

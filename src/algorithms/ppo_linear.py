@@ -113,10 +113,9 @@ class PPOLinear(LinearActorCriticAgent):
     """PPO with a linear actor; ``train(n)`` collects and learns for exactly n samples."""
 
     HOOKS = ("sample_action", "batch_values", "batch_log_probs", "update_epochs")
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
-    besides those the parent classes list; code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance (besides the parents'); see checkpoints.py's HOOKS."""
     RETIRED_FIELDS = ("_actor_grad",)
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, env: gym.Env, config: PPOConfig, rng: np.random.Generator, env_seed: int,
                  total_steps: int) -> None:

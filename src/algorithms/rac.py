@@ -80,10 +80,9 @@ class StepwiseActorCritic(LinearActorCriticAgent):
     """The step-wise actor-critic loop shared by RAC and PD-RAC (see the module docstring)."""
 
     HOOKS = ("train",)
-    """Methods compiled.attach replaces on an instance to put it on the compiled path (algorithms/agents.py decides),
-    besides those the parent classes list; code, not state: checkpoints skip them."""
+    """Methods compiled.attach replaces on an instance (besides the parents'); see checkpoints.py's HOOKS."""
     RETIRED_FIELDS = ("_critic_step", "_g")
-    """Scratch an older version kept; checkpoints written by it still hold it, restore ignores it (checkpoints.py)."""
+    """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
     def __init__(self, env: gym.Env, config: RACConfig, make_actor_rule, rng: np.random.Generator,
                  env_seed: int, total_steps: int) -> None:

@@ -11,6 +11,11 @@ the structure), and ``restore`` copies the saved values into it field by field, 
 missing, unknown, of another kind, shape or dtype. Arrays are copied in place, so views (a policy's W and b
 inside theta, a critic's layers inside its flat parameters) stay bound, and an array referenced twice (say,
 by the agent and by a dict of its parameters) is saved once and restored as one shared array again.
+
+Three class attributes, each class listing its own names (a subclass inherits its parents'), say what is not state:
+``_VIEWS`` (views into the class's own arrays), ``HOOKS`` (the methods compiled.attach replaces on an instance to
+put it on the compiled path: code, skipped; a function anywhere else is refused) and ``RETIRED_FIELDS`` (scratch
+an older version kept: a checkpoint written by it still holds them, and restore ignores them).
 """
 from __future__ import annotations
 
