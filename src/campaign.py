@@ -40,6 +40,7 @@ from analysis.campaign_plan import (
     PROBLEMS,
     PROFILE,
     STAGE_ONE,
+    STAGE_TWO_SEEDS,
     campaign_pace,
     cell_specs,
     claim_specs,
@@ -112,6 +113,10 @@ def main(argv: list[str] | None = None) -> int:
         cells = [c["cell"] for c in plan]
     chosen = (cell_specs(cells, seeds) if cells is not None else
               [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
+    if not chosen:        # value order keeps BipedalWalker's cells only where 10 seeds could decide a test
+        print(f"nothing to run: the value order keeps none of the cells of {', '.join(problems)} (BipedalWalker's "
+              f"only where {STAGE_TWO_SEEDS} seeds could decide an open test); they stay at the seeds they have")
+        return 0
     print_plan(f"claims campaign on {', '.join(cells or problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,
                args.dry_run, pace, PACE_SOURCE)

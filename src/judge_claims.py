@@ -1,5 +1,6 @@
 """Sec. VI's second stage: the runs table -> paper/verdicts.json, every claim of the paper and every Table II cell
-judged by the fixed rules of analysis/claims.py.
+judged by the fixed rules of analysis/claims.py, and what 10 seeds a side could decide of the tests still open
+(analysis/campaign_plan.py's stage_two_plan: the claims campaign's stage two runs by it).
 
     python src/judge_claims.py           # ./run_all.sh tables runs it after tabulate_runs.py
 """
@@ -9,7 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from analysis.claims import CLAIMS, VERDICTS_JSON, all_verdicts, format_verdicts
+from analysis.campaign_plan import judged
+from analysis.claims import CLAIMS, VERDICTS_JSON, format_verdicts
 from analysis.runs_table import RUNS_CSV, read_paper_table2, read_runs_table
 
 
@@ -27,7 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError, KeyError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    verdicts = all_verdicts(table, paper)
+    verdicts = judged(table, paper)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(format_verdicts(verdicts))
     print(f"wrote {args.out} ({len(verdicts['budgets'])} budgets, {len(CLAIMS)} claims)")

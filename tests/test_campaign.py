@@ -44,6 +44,12 @@ def test_bipedal_walker_runs_last_and_problems_picks_problems(tmp_path, capsys):
     assert len(walker) == 2 * arms
     assert campaign.main(["--problems", "bipedal_walker", "--seeds", "0", "--out", str(tmp_path), "--dry-run"]) == 0
     assert "claims campaign on bipedal_walker, seed 0: 7 runs x 5,000,000 samples" in capsys.readouterr().out
+    # stage two's value order keeps BipedalWalker's cells only where 10 seeds could decide a test: with no run
+    # folders there is none, and the campaign says so instead of failing
+    assert campaign.main(["--problems", "bipedal_walker", "--seeds", "5-9", "--out", str(tmp_path), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "stage two's order (0 cells" in out
+    assert "nothing to run: the value order keeps none of the cells of bipedal_walker" in out
     with pytest.raises(SystemExit):
         campaign.main(["--problems", "bipedal", "--dry-run", "--out", str(tmp_path)])
     assert ("unknown problem 'bipedal'; valid problems: inverted_pendulum, inverted_double_pendulum, "
@@ -322,3 +328,51 @@ def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide(
     assert order[:3] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper", "inverted_pendulum/ars-paper"]
     assert not any(cell.startswith("bipedal_walker/") for cell in order)
     assert len(order) == len(campaign_plan.FIRST_PROBLEMS) * len(campaign_plan.ARMS)
+
+
+def test_stage_two_plan_lists_each_open_test_once_with_its_projection_and_who_runs():
+    """verdicts.json's stage_two (campaign_plan.stage_two_plan): each open test once, with its cells' seeds now,
+    its MDD projected to 10 seeds a side and whether that could decide it; a BipedalWalker cell runs in stage two
+    only where one of its tests could be decided (as value_order runs them), and REPORT.md's section says which
+    stay at their seeds."""
+    from analysis import render
+    from analysis.runs_table import read_paper_table2
+
+    lunar = {"problem": "lunar_lander", "theirs": "rac", "theirs_preset": "paper",
+             "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2}
+    walker = {**lunar, "problem": "bipedal_walker", "std": [500.0, 500.0], "diff": 1.0}
+    verdicts = {"budgets": [
+        {"profile": "claims", "paper_budget": True, "preset": "paper",
+         "cells": [{"problem": "bipedal_walker", "algo": "rac", "status": "consistent", "mdd": 1.0,
+                    "ours": {"std": 10.0}, "paper": {"std": 10.0, "n": 30}, "diff": 100.0, "mdd_alpha": 0.05 / 24}],
+         "claims": [{"claim": "better-than-rac", "measure": "final_performance", "status": "inconclusive",
+                     "comparisons": [lunar, walker]}]}]}
+    runs = _runs_table({("lunar_lander", ("pdrac", "paper")): [1.0, 2.0, 3.0],
+                        ("lunar_lander", ("rac", "paper")): [1.0, 2.0]})
+    plan = campaign_plan.stage_two_plan(verdicts, runs, read_paper_table2())
+    assert plan["seeds"] == 10 and plan["seeds_of_stage_one"] == 5
+    tests = {(t["kind"], t["problem"]): t for t in plan["tests"]}
+    assert len(tests) == len(plan["tests"]) == 3                           # a two-cell test is listed once
+    assert tests["claim", "lunar_lander"]["cells"] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper"]
+    assert tests["claim", "lunar_lander"]["seeds_now"] == [3, 2]
+    assert tests["claim", "lunar_lander"]["could_change"]
+    assert tests["table2", "bipedal_walker"]["could_change"] and not tests["claim", "bipedal_walker"]["could_change"]
+    assert tests["claim", "bipedal_walker"]["difference"] == pytest.approx(145.13 - 39.76)   # the paper's gap
+    cells = {c["cell"]: c for c in plan["cells"]}
+    assert len(cells) == len(campaign_plan.CELL_IDS)
+    assert cells["bipedal_walker/rac-paper"]["in_stage_two"] and cells["bipedal_walker/rac-paper"]["could_change"] == 1
+    assert not cells["bipedal_walker/pdrac-paper"]["in_stage_two"] and cells["bipedal_walker/pdrac-paper"]["open"] == 1
+    assert cells["mountain_car/ars-paper"]["in_stage_two"] and cells["mountain_car/ars-paper"]["open"] == 0
+    pace = {p: {a: 5000.0 for a in ("pdrac", "rac", "ars", "ppo_linear")} for p in campaign_plan.PROBLEMS}
+    ordered = {c["cell"] for c in campaign_plan.value_order(campaign_plan.open_questions(verdicts, runs,
+                                                                                         read_paper_table2()), pace)}
+    assert ordered == {cell for cell, c in cells.items() if c["in_stage_two"]}       # the page and the runs agree
+    text = "\n".join(render.stage_two_section({"stage_two": plan}))
+    assert "2 of 3 could be decided at 10 seeds." in text
+    assert "Stage two leaves 6 cells of Bipedal Walker at the seeds they have" in text
+    assert ("| Bipedal Walker | PD-RAC clearly better than RAC on all six (final performance): PD-RAC (paper) vs RAC "
+            "(paper) | 0 / 0 |") in text and text.count("stays at 0 seeds") == 1 and text.count("| runs |") == 2
+    plan["tests"][0]["seeds_now"] = [10, 10]                            # a test whose cells have stage two's seeds
+    assert "| done |" in "\n".join(render.stage_two_section({"stage_two": plan}))
+    assert "| Lunar Lander Continuous | PD-RAC clearly better than RAC on all six (final performance): PD-RAC (paper) "\
+        "vs RAC (paper) | 3 / 2 |" in text

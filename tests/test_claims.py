@@ -10,7 +10,7 @@ from statsmodels.stats.multitest import multipletests
 
 import judge_claims
 from algorithms.names import PROBLEM_NAMES
-from analysis import claims
+from analysis import campaign_plan, claims
 from analysis.runs_table import RUNS_COLUMNS, RUNS_CSV, format_runs_table, read_paper_table2, read_runs_table
 
 PAPER = read_paper_table2()
@@ -208,7 +208,7 @@ def test_every_status_is_of_the_fixed_vocabulary_and_the_json_is_strict_and_stab
 def test_the_committed_verdicts_are_those_of_the_committed_runs_table():
     """paper/verdicts.json regenerates to the byte from data/results/runs.csv (which test_runs_table.py holds to the
     run folders)."""
-    assert claims.format_verdicts(claims.all_verdicts(read_runs_table(RUNS_CSV), PAPER)) == \
+    assert claims.format_verdicts(campaign_plan.judged(read_runs_table(RUNS_CSV), PAPER)) == \
         claims.VERDICTS_JSON.read_text()
 
 

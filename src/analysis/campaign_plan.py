@@ -13,7 +13,7 @@ import pandas as pd
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import preset_values
 from analysis import stats
-from analysis.claims import adjust_family, compare_arms, equivalence_margin
+from analysis.claims import adjust_family, all_verdicts, compare_arms, equivalence_margin, json_safe
 from analysis.runs_table import FIGURE_MIN_RUNS, curve_area, read_paper_table2, read_run
 from runs.batch import CHECKPOINT, remaining_core_hours
 from runs.experiment import RunSpec, checkpoint_progress, resolve_config
@@ -227,15 +227,21 @@ def matched_control_comparisons(table: pd.DataFrame, paper: dict) -> list[dict]:
 def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int = STAGE_TWO_SEEDS) -> dict:
     """campaign cell id -> the open tests its runs take part in at 5M (the claims profile): Table II's
     *consistent* cells, the comparisons of the claims still *inconclusive*, and the 5M matched-settings control's
-    comparisons with no significant difference. Each with the MDD projected to ``seeds`` runs a side from the
-    spreads seen so far (at the test's Holm level) and the difference it would have to detect (the observed one;
-    for a claim on final performance the paper's Table II gap if larger): ``could_change`` when the projected MDD
-    falls below that difference."""
+    comparisons with no significant difference. Each test is one dict, listed under each of its ``cells``: its
+    ``kind`` (table2, claim, matched_control), ``problem``, ``preset``, ``arms`` (the campaign's ARMS entries it
+    compares; Table II's one is set against the paper's 30 runs), ``claim`` and ``measure`` (a claim's), the MDD
+    projected to ``seeds`` runs a side from the spreads seen so far (at the test's Holm level) and the difference
+    it would have to detect (the observed one; for a claim on final performance the paper's Table II gap if
+    larger): ``could_change`` when the projected MDD falls below that difference."""
     questions: dict[str, list[dict]] = {cell: [] for cell in CELL_IDS}
 
-    def add(cells, what, mdd, target):
+    def add(kind, problem, preset, arms, what, mdd, target, claim=None, measure=None):
+        cells = [cell_id(problem, arm) for arm in arms]
+        test = {"test": what, "kind": kind, "problem": problem, "preset": preset, "arms": [list(a) for a in arms],
+                "cells": cells, "claim": claim, "measure": measure, "mdd": mdd, "difference": target,
+                "could_change": bool(mdd < target)}
         for cell in cells:
-            questions[cell].append({"test": what, "mdd": mdd, "difference": target, "could_change": mdd < target})
+            questions[cell].append(test)
 
     for entry in verdicts["budgets"]:
         if entry["profile"] != PROFILE.name or not entry["paper_budget"]:
@@ -245,22 +251,54 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int 
             if cell["status"] == "consistent" and "mdd" in cell:
                 mdd = stats.mdd_summary(cell["ours"]["std"], seeds, cell["paper"]["std"], cell["paper"]["n"],
                                         cell["mdd_alpha"])
-                add([f"{cell['problem']}/{cell['algo']}-{preset}"], f"Table II {cell['algo']}-{preset}", mdd,
-                    abs(cell["diff"]))
+                add("table2", cell["problem"], preset, [(cell["algo"], preset)], f"Table II {cell['algo']}-{preset}",
+                    mdd, abs(cell["diff"]))
         for result in (r for r in entry["claims"] if r["status"] == "inconclusive"):
             for c in (c for c in result["comparisons"] if c["status"] == "no significant difference"):
                 mdd = stats.mdd_summary(c["std"][0], seeds, c["std"][1], seeds, c["mdd_alpha"])
                 target = abs(c["diff"])
                 if result["measure"] == "final_performance":
                     target = max(target, abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0]))
-                add([f"{c['problem']}/pdrac-{preset}", f"{c['problem']}/{c['theirs']}-{c['theirs_preset']}"],
-                    f"{result['claim']} ({result['measure']}, {preset})", mdd, target)
+                add("claim", c["problem"], preset, [("pdrac", preset), (c["theirs"], c["theirs_preset"])],
+                    f"{result['claim']} ({result['measure']}, {preset})", mdd, target, result["claim"],
+                    result["measure"])
     for row in matched_control_comparisons(table, paper):
         if row["status"] == "no significant difference":
             mdd = stats.mdd_summary(row["std"][0], seeds, row["std"][1], seeds, row["mdd_alpha"])
-            add([f"{row['problem']}/pdrac-authors", f"{row['problem']}/rac-authors-matched"],
+            add("matched_control", row["problem"], "authors", [("pdrac", "authors"), ("rac", "authors", "matched")],
                 "matched control (authors)", mdd, abs(row["diff"]))
     return questions
+
+
+def stage_two_plan(verdicts: dict, table: pd.DataFrame, paper: dict) -> dict:
+    """verdicts.json's ``stage_two``: what STAGE_TWO_SEEDS seeds a side could decide, from the 5M verdicts as they
+    stand (open_questions). ``tests``: every open test once, with the seeds each of its cells has now; ``cells``:
+    per campaign cell its seeds now, its open tests, how many of them 10 seeds could decide, and whether stage two
+    runs it (value_order: BipedalWalker's cells only where one could be decided; the others stay at their seeds,
+    their projected MDDs shown)."""
+    questions = open_questions(verdicts, table, paper)
+    seeds_now = table[table["profile"] == PROFILE.name].groupby("cell")["seed"].nunique()
+    now = {cell: int(seeds_now.get(table_cell(problem, arm), 0)) for cell, (problem, arm) in CELL_IDS.items()}
+    tests = list({id(q): q for items in questions.values() for q in items}.values())
+    return json_safe({
+        "seeds": STAGE_TWO_SEEDS, "seeds_of_stage_one": len(STAGE_ONE),
+        "tests": [{**q, "seeds_now": [now[cell] for cell in q["cells"]]} for q in tests],
+        "cells": [{"cell": cell, "problem": problem, "seeds_now": now[cell], "open": len(questions[cell]),
+                   "could_change": sum(q["could_change"] for q in questions[cell]),
+                   "in_stage_two": runs_in_stage_two(problem, questions[cell])}
+                  for cell, (problem, arm) in CELL_IDS.items()]})
+
+
+def runs_in_stage_two(problem: str, tests: list[dict]) -> bool:
+    """Whether stage two runs a cell of ``problem`` with these open tests (open_questions): every cell of the first
+    problems; one of LAST_PROBLEMS (BipedalWalker, about an hour a run) only where 10 seeds could decide a test."""
+    return problem not in LAST_PROBLEMS or any(q["could_change"] for q in tests)
+
+
+def judged(table: pd.DataFrame, paper: dict) -> dict:
+    """paper/verdicts.json's content (src/judge_claims.py): claims.all_verdicts and stage two's plan."""
+    verdicts = all_verdicts(table, paper)
+    return {**verdicts, "stage_two": stage_two_plan(verdicts, table, paper)}
 
 
 def value_order(questions: dict, pace: dict) -> list[dict]:
@@ -270,9 +308,9 @@ def value_order(questions: dict, pace: dict) -> list[dict]:
     plan = []
     for cell, items in questions.items():
         problem, arm = CELL_IDS[cell]
-        could = sum(q["could_change"] for q in items)
-        if problem in LAST_PROBLEMS and not could:
+        if not runs_in_stage_two(problem, items):
             continue
+        could = sum(q["could_change"] for q in items)
         hours = (STAGE_TWO_SEEDS - len(STAGE_ONE)) * PROFILE.steps / pace[problem][arm[0]] / 3600.0
         plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
     return sorted(plan, key=lambda c: (-c["could_change"], -c["open"], c["core_hours"], c["cell"]))

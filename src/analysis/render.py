@@ -269,6 +269,7 @@ def report_block(verdicts: dict) -> list[str]:
             f"### The claims of Sec. VI at 5M samples ({seeds_label(verdicts)})", "", f"Measures: {measures}.", "",
             *claims_table(verdicts), "",
             *seeds_changed_section(verdicts),
+            *stage_two_section(verdicts),
             "### The claims at every budget of the data (none of the shorter ones is the paper's protocol)", "",
             *claims_table(verdicts, only_paper_budget=False), "",
             f"Data: {counts_line(verdicts)}", ""]
@@ -307,6 +308,59 @@ def seeds_changed_section(verdicts: dict) -> list[str]:
                   f"{cost['core_hours']:.0f} core-hours; wall time at least {wall} (perfect packing, never less "
                   "than the longest committed run; Ray recipe: data/README.md).", ""]
     return lines
+
+
+def arm_label(arm: list) -> str:
+    """A campaign arm (campaign_plan.ARMS entry) in words, e.g. "RAC with PD-RAC's step sizes (authors)"."""
+    algo, preset, *matched = arm
+    return f"{ALGORITHM_NAMES[algo]}{' with PD-RAC' + chr(39) + 's step sizes' if matched else ''} ({preset})"
+
+
+def open_test_label(test: dict) -> str:
+    """An open test of stage two's plan (campaign_plan.open_questions) in words."""
+    arms = " vs ".join(arm_label(a) for a in test["arms"])
+    if test["kind"] == "table2":
+        return f"Table II: {arms} vs the paper's runs"
+    if test["kind"] == "claim":
+        briefs = {c.id: c.brief for c in CLAIMS}
+        return f"{briefs.get(test['claim'], test['claim'])} ({test['measure'].replace('_', ' ')}): {arms}"
+    return f"matched control: {arms}"
+
+
+def stage_two_section(verdicts: dict) -> list[str]:
+    """What 10 seeds a side could decide (campaign_plan.stage_two_plan): every test still open at 5M with its MDD
+    projected to 10 seeds a side beside the difference it would have to detect, and which cells stage two runs
+    (BipedalWalker's only where a test could be decided; the rest keep their seeds, their projected MDDs shown)."""
+    plan = verdicts.get("stage_two")
+    if not plan:
+        return []
+    seeds, order = plan["seeds"], list(PROBLEM_NAMES)
+    tests = sorted(plan["tests"], key=lambda t: (order.index(t["problem"]), t["kind"], t["test"], t["cells"]))
+    runs = {c["cell"]: c["in_stage_two"] for c in plan["cells"]}
+    rows = [[PROBLEM_NAMES[t["problem"]], open_test_label(t), " / ".join(map(str, t["seeds_now"])), number(t["mdd"]),
+             number(t["difference"]), "**yes**" if t["could_change"] else "no",
+             (f"stays at {min(t['seeds_now'])} seeds" if not all(runs[c] for c in t["cells"])
+              else "done" if min(t["seeds_now"]) >= seeds else "runs")]
+            for t in tests]
+    stay = [c for c in plan["cells"] if not c["in_stage_two"]]
+    stay_line = ""
+    if stay:
+        problems = sorted({PROBLEM_NAMES[c["problem"]] for c in stay})
+        stay_line = (f" Stage two leaves {len(stay)} cells of {', '.join(problems)} at the seeds they have: no open "
+                     f"test of theirs could be decided at {seeds} seeds a side.")
+    could = sum(t["could_change"] for t in tests)
+    return [f"### What {seeds} seeds a side could decide (stage two's plan, from the verdicts above)", "",
+            f"Every test still open at 5M (a *consistent* Table II cell; a comparison with no significant difference "
+            f"in a claim still *inconclusive*; the 5M matched control's), its minimum detectable difference "
+            f"projected to {seeds} runs a side from the spreads seen so far (Welch, its family's strictest Holm "
+            f"level, 80% power; Table II's side is the paper's 30 runs), beside the difference it would have to "
+            f"detect (the observed one; for a claim on final performance the paper's Table II gap if larger). "
+            f"{could} of {len(tests)} could be decided at {seeds} seeds. A projection, not a promise: the spreads "
+            f"and differences of a few seeds are noisy themselves, and a verdict can still move either way.{stay_line} "
+            f"`python src/campaign.py --seeds {plan['seeds_of_stage_one']}-{seeds - 1} --dry-run` prints the order "
+            "stage two runs the cells in, from the same projection.", "",
+            *table(["problem", "open test", "seeds now", f"MDD at {seeds} seeds", "difference to detect",
+                    f"{seeds} seeds could decide it", "stage two"], rows), ""]
 
 
 def tally(statuses: list[str]) -> str:
