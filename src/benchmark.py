@@ -193,6 +193,9 @@ BREAKDOWN_SHAPES = {"inverted_pendulum (obs 5, act 1)": (5, 1), "bipedal_walker 
 """The smallest and the largest problem's (obs, act) dimensions, for the two per-piece breakdowns."""
 QUICK_LOOPS = 10
 """``--quick`` divides the breakdowns' timing loops by this and times the smallest problem's shapes only."""
+BREAKDOWN_ROUNDS = 3
+"""Rounds of each breakdown, the shapes alternating; each piece's time is its best over the rounds (each round's
+value is already a best of 5 back-to-back repeats). ``--quick`` runs one."""
 
 
 def _breakdown_table(title: str, intro: str, measure, number: int, digits: int,
@@ -201,7 +204,12 @@ def _breakdown_table(title: str, intro: str, measure, number: int, digits: int,
     BREAKDOWN_SHAPES (``quick``: the first only, and ``number // QUICK_LOOPS``)."""
     shapes = dict(list(BREAKDOWN_SHAPES.items())[:1]) if quick else BREAKDOWN_SHAPES
     number = number // QUICK_LOOPS if quick else number
-    rows = {name: measure(*dims, number) for name, dims in shapes.items()}
+    rounds: dict[str, list] = {name: [] for name in shapes}
+    for _ in range(1 if quick else BREAKDOWN_ROUNDS):          # the shapes interleaved, so that a slow spell of
+        for name, dims in shapes.items():                      # the machine costs one round of each, not one shape
+            rounds[name].append(measure(*dims, number))
+    rows = {name: [(piece, min(r[i][1] for r in measured)) for i, (piece, _) in enumerate(measured[0])]
+            for name, measured in rounds.items()}
     lines = ["", title, "", intro, "", "| piece | " + " | ".join(shapes) + " |", "|---|" + "---|" * len(shapes)]
     for i, (piece, _) in enumerate(next(iter(rows.values()))):
         lines.append(f"| {piece} | " + " | ".join(f"{rows[n][i][1]:.{digits}f}" for n in shapes) + " |")
@@ -213,7 +221,8 @@ def breakdown_section(quick: bool = False) -> list[str]:
     lines, rows = _breakdown_table(
         "## Why the learner is compiled: where a reference-path learner step spends its time",
         "Each numpy call of the reference per-sample loop (rac.py, `learner=reference`) timed alone with timeit "
-        "(best of 5), in µs. The critic's forward/backward pass is 20 numpy calls and each other piece 2-4; at "
+        f"(best of 5 repeats in each of {BREAKDOWN_ROUNDS} rounds, the problems alternating), in µs. The critic's "
+        "forward/backward pass is 20 numpy calls and each other piece 2-4; at "
         "these sizes most of a call is numpy's fixed per-call cost, not arithmetic. The compiled path "
         "(compiled.py) does all of it in one call per sample.", learner_breakdown, 3000, 1, quick)
     totals = [sum(us for piece, us in rows[n] if not piece.startswith("  ")) for n in rows]
@@ -304,7 +313,8 @@ def compiled_breakdown_section(quick: bool = False) -> list[str]:
     return _breakdown_table(
         "## Where the compiled step spends its time",
         "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop (best of "
-        "5), in µs; the first two rows' difference is the cost of one call from Python. The numerics are frozen "
+        f"5 repeats in each of {BREAKDOWN_ROUNDS} rounds, the problems alternating), in µs; the first two rows' "
+        "difference is the cost of one call from Python. The numerics are frozen "
         "(the committed runs must rerun bit for bit), so the critic's tanh stays libm's, one call per unit, and "
         "Adam's square root and division per parameter stay as they are.", compiled_breakdown, 20_000, 2, quick)[0]
 

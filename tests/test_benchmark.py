@@ -94,3 +94,21 @@ def test_benchmark_projection_hand_computed(monkeypatch):
     assert cost["training"] == pytest.approx(120 * 1000 / 3600)
     assert cost["tests"] == pytest.approx(120 * 125 / 3600)
     assert cost["test_floor"] == pytest.approx(120 * 250 / 3600)       # the tests' 2.5M steps at raw speed
+
+
+def test_breakdowns_alternate_the_shapes_and_keep_each_pieces_best_round():
+    """A slow spell of the machine costs one round of each shape, not all of one shape: the rounds alternate the
+    shapes and each piece keeps its best round."""
+    import benchmark
+    calls, slow = [], iter([5.0, 1.0, 1.0, 1.0, 1.0, 9.0])        # the first call and the last are slow
+
+    def measure(obs_dim, act_dim, number):
+        calls.append(obs_dim)
+        factor = next(slow)
+        return [("piece", factor * obs_dim), ("other", factor)]
+
+    lines, rows = benchmark._breakdown_table("## T", "intro", measure, 10, 1, quick=False)
+    dims = [d[0] for d in benchmark.BREAKDOWN_SHAPES.values()]
+    assert calls == dims * benchmark.BREAKDOWN_ROUNDS
+    assert rows == {name: [("piece", float(d)), ("other", 1.0)] for name, d in zip(benchmark.BREAKDOWN_SHAPES, dims)}
+    assert lines[-2:] == ["| piece | 5.0 | 24.0 |", "| other | 1.0 | 1.0 |"]
