@@ -216,12 +216,18 @@ def _breakdown_table(title: str, intro: str, measure, number: int, digits: int,
     return lines, rows
 
 
+def rounds_text(quick: bool) -> str:
+    """How a breakdown's times were taken, as _breakdown_table takes them."""
+    return ("best of 5 repeats, one round (--quick)" if quick
+            else f"best of 5 repeats in each of {BREAKDOWN_ROUNDS} rounds, the problems alternating")
+
+
 def breakdown_section(quick: bool = False) -> list[str]:
     """Where the reference path's microseconds go, for the smallest and the largest problem."""
     lines, rows = _breakdown_table(
         "## Why the learner is compiled: where a reference-path learner step spends its time",
         "Each numpy call of the reference per-sample loop (rac.py, `learner=reference`) timed alone with timeit "
-        f"(best of 5 repeats in each of {BREAKDOWN_ROUNDS} rounds, the problems alternating), in µs. The critic's "
+        f"({rounds_text(quick)}), in µs. The critic's "
         "forward/backward pass is 20 numpy calls and each other piece 2-4; at "
         "these sizes most of a call is numpy's fixed per-call cost, not arithmetic. The compiled path "
         "(compiled.py) does all of it in one call per sample.", learner_breakdown, 3000, 1, quick)
@@ -312,8 +318,8 @@ def compiled_breakdown_section(quick: bool = False) -> list[str]:
     """Where the compiled step's microseconds go, for the smallest and the largest problem."""
     return _breakdown_table(
         "## Where the compiled step spends its time",
-        "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop (best of "
-        f"5 repeats in each of {BREAKDOWN_ROUNDS} rounds, the problems alternating), in µs; the first two rows' "
+        "compiled.stepwise_sample (RAC, paper preset) and its costliest pieces, each in a compiled loop "
+        f"({rounds_text(quick)}), in µs; the first two rows' "
         "difference is the cost of one call from Python. The numerics are frozen "
         "(the committed runs must rerun bit for bit), so the critic's tanh stays libm's, one call per unit, and "
         "Adam's square root and division per parameter stay as they are.", compiled_breakdown, 20_000, 2, quick)[0]

@@ -42,6 +42,7 @@ from analysis.campaign_plan import (
     STAGE_ONE,
     STAGE_TWO_SEEDS,
     campaign_pace,
+    cell_seeds,
     cell_specs,
     claim_specs,
     ledger,
@@ -107,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
         paper = read_paper_table2()
         table = runs_table(runs)
         questions = open_questions(evaluate(table, paper), table, paper)
-        plan = [c for c in value_order(questions, pace) if CELL_IDS[c["cell"]][0] in problems
+        plan = [c for c in value_order(questions, pace, cell_seeds(table)) if CELL_IDS[c["cell"]][0] in problems
                 and CELL_IDS[c["cell"]][1][0] in algos]
         print_order(plan)
         cells = [c["cell"] for c in plan]

@@ -302,11 +302,13 @@ def test_stage_two_runs_first_the_cells_whose_open_tests_ten_seeds_could_decide(
     from analysis.runs_table import read_paper_table2
 
     lunar = {"problem": "lunar_lander", "theirs": "rac", "theirs_preset": "paper",
-             "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2}
+             "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2,
+             "margin": 1.0}
     verdicts = {"budgets": [
         {"profile": "claims", "paper_budget": True, "preset": "paper",
          "cells": [{"problem": "inverted_pendulum", "algo": "ars", "status": "consistent", "mdd": 1.0,
-                    "ours": {"std": 300.0}, "paper": {"std": 231.0, "n": 30}, "diff": 100.0, "mdd_alpha": 0.05 / 24}],
+                    "ours": {"std": 300.0}, "paper": {"std": 231.0, "n": 30}, "diff": 100.0, "mdd_alpha": 0.05 / 24,
+                    "margin": 10.0}],
          "claims": [{"claim": "better-than-rac", "measure": "final_performance", "status": "inconclusive",
                      "comparisons": [lunar]},
                     {"claim": "outperforms-ars", "measure": "curve_area", "status": "not supported",
@@ -337,42 +339,60 @@ def test_stage_two_plan_lists_each_open_test_once_with_its_projection_and_who_ru
     stay at their seeds."""
     from analysis import render
     from analysis.runs_table import read_paper_table2
+    from analysis.stats import tost_reach
 
     lunar = {"problem": "lunar_lander", "theirs": "rac", "theirs_preset": "paper",
-             "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2}
+             "status": "no significant difference", "std": [20.0, 20.0], "diff": 20.0, "mdd_alpha": 0.05 / 2,
+             "margin": 1.0}
     walker = {**lunar, "problem": "bipedal_walker", "std": [500.0, 500.0], "diff": 1.0}
     verdicts = {"budgets": [
         {"profile": "claims", "paper_budget": True, "preset": "paper",
          "cells": [{"problem": "bipedal_walker", "algo": "rac", "status": "consistent", "mdd": 1.0,
-                    "ours": {"std": 10.0}, "paper": {"std": 10.0, "n": 30}, "diff": 100.0, "mdd_alpha": 0.05 / 24}],
+                    "ours": {"std": 10.0}, "paper": {"std": 10.0, "n": 30}, "diff": 100.0, "mdd_alpha": 0.05 / 24,
+                    "margin": 10.0},
+                   {"problem": "mountain_car", "algo": "ars", "status": "consistent", "mdd": 1.0,
+                    "ours": {"std": 1.0}, "paper": {"std": 1.0, "n": 30}, "diff": 0.5, "mdd_alpha": 0.05 / 24,
+                    "margin": 9.0}],
          "claims": [{"claim": "better-than-rac", "measure": "final_performance", "status": "inconclusive",
                      "comparisons": [lunar, walker]}]}]}
     runs = _runs_table({("lunar_lander", ("pdrac", "paper")): [1.0, 2.0, 3.0],
                         ("lunar_lander", ("rac", "paper")): [1.0, 2.0]})
     plan = campaign_plan.stage_two_plan(verdicts, runs, read_paper_table2())
-    assert plan["seeds"] == 10 and plan["seeds_of_stage_one"] == 5
+    assert plan["seeds"] == 10
     tests = {(t["kind"], t["problem"]): t for t in plan["tests"]}
-    assert len(tests) == len(plan["tests"]) == 3                           # a two-cell test is listed once
+    assert len(tests) == len(plan["tests"]) == 4                           # a two-cell test is listed once
     assert tests["claim", "lunar_lander"]["cells"] == ["lunar_lander/pdrac-paper", "lunar_lander/rac-paper"]
     assert tests["claim", "lunar_lander"]["seeds_now"] == [3, 2]
-    assert tests["claim", "lunar_lander"]["could_change"]
+    assert tests["claim", "lunar_lander"]["decides"] == "difference"
+    # a small difference well inside its margin: 10 seeds could make TOST conclude (stats.tost_reach)
+    mountain = tests["table2", "mountain_car"]
+    assert mountain["decides"] == "equivalence" and mountain["mdd"] > mountain["difference"]
+    assert mountain["tost_reach"] == pytest.approx(tost_reach(1.0, 10, 1.0, 30, 0.05 / 24))
+    assert mountain["observed"] + mountain["tost_reach"] < mountain["margin"] == 9.0
     assert tests["table2", "bipedal_walker"]["could_change"] and not tests["claim", "bipedal_walker"]["could_change"]
     assert tests["claim", "bipedal_walker"]["difference"] == pytest.approx(145.13 - 39.76)   # the paper's gap
     cells = {c["cell"]: c for c in plan["cells"]}
     assert len(cells) == len(campaign_plan.CELL_IDS)
     assert cells["bipedal_walker/rac-paper"]["in_stage_two"] and cells["bipedal_walker/rac-paper"]["could_change"] == 1
     assert not cells["bipedal_walker/pdrac-paper"]["in_stage_two"] and cells["bipedal_walker/pdrac-paper"]["open"] == 1
-    assert cells["mountain_car/ars-paper"]["in_stage_two"] and cells["mountain_car/ars-paper"]["open"] == 0
+    assert cells["mountain_car/ars-paper"]["in_stage_two"] and cells["mountain_car/ars-paper"]["open"] == 1
+    assert cells["mountain_car/rac-paper"]["in_stage_two"] and cells["mountain_car/rac-paper"]["open"] == 0
     pace = {p: {a: 5000.0 for a in ("pdrac", "rac", "ars", "ppo_linear")} for p in campaign_plan.PROBLEMS}
     ordered = {c["cell"] for c in campaign_plan.value_order(campaign_plan.open_questions(verdicts, runs,
                                                                                          read_paper_table2()), pace)}
     assert ordered == {cell for cell, c in cells.items() if c["in_stage_two"]}       # the page and the runs agree
-    text = "\n".join(render.stage_two_section({"stage_two": plan}))
-    assert "2 of 3 could be decided at 10 seeds." in text
+    rules = {"power": 0.8, "paper_runs": 30}
+    text = "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
+    assert "3 of 4 could be decided at 10 seeds." in text and "80% power" in text and "paper's 30 runs" in text
+    assert "| **yes** (equivalence) | runs |" in text and "| **yes** (a difference) | runs |" in text
     assert "Stage two leaves 6 cells of Bipedal Walker at the seeds they have" in text
     assert ("| Bipedal Walker | PD-RAC clearly better than RAC on all six (final performance): PD-RAC (paper) vs RAC "
-            "(paper) | 0 / 0 |") in text and text.count("stays at 0 seeds") == 1 and text.count("| runs |") == 2
+            "(paper) | 0 / 0 |") in text and text.count("| one side stays at 0 seeds |") == 1
+    assert text.count("| runs |") == 3
     plan["tests"][0]["seeds_now"] = [10, 10]                            # a test whose cells have stage two's seeds
-    assert "| done |" in "\n".join(render.stage_two_section({"stage_two": plan}))
+    assert "| done |" in "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
+    only_walker = {**plan, "cells": [{**c, "in_stage_two": False} if c["problem"] == "bipedal_walker" else c
+                                     for c in plan["cells"]]}
+    assert "| stays at 0 seeds |" in "\n".join(render.stage_two_section({"stage_two": only_walker, "rules": rules}))
     assert "| Lunar Lander Continuous | PD-RAC clearly better than RAC on all six (final performance): PD-RAC (paper) "\
         "vs RAC (paper) | 3 / 2 |" in text

@@ -250,6 +250,21 @@ def test_mdd_is_detected_with_about_the_stated_power():
     assert 0.76 < found < 0.84
 
 
+def test_tost_reach_hand_computed_and_equivalence_found_with_about_the_stated_power():
+    """tost_reach by hand (one-sided t quantiles); a true difference that far inside the margin is declared
+    equivalent by statsmodels' Welch TOST at alpha in about POWER of the trials."""
+    se = math.sqrt(4 / 5 + 9 / 8)
+    df = (4 / 5 + 9 / 8) ** 2 / ((4 / 5) ** 2 / 4 + (9 / 8) ** 2 / 7)
+    expected = (scipy.stats.t.ppf(1 - 0.05 / 3, df) + scipy.stats.t.ppf(0.8, df)) * se
+    assert stats.tost_reach(2.0, 5, 3.0, 8, 0.05 / 3) == pytest.approx(expected, rel=1e-12)
+    rng = np.random.default_rng(6)
+    n, margin = 10, 3.0
+    delta = margin - stats.tost_reach(1.0, n, 1.0, n)          # the largest difference found with 80% power
+    a, b = rng.normal(delta, 1.0, (2000, n)), rng.normal(0.0, 1.0, (2000, n))
+    found = np.mean([ttost_ind(x, y, -margin, margin, usevar="unequal")[0] < stats.ALPHA for x, y in zip(a, b)])
+    assert 0.76 < found < 0.84
+
+
 # The zero-spread rank test by hand
 
 def test_zero_spread_bound_and_hand_p():

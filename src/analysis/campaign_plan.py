@@ -1,6 +1,7 @@
 """The claims campaign's plan (Sec. V-C at 5M samples): its arms and cells, its stages, stage two's order by what a
-run can decide (open_questions, value_order), its pace and its ledger (PROGRESS.md), and the campaign's section of
-REPORT.md (results_section). src/campaign.py runs it; report.py and matched_control.py read it.
+run can decide (open_questions, value_order; stage_two_plan writes it into verdicts.json, through judged, which
+judge_claims.py calls), its pace and its ledger (PROGRESS.md), and the campaign's section of REPORT.md
+(results_section). src/campaign.py runs it; report.py and matched_control.py read it.
 """
 from __future__ import annotations
 
@@ -13,7 +14,14 @@ import pandas as pd
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import preset_values
 from analysis import stats
-from analysis.claims import adjust_family, all_verdicts, compare_arms, equivalence_margin, json_safe
+from analysis.claims import (
+    FIRST_STAGE_SEEDS,
+    adjust_family,
+    all_verdicts,
+    compare_arms,
+    equivalence_margin,
+    json_safe,
+)
 from analysis.runs_table import FIGURE_MIN_RUNS, curve_area, read_paper_table2, read_run
 from runs.batch import CHECKPOINT, remaining_core_hours
 from runs.experiment import RunSpec, checkpoint_progress, resolve_config
@@ -83,7 +91,7 @@ def arm_name(arm: tuple) -> str:
             else f"{ALGORITHM_NAMES[algo]} ({preset})")
 
 
-STAGE_ONE = tuple(range(5))
+STAGE_ONE = tuple(range(FIRST_STAGE_SEEDS))
 """The first stage's seeds."""
 STAGE_TWO = tuple(range(5, 10))
 """The second stage's seeds."""
@@ -232,14 +240,20 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int 
     compares; Table II's one is set against the paper's 30 runs), ``claim`` and ``measure`` (a claim's), the MDD
     projected to ``seeds`` runs a side from the spreads seen so far (at the test's Holm level) and the difference
     it would have to detect (the observed one; for a claim on final performance the paper's Table II gap if
-    larger): ``could_change`` when the projected MDD falls below that difference."""
+    larger); and the equivalence side: the test's ``margin``, the ``observed`` difference and TOST's reach projected
+    the same way (stats.tost_reach). ``decides``: "difference" when the projected MDD falls below the difference,
+    else "equivalence" when observed + reach falls below the margin (TOST would then conclude), else None;
+    ``could_change`` when either (80% power: a projection from the spreads seen so far, not a promise)."""
     questions: dict[str, list[dict]] = {cell: [] for cell in CELL_IDS}
 
-    def add(kind, problem, preset, arms, what, mdd, target, claim=None, measure=None):
+    def add(kind, problem, preset, arms, what, spreads, alpha, observed, margin, target, claim=None, measure=None):
         cells = [cell_id(problem, arm) for arm in arms]
+        mdd, reach = stats.mdd_summary(*spreads, alpha), stats.tost_reach(*spreads, alpha)
+        decides = "difference" if mdd < target else "equivalence" if observed + reach < margin else None
         test = {"test": what, "kind": kind, "problem": problem, "preset": preset, "arms": [list(a) for a in arms],
                 "cells": cells, "claim": claim, "measure": measure, "mdd": mdd, "difference": target,
-                "could_change": bool(mdd < target)}
+                "observed": observed, "margin": margin, "tost_reach": reach, "decides": decides,
+                "could_change": decides is not None}
         for cell in cells:
             questions[cell].append(test)
 
@@ -249,44 +263,47 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict, seeds: int 
         preset = entry["preset"]
         for cell in entry.get("cells", []):
             if cell["status"] == "consistent" and "mdd" in cell:
-                mdd = stats.mdd_summary(cell["ours"]["std"], seeds, cell["paper"]["std"], cell["paper"]["n"],
-                                        cell["mdd_alpha"])
                 add("table2", cell["problem"], preset, [(cell["algo"], preset)], f"Table II {cell['algo']}-{preset}",
-                    mdd, abs(cell["diff"]))
+                    (cell["ours"]["std"], seeds, cell["paper"]["std"], cell["paper"]["n"]), cell["mdd_alpha"],
+                    abs(cell["diff"]), cell["margin"], abs(cell["diff"]))
         for result in (r for r in entry["claims"] if r["status"] == "inconclusive"):
             for c in (c for c in result["comparisons"] if c["status"] == "no significant difference"):
-                mdd = stats.mdd_summary(c["std"][0], seeds, c["std"][1], seeds, c["mdd_alpha"])
                 target = abs(c["diff"])
                 if result["measure"] == "final_performance":
                     target = max(target, abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0]))
                 add("claim", c["problem"], preset, [("pdrac", preset), (c["theirs"], c["theirs_preset"])],
-                    f"{result['claim']} ({result['measure']}, {preset})", mdd, target, result["claim"],
-                    result["measure"])
+                    f"{result['claim']} ({result['measure']}, {preset})", (c["std"][0], seeds, c["std"][1], seeds),
+                    c["mdd_alpha"], abs(c["diff"]), c["margin"], target, result["claim"], result["measure"])
     for row in matched_control_comparisons(table, paper):
         if row["status"] == "no significant difference":
-            mdd = stats.mdd_summary(row["std"][0], seeds, row["std"][1], seeds, row["mdd_alpha"])
             add("matched_control", row["problem"], "authors", [("pdrac", "authors"), ("rac", "authors", "matched")],
-                "matched control (authors)", mdd, abs(row["diff"]))
+                "matched control (authors)", (row["std"][0], seeds, row["std"][1], seeds), row["mdd_alpha"],
+                abs(row["diff"]), row["margin"], abs(row["diff"]))
     return questions
+
+
+def cell_seeds(table: pd.DataFrame) -> dict[str, int]:
+    """Campaign cell id -> the seeds it has in the runs table (the claims profile's runs)."""
+    seeds = table[table["profile"] == PROFILE.name].groupby("cell")["seed"].nunique()
+    return {cell: int(seeds.get(table_cell(*CELL_IDS[cell]), 0)) for cell in CELL_IDS}
 
 
 def stage_two_plan(verdicts: dict, table: pd.DataFrame, paper: dict) -> dict:
     """verdicts.json's ``stage_two``: what STAGE_TWO_SEEDS seeds a side could decide, from the 5M verdicts as they
-    stand (open_questions). ``tests``: every open test once, with the seeds each of its cells has now; ``cells``:
-    per campaign cell its seeds now, its open tests, how many of them 10 seeds could decide, and whether stage two
-    runs it (value_order: BipedalWalker's cells only where one could be decided; the others stay at their seeds,
-    their projected MDDs shown)."""
+    stand (open_questions). ``tests``: every open test once (open_questions' fields), with the seeds each of its
+    cells has now; ``cells``: per campaign cell its seeds now, how many open tests it is in and how many of them 10
+    seeds could decide, and whether stage two runs it (runs_in_stage_two, as value_order: BipedalWalker's cells
+    only where one could be decided; the others stay at their seeds, their projections shown)."""
     questions = open_questions(verdicts, table, paper)
-    seeds_now = table[table["profile"] == PROFILE.name].groupby("cell")["seed"].nunique()
-    now = {cell: int(seeds_now.get(table_cell(problem, arm), 0)) for cell, (problem, arm) in CELL_IDS.items()}
+    now = cell_seeds(table)
     tests = list({id(q): q for items in questions.values() for q in items}.values())
     return json_safe({
-        "seeds": STAGE_TWO_SEEDS, "seeds_of_stage_one": len(STAGE_ONE),
+        "seeds": STAGE_TWO_SEEDS,
         "tests": [{**q, "seeds_now": [now[cell] for cell in q["cells"]]} for q in tests],
-        "cells": [{"cell": cell, "problem": problem, "seeds_now": now[cell], "open": len(questions[cell]),
-                   "could_change": sum(q["could_change"] for q in questions[cell]),
-                   "in_stage_two": runs_in_stage_two(problem, questions[cell])}
-                  for cell, (problem, arm) in CELL_IDS.items()]})
+        "cells": [{"cell": cell, "problem": CELL_IDS[cell][0], "seeds_now": now[cell], "open": len(items),
+                   "could_change": sum(q["could_change"] for q in items),
+                   "in_stage_two": runs_in_stage_two(CELL_IDS[cell][0], items)}
+                  for cell, items in questions.items()]})
 
 
 def runs_in_stage_two(problem: str, tests: list[dict]) -> bool:
@@ -301,27 +318,37 @@ def judged(table: pd.DataFrame, paper: dict) -> dict:
     return {**verdicts, "stage_two": stage_two_plan(verdicts, table, paper)}
 
 
-def value_order(questions: dict, pace: dict) -> list[dict]:
+def value_order(questions: dict, pace: dict, seeds_now: dict[str, int] | None = None) -> list[dict]:
     """The cells in the order stage two runs them: most tests that 10 seeds could decide first, then most open
-    tests, then the cheapest (core-hours of a cell's stage-two runs at ``pace``); BipedalWalker's cells only where
-    they could decide one (the rest stay at five seeds)."""
+    tests, then the cheapest (core-hours of the runs a cell lacks of STAGE_TWO_SEEDS, at ``pace``; ``seeds_now``:
+    cell_seeds, stage one's where not given); BipedalWalker's cells only where they could decide one (the rest
+    stay at five seeds)."""
     plan = []
     for cell, items in questions.items():
         problem, arm = CELL_IDS[cell]
         if not runs_in_stage_two(problem, items):
             continue
         could = sum(q["could_change"] for q in items)
-        hours = (STAGE_TWO_SEEDS - len(STAGE_ONE)) * PROFILE.steps / pace[problem][arm[0]] / 3600.0
+        lacking = max(0, STAGE_TWO_SEEDS - (seeds_now or {}).get(cell, len(STAGE_ONE)))
+        hours = lacking * PROFILE.steps / pace[problem][arm[0]] / 3600.0
         plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
     return sorted(plan, key=lambda c: (-c["could_change"], -c["open"], c["core_hours"], c["cell"]))
 
 
+def slack(test: dict) -> float:
+    """How far an open test (open_questions) is from being decided at the projection: the smaller of MDD minus
+    the difference and observed + reach minus the margin (negative: it could be decided)."""
+    return min(test["mdd"] - test["difference"], test["observed"] + test["tost_reach"] - test["margin"])
+
+
 def print_order(plan: list[dict]) -> None:
     """--dry-run's account of the order: per cell what 10 seeds could decide and what it costs."""
-    print(f"stage two's order ({len(plan)} cells; MDD projected to {STAGE_TWO_SEEDS} seeds a side):")
+    print(f"stage two's order ({len(plan)} cells; MDD and TOST's reach projected to {STAGE_TWO_SEEDS} seeds a "
+          "side):")
     for rank, c in enumerate(plan, 1):
-        best = sorted(c["tests"], key=lambda q: q["mdd"] - q["difference"])[:2]
-        why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}" for q in best) or "no open test"
+        best = sorted(c["tests"], key=slack)[:2]
+        why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}, TOST {q['observed']:.3g} + "
+                        f"{q['tost_reach']:.3g} vs margin {q['margin']:.3g}" for q in best) or "no open test"
         print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, "
               f"{c['core_hours']:.1f} core-hours ({why})")
 

@@ -331,7 +331,7 @@ def one_run_cost(table: pd.DataFrame) -> dict:
 
 
 def evaluate(table: pd.DataFrame, paper: dict) -> dict:
-    """verdicts.json's content: the rules, the counts, and per budget the claims and (at the paper's 5M
+    """The verdicts (verdicts.json's core): the rules, the counts, and per budget the claims and (at the paper's 5M
     samples) Table II's cells."""
     out = {"rules": RULES, "counts": counts(table),
            "claims": [{"id": c.id, "brief": c.brief, "section": c.section, "quote": c.quote, "kind": c.kind,
@@ -396,7 +396,8 @@ def seeds_changed(table: pd.DataFrame, paper: dict) -> dict:
 
 
 def all_verdicts(table: pd.DataFrame, paper: dict) -> dict:
-    """verdicts.json's content: evaluate()'s verdicts and what the seeds beyond stage one changed."""
+    """evaluate()'s verdicts and what the seeds beyond stage one changed (campaign_plan.judged adds stage two's
+    plan: verdicts.json's content)."""
     return {**evaluate(table, paper), "seeds_changed": json_safe(seeds_changed(table, paper))}
 
 

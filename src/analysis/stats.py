@@ -120,6 +120,16 @@ def tost_summary(mean_a: float, std_a: float, n_a: int, mean_b: float, std_b: fl
     return max(p_lower, p_upper)
 
 
+def tost_reach(std_a: float, n_a: int, std_b: float, n_b: int, alpha: float = ALPHA, power: float = POWER) -> float:
+    """How far inside the margin a true difference must lie for Welch's TOST at ``alpha`` to declare equivalence
+    with ``power`` at these spreads and sizes: (t_{1-alpha, df} + t_{power, df}) * se (the one-sided test against
+    the nearer bound decides; the farther one is taken as passed). TOST concludes with that power where
+    |difference| + tost_reach < margin."""
+    se = float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b))
+    df = welch_df(std_a**2, n_a, std_b**2, n_b)
+    return float((stats.t.ppf(1 - alpha, df) + stats.t.ppf(power, df)) * se)
+
+
 def tost(a, b, margin: float) -> float:
     """tost_summary of two samples (statsmodels' ttost_ind(a, b, -margin, margin, usevar="unequal"))."""
     a, b = np.asarray(a, float), np.asarray(b, float)
