@@ -381,6 +381,10 @@ def test_stage_two_plan_lists_each_open_test_once_with_its_projection_and_who_ru
     ordered = {c["cell"] for c in campaign_plan.value_order(campaign_plan.open_questions(verdicts, runs,
                                                                                          read_paper_table2()), pace)}
     assert ordered == {cell for cell, c in cells.items() if c["in_stage_two"]}       # the page and the runs agree
+    now = {cell: 10 if cell == "lunar_lander/pdrac-paper" else 5 for cell in campaign_plan.CELL_IDS}
+    by_seeds = campaign_plan.value_order(campaign_plan.open_questions(verdicts, runs, read_paper_table2()), pace, now)
+    assert by_seeds[-1]["cell"] == "lunar_lander/pdrac-paper" and by_seeds[-1]["core_hours"] == 0   # complete: last
+    assert by_seeds[0]["core_hours"] == pytest.approx(5 * 5_000_000 / 5000.0 / 3600.0)
     rules = {"power": 0.8, "paper_runs": 30}
     text = "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
     assert "3 of 4 could be decided at 10 seeds." in text and "80% power" in text and "paper's 30 runs" in text

@@ -321,8 +321,8 @@ def judged(table: pd.DataFrame, paper: dict) -> dict:
 def value_order(questions: dict, pace: dict, seeds_now: dict[str, int] | None = None) -> list[dict]:
     """The cells in the order stage two runs them: most tests that 10 seeds could decide first, then most open
     tests, then the cheapest (core-hours of the runs a cell lacks of STAGE_TWO_SEEDS, at ``pace``; ``seeds_now``:
-    cell_seeds, stage one's where not given); BipedalWalker's cells only where they could decide one (the rest
-    stay at five seeds)."""
+    cell_seeds, stage one's where not given), the cells already complete last; BipedalWalker's cells only where
+    they could decide one (the rest stay at five seeds)."""
     plan = []
     for cell, items in questions.items():
         problem, arm = CELL_IDS[cell]
@@ -332,7 +332,8 @@ def value_order(questions: dict, pace: dict, seeds_now: dict[str, int] | None = 
         lacking = max(0, STAGE_TWO_SEEDS - (seeds_now or {}).get(cell, len(STAGE_ONE)))
         hours = lacking * PROFILE.steps / pace[problem][arm[0]] / 3600.0
         plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
-    return sorted(plan, key=lambda c: (-c["could_change"], -c["open"], c["core_hours"], c["cell"]))
+    return sorted(plan, key=lambda c: (c["core_hours"] == 0, -c["could_change"], -c["open"], c["core_hours"],
+                                       c["cell"]))                       # complete cells last
 
 
 def slack(test: dict) -> float:
@@ -349,8 +350,8 @@ def print_order(plan: list[dict]) -> None:
         best = sorted(c["tests"], key=slack)[:2]
         why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}, TOST {q['observed']:.3g} + "
                         f"{q['tost_reach']:.3g} vs margin {q['margin']:.3g}" for q in best) or "no open test"
-        print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, "
-              f"{c['core_hours']:.1f} core-hours ({why})")
+        cost = f"{c['core_hours']:.1f} core-hours" if c["core_hours"] else f"complete at {STAGE_TWO_SEEDS} seeds"
+        print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, {cost} ({why})")
 
 
 def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]]:
