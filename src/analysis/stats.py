@@ -54,13 +54,17 @@ def welch_df(var_a: float, n_a: int, var_b: float, n_b: int) -> float:
     return float((va + vb) ** 2 / (va**2 / (n_a - 1) + vb**2 / (n_b - 1)))
 
 
+def welch_se_df(std_a: float, n_a: int, std_b: float, n_b: int) -> tuple[float, float]:
+    """The standard error of mean_a - mean_b, sqrt(std_a^2 / n_a + std_b^2 / n_b), and its Welch df."""
+    return float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b)), welch_df(std_a**2, n_a, std_b**2, n_b)
+
+
 def welch_summary(mean_a: float, std_a: float, n_a: int, mean_b: float, std_b: float, n_b: int) -> dict:
     """Welch's t-test of two groups given by their summaries: diff = mean_a - mean_b, its standard error, df, its
     95% interval diff ± t_{0.975, df} se and the two-sided p. Two spread-free groups: p = 1 if their means are
     equal, else 0 (no noise can explain it)."""
     diff = float(mean_a - mean_b)
-    se = float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b))
-    df = welch_df(std_a**2, n_a, std_b**2, n_b)
+    se, df = welch_se_df(std_a, n_a, std_b, n_b)
     if se == 0.0:
         return {"diff": diff, "se": 0.0, "df": df, "ci95": (diff, diff), "p": 1.0 if diff == 0 else 0.0}
     half = float(stats.t.ppf(0.975, df) * se)
@@ -111,10 +115,9 @@ def tost_summary(mean_a: float, std_a: float, n_a: int, mean_b: float, std_b: fl
     """p of Welch's two one-sided tests that |mean_a - mean_b| < margin (small p: equivalent within the margin):
     the larger of the p of H0 diff <= -margin and of H0 diff >= +margin. Spread-free groups: 0 inside, 1 outside."""
     diff = float(mean_a - mean_b)
-    se = float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b))
+    se, df = welch_se_df(std_a, n_a, std_b, n_b)
     if se == 0.0:
         return 0.0 if abs(diff) < margin else 1.0
-    df = welch_df(std_a**2, n_a, std_b**2, n_b)
     p_lower = float(stats.t.sf((diff + margin) / se, df))        # H0: diff <= -margin
     p_upper = float(stats.t.cdf((diff - margin) / se, df))       # H0: diff >= +margin
     return max(p_lower, p_upper)
@@ -125,9 +128,7 @@ def tost_reach(std_a: float, n_a: int, std_b: float, n_b: int, alpha: float = AL
     with ``power`` at these spreads and sizes: (t_{1-alpha, df} + t_{power, df}) * se (the one-sided test against
     the nearer bound decides; the farther one is taken as passed). TOST concludes with that power where
     |difference| + tost_reach < margin."""
-    se = float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b))
-    df = welch_df(std_a**2, n_a, std_b**2, n_b)
-    return float((stats.t.ppf(1 - alpha, df) + stats.t.ppf(power, df)) * se)
+    return _detectable(std_a, n_a, std_b, n_b, 1 - alpha, power)
 
 
 def tost(a, b, margin: float) -> float:
@@ -141,9 +142,14 @@ def mdd_summary(std_a: float, n_a: int, std_b: float, n_b: int, alpha: float = A
     """The mean difference a two-sided Welch test at ``alpha`` detects with ``power`` at these spreads and sizes:
     (t_{1-alpha/2, df} + t_{power, df}) * se. With ``alpha`` a Holm-adjusted level (ALPHA / family size, the
     strictest step) it is what the family's verdict could have detected."""
-    se = float(np.sqrt(std_a**2 / n_a + std_b**2 / n_b))
-    df = welch_df(std_a**2, n_a, std_b**2, n_b)
-    return float((stats.t.ppf(1 - alpha / 2, df) + stats.t.ppf(power, df)) * se)
+    return _detectable(std_a, n_a, std_b, n_b, 1 - alpha / 2, power)
+
+
+def _detectable(std_a: float, n_a: int, std_b: float, n_b: int, quantile: float, power: float) -> float:
+    """(t_{quantile, df} + t_{power, df}) * se of Welch's difference: a test whose critical t is that quantile
+    finds a true difference this size with ``power`` (mdd_summary, tost_reach)."""
+    se, df = welch_se_df(std_a, n_a, std_b, n_b)
+    return float((stats.t.ppf(quantile, df) + stats.t.ppf(power, df)) * se)
 
 
 def zero_spread_test(values, printed_mean: float, paper_runs: int, decimals: int = 2) -> dict:
