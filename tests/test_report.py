@@ -145,3 +145,28 @@ def test_overlapping_generated_blocks_are_refused(tmp_path):
     with pytest.raises(ValueError, match="generated blocks overlap"):
         report.update_readme(path, [[render.README_BEGIN, "a", render.README_END],
                                     [render.RERUN_BEGIN, "b", render.RERUN_END]])
+
+
+def test_what_more_seeds_changed_marks_each_row_changed_or_same_and_lists_only_grown_cells():
+    """render.seeds_changed_section on a hand-made verdicts.json: a claim whose verdict moved is **changed**, one that
+    held is *same* (with both MDDs), and a Table II cell appears only when it has more seeds than stage one's."""
+    claim = {"claim": "better-than-rac", "budget": "claims/paper", "measure": "curve_area"}
+    cell = {"problem": "lunar_lander", "algo": "pdrac", "budget": "claims/paper", "n_before": 5}
+    verdicts = {"rules": {"power": 0.8, "paper_runs": 30}, "counts": {},
+                "seeds_changed": {"first_stage_seeds": 5, "claims": [
+                    {**claim, "before": "inconclusive", "mdd_before": 24.9, "after": "not supported",
+                     "mdd_after": None},
+                    {**claim, "budget": "claims/authors", "before": "inconclusive", "mdd_before": 849.7,
+                     "after": "inconclusive", "mdd_after": 531.6}],
+                    "cells": [{**cell, "before": "consistent", "after": "higher", "n_after": 10},
+                              {**cell, "algo": "rac", "before": "higher", "after": "higher", "n_after": 10},
+                              {**cell, "algo": "ars", "before": "higher", "after": "higher", "n_after": 5}]}}
+    lines = render.seeds_changed_section(verdicts)
+    assert "| claim | preset | measure | seeds 0-4 | all seeds | verdict |" in lines
+    assert "| PD-RAC clearly better than RAC on all six | paper | curve area | inconclusive (MDD 24.9) " \
+           "| not supported | **changed** |" in lines
+    assert "| PD-RAC clearly better than RAC on all six | authors | curve area | inconclusive (MDD 849.7) " \
+           "| inconclusive (MDD 531.6) | same |" in lines
+    assert "| Lunar Lander Continuous | PD-RAC | paper | consistent (n = 5) | higher (n = 10) | **changed** |" in lines
+    assert "| Lunar Lander Continuous | RAC | paper | higher (n = 5) | higher (n = 10) | same |" in lines
+    assert not any(line.startswith("| Lunar Lander Continuous | ARS") for line in lines)      # no seeds added

@@ -289,21 +289,21 @@ def seeds_changed_section(verdicts: dict) -> list[str]:
     claim_rows = [[CLAIM_BRIEFS.get(c["claim"], c["claim"]), c["budget"].split("/")[1], c["measure"].replace("_", " "),
                    c["before"] + ("" if c["mdd_before"] is None else f" (MDD {number(c['mdd_before'])})"),
                    c["after"] + ("" if c["mdd_after"] is None else f" (MDD {number(c['mdd_after'])})"),
-                   "**changed**" if c["before"] != c["after"] else ""] for c in changed["claims"]]
+                   "**changed**" if c["before"] != c["after"] else "same"] for c in changed["claims"]]
     grown = [c for c in changed["cells"] if c["n_after"] != c["n_before"]]
     cell_rows = [[PROBLEM_NAMES[c["problem"]], ALGORITHM_NAMES[c["algo"]], c["budget"].split("/")[1],
                   f"{c['before']} (n = {c['n_before']})", f"{c['after']} (n = {c['n_after']})",
-                  "**changed**" if c["before"] != c["after"] else ""] for c in grown]
+                  "**changed**" if c["before"] != c["after"] else "same"] for c in grown]
     cost = verdicts["counts"].get("to_paper_runs", {})
     lines = [f"### What the seeds beyond stage one changed (seeds 0-{first - 1} against all seeds so far)", "",
              "Each claim judged on stage one's seeds alone and on every seed so far, by the same rules; *MDD* is the "
              "largest minimum detectable difference among the claim's open comparisons (no significant difference; "
              f"at alpha / family size, {verdicts['rules']['power']:.0%} power): the smallest difference all of them "
              "could have detected.", "",
-             *table(["claim", "preset", "measure", f"seeds 0-{first - 1}", "all seeds", ""], claim_rows), ""]
+             *table(["claim", "preset", "measure", f"seeds 0-{first - 1}", "all seeds", "verdict"], claim_rows), ""]
     if cell_rows:
-        lines += ["Table II cells with more seeds than stage one's:", "",
-                  *table(["problem", "algorithm", "preset", f"seeds 0-{first - 1}", "all seeds", ""], cell_rows), ""]
+        header = ["problem", "algorithm", "preset", f"seeds 0-{first - 1}", "all seeds", "verdict"]
+        lines += ["Table II cells with more seeds than stage one's:", "", *table(header, cell_rows), ""]
     if cost.get("runs"):
         wall = ", ".join(f"{hours:.1f} h on {cores} cores" for cores, hours in cost["wall_hours"].items())
         lines += [f"**The paper's {verdicts['rules']['paper_runs']} runs per cell** (the {cost['runs']:,} runs the "
