@@ -59,10 +59,10 @@ Stages:
                writes data/results/claims/PROGRESS.md, then reruns tables, figures and report
   control      the matched-settings control (src/matched_control.py): PD-RAC against RAC with
                PD-RAC's step sizes, authors preset, 6 settings x 4 arms x 10 seeds at 170k samples
-               (about 0.8 core-hours; committed); the tables stage re-reads its runs
+               (1.4 core-hours as committed; data/results/runs.csv); the tables stage re-reads its runs
   rho_k        PD-RAC's rho x K sensitivity (src/rho_k_sweep.py): paper preset, rho in
-               {0.5, 0.8, 0.95, 1} x K in {1, 3, 5, 10}, three Bullet problems, seeds 0-4
-               (about 1 core-hour; committed); the tables stage re-reads its runs
+               {0.5, 0.8, 0.95, 1} x K in {1, 3, 5, 10} (K = 1 is RAC to the bit whatever rho: run once),
+               three Bullet problems, seeds 0-4 (1.0 core-hour as committed); the tables stage re-reads its runs
   rescore      the committed policies re-scored under every evaluation scheme of the authors
                (src/eval_protocol.py --rescore; about 10 minutes)
   render       GIFs of the best committed policy per problem and algorithm

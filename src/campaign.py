@@ -19,8 +19,9 @@ decide one; ``--dry-run`` prints the order and why. With ``--max-hours`` the swe
 ends, checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine resumes
 them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running / left, how far each
 paused run is, core-hours spent and left (projected at the pace the campaign's own runs took: campaign_pace), and
-the commits the runs started from (over stage one and any other seeds run, whatever --seeds and --problems say, so
-two campaigns on disjoint seeds, one per core, leave a whole ledger).
+the commits the runs started from (over stage one in every cell and the other seeds in the cells stage two runs,
+whatever --seeds and --problems say, so two campaigns on disjoint seeds, one per core, leave a whole ledger; the
+cells stage two leaves at five seeds are named).
 
     python src/campaign.py --max-hours 2 --workers 1        # ./run_all.sh campaign --max-hours 2
     python src/campaign.py --dry-run                         # the runs and their projected core-hours
@@ -42,16 +43,16 @@ from analysis.campaign_plan import (
     STAGE_ONE,
     STAGE_TWO_SEEDS,
     campaign_pace,
-    cell_seeds,
     cell_specs,
     claim_specs,
     ledger,
-    open_questions,
+    ledger_specs,
     print_order,
+    questions_now,
+    stage_two_cells,
     value_order,
 )
-from analysis.claims import evaluate
-from analysis.runs_table import load_runs, publish, read_paper_table2, runs_table
+from analysis.runs_table import publish
 from runs.batch import parse_seeds, print_plan, resumable_line, run_sweep
 from runs.experiment import DEFAULT_OUT
 from runs.folders import run_folder
@@ -96,19 +97,17 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--workers must be >= 1, got {args.workers}")
     except ValueError as err:
         parser.error(str(err))
-    # the ledger covers stage one whatever --seeds and --problems say, so two campaigns on disjoint seeds leave
-    # a whole one
-    covered = claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
-    pace = campaign_pace(covered, Path(args.out))
     order = args.order if args.order != "auto" else "listed" if set(seeds) <= set(STAGE_ONE) else "value"
+    beyond_stage_one = not set(seeds) <= set(STAGE_ONE)
+    if beyond_stage_one or (order == "value" and not cells):
+        questions, seeds_now = questions_now(Path(args.out))   # the verdicts of the run folders as they are now
+    # the ledger covers stage one in every cell whatever --seeds and --problems say (two campaigns on disjoint seeds
+    # leave a whole one), the other seeds in the cells stage two runs
+    staged = stage_two_cells(questions) if beyond_stage_one else list(CELL_IDS)
+    covered = ledger_specs(seeds, Path(args.out), staged)
+    pace = campaign_pace(covered, Path(args.out))
     if order == "value" and not cells:
-        runs, unreadable = load_runs(Path(args.out))           # the verdicts of the run folders as they are now
-        for folder, reason in unreadable:
-            print(f"skipped {folder}: {reason}", file=sys.stderr)
-        paper = read_paper_table2()
-        table = runs_table(runs)
-        questions = open_questions(evaluate(table, paper), table, paper)
-        plan = [c for c in value_order(questions, pace, cell_seeds(table)) if CELL_IDS[c["cell"]][0] in problems
+        plan = [c for c in value_order(questions, pace, seeds_now) if CELL_IDS[c["cell"]][0] in problems
                 and CELL_IDS[c["cell"]][1][0] in algos]
         print_order(plan)
         cells = [c["cell"] for c in plan]

@@ -95,9 +95,9 @@ def _derivation_row(name: str, derivations: dict) -> str:
 
 
 def causes_section(records: dict) -> list[str]:
-    """What explains the PD-RAC-RAC gap: the controls' statements, the derivations, the rho x K sweep, from their
+    """What might explain the PD-RAC-RAC gap: the controls' statements, the derivations, the rho x K sweep, from their
     data (control_records)."""
-    lines = ["## What explains the paper's PD-RAC-RAC gap", ""]
+    lines = ["## What might explain the paper's PD-RAC-RAC gap: each candidate cause and its test", ""]
     control = records["matched_control"]
     lines += ([f"- Matched-settings control ([tables/matched_control.md](tables/matched_control.md)): "
                f"{render.control_line(v)}" for v in control["verdicts"]] if control else

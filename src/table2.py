@@ -46,15 +46,19 @@ def cell_stats(values: np.ndarray) -> dict:
 
 
 def comparisons(groups: dict, preset: str, profile: str, steps: int) -> list[dict]:
-    """PD-RAC against each competitor on each problem (unadjusted: Holm belongs to a claim's family)."""
+    """PD-RAC against each competitor on each problem, on the final performance (unadjusted: Holm belongs to a
+    claim's family). A competitor with no runs under this preset is taken from the same budget's `paper` preset,
+    as the claims take it (claims.evaluate_claim: ARS and PPO-Linear run only as Table I states them at 5M);
+    ``other_preset`` says which."""
     rows = []
     for problem in PROBLEM_NAMES:
         ours = groups.get((problem, "pdrac", preset, profile, steps))
         for other in COMPETITORS:
-            theirs = groups.get((problem, other, preset, profile, steps))
+            other_preset = preset if groups.get((problem, other, preset, profile, steps)) else "paper"
+            theirs = groups.get((problem, other, other_preset, profile, steps))
             if ours and theirs and len(ours) > 1 and len(theirs) > 1:
                 result = stats.compare([r.final_performance for r in ours], [r.final_performance for r in theirs])
-                rows.append({"problem": problem, "other": other, **result})
+                rows.append({"problem": problem, "other": other, "other_preset": other_preset, **result})
     return rows
 
 
@@ -134,11 +138,13 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
     for preset, profile, steps in sorted({(k.preset, k.profile, k.steps) for k in groups}):
         tests = comparisons(groups, preset, profile, steps)
         md += ["", f"## PD-RAC against each competitor: preset {preset}, profile {profile}, {steps:,} samples", "",
-               "Unadjusted Welch and Mann-Whitney p-values; each claim's Holm family and verdict: REPORT.md's opening "
-               "(paper/verdicts.json).", "",
+               "The final performance; unadjusted Welch and Mann-Whitney p-values; a competitor run only under the "
+               "`paper` preset is compared as the claims compare it, and named so; each claim's Holm family and "
+               "verdict: REPORT.md's opening (paper/verdicts.json).", "",
                "| problem | PD-RAC vs | mean difference | Welch p | Mann-Whitney p |", "|---|---|---|---|---|"]
-        md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]} | {t['diff']:+.2f} | "
-               f"{t['p_welch']:.3g} | {t['p_mwu']:.3g} |" for t in tests]
+        md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]}"
+               + ("" if t["other_preset"] == preset else f" ({t['other_preset']})")
+               + f" | {t['diff']:+.2f} | {t['p_welch']:.3g} | {t['p_mwu']:.3g} |" for t in tests]
     return "\n".join(md) + "\n", "\n".join(tex) + "\n"
 
 

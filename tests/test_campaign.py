@@ -77,7 +77,29 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
     assert "resumable: 42 runs left" in out
     progress = (tmp_path / "claims" / "PROGRESS.md").read_text()     # stage one's, whatever --seeds said
     assert "0 of 210 runs complete." in progress
-    assert "| inverted_pendulum/rac-authors-alpha0.0003-beta3e-05 | 0-4 | 0 | 0 | 5 |" in progress
+    assert "| inverted_pendulum/rac-authors-matched | 0-4 | 0 | 0 | 5 |" in progress       # by its --cells name
+    assert "Stage two leaves" not in progress
+
+
+def test_the_ledger_of_stage_two_covers_the_cells_it_runs_and_names_those_left_at_five_seeds(tmp_path):
+    """Beyond stage one the ledger counts the seeds only in the cells stage two runs (stage_two_cells): with no
+    open test anywhere, BipedalWalker's cells stay at seeds 0-4 and are named; a run of theirs that exists counts."""
+    questions, _ = campaign_plan.questions_now(tmp_path)
+    staged = campaign_plan.stage_two_cells(questions)
+    assert len(staged) == 35 and not any(cell.startswith("bipedal_walker/") for cell in staged)
+    extra = campaign_plan.arm_spec("bipedal_walker", ("pdrac", "paper"), 5)
+    run_folder(tmp_path, extra).mkdir(parents=True)
+    (run_folder(tmp_path, extra) / "run.json").write_text(json.dumps({"train_time_s": 3600.0, "eval_time_s": 0.0,
+                                                                       "retest_time_s": 0.0, "git_commit": "abc"}))
+    specs = campaign_plan.ledger_specs(range(5, 10), tmp_path, staged)
+    assert len(specs) == 42 * 5 + 35 * 5 + 1
+    text = campaign_plan.ledger(specs, tmp_path, campaign_plan.campaign_pace(specs, tmp_path))
+    assert "| mountain_car/ars-paper | 0-9 | 0 | 0 | 10 |" in text
+    assert "| bipedal_walker/rac-paper | 0-4 | 0 | 0 | 5 |" in text
+    assert "| bipedal_walker/pdrac-paper | 0-5 | 1 | 0 | 5 |" in text                  # the run that exists
+    assert "1 of 386 runs complete." in text
+    assert ("Stage two leaves 6 cells at seeds 0-4, as value_order does: no open test of theirs could be decided at "
+            "10 seeds a side") in text and "bipedal_walker/rac-authors-matched." in text
 
 
 def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path, capsys, monkeypatch):

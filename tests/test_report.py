@@ -83,7 +83,7 @@ def test_the_committed_readme_block_is_rendered_from_the_committed_verdicts_and_
 
 
 def test_the_causes_section_renders_the_controls_and_derivations_data(tmp_path):
-    """What explains the PD-RAC-RAC gap, from the controls' and the derivations' JSON (never their Markdown): the
+    """What might explain the PD-RAC-RAC gap, from the controls' and the derivations' JSON (never their Markdown): the
     matched-settings control's statements (170k, and at 5M the runs per setting), a statement without data left
     out at 5M, the derivation checks' notes, the rho x K sweep's problems."""
     import report

@@ -79,6 +79,20 @@ def test_claims_on_data_where_pdrac_wins_everywhere(tmp_path):
                                   "ppo-ahead-lunar-lander": "not supported"}
 
 
+def test_a_competitor_run_only_under_the_paper_preset_is_compared_under_authors_as_the_claims_do(tmp_path):
+    """Under the authors preset only PD-RAC and RAC run: ARS and PPO-Linear come from the paper preset's runs
+    of the same budget, as claims.evaluate_claim takes them, and the page says so."""
+    for seed in range(3):
+        for algo, preset, final in (("pdrac", "authors", 110.0), ("rac", "authors", 100.0), ("ars", "paper", 90.0)):
+            write_run(tmp_path, "lunar_lander", algo, seed, final + seed, preset=preset)
+    groups = group_runs(load_runs(tmp_path)[0])
+    tests = {(t["other"], t["other_preset"]): t["diff"] for t in comparisons(groups, "authors", "synthetic", 20_000)}
+    assert tests == {("rac", "authors"): pytest.approx(10.0), ("ars", "paper"): pytest.approx(20.0)}
+    md, _ = table2.build(groups, read_paper_table2())
+    assert "| Lunar Lander Continuous | ARS (paper) | +20.00 |" in md
+    assert "| Lunar Lander Continuous | RAC | +10.00 |" in md
+
+
 def test_claims_on_data_without_differences(tmp_path):
     """Groups ~ N(100, 5), n = 10: within 10% of the paper's PD-RAC value everywhere (TOST), so every directional
     claim is not supported (equivalent) and the claim of no difference on BipedalWalker (margin 14.5) holds."""

@@ -6,6 +6,7 @@ judge_claims.py calls), its pace and its ledger (PROGRESS.md), and the campaign'
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +21,10 @@ from analysis.claims import (
     all_verdicts,
     compare_arms,
     equivalence_margin,
+    evaluate,
     json_safe,
 )
-from analysis.runs_table import FIGURE_MIN_RUNS, curve_area, read_paper_table2, read_run
+from analysis.runs_table import FIGURE_MIN_RUNS, curve_area, load_runs, read_paper_table2, read_run, runs_table
 from runs.batch import CHECKPOINT, remaining_core_hours
 from runs.experiment import RunSpec, checkpoint_progress, resolve_config
 from runs.folders import RunFolderError, compute_seconds, run_folder
@@ -77,6 +79,11 @@ def cell_id(problem: str, arm: tuple) -> str:
 
 CELL_IDS = {cell_id(problem, arm): (problem, arm) for problem in PROBLEMS for arm in ARMS}
 """Every cell of the campaign by its ``--cells`` name."""
+
+
+def spec_cell(spec: RunSpec) -> str:
+    """The CELL_IDS name of a campaign run's cell (arm_spec's inverse: overrides only in the matched control)."""
+    return cell_id(spec.problem, (spec.algo, spec.preset, *(("matched",) if spec.overrides else ())))
 
 
 def cell_specs(cells: list[str], seeds) -> list[RunSpec]:
@@ -312,6 +319,30 @@ def runs_in_stage_two(problem: str, tests: list[dict]) -> bool:
     return problem not in LAST_PROBLEMS or any(q["could_change"] for q in tests)
 
 
+def questions_now(out: Path) -> tuple[dict, dict[str, int]]:
+    """open_questions of the run folders under ``out`` as they are now (their 5M verdicts, claims.evaluate); a
+    folder that cannot be read is named on stderr and left out. Also each cell's seeds now (cell_seeds)."""
+    runs, unreadable = load_runs(out)
+    for folder, reason in unreadable:
+        print(f"skipped {folder}: {reason}", file=sys.stderr)
+    paper, table = read_paper_table2(), runs_table(runs)
+    return open_questions(evaluate(table, paper), table, paper), cell_seeds(table)
+
+
+def stage_two_cells(questions: dict) -> list[str]:
+    """The cells stage two runs (runs_in_stage_two on each cell's open tests, ``questions`` = open_questions)."""
+    return [cell for cell, items in questions.items() if runs_in_stage_two(CELL_IDS[cell][0], items)]
+
+
+def ledger_specs(seeds, out: Path, staged) -> list[RunSpec]:
+    """The runs the ledger covers: stage one's in every cell whatever ``seeds`` says (so two campaigns on disjoint
+    seeds leave a whole ledger), and the other seeds in the cells ``staged`` (stage_two_cells) or where a run
+    folder of theirs exists; the cells left at stage one's seeds are the ledger's ``kept``."""
+    staged = set(staged)
+    return [spec for spec in claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
+            if spec.seed in STAGE_ONE or spec_cell(spec) in staged or run_folder(out, spec).exists()]
+
+
 def judged(table: pd.DataFrame, paper: dict) -> dict:
     """paper/verdicts.json's content (src/judge_claims.py): claims.all_verdicts and stage two's plan."""
     verdicts = all_verdicts(table, paper)
@@ -381,15 +412,16 @@ PACE_SOURCE = "the campaign's own pace (campaign_plan.campaign_pace: its runs' s
 
 
 def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> str:
-    """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders; core-hours left at
-    ``pace`` (campaign_pace)."""
+    """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders (``specs``: ledger_specs),
+    cells by their ``--cells`` names; core-hours left at ``pace`` (campaign_pace). The cells that have only stage
+    one's seeds while others have more are the ones stage two leaves there (ledger_specs), named after the table."""
     cells: dict[str, dict] = {}
     commits: set[str] = set()
     paused: list[str] = []
     spent = paused_hours = left = 0.0
     for spec in specs:
         folder = run_folder(out, spec)
-        name = folder.parent.relative_to(out / spec.profile).as_posix()
+        name = spec_cell(spec)
         cell = cells.setdefault(name, {"complete": 0, "running": 0, "left": 0, "seeds": set()})
         cell["seeds"].add(spec.seed)
         meta_path = folder / "run.json"
@@ -416,13 +448,18 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
              f"data/results/runs.csv and the README give) and {paused_hours:,.1f} by the paused ones so far; left: "
              f"about {left:,.1f} at {PACE_SOURCE}. Runs completed at commits: "
              f"{', '.join(sorted(commits)) or 'none yet'}.", "",
-             "| cell (problem / algorithm-preset[-overrides]) | seeds | complete | running | left |",
+             "| cell (`--cells` name; -matched: RAC with PD-RAC's alpha, beta) | seeds | complete | running | left |",
              "|---|---|---|---|---|"]
     for name, cell in cells.items():
         seeds = sorted(cell["seeds"])
         lines.append(f"| {name} | {seeds[0]}-{seeds[-1]} | {cell['complete']} | {cell['running']} | {cell['left']} |")
     done = sum(c["complete"] for c in cells.values())
     lines += ["", f"{done} of {len(specs)} runs complete."]
+    kept = [name for name, cell in cells.items() if cell["seeds"] <= set(STAGE_ONE)]
+    if kept and len(kept) < len(cells):
+        lines += ["", f"Stage two leaves {len(kept)} cells at seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, as value_order "
+                  f"does: no open test of theirs could be decided at {STAGE_TWO_SEEDS} seeds a side (paper/REPORT.md, "
+                  f"'What {STAGE_TWO_SEEDS} seeds a side could decide'): {', '.join(kept)}."]
     if paused:
         lines += ["", "Paused part-way: " + "; ".join(paused) + "."]
     return "\n".join(lines) + "\n"

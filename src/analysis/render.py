@@ -379,7 +379,7 @@ def tally(statuses: list[str]) -> str:
 
 
 def cause_lines(controls: dict) -> list[str]:
-    """The README's bullets on what explains the paper's PD-RAC-RAC gap, each with its status from the data the
+    """The README's bullets on what might explain the paper's PD-RAC-RAC gap, each with its status from the data the
     command writes (``controls``: report.control_records) and its tables."""
     def matched(record: dict | None) -> str:
         verdict = next((v for v in record["verdicts"] if v["arm"] == "rac_matched"), None) if record else None
@@ -403,7 +403,8 @@ def cause_lines(controls: dict) -> list[str]:
         f"{matched(controls.get('matched_control_claims'))} (`./run_all.sh control`: "
         "[170k](paper/tables/matched_control.md), [5M](paper/tables/matched_control_claims.md)).",
         "- **What the rule is**: on plain steps Eqs. 18-19 are RAC with a K-periodic reweighting of its steps, and the "
-        "authors' windowed Adam moves like RAC-Adam with a smaller step (closed loop on InvertedPendulum): "
+        "authors' windowed Adam moves nearer RAC-Adam with a smaller step than with its own (closed loop on "
+        "InvertedPendulum): "
         + ", ".join(
             f"`{name}` {'PASS' if derivations[name]['passed'] else 'FAIL'}" if name in derivations else
             f"`{name}` not yet checked" for name in checks)
@@ -424,5 +425,6 @@ def readme_block(verdicts: dict, controls: dict) -> list[str]:
             *compact_cell_table(verdicts), "",
             "**The claims of Sec. VI at 5M** (Holm within each claim; the comparisons by status, each in REPORT.md):",
             "", *claims_brief_table(verdicts), "",
-            "**What explains the paper's PD-RAC-RAC gap**, each with the command that shows it:", "",
+            "**What might explain the paper's PD-RAC-RAC gap**: each candidate cause, its test's verdict and the "
+            "command that reruns it:", "",
             *cause_lines(controls), "", f"Data: {counts_line(verdicts)}", README_END]
