@@ -129,7 +129,7 @@ def build(runs, verdicts: dict, records: dict, results_root: Path = DATA / "resu
              "seeds and samples produced it; nothing here is the paper's 5M-sample, 30-run protocol unless it says "
              "so.", "",
              *render.report_block(verdicts),
-             *results_section(results_root),
+             *results_section(results_root, verdicts),
              *causes_section(records),
              "## What was run", "", what_was_run(runs, verdicts),
              "## The claims of Sec. III", "", "| claim | status | evidence |", "|---|---|---|"]

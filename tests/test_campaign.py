@@ -246,6 +246,9 @@ def test_the_campaign_section_counts_both_stages_and_lists_stage_two_seeds(tmp_p
     text = "\n".join(campaign_plan.results_section(tmp_path))
     assert "stage one (seeds 0-4): 5 of 210 runs complete; stage two (seeds 5-9): 1 complete" in text
     assert "| Mountain Car Continuous | ARS (paper) | 0, 1, 2, 3, 4, 5 |" in text
+    plan = {"stage_two": {"cells": [{"in_stage_two": True}] * 35 + [{"in_stage_two": False}] * 7}}
+    text = "\n".join(campaign_plan.results_section(tmp_path, plan))
+    assert "stage two (seeds 5-9): 1 of 175 runs (the 35 cells it runs: stage two's plan" in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():

@@ -186,16 +186,20 @@ def curve_shape_section(curves: dict) -> list[str]:
     return lines + [""]
 
 
-def results_section(root: Path) -> list[str]:
+def results_section(root: Path, verdicts: dict | None = None) -> list[str]:
     """The campaign's runs for REPORT.md: every cell by seed (stages one and two) beside the paper's Table II, and
-    how the 5M curves differ (described; the verdicts on the same runs come from paper/verdicts.json)."""
+    how the 5M curves differ (described; the verdicts on the same runs come from paper/verdicts.json, whose
+    ``stage_two`` says how many cells stage two runs)."""
     finals, paper = campaign_finals(root), read_paper_table2()
     done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (STAGE_ONE, STAGE_TWO)}
+    staged = [c for c in (verdicts or {}).get("stage_two", {}).get("cells", []) if c["in_stage_two"]]
+    planned = (f" of {len(staged) * len(STAGE_TWO)} runs (the {len(staged)} cells it runs: stage two's plan, below "
+               "the tables at the top)" if staged else "")
     lines = ["## At the paper's budget (5M samples): the claims campaign, run by run", "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
              f"every {PROFILE.eval_every:,}; stage one (seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}): {done[STAGE_ONE]} of "
              f"{len(finals) * len(STAGE_ONE)} runs complete; stage two (seeds {STAGE_TWO[0]}-{STAGE_TWO[-1]}): "
-             f"{done[STAGE_TWO]} complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
+             f"{done[STAGE_TWO]}{planned} complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
              "`./run_all.sh campaign --seeds 5-9 --max-hours H`). Final performance = mean return of the last 100 "
              "test episodes (Sec. V-C). The verdicts on these runs: the tables at the top.", ""]
     if not any(done.values()):
