@@ -26,6 +26,7 @@ cells stage two leaves at five seeds are named).
     python src/campaign.py --max-hours 2 --workers 1        # ./run_all.sh campaign --max-hours 2
     python src/campaign.py --dry-run                         # the runs and their projected core-hours
     python src/campaign.py --seeds 5-9 --dry-run             # stage two's order, cell by cell, and why
+    python src/campaign.py --seeds 5-9 --ledger-only         # PROGRESS.md from the run folders as they are
 """
 from __future__ import annotations
 
@@ -83,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
                         help=f"root of the run folders (default {DEFAULT_OUT})")
     parser.add_argument("--dry-run", action="store_true", help="print the runs and their projected cost only")
+    parser.add_argument("--ledger-only", action="store_true",
+                        help="only rewrite the ledger (PROGRESS.md) from the run folders, e.g. after a box that an "
+                             "older commit ran")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     try:
@@ -106,6 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     staged = stage_two_cells(questions) if beyond_stage_one else list(CELL_IDS)
     covered = ledger_specs(seeds, Path(args.out), staged)
     pace = campaign_pace(covered, Path(args.out))
+    if args.ledger_only:
+        publish(ledger(covered, Path(args.out), pace), Path(args.out) / PROFILE.name / "PROGRESS.md")
+        print(f"ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
+        return 0
     if order == "value" and not cells:
         plan = [c for c in value_order(questions, pace, seeds_now) if CELL_IDS[c["cell"]][0] in problems
                 and CELL_IDS[c["cell"]][1][0] in algos]

@@ -102,6 +102,14 @@ def test_the_ledger_of_stage_two_covers_the_cells_it_runs_and_names_those_left_a
             "10 seeds a side") in text and "bipedal_walker/rac-authors-matched." in text
 
 
+def test_ledger_only_rewrites_the_ledger_and_runs_nothing(tmp_path, capsys):
+    assert campaign.main(["--seeds", "5-9", "--ledger-only", "--out", str(tmp_path)]) == 0
+    progress = (tmp_path / "claims" / "PROGRESS.md").read_text()
+    assert "0 of 385 runs complete." in progress and "Stage two leaves 7 cells at seeds 0-4" in progress
+    assert sorted(p.name for p in (tmp_path / "claims").iterdir()) == ["PROGRESS.md"]
+    assert "ledger: " in capsys.readouterr().out
+
+
 def test_runs_another_campaign_completed_meanwhile_are_not_counted_left(tmp_path, capsys, monkeypatch):
     """Two campaigns on disjoint seeds share one data folder: the seed-4 one finishes runs the other left."""
     finished_elsewhere = campaign_plan.arm_spec("mountain_car", ("ars", "paper"), 0)
