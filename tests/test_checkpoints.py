@@ -1,15 +1,19 @@
 """Checkpoints are data (npz + JSON header, no pickle), resume bit-identically, refuse what is not theirs."""
 import io
 import json
+import os
 import pickle
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import verify
 from runs import checkpoints
 from runs.experiment import RunPaused, RunSpec, checkpoint_progress, run
-from runs.folders import RunFolderError, format_curve
+from runs.folders import RunFolderError, blas_core, format_curve
 
 
 def _paused_run(spec: RunSpec, path, after_asks: int = 3):
@@ -155,13 +159,28 @@ def test_a_retired_scratch_field_of_an_older_checkpoint_is_ignored_and_an_unknow
 OLD_CHECKPOINTS = Path(__file__).resolve().parent / "old_checkpoints"
 """Paused checkpoints written by the code of commit 80045d3, before scratch buffers were retired and the compiled
 path became hooks (old_checkpoints/make_old_checkpoints.py says how): the format of the campaign's committed ones."""
+OLD_CHECKPOINT_BLAS = {"ars": "SkylakeX"}
+"""The OpenBLAS kernel the ARS checkpoint was made on: ARS's update sums on numpy's BLAS, whose kernel follows the CPU
+(paper/errata.md E21), so its first 4,000 samples rerun to the bit only on that kernel."""
 
 
 @pytest.mark.parametrize("algo,preset", [("rac", "paper"), ("pdrac", "authors"), ("ars", "paper"),
                                          ("ppo_linear", "paper")])
 def test_a_checkpoint_of_the_older_code_resumes_into_the_uninterrupted_run(tmp_path, algo, preset):
     """Today's code resumes the older code's checkpoint (retired scratch and all) and ends where an uninterrupted
-    run of today's code ends: the same curve, parameters and final performance, to the bit."""
+    run of today's code ends: the same curve, parameters and final performance, to the bit. ARS's case runs on the
+    kernel its checkpoint was made on: in a child process with OPENBLAS_CORETYPE set where this process runs
+    another (as verify.py reruns such a run), skipped only where this machine cannot run that kernel."""
+    core = OLD_CHECKPOINT_BLAS.get(algo)
+    if core is not None and blas_core().lower() != core.lower():
+        if not verify.kernel_available(core):
+            pytest.skip(f"the ARS checkpoint was made on the BLAS kernel {core}, which this machine cannot run")
+        child = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                                f"{__file__}::test_a_checkpoint_of_the_older_code_resumes_into_the_uninterrupted_run"
+                                f"[{algo}-{preset}]"], capture_output=True, text=True,
+                               env={**os.environ, "OPENBLAS_CORETYPE": core}, cwd=Path(__file__).parent)
+        assert child.returncode == 0, child.stdout[-3000:]
+        return
     spec = RunSpec(problem="inverted_pendulum", algo=algo, preset=preset, seed=1, steps=6000, eval_every=2000,
                    eval_episodes=1, best_retest_episodes=2)
     path = tmp_path / "checkpoint.npz"

@@ -2,7 +2,8 @@
 were retired and the compiled path became hooks): ``git archive 80045d3 | tar -x -C OLD`` and then
 ``python make_old_checkpoints.py OLD/src tests/old_checkpoints 4`` (pause at the 4th question, about 4,000 samples).
 tests/test_checkpoints.py resumes each with today's code; run with today's code, this script does not work: the
-point is the old format."""
+point is the old format. They were made on the OpenBLAS kernel SkylakeX, which only ARS's bits depend on
+(test_checkpoints.OLD_CHECKPOINT_BLAS; paper/errata.md E21)."""
 import sys
 from pathlib import Path
 
