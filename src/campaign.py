@@ -19,9 +19,9 @@ decide one; ``--dry-run`` prints the order and why. With ``--max-hours`` the swe
 ends, checkpointing running runs at an episode boundary (their checkpoints are committed, so another machine resumes
 them), and writes the ledger data/results/claims/PROGRESS.md: per cell runs complete / running / left, how far each
 paused run is, core-hours spent and left (projected at the pace the campaign's own runs took: campaign_pace), and
-the commits the runs started from (over stage one in every cell and the other seeds in the cells stage two runs,
-whatever --seeds and --problems say, so two campaigns on disjoint seeds, one per core, leave a whole ledger; the
-cells stage two leaves at five seeds are named).
+the commits the runs started from (over stage one in every cell and stage two in the cells it runs, whatever
+--seeds and --problems say, so two campaigns on disjoint seeds, one per core, leave a whole ledger; the cells stage
+two leaves at five seeds are named).
 
     python src/campaign.py --max-hours 2 --workers 1        # ./run_all.sh campaign --max-hours 2
     python src/campaign.py --dry-run                         # the runs and their projected core-hours
@@ -102,12 +102,10 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         parser.error(str(err))
     order = args.order if args.order != "auto" else "listed" if set(seeds) <= set(STAGE_ONE) else "value"
-    beyond_stage_one = not set(seeds) <= set(STAGE_ONE)
-    if beyond_stage_one or (order == "value" and not cells):
-        questions, seeds_now = questions_now(Path(args.out))   # the verdicts of the run folders as they are now
-    # the ledger covers stage one in every cell whatever --seeds and --problems say (two campaigns on disjoint seeds
-    # leave a whole one), the other seeds in the cells stage two runs
-    staged = stage_two_cells(questions) if beyond_stage_one else list(CELL_IDS)
+    questions, seeds_now = questions_now(Path(args.out))       # the verdicts of the run folders as they are now
+    # the ledger covers both stages whatever --seeds and --problems say (two campaigns on disjoint seeds leave a
+    # whole one): stage one in every cell, stage two in the cells it runs
+    staged = stage_two_cells(questions)
     covered = ledger_specs(seeds, Path(args.out), staged)
     pace = campaign_pace(covered, Path(args.out))
     if args.ledger_only:
@@ -133,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
                          command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
                          show_progress=not args.quiet, max_hours=args.max_hours)
+    covered = ledger_specs(seeds, Path(args.out), staged)  # again: the runs this box started have folders now
     pace = campaign_pace(covered, Path(args.out))        # measured again, this box's runs included
     publish(ledger(covered, Path(args.out), pace), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]

@@ -21,7 +21,7 @@ import numpy as np
 
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from analysis import stats
-from analysis.claims import COMPETITORS
+from analysis.claims import COMPETITOR_FALLBACK_PRESET, COMPETITORS
 from analysis.render import number
 from analysis.runs_table import (
     add_data_arguments,
@@ -47,14 +47,14 @@ def cell_stats(values: np.ndarray) -> dict:
 
 def comparisons(groups: dict, preset: str, profile: str, steps: int) -> list[dict]:
     """PD-RAC against each competitor on each problem, on the final performance (unadjusted: Holm belongs to a
-    claim's family). A competitor with no runs under this preset is taken from the same budget's `paper` preset,
-    as the claims take it (claims.evaluate_claim: ARS and PPO-Linear run only as Table I states them at 5M);
-    ``other_preset`` says which."""
+    claim's family). A competitor with no runs under this preset is taken from the same budget's
+    COMPETITOR_FALLBACK_PRESET, as the claims take it (claims.evaluate_claim); ``other_preset`` says which."""
     rows = []
     for problem in PROBLEM_NAMES:
         ours = groups.get((problem, "pdrac", preset, profile, steps))
         for other in COMPETITORS:
-            other_preset = preset if groups.get((problem, other, preset, profile, steps)) else "paper"
+            own = groups.get((problem, other, preset, profile, steps))
+            other_preset = preset if own else COMPETITOR_FALLBACK_PRESET
             theirs = groups.get((problem, other, other_preset, profile, steps))
             if ours and theirs and len(ours) > 1 and len(theirs) > 1:
                 result = stats.compare([r.final_performance for r in ours], [r.final_performance for r in theirs])

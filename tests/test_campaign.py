@@ -75,10 +75,16 @@ def test_a_time_box_that_is_over_pauses_everything_and_writes_the_ledger(tmp_pat
     assert campaign.main(["--max-hours", "0.0001", "--seeds", "0", "--out", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "resumable: 42 runs left" in out
-    progress = (tmp_path / "claims" / "PROGRESS.md").read_text()     # stage one's, whatever --seeds said
-    assert "0 of 210 runs complete." in progress
-    assert "| inverted_pendulum/rac-authors-matched | 0-4 | 0 | 0 | 5 |" in progress       # by its --cells name
-    assert "Stage two leaves" not in progress
+    progress = (tmp_path / "claims" / "PROGRESS.md").read_text()     # both stages, whatever --seeds said
+    assert "0 of 385 runs complete." in progress                       # 42 cells x 5 + stage two's 35 x 5
+    assert "| inverted_pendulum/rac-authors-matched | 0-9 | 0 | 0 | 10 |" in progress      # by its --cells name
+    assert "| bipedal_walker/rac-paper | 0-4 | 0 | 0 | 5 |" in progress
+    assert "Stage two leaves 7 cells at seeds 0-4" in progress
+
+
+def test_seed_ranges_compress_runs_of_consecutive_seeds():
+    assert campaign_plan.seed_ranges([7, 0, 1, 2, 3, 4]) == "0-4, 7"
+    assert campaign_plan.seed_ranges([3]) == "3" and campaign_plan.seed_ranges(range(10)) == "0-9"
 
 
 def test_the_ledger_of_stage_two_covers_the_cells_it_runs_and_names_those_left_at_five_seeds(tmp_path):
@@ -102,8 +108,25 @@ def test_the_ledger_of_stage_two_covers_the_cells_it_runs_and_names_those_left_a
             "10 seeds a side") in text and "bipedal_walker/rac-authors-matched." in text
 
 
+def test_the_ledger_after_a_box_counts_the_runs_it_made_in_a_cell_outside_the_plan(tmp_path, monkeypatch):
+    """--cells runs a BipedalWalker cell stage two leaves at five seeds: the ledger written after the box counts
+    the run it made (its folder exists now) and no longer names the cell as left at seeds 0-4."""
+    def sweep_that_completes_everything(specs, *args, **kwargs):
+        for spec in specs:
+            run_folder(tmp_path, spec).mkdir(parents=True)
+            (run_folder(tmp_path, spec) / "run.json").write_text(json.dumps({"train_time_s": 3600.0}))
+        return [Outcome(spec, "complete") for spec in specs]
+
+    monkeypatch.setattr(campaign, "run_sweep", sweep_that_completes_everything)
+    assert campaign.main(["--cells", "bipedal_walker/rac-paper", "--seeds", "5", "--out", str(tmp_path),
+                          "--quiet"]) == 0
+    progress = (tmp_path / "claims" / "PROGRESS.md").read_text()
+    assert "| bipedal_walker/rac-paper | 0-5 | 1 | 0 | 5 |" in progress and "1 of 386 runs complete." in progress
+    assert "Stage two leaves 6 cells at seeds 0-4" in progress
+
+
 def test_ledger_only_rewrites_the_ledger_and_runs_nothing(tmp_path, capsys):
-    assert campaign.main(["--seeds", "5-9", "--ledger-only", "--out", str(tmp_path)]) == 0
+    assert campaign.main(["--ledger-only", "--out", str(tmp_path)]) == 0         # --seeds 0-4: both stages still
     progress = (tmp_path / "claims" / "PROGRESS.md").read_text()
     assert "0 of 385 runs complete." in progress and "Stage two leaves 7 cells at seeds 0-4" in progress
     assert sorted(p.name for p in (tmp_path / "claims").iterdir()) == ["PROGRESS.md"]
@@ -254,9 +277,15 @@ def test_the_campaign_section_counts_both_stages_and_lists_stage_two_seeds(tmp_p
     text = "\n".join(campaign_plan.results_section(tmp_path))
     assert "stage one (seeds 0-4): 5 of 210 runs complete; stage two (seeds 5-9): 1 complete" in text
     assert "| Mountain Car Continuous | ARS (paper) | 0, 1, 2, 3, 4, 5 |" in text
-    plan = {"stage_two": {"cells": [{"in_stage_two": True}] * 35 + [{"in_stage_two": False}] * 7}}
+    plan = {"stage_two": {"cells": [{"cell": cell, "in_stage_two": not cell.startswith("bipedal_walker/")}
+                                    for cell in campaign_plan.CELL_IDS]}}
     text = "\n".join(campaign_plan.results_section(tmp_path, plan))
-    assert "stage two (seeds 5-9): 1 of 175 runs (the 35 cells it runs: stage two's plan" in text
+    assert "stage two (seeds 5-9): 1 of 175 runs (the 35 cells it runs: stage two's plan, below the tables at the " \
+           "top) complete" in text
+    _complete(tmp_path, "bipedal_walker", ("rac", "paper"), [0.0] * 7)           # seeds 5 and 6 outside the plan
+    text = "\n".join(campaign_plan.results_section(tmp_path, plan))
+    assert "1 of 175 runs (the 35 cells it runs: stage two's plan, below the tables at the top) and 2 outside it " \
+           "complete" in text
 
 
 def test_the_curve_area_is_the_mean_test_return_over_training():

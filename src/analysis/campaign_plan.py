@@ -192,9 +192,15 @@ def results_section(root: Path, verdicts: dict | None = None) -> list[str]:
     ``stage_two`` says how many cells stage two runs)."""
     finals, paper = campaign_finals(root), read_paper_table2()
     done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (STAGE_ONE, STAGE_TWO)}
-    staged = [c for c in (verdicts or {}).get("stage_two", {}).get("cells", []) if c["in_stage_two"]]
-    planned = (f" of {len(staged) * len(STAGE_TWO)} runs (the {len(staged)} cells it runs: stage two's plan, below "
-               "the tables at the top)" if staged else "")
+    staged = {c["cell"] for c in (verdicts or {}).get("stage_two", {}).get("cells", []) if c["in_stage_two"]}
+    planned = ""
+    if staged:
+        in_plan = sum(seed in STAGE_TWO for (problem, arm), cell in finals.items() if cell_id(problem, arm) in staged
+                      for seed in cell)
+        outside = done[STAGE_TWO] - in_plan
+        planned = (f" of {len(staged) * len(STAGE_TWO)} runs (the {len(staged)} cells it runs: stage two's plan, below "
+                   "the tables at the top)" + (f" and {outside} outside it" if outside else ""))
+        done[STAGE_TWO] = in_plan
     lines = ["## At the paper's budget (5M samples): the claims campaign, run by run", "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
              f"every {PROFILE.eval_every:,}; stage one (seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}): {done[STAGE_ONE]} of "
@@ -339,12 +345,23 @@ def stage_two_cells(questions: dict) -> list[str]:
 
 
 def ledger_specs(seeds, out: Path, staged) -> list[RunSpec]:
-    """The runs the ledger covers: stage one's in every cell whatever ``seeds`` says (so two campaigns on disjoint
-    seeds leave a whole ledger), and the other seeds in the cells ``staged`` (stage_two_cells) or where a run
-    folder of theirs exists; the cells left at stage one's seeds are the ledger's ``kept``."""
+    """The runs the ledger covers, whatever ``seeds`` says beyond them (so two campaigns on disjoint seeds leave one
+    whole ledger): stage one's in every cell, stage two's in the cells ``staged`` (stage_two_cells), and any other
+    seed of ``seeds`` there too; beyond stage one, any run whose folder exists (a cell asked for by --cells)."""
     staged = set(staged)
-    return [spec for spec in claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(seeds)))
+    return [spec for spec in claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(STAGE_TWO) | set(seeds)))
             if spec.seed in STAGE_ONE or spec_cell(spec) in staged or run_folder(out, spec).exists()]
+
+
+def seed_ranges(seeds) -> str:
+    """Sorted seeds as ranges: [0, 1, 2, 3, 4, 7] -> "0-4, 7"."""
+    runs: list[list[int]] = []
+    for seed in sorted(seeds):
+        if runs and seed == runs[-1][-1] + 1:
+            runs[-1].append(seed)
+        else:
+            runs.append([seed])
+    return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 1 else str(r[0]) for r in runs)
 
 
 def judged(table: pd.DataFrame, paper: dict) -> dict:
@@ -455,8 +472,8 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
              "| cell (`--cells` name; -matched: RAC with PD-RAC's alpha, beta) | seeds | complete | running | left |",
              "|---|---|---|---|---|"]
     for name, cell in cells.items():
-        seeds = sorted(cell["seeds"])
-        lines.append(f"| {name} | {seeds[0]}-{seeds[-1]} | {cell['complete']} | {cell['running']} | {cell['left']} |")
+        lines.append(f"| {name} | {seed_ranges(cell['seeds'])} | {cell['complete']} | {cell['running']} "
+                     f"| {cell['left']} |")
     done = sum(c["complete"] for c in cells.values())
     lines += ["", f"{done} of {len(specs)} runs complete."]
     kept = [name for name, cell in cells.items() if cell["seeds"] <= set(STAGE_ONE)]

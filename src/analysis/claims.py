@@ -50,6 +50,9 @@ VERDICTS_JSON = REPO_ROOT / "paper" / "verdicts.json"
 PROBLEMS = tuple(PROBLEM_NAMES)
 """Table II's problems, in its column order."""
 COMPETITORS = ("rac", "ars", "ppo_linear")
+COMPETITOR_FALLBACK_PRESET = "paper"
+"""Where a competitor has no runs under a budget's preset, its runs of this preset (same profile and samples) stand
+in: ARS and PPO-Linear run only as Table I states them at 5M (evaluate_claim; table2.comparisons)."""
 ALL_OR_NOTHING = {"inverted_pendulum": 1000.0}
 """Problems whose runs end at the return cap or clearly below it (InvertedPendulum: 1,000 steps of +1): a cell
 there also counts its runs that reach the cap (success_count)."""
@@ -341,7 +344,7 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
            "budgets": []}
     for profile, preset, steps in budgets(table):
         same = table[(table["profile"] == profile) & (table["steps"] == steps) & (table["overrides"] == "{}")]
-        runs, competitors = same[same["preset"] == preset], same[same["preset"] == "paper"]
+        runs, competitors = same[same["preset"] == preset], same[same["preset"] == COMPETITOR_FALLBACK_PRESET]
         name = f"{profile}/{preset}"
         seeds = runs.groupby("cell")["seed"].nunique()
         entry = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
