@@ -53,8 +53,8 @@ def comparisons(groups: dict, preset: str, profile: str, steps: int) -> list[dic
     for problem in PROBLEM_NAMES:
         ours = groups.get((problem, "pdrac", preset, profile, steps))
         for other in COMPETITORS:
-            own = groups.get((problem, other, preset, profile, steps))
-            other_preset = preset if own else COMPETITOR_FALLBACK_PRESET
+            has_own = bool(groups.get((problem, other, preset, profile, steps)))
+            other_preset = preset if has_own else COMPETITOR_FALLBACK_PRESET
             theirs = groups.get((problem, other, other_preset, profile, steps))
             if ours and theirs and len(ours) > 1 and len(theirs) > 1:
                 result = stats.compare([r.final_performance for r in ours], [r.final_performance for r in theirs])
@@ -139,8 +139,8 @@ def build(groups: dict, paper: dict) -> tuple[str, str]:
         tests = comparisons(groups, preset, profile, steps)
         md += ["", f"## PD-RAC against each competitor: preset {preset}, profile {profile}, {steps:,} samples", "",
                "The final performance; unadjusted Welch and Mann-Whitney p-values; a competitor run only under the "
-               "`paper` preset is compared as the claims compare it, and named so; each claim's Holm family and "
-               "verdict: REPORT.md's opening (paper/verdicts.json).", "",
+               f"`{COMPETITOR_FALLBACK_PRESET}` preset is compared as the claims compare it, and named so; each "
+               "claim's Holm family and verdict: REPORT.md's opening (paper/verdicts.json).", "",
                "| problem | PD-RAC vs | mean difference | Welch p | Mann-Whitney p |", "|---|---|---|---|---|"]
         md += [f"| {PROBLEM_NAMES[t['problem']]} | {ALGORITHM_NAMES[t['other']]}"
                + ("" if t["other_preset"] == preset else f" ({t['other_preset']})")

@@ -194,13 +194,12 @@ def results_section(root: Path, verdicts: dict | None = None) -> list[str]:
     done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (STAGE_ONE, STAGE_TWO)}
     staged = {c["cell"] for c in (verdicts or {}).get("stage_two", {}).get("cells", []) if c["in_stage_two"]}
     planned = ""
-    if staged:
+    if staged:                       # stage two counted against its plan, any run outside it named apart
         in_plan = sum(seed in STAGE_TWO for (problem, arm), cell in finals.items() if cell_id(problem, arm) in staged
                       for seed in cell)
-        outside = done[STAGE_TWO] - in_plan
+        outside, done[STAGE_TWO] = done[STAGE_TWO] - in_plan, in_plan
         planned = (f" of {len(staged) * len(STAGE_TWO)} runs (the {len(staged)} cells it runs: stage two's plan, below "
                    "the tables at the top)" + (f" and {outside} outside it" if outside else ""))
-        done[STAGE_TWO] = in_plan
     lines = ["## At the paper's budget (5M samples): the claims campaign, run by run", "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
              f"every {PROFILE.eval_every:,}; stage one (seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}): {done[STAGE_ONE]} of "
@@ -355,13 +354,13 @@ def ledger_specs(seeds, out: Path, staged) -> list[RunSpec]:
 
 def seed_ranges(seeds) -> str:
     """Sorted seeds as ranges: [0, 1, 2, 3, 4, 7] -> "0-4, 7"."""
-    runs: list[list[int]] = []
+    spans: list[list[int]] = []
     for seed in sorted(seeds):
-        if runs and seed == runs[-1][-1] + 1:
-            runs[-1].append(seed)
+        if spans and seed == spans[-1][-1] + 1:
+            spans[-1].append(seed)
         else:
-            runs.append([seed])
-    return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 1 else str(r[0]) for r in runs)
+            spans.append([seed])
+    return ", ".join(f"{s[0]}-{s[-1]}" if len(s) > 1 else str(s[0]) for s in spans)
 
 
 def judged(table: pd.DataFrame, paper: dict) -> dict:
