@@ -18,8 +18,8 @@ training run of 1000-step episodes is simulated too, so the test calls fall wher
 authors' loop. Writes paper/tables/eval_protocol.md.
 
 Part 2, the committed policies (``--rescore``, about 10 minutes on one core): the final and the
-best-so-far policy of every run of the profiles given (default: quick and medium, every committed Table II
-run) are frozen (policy.FrozenLinearPolicy from policy.npz) and played under each scheme. For a frozen
+best-so-far policy of every run of the profiles given (default: quick and medium, the short-budget Table II
+runs) are frozen (policy.FrozenLinearPolicy from policy.npz) and played under each scheme. For a frozen
 policy the schemes differ in measurement only, which is the point: a difference between columns is what
 the protocol alone does to a score, with nothing learnt in between. Per policy:
   * ours: the first ``--episodes`` full episodes from a reset of an env seeded with the run's re-test seed

@@ -48,8 +48,9 @@ PPO = ("tests/test_ppo_linear.py",)
 ARS = ("tests/test_ars.py",)
 OPTIM = ("tests/test_optim.py",)
 STATS = ("tests/test_stats.py",)
-CLAIMS = ("tests/test_claims.py::test_the_no_difference_claim_needs_equivalence_within_ten_percent_of_the_"
-          "papers_value",)
+CLAIMS = ("tests/test_claims.py::test_the_no_difference_claim_needs_equivalence_within_its_margin",
+          "tests/test_claims.py::test_the_margin_is_never_wider_than_the_scale_our_pd_rac_reached",
+          "tests/test_claims.py::test_a_pd_rac_mean_at_or_below_zero_reached_no_scale_and_nothing_is_equivalent_there")
 
 MUTANTS = (
     # Eq. 22 and Phi (policy.py)
@@ -145,8 +146,13 @@ MUTANTS = (
     Mutant("holm-bonferroni", "src/analysis/stats.py", "running = max(running, min(1.0, (m - rank) * p_values[i]))",
            "running = max(running, min(1.0, m * p_values[i]))", STATS),
     Mutant("equivalence-margin", "src/analysis/claims.py",
-           'margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])',
-           'margin = abs(paper[("pdrac", problem)][0])', CLAIMS),
+           'margin = stats.EQUIVALENCE_MARGIN * min(abs(paper[("pdrac", problem)][0]), reached)',
+           'margin = min(abs(paper[("pdrac", problem)][0]), reached)', CLAIMS),
+    Mutant("equivalence-margin-paper-scale-only", "src/analysis/claims.py",
+           'margin = stats.EQUIVALENCE_MARGIN * min(abs(paper[("pdrac", problem)][0]), reached)',
+           'margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])', CLAIMS),
+    Mutant("equivalence-margin-negative-mean", "src/analysis/claims.py", "reached = max(mean, 0.0)",
+           "reached = abs(mean)", CLAIMS),
     Mutant("zero-spread-samuelson-bound", "src/analysis/stats.py",
            "bound = half_unit * (1.0 + np.sqrt(paper_runs - 1))",
            "bound = half_unit * (1.0 + np.sqrt(paper_runs))", STATS),

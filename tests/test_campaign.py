@@ -104,7 +104,9 @@ def test_the_ledger_of_stage_two_covers_the_cells_it_runs_and_names_those_left_a
     assert "| bipedal_walker/rac-paper | 0-4 | 0 | 0 | 5 |" in text
     assert "| bipedal_walker/pdrac-paper | 0-5 | 1 | 0 | 5 |" in text                  # the run that exists
     assert "1 of 386 runs complete." in text
-    assert ("Stage two leaves 6 cells at seeds 0-4, as value_order does: no open test of theirs could be decided at "
+    assert ("Stage two leaves 6 cells at seeds 0-4 (runs_in_stage_two: it runs every cell of inverted_pendulum, "
+            "inverted_double_pendulum") in text
+    assert ("and a cell of bipedal_walker, about an hour a run, only where an open test of its could be decided at "
             "10 seeds a side") in text and "bipedal_walker/rac-authors-matched." in text
 
 
@@ -449,9 +451,12 @@ def test_stage_two_plan_lists_each_open_test_once_with_its_projection_and_who_ru
     assert by_seeds[0]["core_hours"] == pytest.approx(5 * 5_000_000 / 5000.0 / 3600.0)
     rules = {"power": 0.8, "paper_runs": 30}
     text = "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
-    assert "3 of 4 could be decided at 10 seeds." in text and "80% power" in text and "paper's 30 runs" in text
+    assert "3 of 4 could be decided at 10 seeds (" in text and "80% power" in text and "paper's 30 runs" in text
     assert "| **yes** (equivalence) | runs |" in text and "| **yes** (a difference) | runs |" in text
-    assert "Stage two leaves 6 cells of Bipedal Walker at the seeds they have" in text
+    assert ("every cell of Inverted Pendulum, Inverted Double Pendulum, Inverted Pendulum Swingup, Lunar Lander "
+            "Continuous, Mountain Car Continuous, whatever its projection (35 cells, 175 runs") in text
+    assert ("a cell of Bipedal Walker (about an hour a run) only where a test of its could be decided at 10 seeds a "
+            "side: 1 of its 7 cells, so 6 stay at the seeds they have.") in text
     assert ("| Bipedal Walker | PD-RAC clearly better than RAC on all six (final performance): PD-RAC (paper) vs RAC "
             "(paper) | 0 / 0 |") in text and text.count("| one side stays at 0 seeds |") == 1
     assert text.count("| runs |") == 3

@@ -1,6 +1,7 @@
 """src/analysis/claims.py: the claims of Sec. VI and Table II's cells judged by the fixed rules, on runs tables of known
 effect; statuses and numbers, checked against scipy and statsmodels, never against sentences."""
 import json
+import math
 
 import numpy as np
 import pandas as pd
@@ -104,10 +105,11 @@ def test_no_significant_difference_is_inconclusive_and_states_the_mdd_at_the_hol
     assert row["mdd"] == pytest.approx((scipy_stats.t.ppf(1 - 0.05 / 12, df) + scipy_stats.t.ppf(0.8, df)) * se)
 
 
-def test_the_no_difference_claim_needs_equivalence_within_ten_percent_of_the_papers_value():
-    """BipedalWalker: margin 10% of the paper's PD-RAC 145.13 = 14.5. A 30-point gap at a spread of 40 is neither
-    significant nor inside 14.5 (inconclusive; a margin of 100% would call it equivalent); a 1-point gap at a
-    spread of 2 is equivalent (supported); a 100-point gap at a spread of 5 is significant (not supported)."""
+def test_the_no_difference_claim_needs_equivalence_within_its_margin():
+    """BipedalWalker: margin 10% of the smaller of the paper's PD-RAC 145.13 and our PD-RAC's mean 100 = 10.0. A
+    30-point gap at a spread of 40 is neither significant nor inside 10 (inconclusive; a margin of 100% would call
+    it equivalent); a 1-point gap at a spread of 2 is equivalent (supported); a 100-point gap at a spread of 5 is
+    significant (not supported)."""
     cases = ((noisy(100.0, 40.0, seed=1), noisy(130.0, 40.0, seed=2), "inconclusive"),
              (noisy(100.0, 2.0, seed=1), noisy(101.0, 2.0, seed=2), "supported"),
              (noisy(100.0, 5.0, seed=1), noisy(200.0, 5.0, seed=2), "not supported"))
@@ -116,8 +118,37 @@ def test_the_no_difference_claim_needs_equivalence_within_ten_percent_of_the_pap
         result = claim(budget(runs), "no-difference-ppo-bipedal")
         assert result["status"] == status
         row = result["comparisons"][0]
-        assert row["margin"] == pytest.approx(14.513) and result["family"]["size"] == 1
+        assert row["margin"] == pytest.approx(10.0) and result["family"]["size"] == 1
         assert row["p_holm"] == row["p"]                               # a family of one
+
+
+def test_the_margin_is_never_wider_than_the_scale_our_pd_rac_reached():
+    """At 5M the margin is 10% of the smaller of the paper's PD-RAC value (BipedalWalker 145.13) and our PD-RAC's
+    mean. Arms at 20 and 24 (spread 6, n = 10; Welch p = 0.15) lie within the paper's 14.5 (TOST's 90% interval
+    [-8.6, 0.6]) but not within 10% of the 20 our runs reached: inconclusive, not equivalent. Above the paper's
+    value the paper's scale is the smaller and stays the margin."""
+    runs = table({("bipedal_walker", "pdrac"): noisy(20.0, 6.0, seed=1), ("bipedal_walker", "ppo_linear"):
+                  noisy(24.0, 6.0, seed=2)})
+    result = claim(budget(runs), "no-difference-ppo-bipedal")
+    (row,) = result["comparisons"]
+    assert row["margin"] == pytest.approx(2.0) and row["status"] == "no significant difference"
+    assert result["status"] == "inconclusive"
+    assert row["p"] > 0.05 and row["ci95"][0] < 0 < row["ci95"][1]
+    runs = table({("bipedal_walker", "pdrac"): noisy(300.0, 6.0, seed=1), ("bipedal_walker", "ppo_linear"):
+                  noisy(304.0, 6.0, seed=2)})
+    (row,) = claim(budget(runs), "no-difference-ppo-bipedal")["comparisons"]
+    assert row["margin"] == pytest.approx(14.513) and row["status"] == "equivalent"
+
+
+def test_a_pd_rac_mean_at_or_below_zero_reached_no_scale_and_nothing_is_equivalent_there():
+    """Arms at -100 and -99 (spread 5, n = 10; Welch p = 0.66) are 1 apart, but a mean below 0 reached no scale: the
+    margin is 0 and the comparison stays *no significant difference* (in magnitude, -100 would give a margin of 10
+    and call them equivalent). Without PD-RAC runs the margin is NaN, not the paper's scale."""
+    runs = table({("bipedal_walker", "pdrac"): noisy(-100.0, 5.0, seed=1), ("bipedal_walker", "ppo_linear"):
+                  noisy(-99.0, 5.0, seed=2)})
+    (row,) = claim(budget(runs), "no-difference-ppo-bipedal")["comparisons"]
+    assert row["margin"] == 0.0 and row["status"] == "no significant difference" and row["p_tost"] >= 0.5
+    assert math.isnan(claims.equivalence_margin(PAPER, "bipedal_walker", "ppo_linear", np.array([]), True, False))
 
 
 def test_a_claim_without_data_is_not_testable_and_competitors_missing_under_a_preset_come_from_paper():

@@ -167,3 +167,13 @@ def test_projected_core_hours_of_no_runs_is_zero_and_a_generator_is_read_once():
     assert projected_core_hours([]) == 0.0
     specs = (RunSpec(problem="inverted_pendulum", algo="rac", seed=s, steps=155_200) for s in range(3))
     assert projected_core_hours(specs) == pytest.approx(3 * 10 / 3600, rel=1e-12)       # 155,200 at 15,520/s
+
+
+def test_a_budget_of_fewer_than_100_test_episodes_says_what_its_final_performance_averages():
+    """control: a test at 0 and every 10k up to 170k, 5 episodes each = 90 (not the paper's last 100)."""
+    assert PROFILES["control"].test_episodes == 90 and PROFILES["claims"].test_episodes == 2505
+    assert PROFILES["claims"].final_performance_text == "final performance = mean of the last 100 test episodes"
+    assert PROFILES["control"].final_performance_text.startswith("final performance = mean of all 90 test episodes, "
+                                                                  "the untrained policy's at 0 samples included")
+    odd = dataclasses.replace(PROFILES["smoke"], steps=2_500, eval_every=1_000, eval_episodes=1)
+    assert odd.test_episodes == 4                                   # 0, 1k, 2k and the end at 2.5k (experiment.run)

@@ -158,7 +158,7 @@ def test_what_more_seeds_changed_marks_each_row_changed_or_same_and_lists_only_g
                      "mdd_after": None},
                     {**claim, "budget": "claims/authors", "before": "inconclusive", "mdd_before": 849.7,
                      "after": "inconclusive", "mdd_after": 531.6}],
-                    "cells": [{**cell, "before": "consistent", "after": "higher", "n_after": 10},
+                    "cells": [{**cell, "before": "consistent", "after": "higher", "n_after": 10, "mdd_before": 26.4},
                               {**cell, "algo": "rac", "before": "higher", "after": "higher", "n_after": 10},
                               {**cell, "algo": "ars", "before": "higher", "after": "higher", "n_after": 5}]}}
     lines = render.seeds_changed_section(verdicts)
@@ -167,6 +167,60 @@ def test_what_more_seeds_changed_marks_each_row_changed_or_same_and_lists_only_g
            "| not supported | **changed** |" in lines
     assert "| PD-RAC clearly better than RAC on all six | authors | curve area | inconclusive (MDD 849.7) " \
            "| inconclusive (MDD 531.6) | same |" in lines
-    assert "| Lunar Lander Continuous | PD-RAC | paper | consistent (n = 5) | higher (n = 10) | **changed** |" in lines
+    assert ("| Lunar Lander Continuous | PD-RAC | paper | consistent (n = 5; MDD 26.4) | higher (n = 10) "
+            "| **changed** |") in lines
     assert "| Lunar Lander Continuous | RAC | paper | higher (n = 5) | higher (n = 10) | same |" in lines
     assert not any(line.startswith("| Lunar Lander Continuous | ARS") for line in lines)      # no seeds added
+
+
+def test_small_values_get_the_decimals_that_keep_them_from_printing_as_zero():
+    assert render.digits_to_show([93.0, 0.4, 92.7, 93.3]) == 1
+    assert render.digits_to_show([-0.0037, 0.002, -0.0051, -0.0022]) == 3        # MountainCar ARS: not "-0.0 ± 0.0"
+    assert render.digits_to_show([0.0, 0.0, 0.0]) == 1                           # exact zeros need no more
+    assert render.digits_to_show([1e-9]) == 4                                    # at most 4
+
+
+def cell(problem, algo, status, mean, paper_mean, **extra):
+    """A Table II cell of verdicts.json, as claims.evaluate_cells writes it."""
+    return {"problem": problem, "algo": algo, "status": status, "n": 10, "paper": {"mean": paper_mean, "std": 0.07,
+            "n": 30}, "ours": {"mean": mean, "std": 0.1, "ci95": [mean - 0.1, mean + 0.1]}, **extra}
+
+
+def test_the_readme_table_shows_the_decimals_that_tell_a_higher_cell_from_the_papers_value():
+    """92.79 against our 93.00 prints "93; ours 93 higher" at whole numbers: the cell gets one decimal, both presets
+    alike; a cell whose whole numbers differ stays whole."""
+    unrun = [{"problem": p, "algo": a, "status": "not run", "paper": {"mean": 1.0, "std": 0.0, "n": 30}}
+             for p in render.PROBLEM_NAMES for a in render.ALGORITHM_IDS
+             if p != "mountain_car" or a in ("ars", "ppo_linear")]
+    budgets = [{"paper_budget": True, "preset": preset, "cells": unrun + [
+        cell("mountain_car", "pdrac", "higher" if preset == "paper" else "reproduced", mean, 92.79),
+        cell("mountain_car", "rac", "higher", 93.0, 91.1)]}
+        for preset, mean in (("paper", 93.0), ("authors", 92.76))]
+    row = next(line for line in render.compact_cell_table({"budgets": budgets}) if line.startswith("| MountainCar"))
+    assert "| 92.8; ours 93.0 higher, (a) 92.8 reproduced | 91; ours 93 higher, (a) 93 higher |" in row
+
+
+def test_a_reproduced_cell_names_the_test_that_licensed_it():
+    tost = cell("mountain_car", "pdrac", "reproduced", 92.76, 92.79, p_tost_holm=1.4e-22, margin=9.279,
+                test="Welch against the paper's summary")
+    assert render.cell_verdict(tost) == "**reproduced** (TOST Holm p < 1e-4 within ± 9.28)"
+    rank = cell("mountain_car", "ars", "reproduced", -0.0037, 0.0, p=1.0, bound=0.0319, test="zero-spread rank test")
+    assert render.cell_verdict(rank) == ("**reproduced** (zero-spread rank test: all 10 runs within ± 0.032, outside "
+                                         "the Holm family)")
+
+
+def stage_two_plan(in_stage_two_walker: list[bool]) -> dict:
+    """A stage_two plan with one IP cell and BipedalWalker cells that run or stay as given."""
+    cells = [{"cell": "inverted_pendulum/pdrac-paper", "problem": "inverted_pendulum", "in_stage_two": True}]
+    cells += [{"cell": f"bipedal_walker/c{i}", "problem": "bipedal_walker", "in_stage_two": run}
+              for i, run in enumerate(in_stage_two_walker)]
+    return {"stage_two": {"seeds": 10, "tests": [], "cells": cells}, "rules": {"power": 0.8, "paper_runs": 30}}
+
+
+@pytest.mark.parametrize("walker,says", [([False, False], "none could, so its 2 cells stay at the seeds they have."),
+                                         ([True, False], "1 of its 2 cells, so 1 stay at the seeds they have."),
+                                         ([True, True], "decided at 10 seeds a side: all its cells.")])
+def test_the_stage_two_section_says_which_cells_it_runs(walker, says):
+    text = "\n".join(render.stage_two_section(stage_two_plan(walker)))
+    assert "whatever its projection (1 cells, 5 runs: cheap enough to add seeds to every verdict)" in text
+    assert says in text

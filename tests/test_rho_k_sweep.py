@@ -1,7 +1,10 @@
 """rho_k_sweep.py (Sec. V-B's rho and K): the grid, the exact-RAC lines of the grid, end to end on a tiny budget."""
 import dataclasses
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
+from scipy import stats as scipy_stats
 
 import rho_k_sweep as rk
 from analysis import render
@@ -56,17 +59,41 @@ def test_bad_input_is_refused(argv, message, capsys):
     assert stop.value.code == 2 and message in capsys.readouterr().err
 
 
+def test_each_paired_test_states_its_mdd_at_the_sweeps_strictest_holm_level(monkeypatch):
+    """Two cells against rho = 1 at K = 3 over 5 seeds paired: the paired t-test, Holm over the two, and each MDD
+    from the spread of its paired differences at alpha / 2 (stats.paired_mdd), checked against scipy."""
+    monkeypatch.setattr(rk, "PROBLEMS", ("inverted_pendulum",))
+
+    def cell(values):
+        return [SimpleNamespace(meta={"spec": {"seed": seed}}, final_performance=v) for seed, v in enumerate(values)]
+
+    rac, near, far = [800.0, 810, 790, 805, 795], [801.0, 812, 788, 809, 796], [850.0, 870, 840, 860, 845]
+    loaded = {("inverted_pendulum", 1.0, 3): cell(rac), ("inverted_pendulum", 0.5, 3): cell(near),
+              ("inverted_pendulum", 0.8, 3): cell(far)}
+    rows = {r["rho"]: r for r in rk.paired_tests(loaded)}
+    for rho, values in ((0.5, near), (0.8, far)):
+        diffs = np.subtract(values, rac)
+        assert rows[rho]["p"] == pytest.approx(scipy_stats.ttest_rel(values, rac).pvalue, rel=1e-12)
+        sd = np.std(diffs, ddof=1)
+        expected = (scipy_stats.t.ppf(1 - 0.05 / 4, 4) + scipy_stats.t.ppf(0.8, 4)) * sd / np.sqrt(5)
+        assert rows[rho]["mdd"] == pytest.approx(expected, rel=1e-12) and rows[rho]["n"] == 5
+    (verdict,) = rk.verdicts(list(rows.values()))
+    assert verdict["mdd"] == [min(r["mdd"] for r in rows.values()), max(r["mdd"] for r in rows.values())]
+
+
 def test_the_verdict_names_the_cells_that_differ_from_rac(monkeypatch):
     monkeypatch.setattr(rk, "PROBLEMS", ("inverted_pendulum", "lunar_lander"))
-    rows = [{"problem": "inverted_pendulum", "rho": 0.5, "K": 3, "diff": -120.0, "p_holm": 0.01, "n": 5},
-            {"problem": "inverted_pendulum", "rho": 0.8, "K": 3, "diff": 10.0, "p_holm": 0.6, "n": 5}]
+    rows = [{"problem": "inverted_pendulum", "rho": 0.5, "K": 3, "diff": -120.0, "p_holm": 0.01, "n": 5, "mdd": 40.0},
+            {"problem": "inverted_pendulum", "rho": 0.8, "K": 3, "diff": 10.0, "p_holm": 0.6, "n": 5, "mdd": 25.0}]
     ip, ll = rk.verdicts(rows)
     assert ip == {"problem": "inverted_pendulum", "tested": 2, "family_size": 2, "n": 5,
-                  "differ": [{"rho": 0.5, "K": 3, "diff": -120.0}], "largest_gain": {"rho": 0.8, "K": 3, "diff": 10.0}}
+                  "differ": [{"rho": 0.5, "K": 3, "diff": -120.0}], "largest_gain": {"rho": 0.8, "K": 3, "diff": 10.0},
+                  "mdd": [25.0, 40.0]}
     assert ll == {"problem": "lunar_lander", "tested": 0, "family_size": 2, "n": None, "differ": [],
-                  "largest_gain": None}
+                  "largest_gain": None, "mdd": None}
     assert render.rho_k_line(ip) == "Inverted Pendulum: 1 of 2 cells differ from RAC: rho 0.5, K 3 (-120)"
     assert render.rho_k_line(ll).endswith("not run")
     rows[0]["p_holm"] = 0.2
     assert render.rho_k_line(rk.verdicts(rows)[0]).startswith(
-        "Inverted Pendulum: no cell differs significantly from RAC (0 of 2")
+        "Inverted Pendulum: no cell differs significantly from RAC (0 of 2, Holm over the sweep's 2, n = 5; paired MDD "
+        "25.0-40.0)")

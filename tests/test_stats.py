@@ -240,6 +240,18 @@ def test_mdd_summary_hand_computed_and_larger_at_a_holm_adjusted_alpha():
     assert stats.mdd_summary(0.0, 5, 0.0, 5) == 0.0
 
 
+def test_paired_mdd_hand_computed_and_detected_with_about_the_stated_power():
+    """(t_{1-alpha/2, n-1} + t_{power, n-1}) * sd / sqrt(n); a true paired difference that size is found by the
+    paired t-test in about POWER of the trials (n = 10 pairs, differences of spread 2)."""
+    for alpha, power in [(0.05, 0.8), (0.05 / 27, 0.8)]:
+        expected = (scipy.stats.t.ppf(1 - alpha / 2, 4) + scipy.stats.t.ppf(power, 4)) * 3.0 / math.sqrt(5)
+        assert stats.paired_mdd(3.0, 5, alpha, power) == pytest.approx(expected, rel=1e-12)
+    delta = stats.paired_mdd(2.0, 10)
+    diffs = np.random.default_rng(7).normal(delta, 2.0, (4000, 10))
+    found = np.mean(scipy.stats.ttest_1samp(diffs, 0.0, axis=1).pvalue < stats.ALPHA)
+    assert 0.76 < found < 0.84
+
+
 def test_mdd_is_detected_with_about_the_stated_power():
     """A true difference equal to the MDD is found by Welch at alpha in about POWER of the trials."""
     rng = np.random.default_rng(5)

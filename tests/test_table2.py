@@ -94,8 +94,9 @@ def test_a_competitor_run_only_under_the_paper_preset_is_compared_under_authors_
 
 
 def test_claims_on_data_without_differences(tmp_path):
-    """Groups ~ N(100, 5), n = 10: within 10% of the paper's PD-RAC value everywhere (TOST), so every directional
-    claim is not supported (equivalent) and the claim of no difference on BipedalWalker (margin 14.5) holds."""
+    """Groups ~ N(100, 5), n = 10: within the margin everywhere (TOST; 10% of the smaller of the paper's PD-RAC value
+    and our 100), so every directional claim is not supported (equivalent) and the claim of no difference on
+    BipedalWalker (margin 10) holds."""
     synthetic(tmp_path, {})
     assert statuses(tmp_path) == {"better-than-rac": "not supported", "outperforms-ars": "not supported",
                                   "leads-on-four": "not supported", "no-difference-ppo-bipedal": "supported",

@@ -477,9 +477,11 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
     lines += ["", f"{done} of {len(specs)} runs complete."]
     kept = [name for name, cell in cells.items() if cell["seeds"] <= set(STAGE_ONE)]
     if kept and len(kept) < len(cells):
-        lines += ["", f"Stage two leaves {len(kept)} cells at seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}, as value_order "
-                  f"does: no open test of theirs could be decided at {STAGE_TWO_SEEDS} seeds a side (paper/REPORT.md, "
-                  f"'What {STAGE_TWO_SEEDS} seeds a side could decide'): {', '.join(kept)}."]
+        lines += ["", f"Stage two leaves {len(kept)} cells at seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]} "
+                  f"(runs_in_stage_two: it runs every cell of {', '.join(FIRST_PROBLEMS)}, and a cell of "
+                  f"{', '.join(LAST_PROBLEMS)}, about an hour a run, only where an open test of its could be decided "
+                  f"at {STAGE_TWO_SEEDS} seeds a side; paper/REPORT.md, 'What {STAGE_TWO_SEEDS} seeds a side could "
+                  f"decide'): {', '.join(kept)}."]
     if paused:
         lines += ["", "Paused part-way: " + "; ".join(paused) + "."]
     return "\n".join(lines) + "\n"

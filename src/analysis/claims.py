@@ -11,9 +11,12 @@ The rules (stated once here and, from the same numbers, on REPORT.md's opening b
   * A comparison (PD-RAC minus the other arm, Welch's t-test) is *ahead* / *behind* at Holm p < ALPHA (a
     significant difference counts whatever its size: the paper's own MountainCar leads are 2-3%); otherwise
     *equivalent* if Welch's TOST, Holm-adjusted in the same family, shows |difference| < the margin
-    (equivalence_margin); otherwise *no significant difference*, with the minimum detectable difference at the
-    strictest Holm level of its family (ALPHA / family size). Two spread-free arms with equal means are
-    *identical* and stay outside every Holm family. Fewer than two runs a side: *not testable*.
+    (equivalence_margin: at the paper's budget EQUIVALENCE_MARGIN of the smaller of the paper's PD-RAC value and
+    our PD-RAC's mean, for a directional claim at most the paper's lead over the other algorithm; at a shorter
+    one of our PD-RAC's mean); otherwise *no significant difference*, with the
+    minimum detectable difference at the strictest Holm level of its family (ALPHA / family size). Two
+    spread-free arms with equal means are *identical* and stay outside every Holm family. Fewer than two runs a
+    side: *not testable*.
   * Directional claim: *not testable* while any of its comparisons is; else *supported* when every comparison
     goes the claimed way, *not supported* when one goes the other way, is equivalent or identical, otherwise
     *inconclusive*. No-difference claim: *not supported* when the difference is significant, *supported* when
@@ -132,15 +135,31 @@ def _identical(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.ptp(a) == 0 and np.ptp(b) == 0 and a[0] == b[0])
 
 
+def margin_rule(margin: str, paper_budget: bool) -> str:
+    """equivalence_margin in words, ``margin`` the share as printed ("10%"): the pages' one wording of it."""
+    if not paper_budget:
+        return f"{margin} of our PD-RAC's mean"
+    return (f"{margin} of the smaller of the paper's PD-RAC value and our PD-RAC's mean (none where that mean is "
+            "at or below 0); for a directional claim against an algorithm of the paper's Table II at most the lead "
+            "the paper shows over it")
+
+
 def equivalence_margin(paper: dict, problem: str, other: str, ours: np.ndarray, paper_budget: bool,
                        directional: bool) -> float:
-    """How small a difference counts as none: at the paper's budget EQUIVALENCE_MARGIN of the paper's PD-RAC value
-    on the problem, for a directional claim capped by the lead the paper claims (its Table II gap between PD-RAC
-    and ``other``: showing the difference smaller than that is showing the claimed lead absent); at a shorter
-    budget, where the paper's 5M values are out of scale, EQUIVALENCE_MARGIN of our PD-RAC's mean."""
+    """How small a difference counts as none: at the paper's budget EQUIVALENCE_MARGIN of the smaller of the
+    paper's PD-RAC value on the problem and our PD-RAC's mean, the scale our runs reached (a mean at or below 0
+    reached none, and nothing is equivalent there; IDP's 311 and 398 are not "equivalent" within 10% of the paper's
+    9271), for a directional claim against ``other`` of the paper's Table II capped by the lead the paper shows
+    over it (showing the difference smaller than that is showing the claimed lead absent); at a shorter budget,
+    where the paper's 5M values are out of scale, EQUIVALENCE_MARGIN of our PD-RAC's mean in magnitude. NaN
+    without PD-RAC runs."""
+    mean = float(np.mean(ours)) if len(ours) else float("nan")
+    if not math.isfinite(mean):
+        return float("nan")
     if not paper_budget:
-        return stats.EQUIVALENCE_MARGIN * abs(float(np.mean(ours))) if len(ours) else float("nan")
-    margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])
+        return stats.EQUIVALENCE_MARGIN * abs(mean)
+    reached = max(mean, 0.0)
+    margin = stats.EQUIVALENCE_MARGIN * min(abs(paper[("pdrac", problem)][0]), reached)
     if directional and ("pdrac", problem) in paper and (other, problem) in paper:
         margin = min(margin, abs(paper[("pdrac", problem)][0] - paper[(other, problem)][0]))
     return margin
@@ -377,8 +396,8 @@ def open_mdd(claim: dict) -> float | None:
 def seeds_changed(table: pd.DataFrame, paper: dict) -> dict:
     """What the seeds beyond stage one's changed at the paper's budget: every claim (with the largest MDD of its
     open comparisons, those with no significant difference: the difference they could have detected; None when
-    none is open) and every Table II cell, judged on seeds 0-4 alone and on all seeds, side by side. Only the
-    paper's budget is judged; shorter ones have 5 seeds."""
+    none is open) and every Table II cell (with its MDD where *consistent*), judged on seeds 0-4 alone and on all
+    seeds, side by side. Only the paper's budget is judged; shorter ones have 5 seeds."""
     at_5m = table[table["steps"] == PAPER_PROTOCOL["steps"]]
     before, after = ({b["budget"]: b for b in evaluate(runs, paper)["budgets"]}
                      for runs in (at_5m[at_5m["seed"] < FIRST_STAGE_SEEDS], at_5m))
@@ -394,7 +413,8 @@ def seeds_changed(table: pd.DataFrame, paper: dict) -> dict:
         for b in new.get("cells", []):
             a = old_cells.get((b["problem"], b["algo"]), {"status": "not run", "n": None})
             cells.append({"budget": name, "problem": b["problem"], "algo": b["algo"],
-                          "n_before": a.get("n"), "n_after": b.get("n"), "before": a["status"], "after": b["status"]})
+                          "n_before": a.get("n"), "n_after": b.get("n"), "before": a["status"], "after": b["status"],
+                          "mdd_before": a.get("mdd"), "mdd_after": b.get("mdd")})
     return {"first_stage_seeds": FIRST_STAGE_SEEDS, "claims": claims, "cells": cells}
 
 

@@ -19,8 +19,8 @@ ALPHA = 0.05
 POWER = 0.8
 """Power at which a minimum detectable difference is stated."""
 EQUIVALENCE_MARGIN = 0.10
-"""A claim of no difference (and a Table II cell's *reproduced*) is tested for equivalence within this fraction
-of the paper's value."""
+"""Equivalence is tested within this fraction: of the paper's value for a Table II cell's *reproduced*; of a scale
+for a claim's comparison (claims.equivalence_margin)."""
 
 
 def mean_std(values) -> tuple[float, float]:
@@ -143,6 +143,13 @@ def mdd_summary(std_a: float, n_a: int, std_b: float, n_b: int, alpha: float = A
     (t_{1-alpha/2, df} + t_{power, df}) * se. With ``alpha`` a Holm-adjusted level (ALPHA / family size, the
     strictest step) it is what the family's verdict could have detected."""
     return _detectable(std_a, n_a, std_b, n_b, 1 - alpha / 2, power)
+
+
+def paired_mdd(std_diff: float, n: int, alpha: float = ALPHA, power: float = POWER) -> float:
+    """The mean difference a two-sided paired t-test at ``alpha`` detects with ``power`` over ``n`` pairs whose
+    differences spread ``std_diff``: (t_{1-alpha/2, n-1} + t_{power, n-1}) * std_diff / sqrt(n) (mdd_summary's
+    form, with central t quantiles in place of the noncentral t, for pairs)."""
+    return float((stats.t.ppf(1 - alpha / 2, n - 1) + stats.t.ppf(power, n - 1)) * std_diff / np.sqrt(n))
 
 
 def _detectable(std_a: float, n_a: int, std_b: float, n_b: int, quantile: float, power: float) -> float:

@@ -36,6 +36,21 @@ class Profile:
     """Whether Table I/II, Fig. 3 and REPORT.md read this profile's runs; False for a control experiment
     whose own script reads them (a control's cells are not Table II's cells)."""
 
+    @property
+    def test_episodes(self) -> int:
+        """Test episodes of one run: a test at 0 samples, one every ``eval_every`` and one at the end (experiment.run),
+        ``eval_episodes`` each."""
+        return (-(-self.steps // self.eval_every) + 1) * self.eval_episodes
+
+    @property
+    def final_performance_text(self) -> str:
+        """What a run's final performance averages on this budget (Sec. V-C: the last 100 test episodes; a budget
+        with fewer averages all of them, the untrained policy's test at 0 samples included)."""
+        if self.test_episodes >= 100:
+            return "final performance = mean of the last 100 test episodes"
+        return (f"final performance = mean of all {self.test_episodes} test episodes, the untrained policy's at 0 "
+                "samples included (fewer than the paper's last 100)")
+
 
 
 PROFILES: dict[str, Profile] = {
