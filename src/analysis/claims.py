@@ -139,8 +139,8 @@ def margin_rule(margin: str, paper_budget: bool) -> str:
     """equivalence_margin in words, ``margin`` the share as printed ("10%"): the pages' one wording of it."""
     if not paper_budget:
         return f"{margin} of our PD-RAC's mean"
-    return (f"{margin} of the smaller of the paper's PD-RAC value and our PD-RAC's mean (none where that mean is "
-            "at or below 0); for a directional claim against an algorithm of the paper's Table II at most the lead "
+    return (f"{margin} of the smaller of the paper's PD-RAC value and our PD-RAC's mean, none where that mean is "
+            "at or below 0; for a directional claim against an algorithm of the paper's Table II at most the lead "
             "the paper shows over it")
 
 
