@@ -47,6 +47,7 @@ from analysis.claims import (
     claim_status,
     compare_arms,
     equivalence_margin,
+    is_paper_budget,
     json_safe,
     margin_rule,
 )
@@ -63,7 +64,7 @@ from analysis.control_runs import (
 )
 from analysis.plots import BAND_OVERSHOOT, draw_runs, legend_below, seeds_range
 from analysis.render import control_line, number
-from analysis.runs_table import PAPER_PROTOCOL, publish, read_paper_table2
+from analysis.runs_table import publish, read_paper_table2
 from analysis.stats import ALPHA, EQUIVALENCE_MARGIN
 from runs.experiment import RunSpec, resolve_config
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -192,11 +193,6 @@ def results_json(rows: list[dict], arms, profile: str) -> str:
     return json.dumps(json_safe(record), indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
-def is_paper_budget(budget) -> bool:
-    """Whether a profile trains the paper's samples per run (claims.evaluate's paper_budget)."""
-    return budget.steps == PAPER_PROTOCOL["steps"]
-
-
 def output_name(profile: str) -> str:
     """The table's and the figure's file name without extension: the control profile's, or one per other profile."""
     return "matched_control" + ("" if profile == "control" else f"_{profile}")
@@ -213,7 +209,7 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
              f"{budget.final_performance_text}; seeds {seeds[0]}-{seeds[-1]} asked for, paired by seed; "
              f"{len(runs)} runs found); `authors` preset, whose schedules decay over 5M samples, so each run is the "
              "first part of a 5M run. "
-             + ("This is the paper's budget, not its 30 runs." if is_paper_budget(budget) else
+             + ("This is the paper's budget, not its 30 runs." if is_paper_budget(budget.steps) else
                 "NOT the paper's 5M-sample budget: a short-budget experiment.")
              + (f" numpy {versions.get('numpy')}, gymnasium {versions.get('gymnasium')}, pybullet "
                 f"{versions.get('pybullet')}." if versions else ""), "",
@@ -222,7 +218,7 @@ def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], comman
     lines += ["", "Reading (src/analysis/claims.py's rules, REPORT.md's opening): per setting PD-RAC is *ahead* / "
               f"*behind* the RAC arm at Holm p < {ALPHA} (Welch, Holm within the arm's settings), else *equivalent* "
               f"where TOST puts the difference within the margin ("
-              f"{margin_rule(f'{EQUIVALENCE_MARGIN:.0%}', is_paper_budget(budget))}, our PD-RAC being the "
+              f"{margin_rule(f'{EQUIVALENCE_MARGIN:.0%}', is_paper_budget(budget.steps))}, our PD-RAC being the "
               "setting's PD-RAC arm), else *no significant difference*, with the minimum detectable difference "
               "(Welch, power 0.8) at the family's strictest Holm level; a statement is *supported* when PD-RAC is "
               "ahead in every setting, *not supported* when it is behind or equivalent in one.", "",
@@ -320,7 +316,8 @@ def main(argv: list[str] | None = None) -> int:
     if loaded is None:
         return 1
     command = "python src/matched_control.py" + ("" if args.profile == "control" else f" --profile {args.profile}")
-    rows = comparisons(loaded, profile_settings(args.profile), paper_budget=is_paper_budget(PROFILES[args.profile]))
+    budget = PROFILES[args.profile]
+    rows = comparisons(loaded, profile_settings(args.profile), paper_budget=is_paper_budget(budget.steps))
     tables = args.out_dir / "tables"
     publish(build(loaded, rows, args.profile, seeds, command), tables / f"{output_name(args.profile)}.md")
     (tables / f"{output_name(args.profile)}.json").write_text(results_json(rows, profile_arms(args.profile),

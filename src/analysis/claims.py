@@ -135,6 +135,12 @@ def _identical(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.ptp(a) == 0 and np.ptp(b) == 0 and a[0] == b[0])
 
 
+def is_paper_budget(steps: int) -> bool:
+    """Whether runs of ``steps`` samples are at the paper's budget (Sec. V-C: 5M), where the paper's values are in
+    scale (equivalence_margin, evaluate)."""
+    return steps == PAPER_PROTOCOL["steps"]
+
+
 def margin_rule(margin: str, paper_budget: bool) -> str:
     """equivalence_margin in words, ``margin`` the share as printed ("10%"): the pages' one wording of it."""
     if not paper_budget:
@@ -367,9 +373,9 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
         name = f"{profile}/{preset}"
         seeds = runs.groupby("cell")["seed"].nunique()
         entry = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
-                 "paper_budget": bool(steps == PAPER_PROTOCOL["steps"]),
+                 "paper_budget": is_paper_budget(steps),
                  "seeds_per_cell": [int(seeds.min()), int(seeds.max())],
-                 "claims": [evaluate_claim(c, runs, competitors, paper, m, name, steps == PAPER_PROTOCOL["steps"])
+                 "claims": [evaluate_claim(c, runs, competitors, paper, m, name, is_paper_budget(steps))
                             for c in CLAIMS for m in c.measures]}
         if entry["paper_budget"]:
             entry["cells"] = evaluate_cells(runs, paper, name)
