@@ -130,6 +130,7 @@ def build(runs, verdicts: dict, records: dict, results_root: Path = DATA / "resu
              "so.", "",
              *render.report_block(verdicts),
              *results_section(results_root, verdicts),
+             *render.verifications_section(verdicts),
              *causes_section(records),
              "## What was run", "", what_was_run(runs, verdicts),
              "## The claims of Sec. III", "", "| claim | status | evidence |", "|---|---|---|"]

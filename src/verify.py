@@ -12,9 +12,14 @@ kernel (a child process with OPENBLAS_CORETYPE set) when this machine's default 
 it; a run whose segments ran on different kernels, or whose kernel is unrecorded, is rerun on the default, and a
 difference then says so.
 
+``--record`` appends one row per rerun to data/results/verifications.csv (analysis/verifications.py): the run, the
+digest of the curve.csv compared, the machine that made it and this one, the code's commit, the time and the
+result. The pages count the runs rerun identically on another machine from it.
+
     python src/verify.py                                            # a default sample: a few minutes on 2 cores
     python src/verify.py data/results/medium/lunar_lander/pdrac-paper/seed0
     python src/verify.py --cell claims/inverted_pendulum/pdrac-authors   # every seed of a cell (5M runs: slow)
+    python src/verify.py --record data/results/claims/lunar_lander/rac-paper/seed3   # and add it to the ledger
 """
 from __future__ import annotations
 
@@ -29,10 +34,11 @@ from pathlib import Path
 import numpy as np
 
 from algorithms.names import ALGORITHM_IDS
+from analysis import verifications
 from analysis.runs_table import DATA
 from runs.batch import run_sweep
 from runs.experiment import RunSpec, training_pace
-from runs.folders import RunFolderError, blas_core, compute_seconds, read_policy, run_folder
+from runs.folders import RunFolderError, blas_core, compute_seconds, cpu_description, git_state, read_policy, run_folder
 
 RESULT_KEYS = ("final_performance", "final_performance_best", "final_performance_episodes", "n_tests",
                "best_policy_retest_mean", "best_policy_retest_std", "best_policy_retest_episodes")
@@ -159,16 +165,16 @@ def pace_ratio(folder: Path) -> float:
 
 
 def verify_on_kernel(core: str, group: list[Path], args: argparse.Namespace,
-                     here: str) -> tuple[list[tuple[Path, str | None]], str]:
+                     here: str) -> tuple[list[tuple[Path, str | None]], str, str]:
     """verify() for runs made on the BLAS kernel ``core``: in a child process on that kernel (OPENBLAS_CORETYPE,
     its answer returned as JSON), or, when this machine's OpenBLAS lacks it, here on the default kernel; with the
-    note a difference then carries."""
+    note a difference then carries and the kernel the reruns used."""
     runs = f"{len(group)} run{'s' * (len(group) != 1)}"
     if not kernel_available(core):
         print(f"{runs} made on the BLAS kernel {core}, which this machine's OpenBLAS does not run: rerun on its "
               f"default, {here} (errata E21)", flush=True)
         return (verify(group, args.workers, show_progress=not args.quiet),
-                f" (made on the BLAS kernel {core}, rerun on {here}; errata E21)")
+                f" (made on the BLAS kernel {core}, rerun on {here}; errata E21)", here)
     print(f"rerunning {runs} made on the BLAS kernel {core} on that kernel (OPENBLAS_CORETYPE={core}; this "
           f"machine's default: {here})", flush=True)
     with tempfile.TemporaryDirectory(prefix="pdrac-verify-kernel-") as tmp:
@@ -177,8 +183,9 @@ def verify_on_kernel(core: str, group: list[Path], args: argparse.Namespace,
                                 "--results-json", str(answer), *(["--quiet"] if args.quiet else []),
                                 *map(str, group)], env={**os.environ, "OPENBLAS_CORETYPE": core})
         if child.returncode != 0 or not answer.exists():
-            return [(f, f"the rerun on the BLAS kernel {core} failed (exit {child.returncode})") for f in group], ""
-        return [(Path(f), d) for f, d in json.loads(answer.read_text())], ""
+            return ([(f, f"the rerun on the BLAS kernel {core} failed (exit {child.returncode})") for f in group], "",
+                    core)
+        return [(Path(f), d) for f, d in json.loads(answer.read_text())], "", core
 
 
 def chosen_folders(args: argparse.Namespace) -> list[Path]:
@@ -196,6 +203,34 @@ def chosen_folders(args: argparse.Namespace) -> list[Path]:
     return folders
 
 
+def ledger_names(folders: list[Path], root: Path) -> dict[Path, tuple[str, str]]:
+    """{folder: (its path below ``root``, the ledger's folder, and its shipped curve.csv's SHA-256)}; RunFolderError
+    naming the folder when it is not below ``root`` or its run.json records no digest."""
+    names = {}
+    for folder in folders:
+        try:
+            run = folder.resolve().relative_to(root.resolve()).as_posix()
+        except ValueError:
+            raise RunFolderError(f"{folder} is not below {root}, the ledger's folder: a ledger names runs by their "
+                                 "path there") from None
+        digest = verifications.shipped_curve_sha256(folder)
+        if digest is None:
+            raise RunFolderError(f"{folder / 'run.json'} records no digest of curve.csv to name the rerun by "
+                                 "(python src/tabulate_runs.py --upgrade-legacy)")
+        names[folder] = (run, digest)
+    return names
+
+
+def ledger_rows(results: list[tuple[Path, str | None]], kernels: dict[Path, str],
+                names: dict[Path, tuple[str, str]]) -> list[dict]:
+    """One verifications.record per rerun: made where run.json's ``cpu`` says, rerun here by this commit."""
+    commit, dirty = git_state()
+    code = f"{commit}-dirty" if dirty else commit
+    here = cpu_description()
+    return [verifications.record(names[f][0], names[f][1], shipped_meta(f).get("cpu", verifications.UNRECORDED),
+                                 here, kernels[f], code, difference) for f, difference in results]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n")[-1],
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -204,6 +239,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--data", type=Path, default=DATA / "results", help="root of the shipped run folders")
     parser.add_argument("--workers", type=int, default=2, help="parallel reruns (default 2)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--record", action="store_true", help="append each rerun's outcome to the ledger of reruns")
+    parser.add_argument("--ledger", type=Path, default=verifications.VERIFICATIONS_CSV,
+                        help="the ledger --record appends to; it names runs by their path below its own folder")
     parser.add_argument("--results-json", type=Path, help=argparse.SUPPRESS)   # a pinned-kernel child's answer
     args = parser.parse_args(argv)
     if args.workers < 1:
@@ -214,6 +252,9 @@ def main(argv: list[str] | None = None) -> int:
         workers = min(args.workers, len(folders))
         plural = "s" * (len(folders) != 1)
         here = blas_core()
+        if args.record and not args.results_json:           # before any rerun: a bad ledger or run wastes none
+            names = ledger_names(folders, args.ledger.parent)
+            verifications.read_ledger(args.ledger)
         if not args.results_json:
             speed = pace_ratio(folders[0])
             print(f"verifying {len(folders)} run{plural}: {recorded:,.0f} core-seconds as recorded where they were "
@@ -222,21 +263,30 @@ def main(argv: list[str] | None = None) -> int:
                   f"BLAS kernel: {here})", flush=True)
         local, pinned = (folders, {}) if args.results_json else by_kernel(folders, here)
         results = verify(local, args.workers, show_progress=not args.quiet) if local else []
-    except RunFolderError as err:
+    except (RunFolderError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
     if args.results_json:                       # a child on a pinned kernel: its answer as data, for the parent
         args.results_json.write_text(json.dumps([[str(f), d] for f, d in results]))
         return 0
     notes = {folder: kernel_note(folder, here) for folder, _ in results}
+    kernels = {folder: here for folder, _ in results}
     for core, group in pinned.items():
-        rerun, note = verify_on_kernel(core, group, args, here)
+        rerun, note, used = verify_on_kernel(core, group, args, here)
         results += rerun
         notes.update({folder: note for folder, _ in rerun})
+        kernels.update({folder: used for folder, _ in rerun})
     for folder, difference in results:
         print(f"{folder}: " + ("identical" if difference is None else f"DIFFERS: {difference}{notes.get(folder, '')}"))
     differing = sum(difference is not None for _, difference in results)
     print(f"{len(folders) - differing} of {len(folders)} runs identical to the shipped files")
+    if args.record:
+        try:
+            verifications.append(ledger_rows(results, kernels, names), args.ledger)
+        except (OSError, ValueError) as err:
+            print(f"error: the reruns were not recorded in {args.ledger}: {err}", file=sys.stderr)
+            return 1
+        print(f"recorded {len(results)} rerun{'s' * (len(results) != 1)} in {args.ledger}")
     return 1 if differing else 0
 
 

@@ -238,8 +238,10 @@ def test_every_status_is_of_the_fixed_vocabulary_and_the_json_is_strict_and_stab
 
 def test_the_committed_verdicts_are_those_of_the_committed_runs_table():
     """paper/verdicts.json regenerates to the byte from data/results/runs.csv (which test_runs_table.py holds to the
-    run folders)."""
-    assert claims.format_verdicts(campaign_plan.judged(read_runs_table(RUNS_CSV), PAPER)) == \
+    run folders) and the ledger of reruns."""
+    from analysis.verifications import read_ledger
+
+    assert claims.format_verdicts(campaign_plan.judged(read_runs_table(RUNS_CSV), PAPER, read_ledger())) == \
         claims.VERDICTS_JSON.read_text()
 
 

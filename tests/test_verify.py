@@ -1,6 +1,7 @@
 """src/verify.py: a shipped run rerun from its spec is identical to the byte; a tampered shipped file is found,
 named with its first differing row or array, and the exit code says so; bad input is one line."""
 import json
+import re
 
 import numpy as np
 import pytest
@@ -134,3 +135,136 @@ def test_a_difference_says_what_the_blas_kernel_could_owe_it(tmp_path):
     local, pinned = verify.by_kernel([mixed, old, same], "Haswell")
     assert local == [mixed, old] and pinned == {"SkylakeX": [same]}
     assert verify.by_kernel([same], "skylakex") == ([same], {})          # kernel names compared without case
+
+
+def ledger_row(run="claims/lunar_lander/rac-paper/seed3", sha="a" * 64, made_on="Intel(R) Xeon(R); X86_V3",
+               verified_on="AMD EPYC; X86_V3", difference=None):
+    import datetime as dt
+
+    from analysis import verifications
+
+    return verifications.record(run, sha, made_on, verified_on, "Haswell", "0" * 40, difference,
+                                dt.datetime(2026, 12, 24, 16, 0, tzinfo=dt.UTC))
+
+
+def test_the_ledger_appends_rows_under_one_header_and_reads_them_back(tmp_path):
+    from analysis import verifications
+
+    path = tmp_path / "verifications.csv"
+    assert verifications.read_ledger(path) == []                           # no file: an empty ledger
+    first, second = ledger_row(), ledger_row(run="claims/mountain_car/ars-paper/seed0", difference="curve.csv differs")
+    verifications.append([first], path)
+    verifications.append([second], path)
+    lines = path.read_text().splitlines()
+    assert lines[0] == ",".join(verifications.VERIFICATION_COLUMNS) and len(lines) == 3
+    assert verifications.read_ledger(path) == [first, second]
+    assert second["result"] == "differs: curve.csv differs" and first["verified_at"] == "2026-12-24T16:00:00Z"
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: "run,seed\nx,0\n", "not a ledger of reruns (its header is 'run,seed'"),
+    (lambda t: t[:-5], "its last line is cut off"),
+    (lambda t: t.replace(",identical", ""), "line 2 has 7 fields, not 8"),
+    (lambda t: t.replace("a" * 64, "a" * 63), "line 2: curve_sha256 'a"),
+    (lambda t: t.replace("identical", "fine"), "line 2: result 'fine' is neither"),
+    (lambda t: t.replace("2026-12-24T16:00:00Z", "yesterday"), "line 2: verified_at 'yesterday' is not a UTC time"),
+    (lambda t: t.replace("claims/lunar_lander", "../lunar_lander"), "is not a run folder below"),
+])
+def test_a_foreign_truncated_or_edited_ledger_is_named_in_one_line_and_appending_to_it_writes_nothing(tmp_path, edit,
+                                                                                                         message):
+    from analysis import verifications
+
+    path = tmp_path / "verifications.csv"
+    verifications.append([ledger_row()], path)
+    path.write_text(edit(path.read_text()))
+    before = path.read_bytes()
+    with pytest.raises(ValueError, match=re.escape(message)):
+        verifications.read_ledger(path)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        verifications.append([ledger_row()], path)
+    assert path.read_bytes() == before
+
+
+def _append_many(path, worker):
+    from analysis import verifications
+
+    for i in range(25):
+        verifications.append([ledger_row(run=f"claims/mountain_car/ars-paper/seed{worker * 100 + i}")], path)
+
+
+def test_two_processes_appending_at_once_lose_no_row(tmp_path):
+    import multiprocessing
+
+    from analysis import verifications
+
+    path = tmp_path / "verifications.csv"
+    context = multiprocessing.get_context("spawn")
+    workers = [context.Process(target=_append_many, args=(path, w)) for w in range(3)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join(timeout=120)
+    assert all(w.exitcode == 0 for w in workers)
+    rows = verifications.read_ledger(path)
+    assert len(rows) == 75 and len({r["run"] for r in rows}) == 75
+
+
+def test_the_summary_counts_current_records_per_profile_and_names_stale_ones(tmp_path):
+    from analysis import verifications
+
+    def run(name, digest):
+        folder = tmp_path / name
+        folder.mkdir(parents=True)
+        (folder / "run.json").write_text(json.dumps({"digests": {"curve.csv": digest}}))
+        return name
+
+    same = run("claims/ip/pdrac-paper/seed0", "b" * 64)
+    other = run("claims/ip/pdrac-paper/seed1", "c" * 64)
+    unknown = run("medium/ip/pdrac-paper/seed0", "d" * 64)
+    rows = [ledger_row(run=same, sha="b" * 64),                                  # another machine, identical
+            ledger_row(run=same, sha="b" * 64, verified_on="Intel(R) Xeon(R); X86_V3"),  # the maker's kind again
+            ledger_row(run=other, sha="c" * 64, difference="policy.npz differs first in W"),
+            ledger_row(run=other, sha="e" * 64),                                 # stale: the run has changed since
+            ledger_row(run=unknown, sha="d" * 64, made_on="unrecorded")]
+    checks = verifications.summary(rows, tmp_path)
+    assert checks["stale"] == 1 and [r["current"] for r in checks["records"]] == [True, True, True, False, True]
+    assert checks["per_profile"]["claims"] == {"runs": 2, "identical": 1, "differs": 1,
+                                               "identical_on_another_machine": 1, "maker_unrecorded": 0,
+                                               "machines": ["AMD EPYC; X86_V3", "Intel(R) Xeon(R); X86_V3"]}
+    assert checks["per_profile"]["medium"]["identical_on_another_machine"] == 0
+    assert checks["per_profile"]["medium"]["maker_unrecorded"] == 1
+    from analysis import render
+
+    line = render.verifications_line({"verifications": checks})
+    assert "claims (5,000,000 samples): 2 runs rerun, 1 identical to the byte (1 of them on a kind of machine other " \
+           "than the one that made them), 1 differing" in line
+    assert "1 made where run.json does not record the machine" in line and "1 record name a curve.csv" in line
+    assert render.verifications_line({}).startswith("No rerun on record yet")
+    section = render.verifications_section({"verifications": checks})
+    assert section[4] == "| run | made on | rerun on | code | when (UTC) | result |" and len(section) == 4 + 2 + 5 + 1
+    assert "| claims/ip/pdrac-paper/seed1 | Intel(R) Xeon(R); X86_V3 | AMD EPYC; X86_V3 (OpenBLAS Haswell) | " \
+           "0000000 | 2026-12-24T16:00:00Z | identical (stale: the run's curve.csv has changed since) |" in section
+
+
+def test_record_appends_each_rerun_named_below_the_ledgers_folder_and_refuses_bad_input_before_rerunning(shipped,
+                                                                                                        tmp_path,
+                                                                                                        capsys):
+    from analysis import verifications
+
+    root = shipped.parent.parent.parent
+    ledger = root / "verifications.csv"
+    assert verify.main([str(shipped / "seed0"), "--quiet", "--workers", "1", "--record",
+                       "--ledger", str(ledger)]) == 0
+    assert f"recorded 1 rerun in {ledger}" in capsys.readouterr().out
+    (row,) = verifications.read_ledger(ledger)
+    meta = json.loads((shipped / "seed0" / "run.json").read_text())
+    assert row["run"] == "custom/inverted_pendulum/pdrac-paper/seed0" and row["result"] == "identical"
+    assert row["curve_sha256"] == meta["digests"]["curve.csv"] and row["made_on"] == meta["cpu"]
+    assert verifications.summary([row], root)["records"][0]["current"]
+    elsewhere = tmp_path / "elsewhere.csv"
+    assert verify.main([str(shipped / "seed0"), "--quiet", "--record", "--ledger", str(elsewhere)]) == 1
+    assert "is not below" in capsys.readouterr().err and not elsewhere.exists()
+    ledger.write_text("run,seed\n")
+    assert verify.main([str(shipped / "seed0"), "--quiet", "--record", "--ledger", str(ledger)]) == 1
+    err = capsys.readouterr().err
+    assert "not a ledger of reruns" in err and err.count("\n") == 1 and ledger.read_text() == "run,seed\n"

@@ -14,7 +14,7 @@ import pandas as pd
 
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import preset_values
-from analysis import stats
+from analysis import stats, verifications
 from analysis.claims import (
     FIRST_STAGE_SEEDS,
     adjust_family,
@@ -363,10 +363,13 @@ def seed_ranges(seeds) -> str:
     return ", ".join(f"{s[0]}-{s[-1]}" if len(s) > 1 else str(s[0]) for s in spans)
 
 
-def judged(table: pd.DataFrame, paper: dict) -> dict:
-    """paper/verdicts.json's content (src/judge_claims.py): claims.all_verdicts and stage two's plan."""
+def judged(table: pd.DataFrame, paper: dict, ledger: list[dict] = (),
+           ledger_root: Path = verifications.VERIFICATIONS_CSV.parent) -> dict:
+    """paper/verdicts.json's content (src/judge_claims.py): claims.all_verdicts, stage two's plan, and the ledger of
+    reruns (verifications.summary of its rows ``ledger``, whose runs are named below ``ledger_root``)."""
     verdicts = all_verdicts(table, paper)
-    return {**verdicts, "stage_two": stage_two_plan(verdicts, table, paper)}
+    return {**verdicts, "stage_two": stage_two_plan(verdicts, table, paper),
+            "verifications": verifications.summary(list(ledger), ledger_root)}
 
 
 def value_order(questions: dict, pace: dict, seeds_now: dict[str, int] | None = None) -> list[dict]:
