@@ -84,8 +84,13 @@ def first_difference(shipped: Path, rerun: Path) -> str | None:
     return None if key is None else f"run.json's {key} differs ({meta_a.get(key)} shipped, {meta_b.get(key)} rerun)"
 
 
-def verify(folders: list[Path], workers: int, show_progress: bool = True) -> list[tuple[Path, str | None]]:
-    """(shipped folder, first difference or None) for every folder, rerun into a temporary folder."""
+Outcome = tuple[Path, str | None, bool]
+"""(shipped folder, its first difference or None, whether the rerun ran to the end and was compared: a rerun that
+failed carries what went wrong as its difference, and is never recorded in the ledger)."""
+
+
+def verify(folders: list[Path], workers: int, show_progress: bool = True) -> list[Outcome]:
+    """An Outcome for every folder, rerun into a temporary folder."""
     specs = [spec_of(folder) for folder in folders]
     with tempfile.TemporaryDirectory(prefix="pdrac-verify-") as tmp:
         unique = list({run_folder(Path(tmp), spec): spec for spec in specs}.values())   # one rerun per spec
@@ -95,9 +100,9 @@ def verify(folders: list[Path], workers: int, show_progress: bool = True) -> lis
         for folder, spec in zip(folders, specs):
             outcome = done[run_folder(Path(tmp), spec)]
             if outcome.status != "complete":
-                results.append((folder, f"the rerun {outcome.status}: {outcome.message}"))
+                results.append((folder, f"the rerun {outcome.status}: {outcome.message}", False))
             else:
-                results.append((folder, first_difference(folder, run_folder(Path(tmp), spec))))
+                results.append((folder, first_difference(folder, run_folder(Path(tmp), spec)), True))
     return results
 
 
@@ -165,7 +170,7 @@ def pace_ratio(folder: Path) -> float:
 
 
 def verify_on_kernel(core: str, group: list[Path], args: argparse.Namespace,
-                     here: str) -> tuple[list[tuple[Path, str | None]], str, str]:
+                     here: str) -> tuple[list[Outcome], str, str]:
     """verify() for runs made on the BLAS kernel ``core``: in a child process on that kernel (OPENBLAS_CORETYPE,
     its answer returned as JSON), or, when this machine's OpenBLAS lacks it, here on the default kernel; with the
     note a difference then carries and the kernel the reruns used."""
@@ -183,9 +188,9 @@ def verify_on_kernel(core: str, group: list[Path], args: argparse.Namespace,
                                 "--results-json", str(answer), *(["--quiet"] if args.quiet else []),
                                 *map(str, group)], env={**os.environ, "OPENBLAS_CORETYPE": core})
         if child.returncode != 0 or not answer.exists():
-            return ([(f, f"the rerun on the BLAS kernel {core} failed (exit {child.returncode})") for f in group], "",
-                    core)
-        return [(Path(f), d) for f, d in json.loads(answer.read_text())], "", core
+            return ([(f, f"the rerun on the BLAS kernel {core} failed (exit {child.returncode})", False)
+                     for f in group], "", core)
+        return [(Path(f), d, c) for f, d, c in json.loads(answer.read_text())], "", core
 
 
 def chosen_folders(args: argparse.Namespace) -> list[Path]:
@@ -204,7 +209,7 @@ def chosen_folders(args: argparse.Namespace) -> list[Path]:
 
 
 def ledger_names(folders: list[Path], root: Path) -> dict[Path, tuple[str, str]]:
-    """{folder: (its path below ``root``, the ledger's folder, and its shipped curve.csv's SHA-256)}; RunFolderError
+    """{folder: (its path below ``root`` (the ledger's folder), its shipped curve.csv's SHA-256)}; RunFolderError
     naming the folder when it is not below ``root`` or its run.json records no digest."""
     names = {}
     for folder in folders:
@@ -213,7 +218,7 @@ def ledger_names(folders: list[Path], root: Path) -> dict[Path, tuple[str, str]]
         except ValueError:
             raise RunFolderError(f"{folder} is not below {root}, the ledger's folder: a ledger names runs by their "
                                  "path there") from None
-        digest = verifications.shipped_curve_sha256(folder)
+        digest, _ = verifications.shipped_run(folder)
         if digest is None:
             raise RunFolderError(f"{folder / 'run.json'} records no digest of curve.csv to name the rerun by "
                                  "(python src/tabulate_runs.py --upgrade-legacy)")
@@ -221,14 +226,20 @@ def ledger_names(folders: list[Path], root: Path) -> dict[Path, tuple[str, str]]
     return names
 
 
-def ledger_rows(results: list[tuple[Path, str | None]], kernels: dict[Path, str],
-                names: dict[Path, tuple[str, str]]) -> list[dict]:
-    """One verifications.record per rerun: made where run.json's ``cpu`` says, rerun here by this commit."""
-    commit, dirty = git_state()
+CODE_PATHS = ("src", "environment.txt")
+"""What a rerun's bits depend on besides its spec: the code and the pinned packages (a ledger row's ``-dirty``)."""
+
+
+def ledger_rows(results: list[Outcome], kernels: dict[Path, str], names: dict[Path, tuple[str, str]],
+                notes: dict[Path, str]) -> list[dict]:
+    """One verifications.record per rerun that ran to the end (with its kernel note if it differs): made where
+    run.json's ``cpu`` says, rerun here by this commit."""
+    commit, dirty = git_state(CODE_PATHS)
     code = f"{commit}-dirty" if dirty else commit
     here = cpu_description()
     return [verifications.record(names[f][0], names[f][1], shipped_meta(f).get("cpu", verifications.UNRECORDED),
-                                 here, kernels[f], code, difference) for f, difference in results]
+                                 here, kernels[f], code, None if d is None else d + notes.get(f, ""))
+            for f, d, compared in results if compared]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -240,12 +251,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2, help="parallel reruns (default 2)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--record", action="store_true", help="append each rerun's outcome to the ledger of reruns")
-    parser.add_argument("--ledger", type=Path, default=verifications.VERIFICATIONS_CSV,
-                        help="the ledger --record appends to; it names runs by their path below its own folder")
+    parser.add_argument("--ledger", type=Path, help="the ledger --record appends to (default: DATA/verifications.csv); "
+                                                     "it names runs by their path below its own folder")
     parser.add_argument("--results-json", type=Path, help=argparse.SUPPRESS)   # a pinned-kernel child's answer
     args = parser.parse_args(argv)
     if args.workers < 1:
         parser.error(f"--workers must be >= 1, got {args.workers}")
+    if args.ledger and not args.record:
+        parser.error("--ledger names the ledger --record appends to: give --record too")
+    args.ledger = args.ledger or args.data / verifications.VERIFICATIONS_CSV.name
     try:
         folders = chosen_folders(args)
         recorded = sum(compute_seconds(shipped_meta(f)) for f in folders)
@@ -254,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         here = blas_core()
         if args.record and not args.results_json:           # before any rerun: a bad ledger or run wastes none
             names = ledger_names(folders, args.ledger.parent)
-            verifications.read_ledger(args.ledger)
+            verifications.check_appendable(args.ledger)
         if not args.results_json:
             speed = pace_ratio(folders[0])
             print(f"verifying {len(folders)} run{plural}: {recorded:,.0f} core-seconds as recorded where they were "
@@ -267,26 +281,29 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 1
     if args.results_json:                       # a child on a pinned kernel: its answer as data, for the parent
-        args.results_json.write_text(json.dumps([[str(f), d] for f, d in results]))
+        args.results_json.write_text(json.dumps([[str(f), d, c] for f, d, c in results]))
         return 0
-    notes = {folder: kernel_note(folder, here) for folder, _ in results}
-    kernels = {folder: here for folder, _ in results}
+    notes = {folder: kernel_note(folder, here) for folder, _, _ in results}
+    kernels = {folder: here for folder, _, _ in results}
     for core, group in pinned.items():
         rerun, note, used = verify_on_kernel(core, group, args, here)
         results += rerun
-        notes.update({folder: note for folder, _ in rerun})
-        kernels.update({folder: used for folder, _ in rerun})
-    for folder, difference in results:
+        notes.update({folder: note for folder, _, _ in rerun})
+        kernels.update({folder: used for folder, _, _ in rerun})
+    for folder, difference, _ in results:
         print(f"{folder}: " + ("identical" if difference is None else f"DIFFERS: {difference}{notes.get(folder, '')}"))
-    differing = sum(difference is not None for _, difference in results)
+    differing = sum(difference is not None for _, difference, _ in results)
     print(f"{len(folders) - differing} of {len(folders)} runs identical to the shipped files")
     if args.record:
+        rows = ledger_rows(results, kernels, names, notes)
         try:
-            verifications.append(ledger_rows(results, kernels, names), args.ledger)
+            verifications.append(rows, args.ledger)
         except (OSError, ValueError) as err:
             print(f"error: the reruns were not recorded in {args.ledger}: {err}", file=sys.stderr)
             return 1
-        print(f"recorded {len(results)} rerun{'s' * (len(results) != 1)} in {args.ledger}")
+        failed = len(results) - len(rows)
+        print(f"recorded {len(rows)} rerun{'s' * (len(rows) != 1)} in {args.ledger}"
+              + (f" (not the {failed} that failed: they compared nothing)" if failed else ""))
     return 1 if differing else 0
 
 

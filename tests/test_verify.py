@@ -152,13 +152,15 @@ def test_the_ledger_appends_rows_under_one_header_and_reads_them_back(tmp_path):
 
     path = tmp_path / "verifications.csv"
     assert verifications.read_ledger(path) == []                           # no file: an empty ledger
-    first, second = ledger_row(), ledger_row(run="claims/mountain_car/ars-paper/seed0", difference="curve.csv differs")
+    first = ledger_row(made_on='Intel, "Xeon"; X86_V3')                    # commas and quotes round-trip
+    second = ledger_row(run="claims/mountain_car/ars-paper/seed0", difference="curve.csv | differs\nat row 2")
     verifications.append([first], path)
     verifications.append([second], path)
     lines = path.read_text().splitlines()
     assert lines[0] == ",".join(verifications.VERIFICATION_COLUMNS) and len(lines) == 3
     assert verifications.read_ledger(path) == [first, second]
-    assert second["result"] == "differs: curve.csv differs" and first["verified_at"] == "2026-12-24T16:00:00Z"
+    assert second["result"] == "differs: curve.csv / differs at row 2"
+    assert first["verified_at"] == "2026-12-24T16:00:00Z"
 
 
 @pytest.mark.parametrize("edit, message", [
@@ -167,11 +169,14 @@ def test_the_ledger_appends_rows_under_one_header_and_reads_them_back(tmp_path):
     (lambda t: t.replace(",identical", ""), "line 2 has 7 fields, not 8"),
     (lambda t: t.replace("a" * 64, "a" * 63), "line 2: curve_sha256 'a"),
     (lambda t: t.replace("identical", "fine"), "line 2: result 'fine' is neither"),
+    (lambda t: t.replace("identical", "identical | x"), "line 2: a '|' or a line break in result"),
     (lambda t: t.replace("2026-12-24T16:00:00Z", "yesterday"), "line 2: verified_at 'yesterday' is not a UTC time"),
     (lambda t: t.replace("claims/lunar_lander", "../lunar_lander"), "is not a run folder below"),
+    (lambda t: t.replace("claims/lunar_lander/", "claims//"), "is not a run folder below"),
+    (lambda t: t.replace("identical", '"' + "x" * 200_000 + '"'), "line 2 is not CSV (field larger than"),
 ])
-def test_a_foreign_truncated_or_edited_ledger_is_named_in_one_line_and_appending_to_it_writes_nothing(tmp_path, edit,
-                                                                                                         message):
+def test_a_foreign_cut_off_or_malformed_ledger_is_named_in_one_line_and_appending_to_it_writes_nothing(tmp_path, edit,
+                                                                                                       message):
     from analysis import verifications
 
     path = tmp_path / "verifications.csv"
@@ -185,86 +190,147 @@ def test_a_foreign_truncated_or_edited_ledger_is_named_in_one_line_and_appending
     assert path.read_bytes() == before
 
 
-def _append_many(path, worker):
+def _append_one(path):
     from analysis import verifications
 
-    for i in range(25):
-        verifications.append([ledger_row(run=f"claims/mountain_car/ars-paper/seed{worker * 100 + i}")], path)
+    verifications.append([ledger_row(run="claims/mountain_car/ars-paper/seed9")], path)
 
 
-def test_two_processes_appending_at_once_lose_no_row(tmp_path):
+def test_a_second_writer_waits_for_the_lock_and_many_writers_lose_no_row(tmp_path):
+    import fcntl
     import multiprocessing
+    import time
 
     from analysis import verifications
 
     path = tmp_path / "verifications.csv"
+    verifications.append([ledger_row()], path)
     context = multiprocessing.get_context("spawn")
-    workers = [context.Process(target=_append_many, args=(path, w)) for w in range(3)]
+    with open(path, "a") as held:
+        fcntl.flock(held, fcntl.LOCK_EX)                       # this process holds the ledger
+        child = context.Process(target=_append_one, args=(path,))
+        child.start()
+        time.sleep(3)
+        assert child.is_alive() and len(verifications.read_ledger(path)) == 1      # the child waits
+        fcntl.flock(held, fcntl.LOCK_UN)
+    child.join(timeout=60)
+    assert child.exitcode == 0 and len(verifications.read_ledger(path)) == 2
+    workers = [context.Process(target=_append_one, args=(path,)) for _ in range(4)]
     for w in workers:
         w.start()
     for w in workers:
         w.join(timeout=120)
-    assert all(w.exitcode == 0 for w in workers)
-    rows = verifications.read_ledger(path)
-    assert len(rows) == 75 and len({r["run"] for r in rows}) == 75
+    assert all(w.exitcode == 0 for w in workers) and len(verifications.read_ledger(path)) == 6
+
+
+def test_a_write_cut_short_leaves_the_earlier_rows_and_names_the_lost_ones(tmp_path, monkeypatch, capsys):
+    import errno
+    import os
+
+    from analysis import verifications
+
+    path = tmp_path / "verifications.csv"
+    verifications.append([ledger_row()], path)
+    before = path.read_bytes()
+    real_write = os.write
+
+    def full_disk(fd, data):
+        real_write(fd, data[:10])                              # a part lands, then the disk is full
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(verifications.os, "write", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        verifications.append([ledger_row(run="claims/mountain_car/ars-paper/seed1")], path)
+    assert path.read_bytes() == before
+    err = capsys.readouterr().err
+    assert f"not written to {path}:" in err and "claims/mountain_car/ars-paper/seed1" in err
+    monkeypatch.undo()
+    assert len(verifications.read_ledger(path)) == 1
 
 
 def test_the_summary_counts_current_records_per_profile_and_names_stale_ones(tmp_path):
-    from analysis import verifications
+    from analysis import render, verifications
 
-    def run(name, digest):
+    def run(name, digest, **meta):
         folder = tmp_path / name
         folder.mkdir(parents=True)
-        (folder / "run.json").write_text(json.dumps({"digests": {"curve.csv": digest}}))
+        (folder / "run.json").write_text(json.dumps({"digests": {"curve.csv": digest}, **meta}))
         return name
 
     same = run("claims/ip/pdrac-paper/seed0", "b" * 64)
     other = run("claims/ip/pdrac-paper/seed1", "c" * 64)
+    resumed = run("claims/ip/pdrac-paper/seed2", "f" * 64, resumed_at_samples=[4_500_021])
     unknown = run("medium/ip/pdrac-paper/seed0", "d" * 64)
     rows = [ledger_row(run=same, sha="b" * 64),                                  # another machine, identical
             ledger_row(run=same, sha="b" * 64, verified_on="Intel(R) Xeon(R); X86_V3"),  # the maker's kind again
             ledger_row(run=other, sha="c" * 64, difference="policy.npz differs first in W"),
             ledger_row(run=other, sha="e" * 64),                                 # stale: the run has changed since
-            ledger_row(run=unknown, sha="d" * 64, made_on="unrecorded")]
+            ledger_row(run=resumed, sha="f" * 64),                               # its earlier segments' machines?
+            ledger_row(run=unknown, sha="d" * 64, made_on="unrecorded"),
+            ledger_row(run="quick/ip/pdrac-paper/seed0", sha="d" * 64)]          # no such run: stale
     checks = verifications.summary(rows, tmp_path)
-    assert checks["stale"] == 1 and [r["current"] for r in checks["records"]] == [True, True, True, False, True]
-    assert checks["per_profile"]["claims"] == {"runs": 2, "identical": 1, "differs": 1,
-                                               "identical_on_another_machine": 1, "maker_unrecorded": 0,
+    assert checks["stale"] == 2
+    assert [r["current"] for r in checks["records"]] == [True, True, True, False, True, True, False]
+    assert [r["other_machine"] for r in checks["records"]][:5] == [True, False, True, True, None]
+    assert checks["per_profile"]["claims"] == {"runs": 3, "identical": 2, "differs": 1,
+                                               "identical_on_another_machine": 1, "machine_unknown": 1,
                                                "machines": ["AMD EPYC; X86_V3", "Intel(R) Xeon(R); X86_V3"]}
-    assert checks["per_profile"]["medium"]["identical_on_another_machine"] == 0
-    assert checks["per_profile"]["medium"]["maker_unrecorded"] == 1
-    from analysis import render
-
+    assert checks["per_profile"]["medium"]["machine_unknown"] == 1 and "quick" not in checks["per_profile"]
     line = render.verifications_line({"verifications": checks})
-    assert "claims (5,000,000 samples): 2 runs rerun, 1 identical to the byte (1 of them on a kind of machine other " \
-           "than the one that made them), 1 differing" in line
-    assert "1 made where run.json does not record the machine" in line and "1 record name a curve.csv" in line
+    assert "claims (5,000,000 samples): 3 runs rerun, 2 identical to the byte (1 of them on a kind of machine other " \
+           "than the one that made them), 1 differing; for 1 the machines cannot be compared" in line
+    assert "2 records name a curve.csv its run no longer has and count for nothing." in line
     assert render.verifications_line({}).startswith("No rerun on record yet")
     section = render.verifications_section({"verifications": checks})
-    assert section[4] == "| run | made on | rerun on | code | when (UTC) | result |" and len(section) == 4 + 2 + 5 + 1
+    assert section[4] == "| run | made on | rerun on | code | when (UTC) | result |" and len(section) == 4 + 2 + 7 + 1
     assert "| claims/ip/pdrac-paper/seed1 | Intel(R) Xeon(R); X86_V3 | AMD EPYC; X86_V3 (OpenBLAS Haswell) | " \
            "0000000 | 2026-12-24T16:00:00Z | identical (stale: the run's curve.csv has changed since) |" in section
 
 
-def test_record_appends_each_rerun_named_below_the_ledgers_folder_and_refuses_bad_input_before_rerunning(shipped,
-                                                                                                        tmp_path,
-                                                                                                        capsys):
+def test_record_appends_each_rerun_named_below_the_ledgers_folder_and_refuses_bad_input_before_rerunning(
+        shipped, tmp_path, capsys, monkeypatch):
     from analysis import verifications
+    from runs.folders import git_state
 
     root = shipped.parent.parent.parent
     ledger = root / "verifications.csv"
-    assert verify.main([str(shipped / "seed0"), "--quiet", "--workers", "1", "--record",
-                       "--ledger", str(ledger)]) == 0
-    assert f"recorded 1 rerun in {ledger}" in capsys.readouterr().out
+    assert verify.main([str(shipped / "seed0"), "--quiet", "--workers", "1", "--record", "--data", str(root)]) == 0
+    assert f"recorded 1 rerun in {ledger}" in capsys.readouterr().out          # --ledger follows --data
     (row,) = verifications.read_ledger(ledger)
     meta = json.loads((shipped / "seed0" / "run.json").read_text())
     assert row["run"] == "custom/inverted_pendulum/pdrac-paper/seed0" and row["result"] == "identical"
     assert row["curve_sha256"] == meta["digests"]["curve.csv"] and row["made_on"] == meta["cpu"]
+    assert row["code_commit"].rstrip("-dirty") == git_state()[0]
     assert verifications.summary([row], root)["records"][0]["current"]
     elsewhere = tmp_path / "elsewhere.csv"
     assert verify.main([str(shipped / "seed0"), "--quiet", "--record", "--ledger", str(elsewhere)]) == 1
     assert "is not below" in capsys.readouterr().err and not elsewhere.exists()
+    with pytest.raises(SystemExit):
+        verify.main([str(shipped / "seed0"), "--ledger", str(ledger)])           # --ledger needs --record
+    monkeypatch.setattr(verify, "verify", lambda folders, *a, **k: [(f, "the rerun crashed: boom", False)
+                                                                     for f in folders])
+    assert verify.main([str(shipped / "seed0"), "--quiet", "--record", "--ledger", str(ledger)]) == 1
+    out = capsys.readouterr().out
+    assert "recorded 0 reruns" in out and "not the 1 that failed" in out and len(verifications.read_ledger(ledger)) == 1
     ledger.write_text("run,seed\n")
     assert verify.main([str(shipped / "seed0"), "--quiet", "--record", "--ledger", str(ledger)]) == 1
     err = capsys.readouterr().err
     assert "not a ledger of reruns" in err and err.count("\n") == 1 and ledger.read_text() == "run,seed\n"
+
+
+def test_the_dirty_flag_of_a_rerun_looks_only_at_the_code():
+    from runs.folders import git_state
+
+    commit, dirty = git_state(("no-such-folder",))                # nothing tracked there: never dirty
+    assert dirty in (False, None) and commit == git_state()[0]
+    assert verify.CODE_PATHS == ("src", "environment.txt")
+
+
+def test_judge_claims_refuses_a_bad_ledger_in_one_line(tmp_path, capsys):
+    import judge_claims
+
+    (tmp_path / "verifications.csv").write_text("not,a,ledger\n")
+    assert judge_claims.main(["--verifications", str(tmp_path / "verifications.csv"), "--out",
+                              str(tmp_path / "v.json")]) == 1
+    err = capsys.readouterr().err
+    assert "not a ledger of reruns" in err and err.count("\n") == 1 and not (tmp_path / "v.json").exists()

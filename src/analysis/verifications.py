@@ -2,10 +2,11 @@
 and compared with its shipped files byte for byte, with the machine that made it and the one that reran it: the
 evidence behind "a run is a pure function of its spec" (Sec. V-C) across machines.
 
-One row per rerun, appended (never rewritten) under a lock, so two verify processes cannot lose each other's rows. A
-row names the shipped run's curve.csv by its SHA-256 (run.json's ``digests``): a record whose run has since changed
-is *stale* and counts for nothing. summary() turns the ledger into paper/verdicts.json's ``verifications``, which
-the pages render (analysis/render.py); nothing reads a count back out of a page.
+One row per rerun that ran to the end (a rerun that failed compared nothing and is not recorded), appended (never
+rewritten) under a lock, so two verify processes cannot lose each other's rows. A row names the shipped run's
+curve.csv by its SHA-256 (run.json's ``digests``): a record whose run has since changed is *stale* and counts for
+nothing. summary() turns the ledger into paper/verdicts.json's ``verifications``, which the pages render
+(analysis/render.py); nothing reads a count back out of a page.
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import io
 import json
 import os
 import re
+import sys
 from pathlib import Path
 
 from analysis.runs_table import DATA
@@ -24,27 +26,40 @@ VERIFICATIONS_CSV = DATA / "results" / "verifications.csv"
 VERIFICATION_COLUMNS = ("run", "curve_sha256", "made_on", "verified_on", "blas_kernel", "code_commit", "verified_at",
                         "result")
 """The ledger's columns: the run folder below the ledger's own folder (profile/problem/cell/seed<N>); the SHA-256 of
-the shipped curve.csv that was compared; run.json's ``cpu`` where the run was made (``unrecorded`` for runs from
-before it was kept); the CPU that reran it (runs.folders.cpu_description) and the OpenBLAS kernel the rerun used;
-the commit of the code that reran it (``-dirty`` when tracked files differed from it); when, in UTC; ``identical``
-or ``differs: `` and what differed first (verify.first_difference)."""
+the shipped curve.csv that was compared; run.json's ``cpu`` (the machine of the run's last segment; ``unrecorded``
+for runs from before it was kept); the CPU that reran it (runs.folders.cpu_description) and the OpenBLAS kernel the
+rerun used; the commit of the code that reran it (``-dirty`` when src/ or environment.txt differed from it); when,
+in UTC; ``identical`` or ``differs: `` and what differed first (verify.first_difference, with its kernel note)."""
 UNRECORDED = "unrecorded"
 SHA256 = re.compile(r"[0-9a-f]{64}")
+RUN = re.compile(r"[A-Za-z0-9_]+/[A-Za-z0-9_]+/[A-Za-z0-9_.+-]+/seed[0-9]+")
+"""A run's path below the ledger's folder: profile/problem/cell/seed<N>, nothing else."""
+FORBIDDEN = re.compile(r"[|\r\n]")
+"""Characters no field may hold: they would break a Markdown table's row or the ledger's one line per row."""
 
 
 def record(run: str, curve_sha256: str, made_on: str, verified_on: str, blas_kernel: str, code_commit: str,
            difference: str | None, when: dt.datetime | None = None) -> dict:
-    """One ledger row (VERIFICATION_COLUMNS) for a rerun whose first difference is ``difference`` (None: identical)."""
+    """One ledger row (VERIFICATION_COLUMNS) for a rerun whose first difference is ``difference`` (None: identical);
+    a ``|`` or line break in the difference's text becomes ``/`` or a space."""
     when = (when or dt.datetime.now(dt.UTC)).astimezone(dt.UTC)
+    result = "identical" if difference is None else "differs: " + re.sub(r"[\r\n]+", " ", difference.replace("|", "/"))
     return {"run": run, "curve_sha256": curve_sha256, "made_on": made_on or UNRECORDED, "verified_on": verified_on,
             "blas_kernel": blas_kernel, "code_commit": code_commit, "verified_at": when.strftime("%Y-%m-%dT%H:%M:%SZ"),
-            "result": "identical" if difference is None else f"differs: {difference}"}
+            "result": result}
 
 
 def _checked(row: dict, where: str) -> dict:
     """``row`` if every field is well-formed, else ValueError naming ``where`` and the field."""
-    if not row["run"] or Path(row["run"]).is_absolute() or ".." in Path(row["run"]).parts:
-        raise ValueError(f"{where}: run {row['run']!r} is not a run folder below data/results")
+    empty = [name for name in VERIFICATION_COLUMNS if not row[name]]
+    if empty:
+        raise ValueError(f"{where}: an empty field ({', '.join(empty)})")
+    bad = [name for name in VERIFICATION_COLUMNS if FORBIDDEN.search(row[name])]
+    if bad:
+        raise ValueError(f"{where}: a '|' or a line break in {', '.join(bad)}")
+    if not RUN.fullmatch(row["run"]):
+        raise ValueError(f"{where}: run {row['run']!r} is not a run folder below the ledger's folder "
+                         "(profile/problem/cell/seed<N>)")
     if not SHA256.fullmatch(row["curve_sha256"]):
         raise ValueError(f"{where}: curve_sha256 {row['curve_sha256']!r} is not a SHA-256 in hex")
     try:
@@ -54,40 +69,51 @@ def _checked(row: dict, where: str) -> dict:
             from None
     if row["result"] != "identical" and not row["result"].startswith("differs: "):
         raise ValueError(f"{where}: result {row['result']!r} is neither 'identical' nor 'differs: ...'")
-    if not all(row[name] for name in ("made_on", "verified_on", "blas_kernel", "code_commit")):
-        raise ValueError(f"{where}: an empty field ({', '.join(n for n in VERIFICATION_COLUMNS if not row[n])})")
     return row
 
 
 def parse_ledger(text: str, path: Path) -> list[dict]:
     """The ledger's rows, each checked; ValueError naming the file and line when its header is not
-    VERIFICATION_COLUMNS (a foreign file) or a line is truncated, edited or malformed."""
+    VERIFICATION_COLUMNS (a foreign file) or a line is cut off or malformed. (A well-formed edit, an ``identical``
+    typed over a ``differs``, is not detectable here: the ledger is history in git, and a rerun checks it.)"""
     if not text:
         return []
     if not text.endswith("\n"):
         raise ValueError(f"{path}: its last line is cut off (a write that did not finish); remove that line")
     reader = csv.reader(io.StringIO(text))
-    header = next(reader)
-    if tuple(header) != VERIFICATION_COLUMNS:
-        raise ValueError(f"{path}: not a ledger of reruns (its header is {','.join(header)!r}; expected "
-                         f"{','.join(VERIFICATION_COLUMNS)!r})")
     rows = []
-    for line, fields in enumerate(reader, start=2):
-        if len(fields) != len(VERIFICATION_COLUMNS):
-            raise ValueError(f"{path}: line {line} has {len(fields)} fields, not {len(VERIFICATION_COLUMNS)} "
-                             "(truncated or edited)")
-        rows.append(_checked(dict(zip(VERIFICATION_COLUMNS, fields)), f"{path}: line {line}"))
+    try:
+        header = next(reader)
+        if tuple(header) != VERIFICATION_COLUMNS:
+            raise ValueError(f"{path}: not a ledger of reruns (its header is {','.join(header)!r}; expected "
+                             f"{','.join(VERIFICATION_COLUMNS)!r})")
+        for fields in reader:
+            if len(fields) != len(VERIFICATION_COLUMNS):
+                raise ValueError(f"{path}: line {reader.line_num} has {len(fields)} fields, not "
+                                 f"{len(VERIFICATION_COLUMNS)} (truncated or edited)")
+            rows.append(_checked(dict(zip(VERIFICATION_COLUMNS, fields)), f"{path}: line {reader.line_num}"))
+    except csv.Error as err:
+        raise ValueError(f"{path}: line {reader.line_num} is not CSV ({err})") from None
     return rows
 
 
 def read_ledger(path: Path = VERIFICATIONS_CSV) -> list[dict]:
     """parse_ledger of the file at ``path``; no file is an empty ledger."""
     try:
-        return parse_ledger(path.read_text(), path)
+        return parse_ledger(path.read_text(encoding="utf-8"), path)
     except FileNotFoundError:
         return []
     except (OSError, UnicodeDecodeError) as err:
         raise ValueError(f"{path}: unreadable ({err})") from None
+
+
+def check_appendable(path: Path) -> None:
+    """ValueError naming ``path`` unless it is a well-formed ledger (or absent) that this process may write to: what
+    verify --record checks before any rerun, so that no rerun's outcome is lost to a ledger it cannot write."""
+    read_ledger(path)
+    target = path if path.exists() else path.parent
+    if not os.access(target, os.W_OK):
+        raise ValueError(f"{target}: not writable, so no rerun could be recorded")
 
 
 def format_rows(rows: list[dict], header: bool) -> str:
@@ -100,52 +126,85 @@ def format_rows(rows: list[dict], header: bool) -> str:
     return out.getvalue()
 
 
+def _locked(path: Path) -> int:
+    """A descriptor of the ledger, opened for reading and appending and held under an exclusive flock (a second
+    writer waits), reopened when the file was replaced (a git checkout, say) while this process waited, so the lock
+    is on the file at ``path``."""
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        try:
+            if os.fstat(fd).st_ino == os.stat(path).st_ino:
+                return fd
+        except FileNotFoundError:
+            pass
+        os.close(fd)
+
+
 def append(rows: list[dict], path: Path = VERIFICATIONS_CSV) -> None:
-    """Append ``rows`` to the ledger under an exclusive lock (flock: a second writer waits), after checking what is
-    there (ValueError, nothing written, if it is not a well-formed ledger); flushed to disk before the lock is let
-    go. A write cut short (a full disk) leaves the earlier rows intact and a cut-off last line read_ledger names."""
+    """Append ``rows`` to the ledger under an exclusive lock, after checking what is there (ValueError, nothing
+    written, if it is not a well-formed ledger); flushed to disk before the lock is let go. A write that fails (a
+    full disk) is cut back to the file's earlier length, so the ledger keeps its earlier rows and stays readable;
+    the rows that were not written go to stderr as CSV, to be added by hand."""
     rows = [_checked(dict(row), f"the row for {row.get('run')!r}") for row in rows]
     path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "a+", encoding="utf-8") as ledger:
-        fcntl.flock(ledger, fcntl.LOCK_EX)
-        try:
-            ledger.seek(0)
-            existing = ledger.read()
-            parse_ledger(existing, path)
-            ledger.write(format_rows(rows, header=not existing))
-            ledger.flush()
-            os.fsync(ledger.fileno())
-        finally:
-            fcntl.flock(ledger, fcntl.LOCK_UN)
-
-
-def shipped_curve_sha256(folder: Path) -> str | None:
-    """The SHA-256 of curve.csv a complete run's run.json records now (None when the folder holds no such run)."""
+    fd = _locked(path)
     try:
-        digest = json.loads((folder / "run.json").read_text()).get("digests", {}).get("curve.csv")
+        size = os.fstat(fd).st_size
+        existing = os.pread(fd, size, 0).decode("utf-8", errors="replace")
+        parse_ledger(existing, path)
+        data = format_rows(rows, header=not existing).encode("utf-8")
+        try:
+            written = 0
+            while written < len(data):
+                written += os.write(fd, data[written:])
+            os.fsync(fd)
+        except OSError:
+            os.ftruncate(fd, size)
+            sys.stderr.write(f"not written to {path}:\n{format_rows(rows, header=False)}")
+            raise
+    finally:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+
+
+def shipped_run(folder: Path) -> tuple[str | None, bool]:
+    """(the SHA-256 of curve.csv the run's run.json records now, or None when the folder holds no such run; whether
+    the run was resumed, so that run.json's ``cpu`` names only its last segment's machine)."""
+    try:
+        meta = json.loads((folder / "run.json").read_text())
+        digest = meta.get("digests", {}).get("curve.csv")
     except (OSError, ValueError, AttributeError):
-        return None
-    return digest if isinstance(digest, str) else None
+        return None, False
+    return (digest if isinstance(digest, str) else None), bool(meta.get("resumed_at_samples"))
+
+
+def known_machine(cpu: str) -> bool:
+    """Whether a ``cpu`` field names a kind of machine (runs.folders.cpu_description), not ``unrecorded``/unknown."""
+    return cpu != UNRECORDED and not cpu.startswith("unknown")
 
 
 def summary(rows: list[dict], results_root: Path = VERIFICATIONS_CSV.parent) -> dict:
     """paper/verdicts.json's ``verifications``: each record, marked ``current`` (its curve.csv digest is the one its
-    run records now) and ``other_machine`` (made on a recorded CPU other than the one that reran it; None when
-    the maker's CPU is unrecorded); and per profile, over the distinct runs with a current record: how many
-    were rerun, how many of them always identically, how many differed at least once, how many were rerun
-    identically on another machine, and how many were made where run.json does not record the machine."""
-    records, per_profile = [], {}
+    run records now) and ``other_machine`` (True when the run, made in one segment on a recorded CPU, was rerun on
+    another; None when that cannot be said: a resumed run, whose earlier segments' machines run.json does not
+    keep, or a CPU unrecorded or unknown); and per profile with a current record, over its distinct runs: how
+    many were rerun, how many always identically, how many differed at least once, how many were rerun
+    identically on another machine, and for how many the two machines cannot be compared."""
+    records = []
     for row in sorted(rows, key=lambda r: (r["run"], r["verified_at"])):
-        current = shipped_curve_sha256(results_root / row["run"]) == row["curve_sha256"]
-        other = None if row["made_on"] == UNRECORDED else row["made_on"] != row["verified_on"]
-        records.append({**row, "current": current, "other_machine": other})
-    for profile in sorted({r["run"].split("/")[0] for r in records}):
+        digest, resumed = shipped_run(results_root / row["run"])
+        known = not resumed and known_machine(row["made_on"]) and known_machine(row["verified_on"])
+        records.append({**row, "current": digest == row["curve_sha256"],
+                        "other_machine": row["made_on"] != row["verified_on"] if known else None})
+    per_profile = {}
+    for profile in sorted({r["run"].split("/")[0] for r in records if r["current"]}):
         mine = [r for r in records if r["current"] and r["run"].split("/")[0] == profile]
         runs = {r["run"] for r in mine}
         differs = {r["run"] for r in mine if r["result"] != "identical"}
         elsewhere = {r["run"] for r in mine if r["result"] == "identical" and r["other_machine"]} - differs
         per_profile[profile] = {"runs": len(runs), "identical": len(runs - differs), "differs": len(differs),
                                 "identical_on_another_machine": len(elsewhere),
-                                "maker_unrecorded": len({r["run"] for r in mine if r["made_on"] == UNRECORDED}),
+                                "machine_unknown": len({r["run"] for r in mine if r["other_machine"] is None}),
                                 "machines": sorted({r["verified_on"] for r in mine})}
     return {"records": records, "stale": sum(not r["current"] for r in records), "per_profile": per_profile}

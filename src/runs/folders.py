@@ -73,12 +73,13 @@ def format_curve(curve: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def git_state() -> tuple[str, bool | None]:
-    """(commit, whether tracked files differ from it) of this checkout; ("unknown", None) outside git."""
+def git_state(paths: tuple[str, ...] = ()) -> tuple[str, bool | None]:
+    """(commit, whether tracked files differ from it: every file, or only those below ``paths``) of this checkout;
+    ("unknown", None) outside git."""
     try:
         commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True,
                                 text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO_ROOT,
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *paths], cwd=REPO_ROOT,
                                capture_output=True, text=True, check=True).stdout.strip() != ""
         return commit, dirty
     except (OSError, subprocess.CalledProcessError):
