@@ -451,7 +451,8 @@ def test_stage_two_plan_lists_each_open_test_once_with_its_projection_and_who_ru
     assert by_seeds[0]["core_hours"] == pytest.approx(5 * 5_000_000 / 5000.0 / 3600.0)
     rules = {"power": 0.8, "paper_runs": 30}
     text = "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
-    assert "3 of 4 could be decided at 10 seeds (" in text and "80% power" in text and "paper's 30 runs" in text
+    assert "3 of the 4 tests whose cells lack 10 seeds could be decided at 10 seeds. " in text
+    assert "80% power" in text and "paper's 30 runs" in text
     assert "| **yes** (equivalence) | runs |" in text and "| **yes** (a difference) | runs |" in text
     assert ("every cell of Inverted Pendulum, Inverted Double Pendulum, Inverted Pendulum Swingup, Lunar Lander "
             "Continuous, Mountain Car Continuous, whatever its projection (35 cells, 175 runs") in text
@@ -461,7 +462,9 @@ def test_stage_two_plan_lists_each_open_test_once_with_its_projection_and_who_ru
             "(paper) | 0 / 0 |") in text and text.count("| one side stays at 0 seeds |") == 1
     assert text.count("| runs |") == 3
     plan["tests"][0]["seeds_now"] = [10, 10]                            # a test whose cells have stage two's seeds
-    assert "| done |" in "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
+    ran = "\n".join(render.stage_two_section({"stage_two": plan, "rules": rules}))
+    assert "| done |" in ran and "| no: still open at 10 seeds" in ran    # it ran at them: no longer a projection
+    assert "could be decided at 10 seeds; 1 has 10 seeds a side already (*done*) and stayed open" in ran
     only_walker = {**plan, "cells": [{**c, "in_stage_two": False} if c["problem"] == "bipedal_walker" else c
                                      for c in plan["cells"]]}
     assert "| stays at 0 seeds |" in "\n".join(render.stage_two_section({"stage_two": only_walker, "rules": rules}))

@@ -427,18 +427,30 @@ def stage_two_section(verdicts: dict) -> list[str]:
     tests = sorted(plan["tests"], key=lambda t: (order.index(t["problem"]), t["kind"], t["test"], t["cells"]))
     runs = {c["cell"]: c["in_stage_two"] for c in plan["cells"]}
 
+    def done(test: dict) -> bool:
+        """Whether stage two runs every cell of the test and they have its seeds: the test ran at them, and is
+        listed because it is still open."""
+        return all(runs[c] for c in test["cells"]) and min(test["seeds_now"]) >= seeds
+
     def stage_two(test: dict) -> str:
         running = [runs[c] for c in test["cells"]]
         if not any(running):
             return f"stays at {min(test['seeds_now'])} seeds"
         if not all(running):
             return f"one side stays at {min(n for n, r in zip(test['seeds_now'], running) if not r)} seeds"
-        return "done" if min(test["seeds_now"]) >= seeds else "runs"
+        return "done" if done(test) else "runs"
 
-    decided = {"difference": "**yes** (a difference)", "equivalence": "**yes** (equivalence)", None: "no"}
+    def decides(test: dict) -> str:
+        if not done(test):
+            return {"difference": "**yes** (a difference)", "equivalence": "**yes** (equivalence)", None: "no"}[
+                test["decides"]]
+        why = {"difference": " (though its MDD is below the difference to detect)",
+               "equivalence": " (though observed + reach is below the margin)", None: ""}[test["decides"]]
+        return f"no: still open at {seeds} seeds{why}"
+
     rows = [[PROBLEM_NAMES[t["problem"]], open_test_label(t), " / ".join(map(str, t["seeds_now"])),
              f"{number(t['mdd'])} vs {number(t['difference'])}",
-             f"{number(t['observed'])} + {number(t['tost_reach'])} vs {number(t['margin'])}", decided[t["decides"]],
+             f"{number(t['observed'])} + {number(t['tost_reach'])} vs {number(t['margin'])}", decides(t),
              stage_two(t)] for t in tests]
     first = [c for c in plan["cells"] if c["problem"] in FIRST_PROBLEMS]
     last = [c for c in plan["cells"] if c["problem"] in LAST_PROBLEMS]
@@ -451,7 +463,12 @@ def stage_two_section(verdicts: dict) -> list[str]:
                  + ("all its cells." if not stay else
                     f"{len(last) - stay} of its {len(last)} cells, so {stay} stay at the seeds they have."
                     if stay < len(last) else f"none could, so its {stay} cells stay at the seeds they have."))
-    could = sum(t["could_change"] for t in tests)
+    pending = [t for t in tests if not done(t)]
+    could = sum(t["could_change"] for t in pending)
+    ran = len(tests) - len(pending)
+    count = (f"{could} of the {len(pending)} tests whose cells lack {seeds} seeds could be decided at {seeds} seeds"
+             + (f"; {ran} ha{'ve' if ran != 1 else 's'} {seeds} seeds a side already (*done*) and stayed open, each "
+                "with the MDD its cells reached" if ran else "") + ". ")
     power = f"{rules['power']:.0%}"
     return [f"### What {seeds} seeds a side could decide (stage two's plan, recomputed from the verdicts above)", "",
             "Every test still open at 5M (a *consistent* Table II cell; a comparison with no significant difference "
@@ -463,9 +480,7 @@ def stage_two_section(verdicts: dict) -> list[str]:
             f"where the projected MDD falls below the difference to detect (the observed one; for a claim on final "
             f"performance the paper's Table II gap if larger), or by equivalence where the observed difference plus "
             f"TOST's reach (stats.tost_reach: how far inside the margin a difference must lie for TOST to conclude "
-            f"with {power} power) falls below the equivalence margin. {could} of {len(tests)} could be decided at "
-            f"{seeds} seeds (where a test's cells have {seeds} seeds already, *done*, its MDD is the one they "
-            "reached). "
+            f"with {power} power) falls below the equivalence margin. {count}"
             "A projection, not a promise: the spreads and differences of a few seeds are noisy "
             f"themselves, and a verdict can still move either way.{stay_line} `python src/campaign.py --seeds "
             f"{STAGE_TWO[0]}-{STAGE_TWO[-1]} --dry-run` prints the order stage two runs the cells in, from the same "
