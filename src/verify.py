@@ -12,7 +12,8 @@ kernel (a child process with OPENBLAS_CORETYPE set) when this machine's default 
 it; a run whose segments ran on different kernels, or whose kernel is unrecorded, is rerun on the default, and a
 difference then says so.
 
-``--record`` appends one row per rerun to data/results/verifications.csv (analysis/verifications.py): the run, the
+``--record`` appends one row per rerun that ran to the end to the ledger of reruns (``--ledger``; by default
+verifications.csv beside the run folders, data/results/verifications.csv; analysis/verifications.py): the run, the
 digest of the curve.csv compared, the machine that made it and this one, the code's commit, the time and the
 result. The pages count the runs rerun identically on another machine from it.
 
