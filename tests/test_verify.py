@@ -300,7 +300,7 @@ def test_record_appends_each_rerun_named_below_the_ledgers_folder_and_refuses_ba
     meta = json.loads((shipped / "seed0" / "run.json").read_text())
     assert row["run"] == "custom/inverted_pendulum/pdrac-paper/seed0" and row["result"] == "identical"
     assert row["curve_sha256"] == meta["digests"]["curve.csv"] and row["made_on"] == meta["cpu"]
-    assert row["code_commit"].rstrip("-dirty") == git_state()[0]
+    assert row["code_commit"].removesuffix("-dirty") == git_state()[0]
     assert verifications.summary([row], root)["records"][0]["current"]
     elsewhere = tmp_path / "elsewhere.csv"
     assert verify.main([str(shipped / "seed0"), "--quiet", "--record", "--ledger", str(elsewhere)]) == 1
