@@ -197,9 +197,12 @@ def summary(rows: list[dict], results_root: Path = VERIFICATIONS_CSV.parent) -> 
         known = not resumed and known_machine(row["made_on"]) and known_machine(row["verified_on"])
         records.append({**row, "current": digest == row["curve_sha256"],
                         "other_machine": row["made_on"] != row["verified_on"] if known else None})
+    by_profile: dict[str, list[dict]] = {}
+    for r in records:
+        if r["current"]:
+            by_profile.setdefault(r["run"].split("/")[0], []).append(r)
     per_profile = {}
-    for profile in sorted({r["run"].split("/")[0] for r in records if r["current"]}):
-        mine = [r for r in records if r["current"] and r["run"].split("/")[0] == profile]
+    for profile, mine in sorted(by_profile.items()):
         runs = {r["run"] for r in mine}
         differs = {r["run"] for r in mine if r["result"] != "identical"}
         elsewhere = {r["run"] for r in mine if r["result"] == "identical" and r["other_machine"]} - differs
