@@ -41,8 +41,6 @@ from analysis.campaign_plan import (
     PACE_SOURCE,
     PROBLEMS,
     PROFILE,
-    STAGE_ONE,
-    STAGE_TWO_SEEDS,
     campaign_pace,
     cell_specs,
     claim_specs,
@@ -53,6 +51,7 @@ from analysis.campaign_plan import (
     stage_two_cells,
     value_order,
 )
+from analysis.claims import Stage
 from analysis.runs_table import publish
 from runs.batch import print_plan, resumable_line, run_sweep
 from runs.cli import nonempty, nonempty_path, parse_seeds
@@ -105,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         check_output(args.out, folder=True)
     except (ValueError, RunFolderError) as err:
         parser.error(str(err))
-    order = args.order if args.order != "auto" else "listed" if set(seeds) <= set(STAGE_ONE) else "value"
+    order = args.order if args.order != "auto" else "listed" if set(seeds) <= set(Stage.ONE.seeds) else "value"
     questions, seeds_now = questions_now(Path(args.out))       # the verdicts of the run folders as they are now
     # the ledger covers both stages whatever --seeds and --problems say (two campaigns on disjoint seeds leave a
     # whole one): stage one in every cell, stage two in the cells it runs
@@ -125,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
               [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
     if not chosen:        # value order keeps BipedalWalker's cells only where 10 seeds could decide a test
         print(f"nothing to run: the value order keeps none of the cells of {', '.join(problems)} (BipedalWalker's "
-              f"only where {STAGE_TWO_SEEDS} seeds could decide an open test); they stay at the seeds they have")
+              f"only where {Stage.TWO.total} seeds could decide an open test); they stay at the seeds they have")
         return 0
     print_plan(f"claims campaign on {', '.join(cells or problems)}, seed{'s' if len(seeds) > 1 else ''} {args.seeds}"
                + ("" if args.algo == "all" else f", algorithms {', '.join(algos)}"), chosen, args.out, args.workers,

@@ -37,8 +37,8 @@ import numpy as np
 
 from algorithms.names import PROBLEM_NAMES
 from algorithms.registry import PROBLEM_REGISTRY
-from analysis.campaign_plan import PROFILE, STAGE_TWO_SEEDS, arm_name, arm_spec
-from analysis.claims import json_safe
+from analysis.campaign_plan import PROFILE, arm_name, arm_spec
+from analysis.claims import Stage, json_safe
 from analysis.control_runs import add_arguments, checked_seeds, load_cells, save_figure, train_missing
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin
 from analysis.plots import CONTROL_ARM_STYLES, caption, draw_runs, legend_below, panel_title, seeds_range
@@ -67,7 +67,7 @@ BULLET_MEASURE = "final_performance"
 """The measure of the 5M Bullet matched control (matched_control.py compares final performances)."""
 BULLET_CONTROL = "matched_control_claims.json"
 """The 5M Bullet matched control's data, in the tables folder."""
-BULLET_SEEDS = tuple(range(STAGE_TWO_SEEDS))
+BULLET_SEEDS = tuple(range(Stage.TWO.total))
 """The seeds of the Bullet twins' runs the figure draws: the claims campaign's 0-9."""
 DEFAULT_SEEDS = "0-4"
 OUTPUT = "mujoco_control"

@@ -434,3 +434,32 @@ def test_the_typed_records_name_every_field_the_verdicts_hold_and_the_schema_req
     assert {k for c in budget["cells"] for k in c} <= set(records.Cell.__annotations__)
     assert {k for r in budget["claims"] for k in r} <= set(records.ClaimResult.__annotations__)
     assert {k for r in budget["claims"] for c in r["comparisons"] for k in c} <= set(records.Comparison.__annotations__)
+
+
+def test_the_typed_document_names_every_part_of_verdicts_json():
+    """records.Verdicts and its parts (Budget, Rules, ClaimText, SeedsChanged's rows) name exactly the keys the
+    committed verdicts.json has, and every key the schema requires; records.Controls names report.CONTROL_FILES."""
+    from analysis import records
+
+    schema = json.loads((claims.VERDICTS_JSON.parent / "verdicts.schema.json").read_text())
+    verdicts = json.loads(claims.VERDICTS_JSON.read_text())
+    assert set(verdicts) == set(records.Verdicts.__annotations__)
+    assert set(schema["required"]) <= set(records.Verdicts.__annotations__)
+    assert set(verdicts["rules"]) == set(records.Rules.__annotations__)
+    assert {k for c in verdicts["claims"] for k in c} == set(records.ClaimText.__annotations__)
+    assert {k for b in verdicts["budgets"] for k in b} == set(records.Budget.__annotations__)
+    assert set(schema["$defs"]["budget"]["required"]) <= set(records.Budget.__annotations__)
+    changed = verdicts["seeds_changed"]
+    assert set(changed) == set(records.SeedsChanged.__annotations__)
+    assert {k for c in changed["claims"] for k in c} == set(records.ClaimChange.__annotations__)
+    assert {k for c in changed["cells"] for k in c} == set(records.CellChange.__annotations__)
+    assert set(records.NO_CONTROLS) == set(records.Controls.__annotations__)
+
+
+def test_the_stages_are_seed_ranges_that_follow_each_other():
+    """claims.Stage: stage one is seeds 0-4, two 5-9, three 10-14, each starting where the one before ends;
+    ``total`` is the seeds a cell has once a stage is complete."""
+    assert [s.seeds for s in claims.Stage] == [tuple(range(0, 5)), tuple(range(5, 10)), tuple(range(10, 15))]
+    assert [s.total for s in claims.Stage] == [5, 10, 15]
+    starts = [s.seeds[0] for s in claims.Stage][1:]
+    assert starts == [s.total for s in claims.Stage][:-1]

@@ -7,6 +7,7 @@ import pytest
 
 from algorithms.names import PAPER_ALGORITHMS, PAPER_PROBLEMS
 from analysis import claims, render, render_causes, render_runs, render_summary, render_table2
+from analysis.records import NO_CONTROLS
 from analysis.runs_table import RUNS_COLUMNS, load_runs, read_paper_table2, read_runs_table, runs_table
 from synthetic_runs import synthetic, write_run
 
@@ -327,12 +328,13 @@ def test_the_second_simulator_is_read_beside_bullet_on_the_current_policy_task_b
     line = render_causes.second_simulator_line(mujoco, bullet, root="")
     assert "Inverted Double Pendulum: holds on MuJoCo (n = 2/2; holds on Bullet)" in line
     assert "Inverted Pendulum:" not in line and "(tables/mujoco_control.md)" in line
-    summary = render_summary._second_simulator({"mujoco_control": mujoco, "matched_control_claims": bullet})
+    summary = render_summary._second_simulator({**NO_CONTROLS, "mujoco_control": mujoco,
+                                                 "matched_control_claims": bullet})
     assert summary.endswith("holds on Inverted Double Pendulum (PD-RAC 4100.0 ± 141.4 (2), RAC 1050.0 ± 70.7 (2), "
                             "RAC with its step sizes 9325.0 ± 35.4 (2); Bullet: holds).")
     assert "not run yet" in render_causes.second_simulator_line(None, bullet)
     assert render_causes.second_simulator_table(None, bullet)[0].startswith("_The MuJoCo control has not been")
-    assert "not run yet" in render_summary._second_simulator({})
+    assert "not run yet" in render_summary._second_simulator(NO_CONTROLS)
 
 
 def test_the_solved_line_counts_each_mujoco_cells_runs_at_gymnasiums_threshold():

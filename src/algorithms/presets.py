@@ -88,6 +88,27 @@ PROBLEM_EXCEPTIONS: dict[str, dict[str, dict[str, dict]]] = {
 """PROBLEM_EXCEPTIONS[preset][problem][algorithm] -> values that replace the family's."""
 
 
+AUTHORS_CODE_2018_11_21: dict[str, dict[str, dict[str, float]]] = {
+    "gym": {"rac": {"alpha": 5e-5, "beta": 5e-6}, "ars": {"step_size": 0.005, "noise": 0.025},
+            "ppo_linear": {"alpha": 3e-5, "beta": 3e-5}},
+    "bullet": {"pdrac": {"K": 3}, "ars": {"noise": 0.025}, "ppo_linear": {"alpha": 3e-5, "beta": 3e-5}},
+}
+"""Where the authors' code of 21 November 2018, the last edit of the scripts that launched their 31-seed cluster
+runs, differs from its last commit (the ``authors`` preset), per family and algorithm: the values of that day, by
+the repository's history (paper/authors_code.md §7). RAC's Gym learning rate was 5e-5 (raised to 3e-4 on 28
+November, then 2e-4); its critic's is taken as a tenth of it, the ratio of every later state (the history names the
+one rate). ARS's step was 0.005 and its noise 0.025 on both families (the Gym step became 0.05, then 0.03; the
+noise 0.03). PPO-Linear's learning rate was 3e-5 (then 1e-5, and 1e-4 on the Gym problems). PD-RAC's K on the
+Bullet problems was 3 (5 from 28 November). Not a config field, so not here: the clip of ARS's actions in its tests
+(added on 1 December; the environments clip their actions themselves today)."""
+
+
+def code_state_overrides(problem: str, algo: str) -> dict[str, float]:
+    """The overrides that take ``algo`` on ``problem`` from the ``authors`` preset to the authors' code of 21
+    November 2018 (AUTHORS_CODE_2018_11_21; {} where the two agree)."""
+    return dict(AUTHORS_CODE_2018_11_21[get_problem(problem).family].get(algo, {}))
+
+
 def preset_values(preset: str, problem: str, algo: str) -> dict:
     """The preset's hyper-parameters of ``algo`` on ``problem``: its family's, then the problem's exceptions."""
     family = get_problem(problem).family

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TypedDict
 
@@ -20,9 +20,10 @@ import pandas as pd
 from algorithms.names import ALGORITHM_NAMES
 from algorithms.presets import preset_values
 from analysis import stats, verifications
-from analysis.claims import FIRST_STAGE_SEEDS, all_verdicts, evaluate, json_safe
+from analysis.claims import Stage, all_verdicts, evaluate, json_safe
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin
-from analysis.runs_table import load_runs, read_paper_table2, runs_table
+from analysis.records import Cell, Comparison, Verdicts
+from analysis.runs_table import PaperTable2, load_runs, read_paper_table2, runs_table
 from runs.batch import CHECKPOINT, remaining_core_hours
 from runs.experiment import RunSpec, checkpoint_progress, resolve_config
 from runs.folders import compute_seconds, run_folder
@@ -34,8 +35,11 @@ FIRST_PROBLEMS = ("inverted_pendulum", "inverted_double_pendulum", "inverted_pen
 LAST_PROBLEMS = ("bipedal_walker",)
 PROBLEMS = FIRST_PROBLEMS + LAST_PROBLEMS
 """Every problem of the campaign; the issue runs LAST_PROBLEMS last, when the rest is done."""
-ARMS = (("pdrac", "paper"), ("rac", "paper"), ("pdrac", "authors"), ("rac", "authors"), ("ppo_linear", "paper"),
-        ("ars", "paper"), ("rac", "authors", "matched"), ("ppo_linear", "authors"), ("ars", "authors"))
+Arm = tuple[str, ...]
+"""A campaign arm: (algorithm, preset) or (algorithm, preset, "matched")."""
+ARMS: tuple[Arm, ...] = (("pdrac", "paper"), ("rac", "paper"), ("pdrac", "authors"), ("rac", "authors"),
+                         ("ppo_linear", "paper"), ("ars", "paper"), ("rac", "authors", "matched"),
+                         ("ppo_linear", "authors"), ("ars", "authors"))
 """(algorithm, preset[, "matched"]): "matched" = RAC with PD-RAC's alpha and beta of the same preset and problem."""
 
 
@@ -45,7 +49,7 @@ def matched_overrides(problem: str, preset: str) -> dict[str, float]:
     return {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}
 
 
-def arm_spec(problem: str, arm: tuple, seed: int) -> RunSpec:
+def arm_spec(problem: str, arm: Arm, seed: int) -> RunSpec:
     """The campaign's run of one arm (an entry of ARMS) on one problem and seed."""
     algo, preset, *matched = arm
     spec = RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=PROFILE.steps,
@@ -56,7 +60,7 @@ def arm_spec(problem: str, arm: tuple, seed: int) -> RunSpec:
     return spec
 
 
-def claim_specs(problems, seeds) -> list[RunSpec]:
+def claim_specs(problems: Sequence[str], seeds: Sequence[int]) -> list[RunSpec]:
     """Every run of the campaign for these problems and seeds. The first problems seed-major (every cell gains a
     seed before any gains the next); the runs of LAST_PROBLEMS after all the others', arm-major (a cell's seeds
     before the next cell's, in ARMS' order): at about an hour a run, BipedalWalker's verdicts then come a pair
@@ -68,7 +72,7 @@ def claim_specs(problems, seeds) -> list[RunSpec]:
     return first + last
 
 
-def cell_id(problem: str, arm: tuple) -> str:
+def cell_id(problem: str, arm: Arm) -> str:
     """A cell's name on the command line (``--cells``): problem/algorithm-preset, ``-matched`` for the control."""
     algo, preset, *matched = arm
     return f"{problem}/{algo}-{preset}" + ("-matched" if matched else "")
@@ -83,38 +87,27 @@ def spec_cell(spec: RunSpec) -> str:
     return cell_id(spec.problem, (spec.algo, spec.preset, *(("matched",) if spec.overrides else ())))
 
 
-def cell_specs(cells: list[str], seeds) -> list[RunSpec]:
+def cell_specs(cells: list[str], seeds: Sequence[int]) -> list[RunSpec]:
     """The runs of these cells (CELL_IDS names) and seeds, cell-major in the order given: a cell's seeds run
     together, so that its verdict arrives before the next cell's runs start."""
     return [arm_spec(*CELL_IDS[cell], seed) for cell in cells for seed in seeds]
 
 
-def arm_name(arm: tuple) -> str:
+def arm_name(arm: Arm) -> str:
     algo, preset, *matched = arm
     return (f"RAC with PD-RAC's alpha, beta ({preset})" if matched
             else f"{ALGORITHM_NAMES[algo]} ({preset})")
 
 
-STAGE_ONE = tuple(range(FIRST_STAGE_SEEDS))
-"""The first stage's seeds."""
-STAGE_TWO = tuple(range(5, 10))
-"""The second stage's seeds."""
-STAGE_TWO_SEEDS = len(STAGE_ONE) + len(STAGE_TWO)
-"""The seeds a cell has once stage two is complete: the n the order projects its tests to."""
-STAGE_THREE = tuple(range(10, 15))
-"""Seeds added where ten leave a test undecided and fifteen could decide it (stage_three_plan)."""
-STAGE_THREE_SEEDS = STAGE_TWO_SEEDS + len(STAGE_THREE)
-
-
-def table_cell(problem: str, arm: tuple) -> str:
+def table_cell(problem: str, arm: Arm) -> str:
     """A campaign cell's name in the runs table (results.RUNS_COLUMNS' ``cell``: its folder below data/results)."""
     return run_folder(Path(), arm_spec(problem, arm, 0)).parent.as_posix()
 
 
-def matched_control_comparisons(table: pd.DataFrame, paper: dict) -> list[dict]:
+def matched_control_comparisons(table: pd.DataFrame, paper: PaperTable2) -> list[Comparison]:
     """The 5M matched-settings control from the runs table, by claims.py's rules (as matched_control.py judges it):
     per problem the authors' PD-RAC against RAC with PD-RAC's step sizes, one Holm family over the problems."""
-    rows = []
+    rows: list[Comparison] = []
     for problem in PROBLEMS:
         a, b = (table[table["cell"] == table_cell(problem, arm)]["final_performance"].to_numpy(float)
                 for arm in (("pdrac", "authors"), ("rac", "authors", "matched")))
@@ -190,8 +183,8 @@ class StageThreePlan(TypedDict):
     command: str | None
 
 
-def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict,
-                   seeds: int = STAGE_TWO_SEEDS) -> dict[str, list[OpenTest]]:
+def open_questions(verdicts: Verdicts, table: pd.DataFrame, paper: PaperTable2,
+                   seeds: int = Stage.TWO.total) -> dict[str, list[OpenTest]]:
     """campaign cell id -> the open tests its runs take part in at 5M (the claims profile): Table II's
     *undecided* cells, the undecided comparisons of the claims still *inconclusive*, and the 5M matched-settings
     control's undecided comparisons. Each test is one dict, listed under each of its ``cells``: its
@@ -205,13 +198,13 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict,
     else None; ``could_change`` when either (80% power: a projection from the spreads seen so far, not a promise)."""
     questions: dict[str, list[OpenTest]] = {cell: [] for cell in CELL_IDS}
 
-    def tost_alpha(row: dict) -> float:
+    def tost_alpha(row: Cell | Comparison) -> float:
         """TOST's Holm level: its own family's strictest (the rows that have a margin), else the Welch family's."""
         family = row.get("tost_family")
         return stats.ALPHA / family["size"] if family and family.get("size") else row["mdd_alpha"]
 
-    def add(kind: str, problem: str, preset: str, arms: list[tuple[str, ...]], what: str,
-            spreads: tuple[float, int, float, int], row: dict, observed: float, margin: float, target: float,
+    def add(kind: str, problem: str, preset: str, arms: list[Arm], what: str, spreads: tuple[float, int, float, int],
+            row: Cell | Comparison, observed: float, margin: float, target: float,
             claim: str | None = None, measure: str | None = None) -> None:
         cells = [cell_id(problem, arm) for arm in arms]
         mdd, reach = stats.mdd_summary(*spreads, row["mdd_alpha"]), stats.tost_reach(*spreads, tost_alpha(row))
@@ -234,10 +227,12 @@ def open_questions(verdicts: dict, table: pd.DataFrame, paper: dict,
                     abs(cell["diff"]), cell["margin"], abs(cell["diff"]))
         for result in (r for r in entry["claims"] if r["status"] == "inconclusive"):
             for c in (c for c in result["comparisons"] if c["status"] == UNDECIDED):
+                theirs_preset = c["theirs_preset"]
+                assert theirs_preset is not None                  # an undecided comparison has runs on both sides
                 target = abs(c["diff"])
                 if result["measure"] != "curve_area":      # a final performance: the paper's values are in scale
                     target = max(target, abs(paper[("pdrac", c["problem"])][0] - paper[(c["theirs"], c["problem"])][0]))
-                add("claim", c["problem"], preset, [("pdrac", preset), (c["theirs"], c["theirs_preset"])],
+                add("claim", c["problem"], preset, [("pdrac", preset), (c["theirs"], theirs_preset)],
                     f"{result['claim']} ({result['measure']}, {preset})", (c["std"][0], seeds, c["std"][1], seeds),
                     c, abs(c["diff"]), c["margin"], target, result["claim"], result["measure"])
     for row in matched_control_comparisons(table, paper):
@@ -254,8 +249,8 @@ def cell_seeds(table: pd.DataFrame) -> dict[str, int]:
     return {cell: int(seeds.get(table_cell(*CELL_IDS[cell]), 0)) for cell in CELL_IDS}
 
 
-def stage_two_plan(verdicts: dict, table: pd.DataFrame, paper: dict) -> StageTwoPlan:
-    """verdicts.json's ``stage_two``: what STAGE_TWO_SEEDS seeds a side could decide, from the 5M verdicts as they
+def stage_two_plan(verdicts: Verdicts, table: pd.DataFrame, paper: PaperTable2) -> StageTwoPlan:
+    """verdicts.json's ``stage_two``: what Stage.TWO.total seeds a side could decide, from the 5M verdicts as they
     stand (open_questions). ``tests``: every open test once (open_questions' fields), with the seeds each of its
     cells has now; ``cells``: per campaign cell its seeds now, how many open tests it is in and how many of them 10
     seeds could decide, and whether stage two runs it (runs_in_stage_two, as value_order: BipedalWalker's cells
@@ -263,36 +258,38 @@ def stage_two_plan(verdicts: dict, table: pd.DataFrame, paper: dict) -> StageTwo
     questions = open_questions(verdicts, table, paper)
     now = cell_seeds(table)
     tests = list({id(q): q for items in questions.values() for q in items}.values())
-    return json_safe({
-        "seeds": STAGE_TWO_SEEDS,
-        "tests": [{**q, "seeds_now": [now[cell] for cell in q["cells"]]} for q in tests],
-        "cells": [{"cell": cell, "problem": CELL_IDS[cell][0], "seeds_now": now[cell], "open": len(items),
-                   "could_change": sum(q["could_change"] for q in items),
-                   "in_stage_two": runs_in_stage_two(CELL_IDS[cell][0], items)}
-                  for cell, items in questions.items()]})
+    planned: list[PlannedTest] = [{**q, "seeds_now": [now[cell] for cell in q["cells"]]} for q in tests]
+    cells: list[StageTwoCell] = [{"cell": cell, "problem": CELL_IDS[cell][0], "seeds_now": now[cell],
+                                  "open": len(items), "could_change": sum(q["could_change"] for q in items),
+                                  "in_stage_two": runs_in_stage_two(CELL_IDS[cell][0], items)}
+                                 for cell, items in questions.items()]
+    plan: StageTwoPlan = {"seeds": Stage.TWO.total, "tests": planned, "cells": cells}
+    return json_safe(plan)
 
 
-def stage_three_plan(verdicts: dict, table: pd.DataFrame, paper: dict) -> StageThreePlan:
-    """verdicts.json's ``stage_three``: the tests still open at 5M whose cells all have STAGE_TWO_SEEDS seeds (ten
-    left them undecided) and that STAGE_THREE_SEEDS a side could decide (open_questions projected to 15), the cells
+def stage_three_plan(verdicts: Verdicts, table: pd.DataFrame, paper: PaperTable2) -> StageThreePlan:
+    """verdicts.json's ``stage_three``: the tests still open at 5M whose cells all have Stage.TWO.total seeds (ten
+    left them undecided) and that Stage.THREE.total a side could decide (open_questions projected to 15), the cells
     they need with the core-hours of the seeds they lack (each at its cell's median compute so far), and the
     command that runs them (campaign.py --seeds 10-14 --cells ...)."""
-    questions = open_questions(verdicts, table, paper, seeds=STAGE_THREE_SEEDS)
+    questions = open_questions(verdicts, table, paper, seeds=Stage.THREE.total)
     now = cell_seeds(table)
     tests = list({id(q): q for items in questions.values() for q in items}.values())
-    decidable = [q for q in tests if q["could_change"] and all(now[c] >= STAGE_TWO_SEEDS for c in q["cells"])]
+    decidable = [q for q in tests if q["could_change"] and all(now[c] >= Stage.TWO.total for c in q["cells"])]
     campaign = table[table["profile"] == PROFILE.name]
     median = campaign.groupby("cell")["compute_seconds"].median()
     cells = sorted({c for q in decidable for c in q["cells"]})
-    rows = [{"cell": cell, "seeds_now": now[cell], "decides": sum(cell in q["cells"] for q in decidable),
-             "core_hours": max(0, STAGE_THREE_SEEDS - now[cell]) * float(median.get(table_cell(*CELL_IDS[cell]), 0.0))
-             / 3600.0} for cell in cells]
-    seeds = f"{STAGE_THREE[0]}-{STAGE_THREE[-1]}"
-    return json_safe({"seeds": STAGE_THREE_SEEDS, "tests": [{**q, "seeds_now": [now[c] for c in q["cells"]]}
-                                                           for q in decidable],
-                      "cells": rows, "core_hours": sum(r["core_hours"] for r in rows),
-                      "command": (f"python src/campaign.py --seeds {seeds} --cells {','.join(cells)}" if cells
-                                  else None)})
+    rows: list[StageThreeCell] = [
+        {"cell": cell, "seeds_now": now[cell], "decides": sum(cell in q["cells"] for q in decidable),
+         "core_hours": max(0, Stage.THREE.total - now[cell]) * float(median.get(table_cell(*CELL_IDS[cell]), 0.0))
+         / 3600.0} for cell in cells]
+    seeds = f"{Stage.THREE.seeds[0]}-{Stage.THREE.seeds[-1]}"
+    planned: list[PlannedTest] = [{**q, "seeds_now": [now[c] for c in q["cells"]]} for q in decidable]
+    plan: StageThreePlan = {"seeds": Stage.THREE.total, "tests": planned, "cells": rows,
+                            "core_hours": sum(r["core_hours"] for r in rows),
+                            "command": (f"python src/campaign.py --seeds {seeds} --cells {','.join(cells)}" if cells
+                                        else None)}
+    return json_safe(plan)
 
 
 def runs_in_stage_two(problem: str, tests: list[OpenTest]) -> bool:
@@ -316,16 +313,16 @@ def stage_two_cells(questions: dict[str, list[OpenTest]]) -> list[str]:
     return [cell for cell, items in questions.items() if runs_in_stage_two(CELL_IDS[cell][0], items)]
 
 
-def ledger_specs(seeds, out: Path, staged) -> list[RunSpec]:
+def ledger_specs(seeds: Iterable[int], out: Path, staged: Iterable[str]) -> list[RunSpec]:
     """The runs the ledger covers, whatever ``seeds`` says beyond them (so two campaigns on disjoint seeds leave one
     whole ledger): stage one's in every cell, stage two's in the cells ``staged`` (stage_two_cells), and any other
     seed of ``seeds`` there too; beyond stage one, any run whose folder exists (a cell asked for by --cells)."""
-    staged = set(staged)
-    return [spec for spec in claim_specs(PROBLEMS, sorted(set(STAGE_ONE) | set(STAGE_TWO) | set(seeds)))
-            if spec.seed in STAGE_ONE or spec_cell(spec) in staged or run_folder(out, spec).exists()]
+    staged_cells = set(staged)
+    return [spec for spec in claim_specs(PROBLEMS, sorted(set(Stage.ONE.seeds) | set(Stage.TWO.seeds) | set(seeds)))
+            if spec.seed in Stage.ONE.seeds or spec_cell(spec) in staged_cells or run_folder(out, spec).exists()]
 
 
-def seed_ranges(seeds) -> str:
+def seed_ranges(seeds: Iterable[int]) -> str:
     """Sorted seeds as ranges: [0, 1, 2, 3, 4, 7] -> "0-4, 7"."""
     spans: list[list[int]] = []
     for seed in sorted(seeds):
@@ -336,8 +333,8 @@ def seed_ranges(seeds) -> str:
     return ", ".join(f"{s[0]}-{s[-1]}" if len(s) > 1 else str(s[0]) for s in spans)
 
 
-def judged(table: pd.DataFrame, paper: dict, ledger: Sequence[verifications.LedgerRow] = (),
-           ledger_root: Path = verifications.VERIFICATIONS_CSV.parent) -> dict:
+def judged(table: pd.DataFrame, paper: PaperTable2, ledger: Sequence[verifications.LedgerRow] = (),
+           ledger_root: Path = verifications.VERIFICATIONS_CSV.parent) -> Verdicts:
     """paper/verdicts.json's content (src/judge_claims.py): claims.all_verdicts, stage two's plan, and the ledger of
     reruns (verifications.summary of its rows ``ledger``, whose runs are named below ``ledger_root``)."""
     verdicts = all_verdicts(table, paper)
@@ -359,7 +356,7 @@ class OrderedCell(TypedDict):
 def value_order(questions: dict[str, list[OpenTest]], pace: dict[str, dict[str, float]],
                 seeds_now: dict[str, int] | None = None) -> list[OrderedCell]:
     """The cells in the order stage two runs them: most tests that 10 seeds could decide first, then most open
-    tests, then the cheapest (core-hours of the runs a cell lacks of STAGE_TWO_SEEDS, at ``pace``; ``seeds_now``:
+    tests, then the cheapest (core-hours of the runs a cell lacks of Stage.TWO.total, at ``pace``; ``seeds_now``:
     cell_seeds, stage one's where not given), the cells already complete last; BipedalWalker's cells only where
     they could decide one (the rest stay at five seeds)."""
     plan: list[OrderedCell] = []
@@ -368,7 +365,7 @@ def value_order(questions: dict[str, list[OpenTest]], pace: dict[str, dict[str, 
         if not runs_in_stage_two(problem, items):
             continue
         could = sum(q["could_change"] for q in items)
-        lacking = max(0, STAGE_TWO_SEEDS - (seeds_now or {}).get(cell, len(STAGE_ONE)))
+        lacking = max(0, Stage.TWO.total - (seeds_now or {}).get(cell, len(Stage.ONE.seeds)))
         hours = lacking * PROFILE.steps / pace[problem][arm[0]] / 3600.0
         plan.append({"cell": cell, "could_change": could, "open": len(items), "core_hours": hours, "tests": items})
     return sorted(plan, key=lambda c: (c["core_hours"] == 0, -c["could_change"], -c["open"], c["core_hours"],
@@ -383,13 +380,13 @@ def slack(test: OpenTest) -> float:
 
 def print_order(plan: list[OrderedCell]) -> None:
     """--dry-run's account of the order: per cell what 10 seeds could decide and what it costs."""
-    print(f"stage two's order ({len(plan)} cells; MDD and TOST's reach projected to {STAGE_TWO_SEEDS} seeds a "
+    print(f"stage two's order ({len(plan)} cells; MDD and TOST's reach projected to {Stage.TWO.total} seeds a "
           "side):")
     for rank, c in enumerate(plan, 1):
         best = sorted(c["tests"], key=slack)[:2]
         why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}, TOST {q['observed']:.3g} + "
                         f"{q['tost_reach']:.3g} vs margin {q['margin']:.3g}" for q in best) or "no open test"
-        cost = f"{c['core_hours']:.1f} core-hours" if c["core_hours"] else f"complete at {STAGE_TWO_SEEDS} seeds"
+        cost = f"{c['core_hours']:.1f} core-hours" if c["core_hours"] else f"complete at {Stage.TWO.total} seeds"
         print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, {cost} ({why})")
 
 
@@ -419,11 +416,20 @@ def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]
 PACE_SOURCE = "the campaign's own pace (campaign_plan.campaign_pace: its runs' samples per core-second)"
 
 
+class CellProgress(TypedDict):
+    """A campaign cell's runs in the ledger: complete, paused with a checkpoint, not started; its seeds."""
+
+    complete: int
+    running: int
+    left: int
+    seeds: set[int]
+
+
 def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> str:
     """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders (``specs``: ledger_specs),
     cells by their ``--cells`` names; core-hours left at ``pace`` (campaign_pace). The cells that have only stage
     one's seeds while others have more are the ones stage two leaves there (ledger_specs), named after the table."""
-    cells: dict[str, dict] = {}
+    cells: dict[str, CellProgress] = {}
     commits: set[str] = set()
     paused: list[str] = []
     spent = paused_hours = left = 0.0
@@ -463,12 +469,12 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
                      f"| {cell['left']} |")
     done = sum(c["complete"] for c in cells.values())
     lines += ["", f"{done} of {len(specs)} runs complete."]
-    kept = [name for name, cell in cells.items() if cell["seeds"] <= set(STAGE_ONE)]
+    kept = [name for name, cell in cells.items() if cell["seeds"] <= set(Stage.ONE.seeds)]
     if kept and len(kept) < len(cells):
-        lines += ["", f"Stage two leaves {len(kept)} cells at seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]} "
+        lines += ["", f"Stage two leaves {len(kept)} cells at seeds {Stage.ONE.seeds[0]}-{Stage.ONE.seeds[-1]} "
                   f"(runs_in_stage_two: it runs every cell of {', '.join(FIRST_PROBLEMS)}, and a cell of "
                   f"{', '.join(LAST_PROBLEMS)}, about an hour a run, only where an open test of its could be decided "
-                  f"at {STAGE_TWO_SEEDS} seeds a side; paper/REPORT.md, 'What {STAGE_TWO_SEEDS} seeds a side could "
+                  f"at {Stage.TWO.total} seeds a side; paper/REPORT.md, 'What {Stage.TWO.total} seeds a side could "
                   f"decide'): {', '.join(kept)}."]
     if paused:
         lines += ["", "Paused part-way: " + "; ".join(paused) + "."]

@@ -9,10 +9,11 @@ evidence, listed once here; each names the test that would confirm or overturn i
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from algorithms.names import PROBLEM_NAMES
+from analysis.records import Cell, JsonObject, Summary
 
 ANY = None
 """A Cause field left open: it matches every value."""
@@ -35,7 +36,7 @@ class Cause:
     problems: tuple[str, ...] | None = ANY
     algos: tuple[str, ...] | None = ANY
     presets: tuple[str, ...] | None = ANY
-    when: Callable[[dict, dict], bool] | None = ANY
+    when: Callable[[Cell, dict[str, object]], bool] | None = ANY
     """A further condition on the cell and the fields of ``text`` (with {current_status}: the same cell's verdict on
     the current policy)."""
 
@@ -84,14 +85,14 @@ CAUSES = (
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
 
 
-def _covers(cause: Cause, cell: dict, preset: str, fields: dict) -> bool:
+def _covers(cause: Cause, cell: Cell, preset: str, fields: dict[str, object]) -> bool:
     return (cell["status"] in cause.statuses and (cause.problems is ANY or cell["problem"] in cause.problems)
             and (cause.algos is ANY or cell["algo"] in cause.algos)
             and (cause.presets is ANY or preset in cause.presets)
             and (cause.when is ANY or cause.when(cell, fields)))
 
 
-def rescored_shifts(rescored: dict | None, profile: str = "claims") -> dict[str, tuple[float, float]]:
+def rescored_shifts(rescored: JsonObject | None, profile: str = "claims") -> dict[str, tuple[float, float]]:
     """problem id -> the lowest and highest shift (the authors' test schemes' mean score minus ours) over the final
     policies of ``profile``'s cells re-scored in ``rescored`` (eval_protocol_rescored.json), every authors' scheme."""
     shifts: dict[str, list[float]] = {}
@@ -102,7 +103,7 @@ def rescored_shifts(rescored: dict | None, profile: str = "claims") -> dict[str,
     return {problem: (min(values), max(values)) for problem, values in shifts.items() if values}
 
 
-def matched_means(matched_5m: dict | None) -> dict[str, float]:
+def matched_means(matched_5m: JsonObject | None) -> dict[str, float]:
     """problem id -> the 5M matched control's mean for RAC given PD-RAC's step sizes (its table's data)."""
     if not matched_5m:
         return {}
@@ -111,10 +112,10 @@ def matched_means(matched_5m: dict | None) -> dict[str, float]:
             if c["arm"] == "rac_matched" and c.get("mean") and c["setting"] in by_name}
 
 
-def switch_findings(record: dict | None) -> dict[str, str]:
+def switch_findings(record: JsonObject | None) -> dict[str, str]:
     """problem id -> what the authors' switches one at a time (authors_switches.json) did to the gap to the paper:
     the switches that close it alone, or how many were run and none did, or that none has runs yet."""
-    by_problem: dict[str, list[dict]] = {}
+    by_problem: dict[str, list[JsonObject]] = {}
     for row in (record or {}).get("rows", []):
         by_problem.setdefault(row["problem"], []).append(row)
     findings = {}
@@ -139,19 +140,19 @@ def signed_span(span: tuple[float, float]) -> str:
     return f"{span[0]:+.1f} to {span[1]:+.1f}"
 
 
-def _span(values, signed: bool = False) -> str:
+def _span(values: Iterable[float | None], signed: bool = False) -> str:
     """"201 to 257" of some values at no decimals ("-" for none); ``signed``: signed_span."""
-    values = [v for v in values if v is not None]
-    if not values:
+    known = [v for v in values if v is not None]
+    if not known:
         return "-"
-    return signed_span((min(values), max(values))) if signed else f"{min(values):.0f} to {max(values):.0f}"
+    return signed_span((min(known), max(known))) if signed else f"{min(known):.0f} to {max(known):.0f}"
 
 
-def why(cell: dict, preset: str, other_cell: dict | None, matched: dict[str, float],
+def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, float],
         percent: Callable[[float | None], str], number: Callable[[float | None], str],
-        current: dict | None = None, problem_means: tuple[float, ...] = (), paper_means: tuple[float, ...] = (),
+        current: Cell | None = None, problem_means: tuple[float, ...] = (), paper_means: tuple[float, ...] = (),
         shifts: dict[str, tuple[float, float]] | None = None, switches: dict[str, str] | None = None,
-        verdict: Callable[[dict], str] = lambda cell: cell["status"]) -> str:
+        verdict: Callable[[Cell], str] = lambda cell: cell["status"]) -> str:
     """The cell's "why": the first CAUSES entry that covers it, its numbers filled in (``percent``, ``number`` and
     ``verdict`` format them as the page does); "" for a cell not run or not testable, or a reproduced one that no
     entry covers. ``current`` is the same cell on the current policy, ``problem_means`` and ``paper_means`` every
@@ -159,17 +160,19 @@ def why(cell: dict, preset: str, other_cell: dict | None, matched: dict[str, flo
     switch_findings."""
     if cell["status"] in ("not run", "not testable"):
         return ""
-    other = (other_cell or {}).get("ours")
-    ours, now = cell.get("ours") or {}, (current or {}).get("ours") or {}
-    fields = {"n": cell["n"], "mdd_pct": percent(cell.get("mdd_pct")), "std": number(ours.get("std")),
-              "successes": cell.get("successes", "-"), "paper_mean": f"{cell['paper']['mean']:.2f}",
-              "other_mean": number(other["mean"]) if other else "-",
-              "current_status": (current or {}).get("status", "-"),
-              "current_verdict": verdict(current) if current else "-", "current_mean": number(now.get("mean")),
-              "current_std": number(now.get("std")), "problem_range": _span(problem_means),
-              "paper_range": _span(paper_means),
-              "rescored_shift": _span((shifts or {}).get(cell["problem"], ()), signed=True),
-              "switches": (switches or {}).get(cell["problem"], "not yet run (`./run_all.sh switches`)"),
-              "matched_mean": number(matched.get(cell["problem"]))}
+    other = other_cell.get("ours") if other_cell else None
+    no_runs: Summary = {}
+    ours, now = cell.get("ours") or no_runs, (current.get("ours") if current else None) or no_runs
+    fields: dict[str, object] = {
+        "n": cell["n"], "mdd_pct": percent(cell.get("mdd_pct")), "std": number(ours.get("std")),
+        "successes": cell.get("successes", "-"), "paper_mean": f"{cell['paper']['mean']:.2f}",
+        "other_mean": number(other["mean"]) if other else "-",
+        "current_status": current.get("status", "-") if current else "-",
+        "current_verdict": verdict(current) if current else "-", "current_mean": number(now.get("mean")),
+        "current_std": number(now.get("std")), "problem_range": _span(problem_means),
+        "paper_range": _span(paper_means),
+        "rescored_shift": _span((shifts or {}).get(cell["problem"], ()), signed=True),
+        "switches": (switches or {}).get(cell["problem"], "not yet run (`./run_all.sh switches`)"),
+        "matched_mean": number(matched.get(cell["problem"]))}
     cause = next((c for c in CAUSES if _covers(c, cell, preset, fields)), None)
     return "" if cause is None else cause.text.format(**fields)

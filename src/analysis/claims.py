@@ -50,8 +50,9 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
-from typing import TypedDict
+from typing import TypedDict, TypeVar, cast
 
 import numpy as np
 import pandas as pd
@@ -69,8 +70,21 @@ from analysis.judging import (
     judge_family,
     percent_of,
 )
-from analysis.records import Cell, CellStatus, ClaimResult, ClaimStatus, Comparison, ComparisonStatus
-from analysis.runs_table import PAPER_PROTOCOL
+from analysis.records import (
+    Budget,
+    Cell,
+    CellChange,
+    CellStatus,
+    ClaimChange,
+    ClaimResult,
+    ClaimStatus,
+    Comparison,
+    ComparisonStatus,
+    Rules,
+    SeedsChanged,
+    Verdicts,
+)
+from analysis.runs_table import PAPER_PROTOCOL, PaperTable2
 from runs.paths import REPO_ROOT
 from runs.profiles import PROFILES
 
@@ -112,7 +126,7 @@ CELL_MEASURES = {"best_policy_retest_mean": "best so far, re-tested (the paper's
 """Table II's measures, the headline (the paper's) first; each is judged as a Holm family of its own."""
 HEADLINE_MEASURE = next(iter(CELL_MEASURES))
 
-RULES = {
+RULES: Rules = {
     "alpha": stats.ALPHA, "power": stats.POWER, "equivalence_margin": stats.EQUIVALENCE_MARGIN,
     "paper_runs": PAPER_PROTOCOL["runs"], "comparison_statuses": list(COMPARISON_STATUSES),
     "claim_statuses": list(CLAIM_STATUSES), "cell_statuses": list(CELL_STATUSES),
@@ -167,14 +181,18 @@ CLAIMS = (
 on Bipedal Walker and Inverted Pendulum Swingup" names no test and no margin and is left out."""
 
 
-def json_safe(value):
-    """JSON-safe: nan and inf become null (verdicts.json is strict JSON)."""
+JsonValue = TypeVar("JsonValue")
+
+
+def json_safe(value: JsonValue) -> JsonValue:
+    """JSON-safe: nan and inf become null (verdicts.json is strict JSON), tuples lists; the same shape otherwise
+    (a record's float fields that can be non-finite are typed ``float | None``)."""
     if isinstance(value, float) and not math.isfinite(value):
-        return None
+        return cast(JsonValue, None)
     if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
+        return cast(JsonValue, {k: json_safe(v) for k, v in value.items()})
     if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
+        return cast(JsonValue, [json_safe(v) for v in value])
     return value
 
 
@@ -200,10 +218,11 @@ def claim_status(claim: Claim, comparisons: Sequence[Mapping[str, object]]) -> C
 def _values(runs: pd.DataFrame, problem: str, algo: str, measure: str) -> np.ndarray:
     """One cell's values of ``measure``, by seed; a run without it (not re-tested) left out."""
     values = runs[(runs["problem"] == problem) & (runs["algo"] == algo)].sort_values("seed")[measure].to_numpy(float)
-    return values[np.isfinite(values)]
+    finite: np.ndarray = values[np.isfinite(values)]
+    return finite
 
 
-def evaluate_claim(claim: Claim, runs: pd.DataFrame, competitors: pd.DataFrame, paper: dict, measure: str,
+def evaluate_claim(claim: Claim, runs: pd.DataFrame, competitors: pd.DataFrame, paper: PaperTable2, measure: str,
                    budget: str, paper_budget: bool) -> ClaimResult:
     """One claim on one budget's runs (one profile and preset, no overrides) for one measure; a competitor with
     fewer than OWN_COMPETITOR_RUNS runs under this preset is taken from ``competitors`` (the same budget's
@@ -267,7 +286,7 @@ def cell_row(problem: str, algo: str, paper_entry: tuple[float, float], values: 
     return row
 
 
-def cell_spreads(row: dict) -> tuple[float, int, float, int] | None:
+def cell_spreads(row: Cell) -> tuple[float, int, float, int] | None:
     """A cell's spreads for its MDD: ours and the paper's (std, n); none for the zero-spread rank test (no effect
     size)."""
     if row["test"] == "zero-spread rank test":
@@ -275,7 +294,7 @@ def cell_spreads(row: dict) -> tuple[float, int, float, int] | None:
     return row["ours"]["std"], row["n"], row["paper"]["std"], row["paper"]["n"]
 
 
-def evaluate_cells(runs: pd.DataFrame, paper: dict, budget: str, measure: str = HEADLINE_MEASURE) -> list[Cell]:
+def evaluate_cells(runs: pd.DataFrame, paper: PaperTable2, budget: str, measure: str = HEADLINE_MEASURE) -> list[Cell]:
     """Table II's cells on one budget's runs for one measure (CELL_MEASURES): ours against the paper's mean ± std
     over its 30 runs, one Holm family of Welch's (and the rank test's) p and one of TOST's, each sized apart;
     status by four_way (reproduced / higher / lower / undecided), an undecided cell with its MDD (noncentral t, at
@@ -313,7 +332,7 @@ class BestChanged(TypedDict):
     """cell -> its seeds."""
 
 
-def measure_sensitivity(entry: dict) -> list[MeasureMove]:
+def measure_sensitivity(entry: Budget) -> list[MeasureMove]:
     """Every Table II cell and claim of one budget whose verdict differs between the headline measure and another
     (the current policy's): what the choice of measure moves."""
     moved: list[MeasureMove] = []
@@ -322,18 +341,18 @@ def measure_sensitivity(entry: dict) -> list[MeasureMove]:
             if head["status"] != other["status"]:
                 moved.append({"kind": "table2", "problem": head["problem"], "algo": head["algo"], "measure": measure,
                               "headline": head["status"], "other": other["status"]})
-    by_claim: dict[str, list[dict]] = {}
+    by_claim: dict[str, list[ClaimResult]] = {}
     for result in entry["claims"]:
         by_claim.setdefault(result["claim"], []).append(result)
     for claim in CLAIMS:
         results = by_claim.get(claim.id, [])
         if claim.measures[0] != HEADLINE_MEASURE or len(results) < 2:
             continue
-        head = results[0]
-        for other in results[1:]:
-            if head["status"] != other["status"]:
-                moved.append({"kind": "claim", "claim": claim.id, "measure": other["measure"],
-                              "headline": head["status"], "other": other["status"]})
+        headline = results[0]
+        for result in results[1:]:
+            if headline["status"] != result["status"]:
+                moved.append({"kind": "claim", "claim": claim.id, "measure": result["measure"],
+                              "headline": headline["status"], "other": result["status"]})
     return moved
 
 
@@ -354,11 +373,11 @@ def budgets(table: pd.DataFrame) -> list[tuple[str, str, int]]:
     return sorted(keys, key=lambda k: (-k[2], k[0], k[1] != "paper"))
 
 
-def evaluate(table: pd.DataFrame, paper: dict) -> dict:
+def evaluate(table: pd.DataFrame, paper: PaperTable2) -> Verdicts:
     """The verdicts (verdicts.json's core): the rules, the counts, and per budget the claims and (at the paper's 5M
     samples) Table II's cells."""
-    judged: list[dict] = []
-    out = {"rules": RULES, "counts": counts(table),
+    judged: list[Budget] = []
+    out: Verdicts = {"rules": RULES, "counts": counts(table),
            "claims": [{"id": c.id, "brief": c.brief, "section": c.section, "quote": c.quote, "kind": c.kind,
                        "direction": c.direction if c.kind == "directional" else None,
                        "comparisons": [list(pair) for pair in c.comparisons], "measures": list(c.measures)}
@@ -369,7 +388,7 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
         runs, competitors = same[same["preset"] == preset], same[same["preset"] == COMPETITOR_FALLBACK_PRESET]
         name = f"{profile}/{preset}"
         seeds = runs.groupby("cell")["seed"].nunique()
-        entry = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
+        entry: Budget = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
                  "paper_budget": is_paper_budget(steps),
                  "seeds_per_cell": [int(seeds.min()), int(seeds.max())],
                  "claims": [evaluate_claim(c, runs, competitors, paper, m, name, is_paper_budget(steps))
@@ -384,58 +403,80 @@ def evaluate(table: pd.DataFrame, paper: dict) -> dict:
     return json_safe(out)
 
 
-FIRST_STAGE_SEEDS = 5
-"""The claims campaign's stage one ran seeds 0 to FIRST_STAGE_SEEDS - 1 in every cell; stage two adds 5-9."""
+class Stage(Enum):
+    """The claims campaign's stages, each by its seeds: stage one ran every cell; stage two added seeds 5-9 where
+    campaign_plan.runs_in_stage_two says; stage three adds 10-14 where ten left a test undecided and fifteen could
+    decide it (campaign_plan.stage_three_plan)."""
+
+    ONE = (0, 1, 2, 3, 4)
+    TWO = (5, 6, 7, 8, 9)
+    THREE = (10, 11, 12, 13, 14)
+
+    @property
+    def seeds(self) -> tuple[int, ...]:
+        """The seeds this stage adds."""
+        seeds: tuple[int, ...] = self.value
+        return seeds
+
+    @property
+    def total(self) -> int:
+        """The seeds a cell has once this stage is complete (the stages before it included)."""
+        return self.seeds[-1] + 1
 
 
-def open_mdds(comparisons: list[dict]) -> list[float]:
+def open_mdds(comparisons: Sequence[Comparison]) -> list[float]:
     """The MDDs of the comparisons still open (undecided): the differences they could detect."""
     return [c["mdd"] for c in comparisons if c.get("status") == UNDECIDED and c.get("mdd") is not None]
 
 
-def open_mdd(claim: dict) -> float | None:
+def open_mdd(claim: ClaimResult) -> float | None:
     """The largest MDD among a claim's open comparisons (None when none is open)."""
     values = open_mdds(claim["comparisons"])
     return max(values) if values else None
 
 
-def seeds_changed(table: pd.DataFrame, paper: dict) -> dict:
+def seeds_changed(table: pd.DataFrame, paper: PaperTable2) -> SeedsChanged:
     """What the seeds beyond stage one's changed at the paper's budget: every claim (with the largest MDD of its
     open comparisons, the undecided ones: the difference they could have detected; None when none is open) and
     every Table II cell (with its MDD where *undecided*), judged on seeds 0-4 alone and on all
     seeds, side by side. Only the paper's budget is judged; shorter ones have 5 seeds."""
     at_5m = table[table["steps"] == PAPER_PROTOCOL["steps"]]
     before, after = ({b["budget"]: b for b in evaluate(runs, paper)["budgets"]}
-                     for runs in (at_5m[at_5m["seed"] < FIRST_STAGE_SEEDS], at_5m))
-    claims, cells = [], []
+                     for runs in (at_5m[at_5m["seed"] < Stage.ONE.total], at_5m))
+    claims: list[ClaimChange] = []
+    cells: list[CellChange] = []
     for name, new in after.items():
-        old = before.get(name, {"claims": [], "cells": []})
+        old = before.get(name, Budget(claims=[], cells=[]))
         old_claims = {(c["claim"], c["measure"]): c for c in old["claims"]}
         old_cells = {(c["problem"], c["algo"]): c for c in old.get("cells", [])}
-        for b in new["claims"]:
-            a = old_claims.get((b["claim"], b["measure"]), {"status": "not run", "comparisons": []})
-            claims.append({"budget": name, "claim": b["claim"], "measure": b["measure"], "before": a["status"],
-                           "after": b["status"], "mdd_before": open_mdd(a), "mdd_after": open_mdd(b)})
-        for b in new.get("cells", []):
-            a = old_cells.get((b["problem"], b["algo"]), {"status": "not run", "n": None})
-            cells.append({"budget": name, "problem": b["problem"], "algo": b["algo"],
-                          "n_before": a.get("n"), "n_after": b.get("n"), "before": a["status"], "after": b["status"],
-                          "mdd_before": a.get("mdd"), "mdd_after": b.get("mdd")})
-    return {"first_stage_seeds": FIRST_STAGE_SEEDS, "claims": claims, "cells": cells}
+        for result in new["claims"]:
+            was = old_claims.get((result["claim"], result["measure"]))
+            claims.append({"budget": name, "claim": result["claim"], "measure": result["measure"],
+                           "before": was["status"] if was else "not run", "after": result["status"],
+                           "mdd_before": open_mdd(was) if was else None, "mdd_after": open_mdd(result)})
+        for cell in new.get("cells", []):
+            had = old_cells.get((cell["problem"], cell["algo"]))
+            cells.append({"budget": name, "problem": cell["problem"], "algo": cell["algo"],
+                          "n_before": had.get("n") if had else None, "n_after": cell.get("n"),
+                          "before": had["status"] if had else CellStatus.NOT_RUN, "after": cell["status"],
+                          "mdd_before": had.get("mdd") if had else None, "mdd_after": cell.get("mdd")})
+    return {"first_stage_seeds": Stage.ONE.total, "claims": claims, "cells": cells}
 
 
-def all_verdicts(table: pd.DataFrame, paper: dict) -> dict:
+def all_verdicts(table: pd.DataFrame, paper: PaperTable2) -> Verdicts:
     """evaluate()'s verdicts and what the seeds beyond stage one changed (campaign_plan.judged adds stage two's
     plan: verdicts.json's content)."""
-    return {**evaluate(table, paper), "seeds_changed": json_safe(seeds_changed(table, paper))}
+    verdicts = evaluate(table, paper)
+    verdicts["seeds_changed"] = json_safe(seeds_changed(table, paper))
+    return verdicts
 
 
-def format_verdicts(verdicts: dict) -> str:
+def format_verdicts(verdicts: Verdicts) -> str:
     """verdicts.json's text: sorted keys, one-space indent, floats in repr, no NaN (stable bytes, strict JSON)."""
     return json.dumps(verdicts, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
-def read_verdicts(path: Path = VERDICTS_JSON) -> dict:
+def read_verdicts(path: Path = VERDICTS_JSON) -> Verdicts:
     """verdicts.json (ValueError naming the file if it is not this module's output)."""
     try:
         verdicts = json.loads(path.read_text())
@@ -446,4 +487,4 @@ def read_verdicts(path: Path = VERDICTS_JSON) -> dict:
     missing = [key for key in ("counts", "claims", "budgets") if key not in verdicts]
     if missing:
         raise ValueError(f"{path}: no {', '.join(missing)} (rerun python src/judge_claims.py)")
-    return verdicts
+    return cast(Verdicts, verdicts)

@@ -10,7 +10,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,6 +21,10 @@ from runs.cli import parse_seeds
 from runs.experiment import DEFAULT_OUT, RunSpec
 from runs.folders import RunFolderError, run_folder
 from runs.paths import REPO_ROOT
+from runs.profiles import Profile
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 SPEC_FIELDS = ("problem", "algo", "preset", "seed", "steps", "overrides")
 """The fields of a run.json spec that must equal the control's spec for the run to count."""
@@ -70,14 +74,15 @@ def paired_difference(a: list[Run], b: list[Run]) -> tuple[int, float, float, fl
     return (len(ours), *mean_ci(ours - theirs))
 
 
-def save_figure(fig, folder: Path, name: str) -> None:
+def save_figure(fig: Figure, folder: Path, name: str) -> None:
     """``name``.png and ``name``.pdf in ``folder`` (the PDF without a creation date: stable bytes)."""
     folder.mkdir(parents=True, exist_ok=True)
     for ext in ("png", "pdf"):
         fig.savefig(folder / f"{name}.{ext}", dpi=110, metadata={"CreationDate": None} if ext == "pdf" else None)
 
 
-def budget_spec(problem: str, algo: str, preset: str, seed: int, overrides: dict, profile) -> RunSpec:
+def budget_spec(problem: str, algo: str, preset: str, seed: int, overrides: dict[str, float],
+                profile: Profile) -> RunSpec:
     """A RunSpec of ``profile``'s budget (a profiles.Profile)."""
     return RunSpec(problem=problem, algo=algo, preset=preset, seed=seed, steps=profile.steps,
                    eval_every=profile.eval_every, eval_episodes=profile.eval_episodes,
@@ -104,7 +109,7 @@ def checked_seeds(args: argparse.Namespace) -> list[int]:
     return parse_seeds(args.seeds)
 
 
-def train_missing(cells: dict, args: argparse.Namespace, label: str, script: str) -> bool:
+def train_missing(cells: dict[Any, list[RunSpec]], args: argparse.Namespace, label: str, script: str) -> bool:
     """Run every cell's runs not yet complete in --data, seed-major (a time box leaves whole seeds);
     False (failures named on stderr) if any run failed."""
     specs = sorted((spec for group in cells.values() for spec in group), key=lambda s: s.seed)

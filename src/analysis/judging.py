@@ -4,13 +4,14 @@ the four-way reading of the two tests together (module docstring of claims.py)."
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 
 from analysis import stats
-from analysis.records import Comparison, ComparisonStatus
-from analysis.runs_table import PAPER_PROTOCOL
+from analysis.records import Cell, Comparison, ComparisonStatus
+from analysis.runs_table import PAPER_PROTOCOL, PaperTable2
 
 UNDECIDED = ComparisonStatus.UNDECIDED
 """Neither a significant difference nor equivalence: always stated with the difference its test could detect."""
@@ -32,7 +33,7 @@ def margin_rule(margin: str, paper_budget: bool) -> str:
             "Table II at most the lead the paper shows over it")
 
 
-def equivalence_margin(paper: dict, problem: str, other: str, ours: np.ndarray, paper_budget: bool,
+def equivalence_margin(paper: PaperTable2, problem: str, other: str, ours: np.ndarray, paper_budget: bool,
                        directional: bool) -> float:
     """How small a difference counts as none: at the paper's budget EQUIVALENCE_MARGIN of the smaller of the paper's
     PD-RAC value on the problem and our PD-RAC's mean, the scale our runs reached (a mean at or below 0 reached none,
@@ -95,22 +96,27 @@ def four_way(significant: bool, equivalent: bool, diff: float, words: tuple[str,
     return UNDECIDED
 
 
-def judge_family(rows: list, family: str, words: tuple[str, str, str], spreads) -> list:
+Row = TypeVar("Row", Cell, Comparison)
+"""A row judge_family judges: a Table II cell or a comparison of two arms."""
+
+
+def judge_family(rows: list[Row], family: str, words: tuple[str, str, str],
+                 spreads: Callable[[Row], tuple[float, int, float, int] | None]) -> list[Row]:
     """Holm over the rows of one family that are tested (those without a status yet: not spread-free, not
     untestable): of Welch's p, and of TOST's over the rows that have a margin (its own family, sized apart); each
     row's status by four_way in ``words`` (equivalent, above, below), and, where ``spreads(row)`` gives (std_a, n_a,
     std_b, n_b), its MDD (noncentral t, at the family's strictest Holm level); the family's name and size on every
     row. Returns the tested rows; in place."""
     tested = [r for r in rows if "status" not in r]
-    with_tost = [r for r in tested if r["p_tost"] is not None]
-    for row, p_tost_holm in zip(with_tost, stats.holm([r["p_tost"] for r in with_tost]), strict=True):
+    with_tost = [(r, p) for r in tested if (p := r["p_tost"]) is not None]
+    for (row, _), p_tost_holm in zip(with_tost, stats.holm([p for _, p in with_tost]), strict=True):
         row["p_tost_holm"] = p_tost_holm
     for row, p_holm in zip(tested, stats.holm([r["p"] for r in tested]), strict=True):
         row["p_holm"] = p_holm
         row["status"] = four_way(p_holm < stats.ALPHA, row.get("p_tost_holm", 1.0) < stats.ALPHA, row["diff"], words)
-        if spreads(row) is not None:
+        if (spread := spreads(row)) is not None:
             alpha = stats.ALPHA / len(tested)
-            std_a, n_a, std_b, n_b = spreads(row)
+            std_a, n_a, std_b, n_b = spread
             row["mdd"], row["mdd_alpha"] = stats.mdd_summary(std_a, n_a, std_b, n_b, alpha), alpha
     for row in rows:
         row["family"] = {"name": family, "size": len(tested)}

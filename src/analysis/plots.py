@@ -12,23 +12,42 @@ from __future__ import annotations
 
 import io
 import textwrap
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 
 from algorithms.names import ALGORITHM_NAMES
 from analysis.runs_table import FIGURE_MIN_RUNS
 
-ALGORITHM_STYLES = {"pdrac": {"color": "tab:red", "marker": "o"}, "rac": {"color": "tab:blue", "marker": "s"},
-                    "ars": {"color": "tab:green", "marker": "^"}, "ppo_linear": {"color": "tab:purple", "marker": "v"}}
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+
+class Style(TypedDict):
+    """How an algorithm's curve is drawn: matplotlib's keyword arguments of that name."""
+
+    color: str
+    marker: str
+
+
+class ArmStyle(Style):
+    """A control arm's: also its line style (a matplotlib format string)."""
+
+    linestyle: str
+
+
+ALGORITHM_STYLES: dict[str, Style] = {
+    "pdrac": {"color": "tab:red", "marker": "o"}, "rac": {"color": "tab:blue", "marker": "s"},
+    "ars": {"color": "tab:green", "marker": "^"}, "ppo_linear": {"color": "tab:purple", "marker": "v"}}
 """Algorithm id -> its colour and marker in every figure (the markers tell apart curves that coincide, e.g. three
 algorithms at InvertedPendulum's 1000)."""
 ALGORITHM_COLOURS = {algo: style["color"] for algo, style in ALGORITHM_STYLES.items()}
-OTHER_STYLE = {"color": "0.2", "marker": "x"}
+OTHER_STYLE: Style = {"color": "0.2", "marker": "x"}
 """An algorithm without an entry above (a new one is drawn, in black, rather than dropped)."""
 assert set(ALGORITHM_STYLES) == set(ALGORITHM_NAMES)
 
-CONTROL_ARM_STYLES = {"pdrac": {**ALGORITHM_STYLES["pdrac"], "linestyle": "-"},
+CONTROL_ARM_STYLES: dict[str, ArmStyle] = {"pdrac": {**ALGORITHM_STYLES["pdrac"], "linestyle": "-"},
                       "rac": {**ALGORITHM_STYLES["rac"], "linestyle": "-"},
                       "rac_matched": {"color": "tab:cyan", "marker": "D", "linestyle": "--"},
                       "rac_matched_sqrt_k": {"color": "tab:gray", "marker": "x", "linestyle": "-."}}
@@ -42,7 +61,7 @@ BOOTSTRAP_SEED = 0
 MARKERS_PER_CURVE = 8
 
 
-def algorithm_style(algo: str) -> dict[str, Any]:
+def algorithm_style(algo: str) -> Style:
     return ALGORITHM_STYLES.get(algo, OTHER_STYLE)
 
 
@@ -61,7 +80,7 @@ def mean_and_band(curves: np.ndarray, level: float = 0.95) -> tuple[np.ndarray, 
     return mean, np.clip(low, curves.min(axis=0), mean), np.clip(high, mean, curves.max(axis=0))
 
 
-def draw_runs(ax, x: np.ndarray, curves: np.ndarray, style: dict, linestyle: str = "-", gid: str = "",
+def draw_runs(ax: Axes, x: np.ndarray, curves: np.ndarray, style: Style, linestyle: str = "-", gid: str = "",
               stagger: int = 0, lw: float = 1.3) -> None:
     """The mean of ``curves`` (runs x tests) in ``style`` (colour, marker every 1/MARKERS_PER_CURVE of the curve,
     shifted by ``stagger`` so that coinciding curves show each marker) with its 95% bootstrap band shaded
@@ -85,12 +104,12 @@ def seeds_range(counts: list[int]) -> str:
     return f"{low} seed{'s' * (high != 1)}" if low == high else f"{low}-{high} seeds"
 
 
-def panel_title(ax, text: str, width: int = 48, fontsize: float = 9.5) -> None:
+def panel_title(ax: Axes, text: str, width: int = 48, fontsize: float = 9.5) -> None:
     """A panel's title wrapped to ``width`` characters, so that it stays within its panel."""
     ax.set_title("\n".join(textwrap.wrap(text, width)), fontsize=fontsize)
 
 
-def caption(fig, text: str, fontsize: float = 9) -> float:
+def caption(fig: Figure, text: str, fontsize: float = 9) -> float:
     """The figure's caption on top, wrapped to the figure's width; the share of the figure's height it takes
     (the top of the panels' tight_layout rect is 1 minus it)."""
     width = int(fig.get_figwidth() * 72 / (fontsize * 0.55))
@@ -99,25 +118,25 @@ def caption(fig, text: str, fontsize: float = 9) -> float:
     return (0.05 + len(lines) * fontsize * 1.25 / 72) / fig.get_figheight()
 
 
-def legend_below(fig, entries: dict, ncol: int = 6) -> None:
+def legend_below(fig: Figure, entries: dict[str, Any], ncol: int = 6) -> None:
     """One legend for the whole figure, under the panels (so it covers no curve and no marker)."""
     fig.legend(list(entries.values()), list(entries.keys()), loc="lower center", ncol=min(len(entries), ncol),
                fontsize=8, frameon=False)
 
 
-def png_bytes(fig, dpi: int = 100) -> bytes:
+def png_bytes(fig: Figure, dpi: int = 100) -> bytes:
     """The figure as PNG bytes, cut to its contents (bbox_inches="tight": no label cut off at the canvas edge)."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight", pad_inches=0.1)
     return buffer.getvalue()
 
 
-def texts_outside(fig, tolerance: float = 1.0) -> list[str]:
+def texts_outside(fig: Figure, tolerance: float = 1.0) -> list[str]:
     """The visible texts of ``fig`` (titles, labels, tick labels, legends, captions) whose box leaves the canvas
     by more than ``tolerance`` pixels: what a saved figure would cut off."""
     from matplotlib.text import Text
 
-    renderer = fig.canvas.get_renderer()
+    renderer = fig.canvas.get_renderer()       # type: ignore[attr-defined]  # Agg canvases have one
     width, height = fig.canvas.get_width_height()
     undrawn: set[int] = set()                     # the labels of ticks beyond an axis's limits are not drawn
     for ax in fig.axes:

@@ -6,7 +6,13 @@ that only some tests give.
 from __future__ import annotations
 
 from enum import StrEnum
-from typing import TypedDict
+from typing import TYPE_CHECKING, Any, TypedDict
+
+if TYPE_CHECKING:                                   # the modules that build these parts import this one
+    from analysis.campaign_plan import StageThreePlan, StageTwoPlan
+    from analysis.claims import BestChanged, MeasureMove
+    from analysis.costs import Counts
+    from analysis.verifications import Reruns
 
 
 class ComparisonStatus(StrEnum):
@@ -149,3 +155,124 @@ class CampaignItem(TypedDict):
     cells: int
     core_hours: float
     machines: list[str]
+
+
+class Rules(TypedDict):
+    """verdicts.json's ``rules``: the constants every verdict was judged by (claims.RULES)."""
+
+    alpha: float
+    power: float
+    equivalence_margin: float
+    paper_runs: int
+    comparison_statuses: list[str]
+    claim_statuses: list[str]
+    cell_statuses: list[str]
+    cell_measures: list[str]
+    mdd: str
+    """How the MDD is computed: "noncentral t"."""
+
+
+class ClaimText(TypedDict):
+    """One claim of Sec. VI as verdicts.json states it (claims.CLAIMS)."""
+
+    id: str
+    brief: str
+    section: str
+    quote: str
+    kind: str
+    """directional or no-difference."""
+    direction: str | None
+    comparisons: list[list[str]]
+    """[problem, algorithm] pairs PD-RAC is compared with."""
+    measures: list[str]
+
+
+class Budget(TypedDict, total=False):
+    """One budget's verdicts (claims.evaluate): a profile and preset's claims, and at the paper's budget Table II's
+    cells, by measure, with what the measure moves and the runs whose best policy changed late."""
+
+    budget: str
+    """profile/preset."""
+    profile: str
+    preset: str
+    steps: int
+    paper_budget: bool
+    seeds_per_cell: list[int]
+    """[fewest, most]."""
+    claims: list[ClaimResult]
+    cells: list[Cell]
+    cells_by_measure: dict[str, list[Cell]]
+    measure_sensitivity: list[MeasureMove]
+    best_changed: BestChanged
+
+
+class ClaimChange(TypedDict):
+    """A claim judged on stage one's seeds and on all (claims.seeds_changed): its status and its open MDD before
+    and after."""
+
+    budget: str
+    claim: str
+    measure: str
+    before: str
+    after: str
+    mdd_before: float | None
+    mdd_after: float | None
+
+
+class CellChange(TypedDict):
+    """A Table II cell judged on stage one's seeds and on all (claims.seeds_changed)."""
+
+    budget: str
+    problem: str
+    algo: str
+    n_before: int | None
+    n_after: int | None
+    before: str
+    after: str
+    mdd_before: float | None
+    mdd_after: float | None
+
+
+class SeedsChanged(TypedDict):
+    """verdicts.json's ``seeds_changed`` (claims.seeds_changed)."""
+
+    first_stage_seeds: int
+    claims: list[ClaimChange]
+    cells: list[CellChange]
+
+
+class Verdicts(TypedDict, total=False):
+    """paper/verdicts.json (campaign_plan.judged): claims.evaluate's core (rules, counts, claims, budgets), then
+    what the seeds beyond stage one changed, the plans of stages two and three and the ledger of reruns."""
+
+    rules: Rules
+    counts: Counts
+    claims: list[ClaimText]
+    budgets: list[Budget]
+    seeds_changed: SeedsChanged
+    stage_two: StageTwoPlan
+    stage_three: StageThreePlan
+    verifications: Reruns
+
+
+JsonObject = dict[str, Any]
+"""A control page's data as read from paper/tables/<name>.json (matched_control, rho_k, mujoco_control, ...):
+free-form to the renderers; the shape is the writer's (its module docstring)."""
+
+
+class Controls(TypedDict):
+    """The control pages' data the causes are rendered from (report.control_records; None where a stage has not
+    run), by name: paper/tables/<name>.json (report.CONTROL_FILES lists these fields)."""
+
+    matched_control: JsonObject | None
+    matched_control_claims: JsonObject | None
+    rho_k: JsonObject | None
+    derivations: JsonObject | None
+    eval_protocol_rescored: JsonObject | None
+    authors_switches: JsonObject | None
+    mujoco_control: JsonObject | None
+
+
+NO_CONTROLS: Controls = {"matched_control": None, "matched_control_claims": None, "rho_k": None, "derivations": None,
+                         "eval_protocol_rescored": None, "authors_switches": None, "mujoco_control": None}
+"""The controls before any control stage has run."""

@@ -3,22 +3,26 @@ the learning curves (where one algorithm's seed-mean curve is ahead of another's
 plan it renders."""
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from algorithms.names import PROBLEM_NAMES
 from analysis.campaign_plan import (
     ARMS,
     PROBLEMS,
     PROFILE,
-    STAGE_ONE,
-    STAGE_TWO,
+    Arm,
     arm_name,
     arm_spec,
     cell_id,
 )
-from analysis.runs_table import FIGURE_MIN_RUNS, curve_area, read_paper_table2, read_run
+from analysis.claims import Stage
+from analysis.records import Verdicts
+from analysis.runs_table import FIGURE_MIN_RUNS, Run, curve_area, read_paper_table2, read_run
 from runs.folders import RunFolderError, run_folder
 from runs.paths import REPO_ROOT
 
@@ -26,11 +30,15 @@ FIG3_CLAIMS = REPO_ROOT / "paper" / "figures" / "fig3_claims.png"
 """Fig. 3 drawn from the campaign's runs (src/fig3_curves.py writes it beside fig3.png)."""
 
 
-def _campaign_runs(root: Path):
+SeedCurve = tuple[NDArray[Any], NDArray[Any]]
+"""One run's learning curve: (samples, mean test return) at each test."""
+
+
+def _campaign_runs(root: Path) -> Iterator[tuple[str, Arm, int, Run]]:
     """(problem, arm, seed, run) of every run of stage one or two complete under ``root`` (runs_table.read_run)."""
     for problem in PROBLEMS:
         for arm in ARMS:
-            for seed in STAGE_ONE + STAGE_TWO:
+            for seed in Stage.ONE.seeds + Stage.TWO.seeds:
                 folder = run_folder(root, arm_spec(problem, arm, seed))
                 if (folder / "run.json").exists():
                     try:
@@ -39,18 +47,18 @@ def _campaign_runs(root: Path):
                         continue                       # a run that fails its checks: the loaders name it
 
 
-def campaign_finals(root: Path) -> dict[tuple[str, tuple], dict[int, float]]:
+def campaign_finals(root: Path) -> dict[tuple[str, Arm], dict[int, float]]:
     """(problem, arm) -> {seed: final performance} of the campaign's runs complete under ``root``."""
-    finals: dict[tuple[str, tuple], dict[int, float]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
+    finals: dict[tuple[str, Arm], dict[int, float]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
     for problem, arm, seed, run in _campaign_runs(root):
         finals[problem, arm][seed] = run.final_performance
     return finals
 
 
-def campaign_curves(root: Path) -> dict[tuple[str, tuple], dict[int, tuple[np.ndarray, np.ndarray]]]:
+def campaign_curves(root: Path) -> dict[tuple[str, Arm], dict[int, SeedCurve]]:
     """(problem, arm) -> {seed: (samples, mean test return)}: the learning curves (curve.csv) of the campaign's
     runs complete under ``root``, one entry per test."""
-    curves: dict[tuple[str, tuple], dict] = {(p, a): {} for p in PROBLEMS for a in ARMS}
+    curves: dict[tuple[str, Arm], dict[int, SeedCurve]] = {(p, a): {} for p in PROBLEMS for a in ARMS}
     for problem, arm, seed, run in _campaign_runs(root):
         curves[problem, arm][seed] = (run.samples, run.eval_return_mean)
     return curves
@@ -67,7 +75,7 @@ CURVE_COMPARISONS = ((("pdrac", "paper"), ("rac", "paper")), (("pdrac", "authors
 of PD-RAC against RAC of the same preset and the paper preset's ARS); PPO-Linear ("competitive" on some) last."""
 
 
-def _curve_comparison(ours: dict, theirs: dict) -> str:
+def _curve_comparison(ours: dict[int, SeedCurve], theirs: dict[int, SeedCurve]) -> str:
     """One problem's cell of the curve table (two arms' {seed: (samples, returns)}): the difference of the mean
     curve areas and the shares of tests at which the seed-mean curve is ahead and behind."""
     areas_ours = [curve_area(*curve) for curve in ours.values()]
@@ -80,7 +88,7 @@ def _curve_comparison(ours: dict, theirs: dict) -> str:
     return f"{diff:+.1f} (ahead at {ahead:.0%}, behind at {behind:.0%} of tests; n = {len(ours)}/{len(theirs)})"
 
 
-def curve_shape_section(curves: dict) -> list[str]:
+def curve_shape_section(curves: dict[tuple[str, Arm], dict[int, SeedCurve]]) -> list[str]:
     """How Fig. 3's 5M curves differ, described (the tests of Sec. VI-A's claims on the curve areas are in the
     claims table, from paper/verdicts.json): per comparison and problem the difference of the curve areas
     (runs_table.curve_area, mean over seeds) and the shares of tests where the seed-mean curve is ahead and behind."""
@@ -104,25 +112,27 @@ def curve_shape_section(curves: dict) -> list[str]:
     return lines + [""]
 
 
-def results_section(root: Path, verdicts: dict | None = None) -> list[str]:
+def results_section(root: Path, verdicts: Verdicts | None = None) -> list[str]:
     """The campaign's runs for REPORT.md: every cell by seed (stages one and two) beside the paper's Table II, and
     how the 5M curves differ (described; the verdicts on the same runs come from paper/verdicts.json, whose
     ``stage_two`` says how many cells stage two runs)."""
     finals, paper = campaign_finals(root), read_paper_table2()
-    done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (STAGE_ONE, STAGE_TWO)}
-    staged = {c["cell"] for c in (verdicts or {}).get("stage_two", {}).get("cells", []) if c["in_stage_two"]}
+    one, two = Stage.ONE.seeds, Stage.TWO.seeds
+    done = {stage: sum(seed in stage for cell in finals.values() for seed in cell) for stage in (one, two)}
+    plan = verdicts.get("stage_two") if verdicts else None
+    staged = {c["cell"] for c in (plan["cells"] if plan else []) if c["in_stage_two"]}
     planned = ""
     if staged:                       # stage two counted against its plan, any run outside it named apart
-        in_plan = sum(seed in STAGE_TWO for (problem, arm), cell in finals.items() if cell_id(problem, arm) in staged
+        in_plan = sum(seed in two for (problem, arm), cell in finals.items() if cell_id(problem, arm) in staged
                       for seed in cell)
-        outside, done[STAGE_TWO] = done[STAGE_TWO] - in_plan, in_plan
-        planned = (f" of {len(staged) * len(STAGE_TWO)} runs (the {len(staged)} cells it runs: stage two's plan, "
+        outside, done[two] = done[two] - in_plan, in_plan
+        planned = (f" of {len(staged) * len(two)} runs (the {len(staged)} cells it runs: stage two's plan, "
                    "below)" + (f" and {outside} outside it" if outside else ""))
     lines = ["## At the paper's budget (5M samples): the claims campaign, run by run", "",
              f"Profile `{PROFILE.name}`: {PROFILE.steps:,} samples per run, a {PROFILE.eval_episodes}-episode test "
-             f"every {PROFILE.eval_every:,}; stage one (seeds {STAGE_ONE[0]}-{STAGE_ONE[-1]}): {done[STAGE_ONE]} of "
-             f"{len(finals) * len(STAGE_ONE)} runs complete; stage two (seeds {STAGE_TWO[0]}-{STAGE_TWO[-1]}): "
-             f"{done[STAGE_TWO]}{planned} complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
+             f"every {PROFILE.eval_every:,}; stage one (seeds {one[0]}-{one[-1]}): {done[one]} of "
+             f"{len(finals) * len(one)} runs complete; stage two (seeds {two[0]}-{two[-1]}): "
+             f"{done[two]}{planned} complete ([PROGRESS.md](../data/results/claims/PROGRESS.md); "
              "`./run_all.sh campaign --seeds 5-9 --max-hours H`). Final performance = mean return of the last 100 "
              "test episodes (Sec. V-C). The verdicts on these runs: [REPORT.md](REPORT.md).", ""]
     if not any(done.values()):

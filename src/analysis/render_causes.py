@@ -4,16 +4,18 @@ from the controls' data (paper/tables/*.json), and the 5M matched control inline
 from __future__ import annotations
 
 import statistics
+from typing import TypedDict
 
 from algorithms.names import (
     PROBLEM_NAMES,
     SHORT_PROBLEM_NAMES,
 )
 from analysis.causes import switch_findings
+from analysis.records import Controls, JsonObject
 from analysis.render import mdd_range, number, table, tally
 
 
-def control_line(verdict: dict) -> str:
+def control_line(verdict: JsonObject) -> str:
     """One statement of a control experiment (matched_control.verdicts) with its status and settings by status."""
     if verdict["status"] == "not testable":
         return f"{verdict['statement']}: **not testable** (no setting has 2 or more runs of both arms)"
@@ -24,14 +26,14 @@ def control_line(verdict: dict) -> str:
             + "; ".join(parts) + ")")
 
 
-def control_seeds(record: dict) -> str:
+def control_seeds(record: JsonObject) -> str:
     """The runs each setting of a control compares (its first statement's comparisons), e.g. "Inverted Pendulum
     5/5, Lunar Lander Continuous 7/5"."""
     first = record["verdicts"][0]["arm"]
     return ", ".join(f"{c['setting']} {c['n'][0]}/{c['n'][1]}" for c in record["comparisons"] if c["arm"] == first)
 
 
-def rho_k_line(verdict: dict) -> str:
+def rho_k_line(verdict: JsonObject) -> str:
     """One problem of the rho x K sweep (rho_k_sweep.verdicts): the cells that differ from RAC, or none."""
     name = PROBLEM_NAMES[verdict["problem"]]
     if not verdict["tested"]:
@@ -46,10 +48,10 @@ def rho_k_line(verdict: dict) -> str:
             f"{best['K']}: {best['diff']:+.0f}")
 
 
-def cause_lines(controls: dict, root: str = "paper/") -> list[str]:
+def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
     """The bullets on what might explain the paper's PD-RAC-RAC gap, each with its status from the data the command
     writes (``controls``: report.control_records) and its tables (``root``: the page's way to paper/)."""
-    def matched(record: dict | None) -> str:
+    def matched(record: JsonObject | None) -> str:
         verdict = next((v for v in record["verdicts"] if v["arm"] == "rac_matched"), None) if record else None
         if record is None or verdict is None:
             return "not run"
@@ -94,13 +96,14 @@ def cause_lines(controls: dict, root: str = "paper/") -> list[str]:
     ]
 
 
-def _runs_a_side(row: dict) -> str:
+def _runs_a_side(row: SimulatorRow) -> str:
     """"n = PD-RAC's/the matched RAC's runs" of a second_simulator_rows row (RAC's where the matched one is missing)."""
     comparison = row.get("rac_matched") or row.get("rac") or {"n": [0, 0]}
     return f"n = {comparison['n'][0]}/{comparison['n'][1]}"
 
 
-def second_simulator_readings(mujoco: dict | None, bullet: dict | None) -> tuple[list[dict], dict[str, str]]:
+def second_simulator_readings(mujoco: JsonObject | None,
+                              bullet: JsonObject | None) -> tuple[list[SimulatorRow], dict[str, str]]:
     """The MuJoCo rows of second_simulator_rows that have runs, and the Bullet pattern of each task: what the causes'
     line and the summary's say."""
     rows = second_simulator_rows(mujoco, bullet)
@@ -108,7 +111,7 @@ def second_simulator_readings(mujoco: dict | None, bullet: dict | None) -> tuple
             {r["task"]: r["pattern"] for r in rows if r["simulator"] == "Bullet"})
 
 
-def second_simulator_line(mujoco: dict | None, bullet: dict | None, root: str = "paper/") -> str:
+def second_simulator_line(mujoco: JsonObject | None, bullet: JsonObject | None, root: str = "paper/") -> str:
     """The step-size finding on MuJoCo's pendulums: whether STEP_SIZE_PATTERN holds per task on MuJoCo, beside
     Bullet (second_simulator_rows: the current policy's final performance, the Bullet control's measure), or that
     no run is in yet."""
@@ -120,13 +123,13 @@ def second_simulator_line(mujoco: dict | None, bullet: dict | None, root: str = 
             f"paper, E22; current policy): {result} ([tables/mujoco_control.md]({root}tables/mujoco_control.md)).")
 
 
-def _arm_values(c: dict | None, side: int) -> str:
+def _arm_values(c: JsonObject | None, side: int) -> str:
     """One side of a comparison as "mean ± std (n)"; "-" without runs."""
     return "-" if not c or not c.get("mean") else (f"{number(c['mean'][side])} ± {number(c['std'][side])} "
                                                    f"({c['n'][side]})")
 
 
-def comparison_verdict(c: dict | None) -> str:
+def comparison_verdict(c: JsonObject | None) -> str:
     """A comparison's status with its size: the difference where decided, the MDD where undecided."""
     if not c or c["status"] == "not testable":
         return "not testable"
@@ -134,12 +137,12 @@ def comparison_verdict(c: dict | None) -> str:
     return f"{c['status']}{size}"
 
 
-def matched_control_table(record: dict | None) -> list[str]:
+def matched_control_table(record: JsonObject | None) -> list[str]:
     """The 5M matched-settings control inlined: per setting the authors' PD-RAC, RAC as they ran it and RAC given
     PD-RAC's step sizes (mean ± std, n), and PD-RAC's verdict against each (matched_control.py's comparisons)."""
     if not record:
         return ["_The 5M matched control has not been tabulated (`./run_all.sh tables`)._"]
-    by_setting: dict[str, dict[str, dict]] = {}
+    by_setting: dict[str, dict[str, JsonObject]] = {}
     for c in record["comparisons"]:
         by_setting.setdefault(c["setting"], {})[c["arm"]] = c
     rows = [[setting, _arm_values(arms.get("rac_matched") or arms.get("rac"), 0), _arm_values(arms.get("rac"), 1),
@@ -154,7 +157,7 @@ STEP_SIZE_PATTERN = "RAC with PD-RAC's step sizes ≥ PD-RAC > RAC"
 """The pattern the 5M matched control found on Bullet's IDP, checked on MuJoCo."""
 
 
-def step_size_pattern(rac: dict | None, matched: dict | None) -> str:
+def step_size_pattern(rac: JsonObject | None, matched: JsonObject | None) -> str:
     """Whether STEP_SIZE_PATTERN holds in one setting, from PD-RAC's comparisons with RAC as run (``rac``) and with
     RAC given its step sizes (``matched``): *holds* where PD-RAC is ahead of RAC and behind or equivalent to the
     matched RAC; *contradicted* where either half is decided against it (PD-RAC behind or equivalent to RAC, as a
@@ -170,7 +173,24 @@ def step_size_pattern(rac: dict | None, matched: dict | None) -> str:
     return "undecided"
 
 
-def second_simulator_rows(mujoco: dict | None, bullet: dict | None, measure: str = "final_performance") -> list[dict]:
+class SimulatorRow(TypedDict):
+    """One task on one simulator (second_simulator_rows)."""
+
+    task: str
+    simulator: str
+    """Bullet or MuJoCo."""
+    arms: list[str]
+    """PD-RAC, RAC as run, RAC with PD-RAC's step sizes: "mean ± std (n)"."""
+    rac: JsonObject | None
+    """PD-RAC's comparison with RAC as run (None without runs)."""
+    rac_matched: JsonObject | None
+    """PD-RAC's comparison with RAC given its step sizes."""
+    pattern: str
+    """step_size_pattern's reading."""
+
+
+def second_simulator_rows(mujoco: JsonObject | None, bullet: JsonObject | None,
+                          measure: str = "final_performance") -> list[SimulatorRow]:
     """Per task and simulator (each MuJoCo problem beside its Bullet twin, in mujoco_control.json's ``bullet_twins``
     order): the three arms' "mean ± std (n)" on ``measure`` (the Bullet control's: the current policy's final
     performance), PD-RAC's comparison with each RAC arm and whether STEP_SIZE_PATTERN holds. MuJoCo from
@@ -187,7 +207,7 @@ def second_simulator_rows(mujoco: dict | None, bullet: dict | None, measure: str
         std = f" ± {number(statistics.stdev(xs))}" if len(xs) > 1 else ""
         return f"{number(statistics.fmean(xs))}{std} ({len(xs)})"
 
-    rows = []
+    rows: list[SimulatorRow] = []
     for pair in mujoco["bullet_twins"]:
         problem, task = pair["problem"], PROBLEM_NAMES[pair["bullet"]]
         rac, matched = bullet_by.get((task, "rac")), bullet_by.get((task, "rac_matched"))
@@ -201,13 +221,13 @@ def second_simulator_rows(mujoco: dict | None, bullet: dict | None, measure: str
     return rows
 
 
-def solved_line(mujoco: dict | None) -> str:
+def solved_line(mujoco: JsonObject | None) -> str:
     """Which MuJoCo cells solve their problem at 5M (mujoco_control.json's solved_runs of its runs: the current
     policy's final performance at or above gymnasium's reward threshold), per problem and arm."""
     cells = (mujoco or {}).get("cells", [])
     if not any(c["final_performance"] for c in cells):
         return ""
-    by_problem: dict[str, list[dict]] = {}
+    by_problem: dict[str, list[JsonObject]] = {}
     for c in cells:
         by_problem.setdefault(c["problem"], []).append(c)
     names = mujoco["arm_labels"] if mujoco else {}
@@ -217,7 +237,7 @@ def solved_line(mujoco: dict | None) -> str:
         for p, group in by_problem.items()) + ".")
 
 
-def second_simulator_table(mujoco: dict | None, bullet: dict | None) -> list[str]:
+def second_simulator_table(mujoco: JsonObject | None, bullet: JsonObject | None) -> list[str]:
     """The MuJoCo control inlined beside the Bullet one (second_simulator_rows), a row per task and simulator."""
     rows = second_simulator_rows(mujoco, bullet)
     if not rows:

@@ -2,8 +2,11 @@
 the comparisons where the rank test and Welch disagree, and what the choice of measure moves."""
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from algorithms.names import ALGORITHM_NAMES, SHORT_PROBLEM_NAMES
-from analysis.claims import CLAIMS, COMPETITOR_FALLBACK_PRESET, OWN_COMPETITOR_RUNS
+from analysis.claims import CLAIMS, COMPETITOR_FALLBACK_PRESET, OWN_COMPETITOR_RUNS, BestChanged, Claim
+from analysis.records import Budget, ClaimResult, Verdicts
 from analysis.render import (
     CLAIM_BRIEFS,
     claim_result,
@@ -18,7 +21,8 @@ from analysis.render import (
 )
 
 
-def _claim_rows(budgets: list[dict], label, verdict_text) -> list[list[str]]:
+def _claim_rows(budgets: list[Budget], label: Callable[[Claim], str],
+                verdict_text: Callable[[ClaimResult], str]) -> list[list[str]]:
     """One row per claim on its headline measure (the first of Claim.measures; the others are the
     measure-sensitivity line's): ``label(claim)``, the measure, then ``verdict_text(result)`` per budget ("-" where
     the budget has no verdict on it)."""
@@ -32,11 +36,11 @@ def _claim_rows(budgets: list[dict], label, verdict_text) -> list[list[str]]:
     return rows
 
 
-def claim_reason(result: dict, preset: str) -> str:
+def claim_reason(result: ClaimResult, preset: str) -> str:
     """A claim's one-line reason: its comparisons by outcome, the largest undecided MDD as a % of the paper's
     PD-RAC value, and the competitors taken from another preset's runs."""
     comparisons = result["comparisons"]
-    pct = [c["mdd_pct"] for c in comparisons if c.get("status") == "undecided" and c.get("mdd_pct") is not None]
+    pct = [p for c in comparisons if c.get("status") == "undecided" and (p := c.get("mdd_pct")) is not None]
     borrowed = sorted({ALGORITHM_NAMES[c["theirs"]] for c in comparisons
                        if c.get("theirs_preset") and c["theirs_preset"] != preset})
     return (comparison_summary(result, with_mdd=False)
@@ -47,7 +51,7 @@ def claim_reason(result: dict, preset: str) -> str:
                f"{OWN_COMPETITOR_RUNS} under this preset yet)" if borrowed else ""))
 
 
-def claims_table(verdicts: dict, only_paper_budget: bool = True) -> list[str]:
+def claims_table(verdicts: Verdicts, only_paper_budget: bool = True) -> list[str]:
     """The claims of Sec. VI: per claim and measure, the status under each preset (at the paper's budget, or at
     every budget), with its comparisons grouped by status."""
     budgets = paper_budgets(verdicts) if only_paper_budget else verdicts["budgets"]
@@ -60,14 +64,14 @@ def claims_table(verdicts: dict, only_paper_budget: bool = True) -> list[str]:
         f"**{r['status']}** ({r['family']['size']} tested; {comparison_summary(r)})")))
 
 
-def claims_brief_table(verdicts: dict) -> list[str]:
+def claims_brief_table(verdicts: Verdicts) -> list[str]:
     """The README's claims table: per claim and measure at 5M, the status under each preset and how many
     comparisons went which way."""
     budgets = paper_budgets(verdicts)
 
-    def brief(result: dict) -> str:
-        pct = [c["mdd_pct"] for c in result["comparisons"]
-               if c.get("status") == "undecided" and c.get("mdd_pct") is not None]
+    def brief(result: ClaimResult) -> str:
+        pct = [p for c in result["comparisons"]
+               if c.get("status") == "undecided" and (p := c.get("mdd_pct")) is not None]
         spread = percent(min(pct)) + ("" if len(pct) == 1 else f"-{percent(max(pct))}") if pct else ""
         return (f"**{result['status']}** ({tally([c['status'] for c in result['comparisons']])}"
                 + (f"; MDD {spread} of the paper's PD-RAC value" if pct else "") + ")")
@@ -76,7 +80,7 @@ def claims_brief_table(verdicts: dict) -> list[str]:
     return table(["claim", "measure"] + [preset_label(b["preset"]) for b in budgets], rows)
 
 
-def claims_section(verdicts: dict) -> list[str]:
+def claims_section(verdicts: Verdicts) -> list[str]:
     """The claims of Sec. VI, each quoted, with its verdict under each preset and a one-line reason."""
     budgets = paper_budgets(verdicts)
     lines = []
@@ -91,7 +95,7 @@ def claims_section(verdicts: dict) -> list[str]:
     return [*lines, "", *rank_disagreements(verdicts)]
 
 
-def rank_disagreements(verdicts: dict) -> list[str]:
+def rank_disagreements(verdicts: Verdicts) -> list[str]:
     """The 5M comparisons where Mann-Whitney's rank test (Holm) and Welch's disagree at alpha, as a table: on
     bimodal, all-or-nothing outcomes the mean and the ranks can tell different stories."""
     rows = [[CLAIM_BRIEFS.get(r["claim"], r["claim"]), measure_label(r["measure"]), preset_label(b["preset"]),
@@ -105,7 +109,7 @@ def rank_disagreements(verdicts: dict) -> list[str]:
             *table(["claim", "measure", "preset", "comparison", "Welch Holm p", "rank Holm p"], rows)]
 
 
-def sensitivity_lines(verdicts: dict) -> list[str]:
+def sensitivity_lines(verdicts: Verdicts) -> list[str]:
     """The measure-sensitivity line (every cell and claim whose verdict the choice of measure moves) and the runs
     whose best-so-far policy changed during its final tests, per 5M budget."""
     lines = []
@@ -113,7 +117,8 @@ def sensitivity_lines(verdicts: dict) -> list[str]:
         moved = [(f"{SHORT_PROBLEM_NAMES[m['problem']]} {ALGORITHM_NAMES[m['algo']]}" if m["kind"] == "table2"
                   else CLAIM_BRIEFS.get(m["claim"], m["claim"])) + f" ({m['headline']} -> {m['other']})"
                  for m in b.get("measure_sensitivity", [])]
-        changed = b.get("best_changed", {"runs": 0, "of": 0, "cells": {}})
+        none_changed: BestChanged = {"runs": 0, "of": 0, "cells": {}}
+        changed = b.get("best_changed", none_changed)
         cells = "; ".join(f"{cell.split('/', 1)[1]} seed{'s' * (len(seeds) > 1)} {', '.join(map(str, seeds))}"
                           for cell, seeds in changed["cells"].items())
         lines.append(f"- {preset_label(b['preset'])}: verdicts that move from the best-so-far policy, re-tested, to "

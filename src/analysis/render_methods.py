@@ -3,9 +3,10 @@ definition written once, here."""
 from __future__ import annotations
 
 from analysis.judging import margin_rule
+from analysis.records import Verdicts
 
 
-def methods(verdicts: dict) -> list[str]:
+def methods(verdicts: Verdicts) -> list[str]:
     """The methods and rules as a definition list (claims.py's module docstring, with the numbers verdicts.json was
     made with)."""
     r = verdicts["rules"]

@@ -10,14 +10,16 @@ from algorithms.names import (
     PROBLEM_NAMES,
 )
 from algorithms.registry import in_order
-from analysis.campaign_plan import FIRST_PROBLEMS, LAST_PROBLEMS, STAGE_TWO, arm_name
+from analysis.campaign_plan import FIRST_PROBLEMS, LAST_PROBLEMS, OpenTest, PlannedTest, arm_name
+from analysis.claims import Stage
+from analysis.records import Verdicts
 from analysis.render import CLAIM_BRIEFS, RERUN_BEGIN, RERUN_END, number, table
-from analysis.verifications import VERIFICATIONS_CSV
+from analysis.verifications import VERIFICATIONS_CSV, ProfileReruns, Reruns
 from runs.paths import REPO_ROOT
 from runs.profiles import PROFILES
 
 
-def counts_line(verdicts: dict) -> str:
+def counts_line(verdicts: Verdicts) -> str:
     """Runs, cells and core-hours per profile: the one place every page takes them from."""
     c = verdicts["counts"]
     per = "; ".join(f"{name} {p['runs']} runs in {p['cells']} cells, {p['core_hours']:.1f} core-hours"
@@ -26,7 +28,7 @@ def counts_line(verdicts: dict) -> str:
             f"re-tests ({per}; data/results/runs.csv).")
 
 
-def rerun_block(verdicts: dict) -> list[str]:
+def rerun_block(verdicts: Verdicts) -> list[str]:
     """The README's rerun block: the ledger of reruns, and where one run's cost per problem and algorithm at the
     paper's budget is (REPORT.md's rerun_table)."""
     if not verdicts["counts"].get("one_run", {}).get("median_core_minutes"):
@@ -36,7 +38,7 @@ def rerun_block(verdicts: dict) -> list[str]:
             "[REPORT.md](paper/REPORT.md#reruns-and-what-they-cost).", RERUN_END]
 
 
-def rerun_table(verdicts: dict, root: str = "") -> list[str]:
+def rerun_table(verdicts: Verdicts, root: str = "") -> list[str]:
     """One run's median core-minutes per problem and algorithm at the paper's budget (costs.one_run_cost) and the
     machines they were measured on (``root``: the page's way to the repository's root, for the link)."""
     cost = verdicts["counts"].get("one_run", {"median_core_minutes": {}, "machines": []})
@@ -53,7 +55,7 @@ def rerun_table(verdicts: dict, root: str = "") -> list[str]:
             "machine):", "", *table(["problem", *(ALGORITHM_NAMES[a] for a in algos)], rows)]
 
 
-def campaign_cost_table(verdicts: dict) -> list[str]:
+def campaign_cost_table(verdicts: Verdicts) -> list[str]:
     """What the claims campaign cost, by item (costs.campaign_cost), and what the paper's 30 runs per cell would
     add (costs.cost_to_paper_runs: each missing run at its cell's median)."""
     counts = verdicts["counts"]
@@ -76,11 +78,12 @@ LEDGER = VERIFICATIONS_CSV.relative_to(REPO_ROOT).as_posix()
 """The ledger of reruns (analysis/verifications.py), as a path from the repository's root."""
 
 
-def verifications_line(verdicts: dict, root: str = "") -> str:
+def verifications_line(verdicts: Verdicts, root: str = "") -> str:
     """What the ledger of reruns shows (verdicts.json's ``verifications``), per profile: runs rerun, identical to
     the byte, identical on a kind of machine other than the one that made them; the one wording the README and
     REPORT.md take (``root``: the page's way to the repository's root, for the link)."""
-    checks = verdicts.get("verifications") or {"records": [], "per_profile": {}, "stale": 0}
+    no_reruns: Reruns = {"records": [], "per_profile": {}, "stale": 0}
+    checks = verdicts.get("verifications") or no_reruns
     if not checks["per_profile"]:
         return (f"No rerun on record yet: `python src/verify.py --record RUN_FOLDER` reruns a committed run and adds "
                 f"the outcome to `{LEDGER}`.")
@@ -90,7 +93,7 @@ def verifications_line(verdicts: dict, root: str = "") -> str:
         steps = PROFILES[profile].steps if profile in PROFILES else None
         return f"{profile} ({steps:,} samples)" if steps else profile
 
-    def outcome(p: dict) -> str:
+    def outcome(p: ProfileReruns) -> str:
         differing = f", {p['differs']} differing" if p["differs"] else ""
         unknown = (f"; for {p['machine_unknown']} the machines cannot be compared (resumed, so run.json names only "
                    "its last segment's machine, or a CPU unrecorded)" if p["machine_unknown"] else "")
@@ -106,19 +109,19 @@ def verifications_line(verdicts: dict, root: str = "") -> str:
             f"levels as run.json records them): {'; '.join(parts)}.{stale}")
 
 
-def verifications_section(verdicts: dict) -> list[str]:
+def verifications_section(verdicts: Verdicts) -> list[str]:
     """REPORT.md's list of the reruns on record: each with the machine that made the run and the one that reran it."""
-    checks = verdicts.get("verifications") or {"records": []}
+    checks = verdicts.get("verifications")
     rows = [[r["run"], r["made_on"], f"{r['verified_on']} (OpenBLAS {r['blas_kernel']})", r["code_commit"][:7]
              + ("-dirty" if r["code_commit"].endswith("-dirty") else ""), r["verified_at"],
              r["result"] if r["current"] else f"{r['result']} (stale: the run's curve.csv has changed since)"]
-            for r in checks["records"]]
+            for r in (checks["records"] if checks else [])]
     return ["## Committed runs rerun and compared byte for byte (src/verify.py --record)", "",
             verifications_line(verdicts, "../"), "",
             *([*table(["run", "made on", "rerun on", "code", "when (UTC)", "result"], rows), ""] if rows else [])]
 
 
-def seeds_changed_section(verdicts: dict) -> list[str]:
+def seeds_changed_section(verdicts: Verdicts) -> list[str]:
     """What the seeds beyond stage one's changed (claims.seeds_changed): the claims and the Table II cells judged
     on seeds 0-4 and on all seeds, with each claim's power (its open comparisons' largest MDD), and the projected cost
     of the paper's 30 runs per cell (costs.cost_to_paper_runs)."""
@@ -132,7 +135,7 @@ def seeds_changed_section(verdicts: dict) -> list[str]:
                    "**changed**" if c["before"] != c["after"] else "same"] for c in changed["claims"]]
     grown = [c for c in changed["cells"] if c["n_after"] != c["n_before"]]
 
-    def judged(status: str, n: int, mdd: float | None) -> str:
+    def judged(status: str, n: int | None, mdd: float | None) -> str:
         return f"{status} (n = {n}" + ("" if mdd is None else f"; MDD {number(mdd)}") + ")"
 
     cell_rows = [[PROBLEM_NAMES[c["problem"]], ALGORITHM_NAMES[c["algo"]], c["budget"].split("/")[1],
@@ -161,17 +164,18 @@ def seeds_changed_section(verdicts: dict) -> list[str]:
     return lines
 
 
-def open_test_label(test: dict) -> str:
+def open_test_label(test: OpenTest) -> str:
     """An open test of stage two's plan (campaign_plan.open_questions) in words."""
     arms = " vs ".join(arm_name(tuple(a)) for a in test["arms"])
     if test["kind"] == "table2":
         return f"Table II: {arms} vs the paper's runs"
     if test["kind"] == "claim":
-        return f"{CLAIM_BRIEFS.get(test['claim'], test['claim'])} ({test['measure'].replace('_', ' ')}): {arms}"
+        claim, measure = test["claim"] or "", test["measure"] or ""          # a claim's test names both
+        return f"{CLAIM_BRIEFS.get(claim, claim)} ({measure.replace('_', ' ')}): {arms}"
     return f"matched control: {arms}"
 
 
-def stage_three_section(verdicts: dict) -> list[str]:
+def stage_three_section(verdicts: Verdicts) -> list[str]:
     """What seeds 10-14 could decide (campaign_plan.stage_three_plan): the tests ten seeds a side left open that 15
     could decide, the cells they need, what those cost and the command that runs them."""
     plan = verdicts.get("stage_three")
@@ -184,7 +188,7 @@ def stage_three_section(verdicts: dict) -> list[str]:
                 "stage two's plan above), so no cell gains seeds 10-14.", ""]
     rows = [[PROBLEM_NAMES[t["problem"]], open_test_label(t), " / ".join(map(str, t["seeds_now"])),
              f"{number(t['mdd'])} vs {number(t['difference'])}",
-             f"{number(t['observed'])} + {number(t['tost_reach'])} vs {number(t['margin'])}", t["decides"]]
+             f"{number(t['observed'])} + {number(t['tost_reach'])} vs {number(t['margin'])}", str(t["decides"])]
             for t in plan["tests"]]
     cells = "; ".join(f"{c['cell']} ({c['seeds_now']} seeds now, {c['core_hours']:.1f} core-hours)"
                       for c in plan["cells"])
@@ -195,7 +199,7 @@ def stage_three_section(verdicts: dict) -> list[str]:
             f"median so far. `{plan['command']}` runs them (time-boxed with `--max-hours`).", ""]
 
 
-def stage_two_section(verdicts: dict) -> list[str]:
+def stage_two_section(verdicts: Verdicts) -> list[str]:
     """What 10 seeds a side could decide (campaign_plan.stage_two_plan): every test still open at 5M with its MDD
     and TOST's reach projected to 10 seeds a side beside what each would have to meet, and which cells stage two
     runs (BipedalWalker's only where a test could be decided; the rest keep their seeds, their projections shown)."""
@@ -206,12 +210,12 @@ def stage_two_section(verdicts: dict) -> list[str]:
     tests = sorted(plan["tests"], key=lambda t: (order.index(t["problem"]), t["kind"], t["test"], t["cells"]))
     runs = {c["cell"]: c["in_stage_two"] for c in plan["cells"]}
 
-    def done(test: dict) -> bool:
+    def done(test: PlannedTest) -> bool:
         """Whether stage two runs every cell of the test and they have its seeds: the test ran at them, and is
         listed because it is still open."""
         return all(runs[c] for c in test["cells"]) and min(test["seeds_now"]) >= seeds
 
-    def stage_two(test: dict) -> str:
+    def stage_two(test: PlannedTest) -> str:
         running = [runs[c] for c in test["cells"]]
         if not any(running):
             return f"stays at {min(test['seeds_now'])} seeds"
@@ -219,7 +223,7 @@ def stage_two_section(verdicts: dict) -> list[str]:
             return f"one side stays at {min(n for n, r in zip(test['seeds_now'], running, strict=True) if not r)} seeds"
         return "done" if done(test) else "runs"
 
-    def decides(test: dict) -> str:
+    def decides(test: PlannedTest) -> str:
         if not done(test):
             return {"difference": "**yes** (a difference)", "equivalence": "**yes** (equivalence)", None: "no"}[
                 test["decides"]]
@@ -236,7 +240,7 @@ def stage_two_section(verdicts: dict) -> list[str]:
     stay = sum(not c["in_stage_two"] for c in last)
     stay_line = (f" Which cells stage two runs (campaign_plan.runs_in_stage_two): every cell of "
                  f"{', '.join(PROBLEM_NAMES[p] for p in FIRST_PROBLEMS)}, whatever its projection ({len(first)} cells, "
-                 f"{len(first) * len(STAGE_TWO)} runs: cheap enough to add seeds to every verdict); a cell of "
+                 f"{len(first) * len(Stage.TWO.seeds)} runs: cheap enough to add seeds to every verdict); a cell of "
                  f"{', '.join(PROBLEM_NAMES[p] for p in LAST_PROBLEMS)} (about an hour a run) only where a test of its "
                  f"could be decided at {seeds} seeds a side: "
                  + ("all its cells." if not stay else
@@ -262,8 +266,8 @@ def stage_two_section(verdicts: dict) -> list[str]:
             f"with {power} power) falls below the equivalence margin. {count}"
             "A projection, not a promise: the spreads and differences of a few seeds are noisy "
             f"themselves, and a verdict can still move either way.{stay_line} `python src/campaign.py --seeds "
-            f"{STAGE_TWO[0]}-{STAGE_TWO[-1]} --dry-run` prints the order stage two runs the cells in, from the same "
-            "projection.", "",
+            f"{Stage.TWO.seeds[0]}-{Stage.TWO.seeds[-1]} --dry-run` prints the order stage two runs the cells in, "
+            "from the same projection.", "",
             *table(["problem", "open test", "seeds now", f"MDD at {seeds} seeds vs the difference",
                     f"TOST at {seeds} seeds: observed + reach vs the margin", f"{seeds} seeds could decide it",
                     "stage two"], rows), ""]

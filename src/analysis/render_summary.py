@@ -13,6 +13,7 @@ from algorithms.names import (
 )
 from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS
 from analysis.judging import COMPARISON_STATUSES
+from analysis.records import Budget, Cell, Controls, JsonObject, Verdicts
 from analysis.render import (
     PRESET_PHRASES,
     README_BEGIN,
@@ -34,23 +35,23 @@ from analysis.render_runs import counts_line
 from analysis.render_table2 import compact_cell_table
 
 
-def _cells_by_status(cells: list[dict], status: str) -> list[dict]:
+def _cells_by_status(cells: list[Cell], status: str) -> list[Cell]:
     return [c for c in cells if c["status"] == status]
 
 
-def _cell_names(cells: list[dict], with_size: bool = True) -> str:
+def _cell_names(cells: list[Cell], with_size: bool = True) -> str:
     return ", ".join(f"{SHORT_PROBLEM_NAMES[c['problem']]} {ALGORITHM_NAMES[c['algo']]}"
                      + (f" {cell_size(c)}" if with_size and cell_size(c) != "-" else "") for c in cells)
 
 
-def _matched_idp(controls: dict) -> dict | None:
+def _matched_idp(controls: Controls) -> JsonObject | None:
     """The 5M matched control's comparison of the authors' PD-RAC with RAC given its step sizes on IDP."""
-    record = (controls or {}).get("matched_control_claims")
+    record = controls["matched_control_claims"]
     return next((c for c in (record or {}).get("comparisons", []) if c["arm"] == "rac_matched"
                  and c["setting"] == PROBLEM_NAMES["inverted_double_pendulum"] and c.get("mean")), None)
 
 
-def summary(verdicts: dict, controls: dict, root: str = "") -> list[str]:
+def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]:
     """The reproduction in at most 15 lines, every number from verdicts.json and the controls' data: the scope,
     PD-RAC against the paper problem by problem, per preset Table II's cells by verdict with the size of each gap,
     the claims' verdicts, the baselines, the strongest evidence on the cause of the PD-RAC-RAC gap, what more seeds
@@ -73,7 +74,7 @@ def summary(verdicts: dict, controls: dict, root: str = "") -> list[str]:
         repro, higher, lower, open_ = (_cells_by_status(cells, s) for s in ("reproduced", "higher", "lower",
                                                                              "undecided"))
         not_run, untestable = (len(_cells_by_status(headline_cells(b), s)) for s in ("not run", "not testable"))
-        mdds = [c["mdd_pct"] for c in open_ if c.get("mdd_pct") is not None and in_percent(c)]
+        mdds = [m for c in open_ if (m := c.get("mdd_pct")) is not None and in_percent(c)]
         lines.append(f"- **Table II, {preset_label(b['preset'])}**: {len(repro)} of {len(cells)} cells reproduce "
                      f"({_cell_names(repro, with_size=False) or 'none'}); lower {len(lower)} "
                      f"({_cell_names(lower) or 'none'}); higher {len(higher)} (significantly above and beyond the "
@@ -112,11 +113,11 @@ def summary(verdicts: dict, controls: dict, root: str = "") -> list[str]:
     return lines + [f"- **Conclusion**: {_conclusion(budgets, controls)}"]
 
 
-def _second_simulator(controls: dict) -> str:
+def _second_simulator(controls: Controls) -> str:
     """Whether the step-size pattern found on Bullet holds on MuJoCo's pendulums, per task, or that they are not run
     yet (render_causes.second_simulator_readings)."""
-    run, bullet = second_simulator_readings((controls or {}).get("mujoco_control"),
-                                            (controls or {}).get("matched_control_claims"))
+    run, bullet = second_simulator_readings(controls["mujoco_control"],
+                                            controls["matched_control_claims"])
     if not run:
         return ("- **A second simulator**: the step-size finding on MuJoCo's pendulums is not run yet "
                 "(`./run_all.sh mujoco`).")
@@ -126,14 +127,14 @@ def _second_simulator(controls: dict) -> str:
                 f"{r['arms'][2]}; Bullet: {bullet.get(r['task'], 'not run')})" for r in run) + ".")
 
 
-def _brief_verdict(cell: dict) -> str:
+def _brief_verdict(cell: Cell) -> str:
     """A cell's verdict and size in a few words: "-95%", "+38%", "reproduced", "undecided", "not run"."""
     if cell["status"] in ("higher", "lower"):
         return cell_size(cell) if cell.get("test") != "zero-spread rank test" else cell["status"]
     return cell["status"]
 
 
-def _order_caveat(reproduced: list[dict]) -> str:
+def _order_caveat(reproduced: list[Cell]) -> str:
     """Where a reproduced cell's margin is wider than the paper's gap between PD-RAC and another algorithm on the
     problem: reproducing each cell there does not reproduce their order (the claims test that)."""
     named = []
@@ -150,7 +151,7 @@ def _order_caveat(reproduced: list[dict]) -> str:
     return "".join(f" {n}" for n in named)
 
 
-def _fallback_note(budget: dict) -> str:
+def _fallback_note(budget: Budget) -> str:
     """The competitors a budget's claims took from the Table I settings' runs (claims.competitor_preset), named."""
     taken = {(c["theirs"], c["problem"]) for r in budget["claims"] for c in r["comparisons"]
              if c.get("theirs_preset") and c["theirs_preset"] != budget["preset"]}
@@ -161,22 +162,22 @@ def _fallback_note(budget: dict) -> str:
             + f" from the Table I settings' runs (fewer than {OWN_COMPETITOR_RUNS} under this preset yet)")
 
 
-def _matched_elsewhere(controls: dict) -> str:
+def _matched_elsewhere(controls: Controls) -> str:
     """The 5M matched control's other settings (not IDP) by status: "undecided on 4, equivalent on 1"."""
-    record = (controls or {}).get("matched_control_claims") or {}
+    record = controls["matched_control_claims"] or {}
     statuses = [c["status"] for c in record.get("comparisons", []) if c["arm"] == "rac_matched"
                 and c["setting"] != PROBLEM_NAMES["inverted_double_pendulum"]]
     return ", ".join(f"{status} on {statuses.count(status)}" for status in COMPARISON_STATUSES
                      if status in statuses) or "not run"
 
 
-def _stage_two_open(verdicts: dict) -> int:
+def _stage_two_open(verdicts: Verdicts) -> int:
     """How many tests stage two's plan lists as still open with ten seeds a side in every cell."""
-    plan = verdicts.get("stage_two") or {}
-    return sum(min(t["seeds_now"]) >= plan.get("seeds", 10) for t in plan.get("tests", []))
+    plan = verdicts.get("stage_two")
+    return sum(min(t["seeds_now"]) >= plan["seeds"] for t in plan["tests"]) if plan else 0
 
 
-def _baselines_line(budgets: list[dict]) -> str:
+def _baselines_line(budgets: list[Budget]) -> str:
     """How the competitors' cells (RAC, ARS, PPO-Linear) compare with the paper's, per preset, from the counts: how
     many are higher (and the smallest such gap), and the others by verdict, named; whether, with Table I's settings,
     most of them do not reproduce."""
@@ -187,7 +188,7 @@ def _baselines_line(budgets: list[dict]) -> str:
         if not theirs:
             continue
         higher = _cells_by_status(theirs, "higher")
-        smallest = min((c["diff_pct"] for c in higher if c.get("diff_pct") is not None and in_percent(c)),
+        smallest = min((d for c in higher if (d := c.get("diff_pct")) is not None and in_percent(c)),
                        default=None)
         others = "; ".join(f"{status} {_cell_names(_cells_by_status(theirs, status), with_size=status == 'lower')}"
                            for status in ("reproduced", "lower", "undecided") if _cells_by_status(theirs, status))
@@ -202,7 +203,7 @@ def _baselines_line(budgets: list[dict]) -> str:
     return "; ".join(parts) + "." + verdict
 
 
-def _conclusion(budgets: list[dict], controls: dict) -> str:
+def _conclusion(budgets: list[Budget], controls: Controls) -> str:
     """From the counts: on how many problems PD-RAC's own Table II value reproduces under each preset; which of the
     paper's claims that PD-RAC leads are supported, and the others that are; and, from the 5M matched control,
     whether RAC given PD-RAC's step sizes does as well where PD-RAC leads RAC as the authors ran them."""
@@ -223,8 +224,8 @@ def _conclusion(budgets: list[dict], controls: dict) -> str:
                f"({', '.join(supported_leads)})" if supported_leads else "none is supported under either preset")
             + (f"; supported: {', '.join(others)} (on the best-so-far measure; see what the measure moves)"
                if others else "") + ".")
-    record = (controls or {}).get("matched_control_claims") or {}
-    by_setting: dict[str, dict[str, dict]] = {}
+    record = controls["matched_control_claims"] or {}
+    by_setting: dict[str, dict[str, JsonObject]] = {}
     for c in record.get("comparisons", []):
         by_setting.setdefault(c["setting"], {})[c["arm"]] = c
     leads_rac = [(setting, arms) for setting, arms in by_setting.items()
@@ -237,7 +238,7 @@ def _conclusion(budgets: list[dict], controls: dict) -> str:
     return text
 
 
-def readme_block(verdicts: dict, controls: dict) -> list[str]:
+def readme_block(verdicts: Verdicts, controls: Controls) -> list[str]:
     """The README's results block: the summary, Table II compact (n, verdict with its size, why), the claims at 5M,
     the candidate causes."""
     return [README_BEGIN, *summary(verdicts, controls, root="paper/"), "",

@@ -3,8 +3,11 @@ the difference as a % of the paper's value, the MDD, the verdict and why (REPORT
 compact one)."""
 from __future__ import annotations
 
+from typing import TypedDict
+
 from algorithms.names import ALGORITHM_NAMES, PAPER_ALGORITHMS, PAPER_PROBLEMS, SHORT_PROBLEM_NAMES
 from analysis.causes import matched_means, rescored_shifts, switch_findings, why
+from analysis.records import NO_CONTROLS, Cell, Controls, Verdicts
 from analysis.render import (
     cell_mdd,
     cell_size,
@@ -23,37 +26,52 @@ from analysis.render import (
 )
 
 
-def _ours(cell: dict) -> str:
+def _ours(cell: Cell) -> str:
     ours = cell.get("ours")
     if not ours:
         return "-"
     return mean_std(ours, digits_to_show([ours["mean"], ours["std"]]))
 
 
-def _diff_ci(cell: dict) -> str:
+def _diff_ci(cell: Cell) -> str:
     """The difference and its unadjusted 95% CI, as a % of the paper's value or in return units (in_percent)."""
     if cell_size(cell) == "-":
         return "-"
     if not in_percent(cell):
         ci = cell.get("ci95")
         return cell_size(cell) + (f" [{ci[0]:+.1f}, {ci[1]:+.1f}]" if ci and None not in ci else "")
-    ci = cell.get("ci95_pct")
+    ci_pct = cell.get("ci95_pct")
     return cell_size(cell) + (
-        f" [{percent(ci[0], signed=True)}, {percent(ci[1], signed=True)}]" if ci and None not in ci else "")
+        f" [{percent(ci_pct[0], signed=True)}, {percent(ci_pct[1], signed=True)}]" if ci_pct and None not in ci_pct
+        else "")
 
 
-def table2_rows(verdicts: dict, controls: dict | None = None) -> list[dict]:
+class Table2Row(TypedDict):
+    """One problem, algorithm and preset of Table II (table2_rows)."""
+
+    problem: str
+    algo: str
+    preset: str
+    cell: Cell
+    """The headline measure's cell."""
+    current: Cell | None
+    """The same cell on the current policy's measure."""
+    why: str
+
+
+def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Table2Row]:
     """Table II once, as rows: per problem and algorithm of the paper (the verdicts' cells; a problem not in the paper
     has none) and 5M preset the headline cell, the same cell under the other measure and its why (causes.why), with the
     cell under the other preset for the why's numbers."""
     budgets = paper_budgets(verdicts)
-    matched = matched_means((controls or {}).get("matched_control_claims"))
+    records = controls or NO_CONTROLS
+    matched = matched_means(records["matched_control_claims"])
     by_budget = {b["preset"]: {(c["problem"], c["algo"]): c for c in headline_cells(b)} for b in budgets}
     current = {b["preset"]: {(c["problem"], c["algo"]): c for cells in other_cells(b).values() for c in cells}
                for b in budgets}
-    shifts = rescored_shifts((controls or {}).get("eval_protocol_rescored"))
-    switches = switch_findings((controls or {}).get("authors_switches"))
-    rows = []
+    shifts = rescored_shifts(records["eval_protocol_rescored"])
+    switches = switch_findings(records["authors_switches"])
+    rows: list[Table2Row] = []
     for problem in PAPER_PROBLEMS:
         problem_means = tuple(c["ours"]["mean"] for cells in by_budget.values() for (p, _), c in cells.items()
                               if p == problem and c.get("ours"))
@@ -71,7 +89,7 @@ def table2_rows(verdicts: dict, controls: dict | None = None) -> list[dict]:
     return rows
 
 
-def cell_table(verdicts: dict, controls: dict | None = None) -> list[str]:
+def cell_table(verdicts: Verdicts, controls: Controls | None = None) -> list[str]:
     """Table II at the paper's 5M samples, every cell under both presets: the paper's value, n, ours under the
     paper's measure (best so far, re-tested) with the difference and its 95% CI as a % of the paper's, the MDD %, the
     verdict, the current policy's mean and verdict beside it, and why."""
@@ -91,7 +109,7 @@ def cell_table(verdicts: dict, controls: dict | None = None) -> list[str]:
     return table(header, body)
 
 
-def compact_cell_table(verdicts: dict, controls: dict | None = None) -> list[str]:
+def compact_cell_table(verdicts: Verdicts, controls: Controls | None = None) -> list[str]:
     """The README's Table II: per problem and algorithm the paper's value, then per preset n, the difference as a %
     of the paper's and the verdict (paper's measure), and why (each preset's, once where they agree)."""
     budgets = paper_budgets(verdicts)

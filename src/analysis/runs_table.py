@@ -10,6 +10,7 @@ column by column in data/README.md), in a stable order and with stable bytes; a 
 """
 from __future__ import annotations
 
+import argparse
 import csv
 import io
 import json
@@ -17,7 +18,7 @@ import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -60,7 +61,8 @@ class Run:
     """One complete run, as read from its folder."""
 
     folder: Path
-    meta: dict
+    meta: dict[str, Any]
+    """run.json's content."""
     samples: np.ndarray
     eval_return_mean: np.ndarray
     best_return_mean: np.ndarray
@@ -122,7 +124,7 @@ class Curve(NamedTuple):
     """None where a curve.csv lacks the column (the synthetic runs of the tests)."""
 
 
-def read_curve(folder: Path, rows: list[dict] | None = None) -> Curve:
+def read_curve(folder: Path, rows: list[dict[str, str]] | None = None) -> Curve:
     """A run folder's curve.csv (``rows``: folders.read_curve_rows, read here if not given); ValueError naming the
     file if a row is cut short."""
     rows = read_curve_rows(folder) if rows is None else rows
@@ -170,7 +172,7 @@ def load_runs(root: Path = DATA) -> tuple[list[Run], list[tuple[Path, str]]]:
     return runs, problems
 
 
-def add_data_arguments(parser, profile: bool = True) -> None:
+def add_data_arguments(parser: argparse.ArgumentParser, profile: bool = True) -> None:
     """The generators' shared flags: where the run folders are, and optionally one profile only."""
     parser.add_argument("--data", type=Path, default=DATA, help="folder searched for run folders")
     parser.add_argument("--skip-bad-runs", action="store_true",
@@ -239,7 +241,11 @@ def is_paper_protocol(group: list[Run]) -> bool:
     return len(group) >= PAPER_PROTOCOL["runs"] and is_paper_budget(group)
 
 
-def read_paper_table2(path: Path = DATA / "paper" / "table2_final_performance.csv") -> dict[tuple[str, str], tuple]:
+PaperTable2 = dict[tuple[str, str], tuple[float, float]]
+"""The paper's Table II: (algo, problem) -> (mean, std) over its 30 runs (read_paper_table2)."""
+
+
+def read_paper_table2(path: Path = DATA / "paper" / "table2_final_performance.csv") -> PaperTable2:
     """The paper's Table II: (algo, problem) -> (mean, std)."""
     with open(path) as f:
         rows = csv.DictReader(line for line in f if not line.startswith("#"))
@@ -262,7 +268,7 @@ def largest_groups(groups: dict[CellKey, list[Run]]) -> dict[CellKey, list[Run]]
     return {key: groups[key] for key, _ in sorted(best.values())}
 
 
-def describe_groups(groups: dict) -> str:
+def describe_groups(groups: dict[CellKey, list[Run]]) -> str:
     """A one-line label of what the data is: per profile and budget, the seeds per cell and samples per run,
     e.g. "profile claims (2-5 seeds per cell, 5,000,000 samples per run)"."""
     seeds_per_cell: dict[tuple[str, int], set[int]] = {}

@@ -10,10 +10,15 @@ against statsmodels in tests/test_stats.py, the rest against hand-computed value
 from __future__ import annotations
 
 import math
-from typing import TypedDict
+from collections.abc import Sequence
+from typing import Any, TypedDict
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy import optimize, stats
+
+Values = Sequence[float] | NDArray[Any]
+"""A set of runs' values (or p-values): a sequence of floats or an array."""
 
 ALPHA = 0.05
 """Significance level of every test, before Holm's adjustment."""
@@ -24,19 +29,20 @@ EQUIVALENCE_MARGIN = 0.10
 for a claim's comparison (judging.equivalence_margin)."""
 
 
-def mean_std(values) -> tuple[float, float]:
+def mean_std(values: Values) -> tuple[float, float]:
     """(mean, std with ddof 1) of a cell's runs; std is nan for a single run (it has no spread, not "± 0")."""
     values = np.asarray(values, dtype=float)
     return float(np.mean(values)), float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
 
 
-def t_half_width(std, n: int, level: float = 0.95):
+def t_half_width(std: float | NDArray[Any], n: int, level: float = 0.95) -> NDArray[np.float64]:
     """Half the ``level`` t-interval of a mean of n values with this std (ddof 1): t_{(1+level)/2, n-1} std / sqrt(n);
     ``std`` may be an array (e.g. per test of a learning curve, over seeds)."""
-    return stats.t.ppf((1 + level) / 2, n - 1) * np.asarray(std) / np.sqrt(n)
+    half: NDArray[np.float64] = stats.t.ppf((1 + level) / 2, n - 1) * np.asarray(std) / np.sqrt(n)
+    return half
 
 
-def t_interval(values, level: float = 0.95) -> tuple[float, float]:
+def t_interval(values: Values, level: float = 0.95) -> tuple[float, float]:
     """The ``level`` t-interval of the mean: mean ± t_half_width; (nan, nan) below 2 runs."""
     values = np.asarray(values, dtype=float)
     n = len(values)
@@ -104,14 +110,14 @@ def welch_summary(mean_a: float, std_a: float, n_a: int, mean_b: float, std_b: f
     return {"diff": diff, "se": se, "df": df, "ci95": (diff - half, diff + half), "p": p}
 
 
-def welch(a, b) -> WelchTest:
+def welch(a: Values, b: Values) -> WelchTest:
     """welch_summary of two samples (ddof 1): the same p as scipy.stats.ttest_ind(a, b, equal_var=False)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     return welch_summary(float(np.mean(a)), float(np.std(a, ddof=1)), len(a),
                          float(np.mean(b)), float(np.std(b, ddof=1)), len(b))
 
 
-def paired_t(a, b) -> float:
+def paired_t(a: Values, b: Values) -> float:
     """Two-sided p of the paired t-test of a - b (pairs by index); identical pairs throughout give 1."""
     diffs = np.asarray(a, float) - np.asarray(b, float)
     if np.ptp(diffs) == 0 and diffs[0] == 0:
@@ -119,25 +125,25 @@ def paired_t(a, b) -> float:
     return float(stats.ttest_rel(a, b).pvalue)
 
 
-def mann_whitney(a, b) -> float:
+def mann_whitney(a: Values, b: Values) -> float:
     """Two-sided Mann-Whitney U p-value (a rank check of Welch that assumes no normality)."""
     return float(stats.mannwhitneyu(np.asarray(a, float), np.asarray(b, float), alternative="two-sided").pvalue)
 
 
-def compare(a, b) -> TwoTests:
+def compare(a: Values, b: Values) -> TwoTests:
     """Welch's t-test and Mann-Whitney U of two groups: diff = mean(a) - mean(b), p_welch, p_mwu."""
     return {"diff": float(np.mean(a) - np.mean(b)), "p_welch": welch(a, b)["p"], "p_mwu": mann_whitney(a, b)}
 
 
-def holm(p_values) -> list[float]:
+def holm(p_values: Values) -> list[float]:
     """Holm-Bonferroni adjusted p-values of one family, in the input order: the i-th smallest times (m - i + 1),
     made monotone, capped at 1 (statsmodels' multipletests(method="holm"))."""
-    p_values = list(p_values)
-    m = len(p_values)
-    order = np.argsort(p_values, kind="stable")
+    ps = list(p_values)
+    m = len(ps)
+    order = np.argsort(ps, kind="stable")
     adjusted, running = np.empty(m), 0.0
     for rank, i in enumerate(order):
-        running = max(running, min(1.0, (m - rank) * p_values[i]))
+        running = max(running, min(1.0, (m - rank) * ps[i]))
         adjusted[i] = running
     return adjusted.tolist()
 
@@ -163,7 +169,7 @@ def tost_reach(std_a: float, n_a: int, std_b: float, n_b: int, alpha: float = AL
     return _detectable(std_a, n_a, std_b, n_b, 1 - alpha, power)
 
 
-def tost(a, b, margin: float) -> float:
+def tost(a: Values, b: Values, margin: float) -> float:
     """tost_summary of two samples (statsmodels' ttost_ind(a, b, -margin, margin, usevar="unequal"))."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     return tost_summary(float(np.mean(a)), float(np.std(a, ddof=1)), len(a),
@@ -217,7 +223,7 @@ def _detectable(std_a: float, n_a: int, std_b: float, n_b: int, quantile: float,
     return float((stats.t.ppf(quantile, df) + stats.t.ppf(power, df)) * se)
 
 
-def zero_spread_test(values, printed_mean: float, paper_runs: int, decimals: int = 2) -> ZeroSpreadTest:
+def zero_spread_test(values: Values, printed_mean: float, paper_runs: int, decimals: int = 2) -> ZeroSpreadTest:
     """Do our runs refute a Table II entry "printed_mean ± 0.00" over ``paper_runs`` runs?
 
     Printed to ``decimals`` places, the entry says the paper's runs have a std below h = 0.5 * 10^-decimals and a
@@ -244,7 +250,7 @@ def fisher_exact(successes_a: int, n_a: int, successes_b: int, n_b: int) -> floa
     return float(stats.fisher_exact(table, alternative="two-sided").pvalue)
 
 
-def iqm(values) -> tuple[float, tuple[float, float]]:
+def iqm(values: Values) -> tuple[float, tuple[float, float]]:
     """The interquartile mean and its 95% percentile-bootstrap interval (2,000 resamples, seed 0); the interval is
     the point where all runs agree, nan below two runs."""
     values = np.asarray(values, dtype=float)
@@ -258,7 +264,7 @@ def iqm(values) -> tuple[float, tuple[float, float]]:
     return mean, (float(boot.confidence_interval.low), float(boot.confidence_interval.high))
 
 
-def format_mean_std(values, digits: int = 1, plus_minus: str = "±") -> str:
+def format_mean_std(values: Values, digits: int = 1, plus_minus: str = "±") -> str:
     """"mean ± std" (ddof 1) of a cell's runs; a single run reads "x (1 run)", no runs "-"."""
     values = np.asarray(values, dtype=float)
     if len(values) == 0:

@@ -1,0 +1,193 @@
+"""Sec. VI / issue 45: does an earlier state of the authors' code account for a Table II gap?
+
+No log says which commit made Table II (paper/authors_code.md §7). The scripts that launched the authors' 31-seed
+cluster runs were last edited on 21 November 2018, and several settings changed after that
+(presets.AUTHORS_CODE_2018_11_21). This experiment runs the cells whose gap that state could explain with the code
+of that day: on LunarLander, where every algorithm here is far above the paper's RAC (-16.73) and ARS (-77.04),
+RAC, ARS and PPO-Linear; on the two pendulums of PD-RAC's largest gaps (InvertedDoublePendulum, InvertedPendulum),
+PD-RAC with K = 3. Each is the ``authors`` preset with the overrides of that day
+(presets.code_state_overrides), at the paper's budget (the claims profile: 5M samples, a 5-episode test every
+10,000, the best policy re-tested on 100 fresh episodes). The other cells that state changes (the other Gym
+problems' competitors, the other Bullet cells' ARS and PPO-Linear) are not run: a state that does not move these
+gaps is not Table II's.
+
+Per cell, on Table II's measure (the best policy so far, re-tested): the mean ± std over seeds; against the paper's
+Table II value by Table II's cell rule (TOST within 10% of the paper's mean first, then Welch against its 30 runs,
+or the zero-spread rank test for an entry printed ± 0.00; Holm over this experiment's cells): reproduced / higher /
+lower / undecided, i.e. whether that state closes the gap; and against the campaign's cell of the last commit (the
+``authors`` preset, the same seeds): the difference with its 95% Welch interval, Holm over the cells, equivalent
+within 10% of the paper's PD-RAC value. Written to paper/tables/code_history.md and its data code_history.json; the
+tables stage regenerates both from the run folders (``--no-train``).
+
+    python src/code_history.py --max-hours 2 --workers 1     # ./run_all.sh history --max-hours 2
+    python src/code_history.py --no-train                    # the table from the run folders as they are
+    python src/code_history.py --dry-run
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
+from algorithms.presets import code_state_overrides
+from analysis import stats
+from analysis.campaign_plan import arm_spec
+from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
+from analysis.control_runs import add_arguments, budget_spec, checked_seeds, load_cells, train_missing
+from analysis.judging import adjust_family, compare_arms, judge_family
+from analysis.records import Cell, Comparison, JsonObject
+from analysis.runs_table import PaperTable2, Run, publish, read_paper_table2
+from runs.batch import print_plan
+from runs.experiment import RunSpec, resolve_config
+from runs.folders import RunFolderError
+from runs.profiles import CAMPAIGN_PROFILE, PROFILES
+
+CELLS = (("lunar_lander", "rac"), ("lunar_lander", "ars"), ("lunar_lander", "ppo_linear"),
+         ("inverted_double_pendulum", "pdrac"), ("inverted_pendulum", "pdrac"))
+"""(problem, algorithm) of every cell run with the code of 21 November 2018 (module docstring: why these)."""
+PROFILE = PROFILES[CAMPAIGN_PROFILE]
+DEFAULT_SEEDS = "0-4"
+OUTPUT = "code_history"
+"""paper/tables/<OUTPUT>.md and .json."""
+FAMILY = "code-history"
+"""The Holm families' name stem: one over the cells against the paper, one against the last commit."""
+
+
+def history_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
+    """(problem, algorithm) -> the runs with the code of 21 November 2018 (the claims profile's budget)."""
+    cells: dict[tuple[str, ...], list[RunSpec]] = {}
+    for problem, algo in CELLS:
+        overrides = code_state_overrides(problem, algo)
+        if not overrides:
+            raise ValueError(f"{problem} {algo}: the code of 21 November 2018 equals the authors preset there")
+        specs = [budget_spec(problem, algo, "authors", seed, overrides, PROFILE) for seed in seeds]
+        for spec in specs:
+            resolve_config(spec)                      # an override the config refuses fails here, before any run
+        cells[problem, algo] = specs
+    return cells
+
+
+def last_commit_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
+    """(problem, algorithm, "last commit") -> the campaign's runs of the same cell under the ``authors`` preset."""
+    return {(problem, algo, "last commit"): [arm_spec(problem, (algo, "authors"), seed) for seed in seeds]
+            for problem, algo in CELLS}
+
+
+def retested(runs: list[Run]) -> np.ndarray:
+    """Table II's measure of each run: the best policy so far, re-tested on fresh episodes."""
+    values = np.array([r.best_policy_retest for r in runs], float)
+    return values[np.isfinite(values)]
+
+
+def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
+    """Per cell: its runs against the paper's Table II value (claims.cell_row, judging.judge_family over the cells)
+    in ``against_paper`` and ``paper_status``, and against the last commit's runs of the cell (judging.compare_arms
+    within 10% of the paper's PD-RAC value on the problem, its return scale; Holm over the cells)."""
+    against_last: list[Comparison] = []
+    against_paper: list[Cell] = []
+    rows: list[JsonObject] = []
+    for problem, algo in CELLS:
+        values = retested(loaded.get((problem, algo), []))
+        last = retested(loaded.get((problem, algo, "last commit"), []))
+        margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])       # the problem's return scale
+        against_last.append({"problem": problem, **compare_arms(values, last, margin)})
+        against_paper.append(cell_row(problem, algo, paper[(algo, problem)], values, HEADLINE_MEASURE))
+        rows.append({"problem": problem, "algo": algo, "overrides": code_state_overrides(problem, algo),
+                     "values": values.tolist(), "last_commit_values": last.tolist()})
+    adjust_family(against_last, f"{FAMILY}/against-last-commit")
+    judge_family(against_paper, f"{FAMILY}/against-paper", ("reproduced", "higher", "lower"), cell_spreads)
+    for row, last_row, cell in zip(rows, against_last, against_paper, strict=True):
+        row.update({"against_last_commit": last_row, "status": last_row["status"], "against_paper": cell,
+                    "paper_status": cell["status"]})
+    return rows
+
+
+CLOSES = {"reproduced": "**closes it**", "higher": "no (above)", "lower": "no (below)", "undecided": "undecided",
+          "not testable": "-", "not run": "-"}
+"""Whether the state of 21 November closes the cell's gap to the paper, by its verdict against the paper."""
+AGAINST_LAST = {"ahead": "higher", "behind": "lower", "equivalent": "equivalent", "undecided": "undecided",
+                "not testable": "-"}
+"""A comparison's status, read as the state of 21 November against the last commit."""
+
+
+def _spread(values: list[float]) -> str:
+    if len(values) < 2:
+        return f"{values[0]:.1f}" if values else "-"
+    return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
+
+
+def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command: str) -> str:
+    """The page: a row per cell (module docstring)."""
+    margin = f"{stats.EQUIVALENCE_MARGIN:.0%}"
+    lines = ["# The authors' code of 21 November 2018: does it account for a Table II gap?", "",
+             f"Generated by `{command}` from the run folders: {PROFILE.steps:,} samples per run, seeds "
+             f"{', '.join(map(str, seeds))} asked; Table II's measure (the best policy so far, re-tested on 100 fresh "
+             "episodes). Each cell is the `authors` preset with the settings of 21 November 2018, the last edit of "
+             "the scripts that launched the authors' 31-seed runs (`algorithms/presets.py`: "
+             "AUTHORS_CODE_2018_11_21; paper/authors_code.md §7). *last commit*: the campaign's cell under the "
+             "`authors` preset, the same seeds. *vs last commit*: the difference, Welch 95% CI, Holm p over the "
+             f"cells, equivalent within {margin} of the paper's PD-RAC value. *closes the gap*: the cell against the "
+             f"paper's Table II value by Table II's cell rule (TOST within {margin} of the paper's mean first, then "
+             "Welch against its 30 runs; Holm over the cells).", "",
+             "| problem | algorithm | settings of 21 November | paper (30 runs) | n | mean ± std | last commit | "
+             "vs last commit [95% CI] | Holm p | reading | closes the gap |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        mean, std = paper[(row["algo"], row["problem"])]
+        settings = ", ".join(f"{k} {v:g}" for k, v in row["overrides"].items())
+        last = row["against_last_commit"]
+        ci = last.get("ci95")
+        diff = (f"{last['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}]" if ci and None not in ci
+                else "-")
+        p_holm = last.get("p_holm")
+        lines.append(f"| {PROBLEM_NAMES[row['problem']]} | {ALGORITHM_NAMES[row['algo']]} | {settings} | "
+                     f"{mean:.2f} ± {std:.2f} | {len(row['values'])} | {_spread(row['values'])} | "
+                     f"{_spread(row['last_commit_values'])} | {diff} | "
+                     f"{'-' if p_holm is None else '< 1e-4' if p_holm < 1e-4 else f'{p_holm:.2g}'} | "
+                     f"{AGAINST_LAST[row['status']]} | {CLOSES[row['paper_status']]} |")
+    return "\n".join(lines) + "\n"
+
+
+def results_json(rows: list[JsonObject]) -> str:
+    """The page's data (report.py reads it)."""
+    return json.dumps(json_safe({"profile": PROFILE.name, "date": "2018-11-21", "rows": rows}), indent=1,
+                      sort_keys=True) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n")[-1],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser, DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
+    parser.add_argument("--dry-run", action="store_true", help="print the runs to train and stop")
+    args = parser.parse_args(argv)
+    try:
+        seeds = checked_seeds(args)
+        cells = history_cells(seeds)
+    except ValueError as err:
+        parser.error(str(err))
+    if args.dry_run:
+        print_plan(f"the authors' code of 21 November 2018, seeds {args.seeds}",
+                   sorted((s for group in cells.values() for s in group), key=lambda s: s.seed), args.data,
+                   args.workers, True)
+        return 0
+    if not args.no_train and not train_missing(cells, args, "the authors' code of 21 November 2018",
+                                               "code_history.py"):
+        return 1
+    try:
+        loaded = load_cells({**last_commit_cells(seeds), **cells}, args.data)
+    except (OSError, ValueError, KeyError, RunFolderError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    paper = read_paper_table2()
+    rows = comparisons(loaded, paper)
+    tables = args.out_dir / "tables"
+    publish(build(rows, paper, seeds, "python src/code_history.py --no-train"), tables / f"{OUTPUT}.md")
+    (tables / f"{OUTPUT}.json").write_text(results_json(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
