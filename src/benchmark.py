@@ -109,8 +109,9 @@ def measure_training(problem_name: str, algo: str, preset: str, learner: str, st
     afterwards, separately: deterministic test episodes of the trained policy in a separate env
     (experiment.evaluate), at least ``steps // 10`` env steps of them.
     """
+    from algorithms.agents import ALGORITHMS
     from algorithms.problems import derive_seeds, get_problem, make_env
-    from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
+    from runs.experiment import RunSpec, evaluate, resolve_config
 
     spec = RunSpec(problem=problem_name, algo=algo, preset=preset, steps=steps, overrides={"learner": learner})
     seeds = derive_seeds(0)

@@ -14,15 +14,17 @@ import os
 import sys
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from queue import Empty
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 from runs.experiment import (
     RunPaused,
+    RunResult,
     RunSpec,
     checkpoint_progress,
     config_record,
@@ -41,6 +43,10 @@ from runs.locks import lock_run_folder, unlock_run_folder
 from runs.profiles import projected_core_hours
 from runs.provenance import git_state
 
+if TYPE_CHECKING:
+    from multiprocessing.context import BaseContext
+    from multiprocessing.queues import Queue
+
 BACKENDS = ("local", "ray")
 CHECKPOINT = "checkpoint.npz"
 ERROR_FILE = "error.txt"
@@ -49,6 +55,11 @@ PAUSED = "paused"
 TIME_BOX_MARGIN = 0.05
 """Runs are asked to pause this fraction of ``--max-hours`` (at least a minute) before it ends, so that the
 stretch in progress, the way to an episode boundary and the checkpoint fit inside the box."""
+RunKey: TypeAlias = tuple[str, str, str, int]
+"""A run as its progress reports name it: (problem, algo, preset, seed)."""
+Computed: TypeAlias = tuple[RunResult, dt.datetime, float] | tuple[str, int, float] | tuple[None, str, float]
+"""What a worker computed (compute): (result, its start, wall seconds), (PAUSED, samples done, 0) or (None, the
+traceback, 0)."""
 
 
 # ----------------------------------------------------------------------------- one run, any backend
@@ -66,13 +77,13 @@ class Outcome:
     """Samples done when paused."""
 
 
-_PROGRESS_QUEUE = None
+_PROGRESS_QUEUE: Queue[tuple[RunKey, int]] | None = None
 """A local pool worker's queue to the driver's progress bar (set by _init_worker when the pool starts it)."""
-_DRIVER_PID = None
+_DRIVER_PID: int | None = None
 """A local pool worker's driver (its parent when the pool started it); None under Ray, whose raylet is the parent."""
 
 
-def _init_worker(queue) -> None:
+def _init_worker(queue: Queue[tuple[RunKey, int]]) -> None:
     global _PROGRESS_QUEUE, _DRIVER_PID
     _PROGRESS_QUEUE, _DRIVER_PID = queue, os.getppid()
 
@@ -82,8 +93,8 @@ def _orphaned() -> bool:
     return _DRIVER_PID is not None and os.getppid() != _DRIVER_PID
 
 
-def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress_queue=None,
-            deadline: float | None = None):
+def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int,
+            progress_queue: Queue[tuple[RunKey, int]] | None = None, deadline: float | None = None) -> Computed:
     """The worker's part: run (or resume) one spec; returns (result, started, wall), (None, traceback, 0),
     or (PAUSED, samples done, 0) when the run paused at ``deadline`` (seconds since the epoch). A local pool worker
     whose driver has died does not start a run, pauses a running one at its next stretch (the checkpoint written
@@ -99,7 +110,7 @@ def compute(spec: RunSpec, checkpoint_path: str, checkpoint_every: int, progress
         key = (spec.problem, spec.algo, spec.preset, spec.seed)
         progress = lambda samples, row: queue.put((key, samples))  # noqa: E731
     should_pause = lambda: _orphaned() or (deadline is not None and time.time() >= deadline)  # noqa: E731
-    outcome: tuple                                     # (result or PAUSED or None, its detail, seconds)
+    outcome: Computed                                  # (result or PAUSED or None, its detail, seconds)
     try:
         result = run(spec, progress, Path(checkpoint_path), checkpoint_every, should_pause)
     except RunPaused as paused:
@@ -130,7 +141,8 @@ def prepare(spec: RunSpec, out: Path) -> Outcome | None:
     return None
 
 
-def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=None) -> Outcome:
+def record(spec: RunSpec, out: Path, computed: Computed, command: list[str],
+           code_state: tuple[str, bool | None] | None = None) -> Outcome:
     """The driver's write after a run: the run folder, or error.txt with the traceback; then the folder's lock is
     released. The folder is checked again first: a run another process completed there meanwhile, or a foreign
     one, is never overwritten."""
@@ -143,7 +155,10 @@ def record(spec: RunSpec, out: Path, computed, command: list[str], code_state=No
         unlock_run_folder(folder)
 
 
-def _record(spec: RunSpec, out: Path, folder: Path, computed, command: list[str], code_state) -> Outcome:
+def _record(spec: RunSpec, out: Path, folder: Path, computed: Computed, command: list[str],
+            code_state: tuple[str, bool | None] | None) -> Outcome:
+    result: Any                                        # one of Computed's three shapes, told apart by result:
+    started: Any                                       # mypy does not narrow started (its detail) by result
     result, started, wall = computed
     if result == PAUSED:
         return Outcome(spec, "paused", samples=started, message="paused by the time box; rerun to resume")
@@ -185,7 +200,7 @@ class Sweep:
     """Samples between a running run's checkpoints (0: only at a pause)."""
     command: list[str]
     """The command line, recorded in each run.json."""
-    code_state: tuple
+    code_state: tuple[str, bool | None]
     """(commit, whether tracked files differed) of the code the sweep runs (provenance.git_state), in each run.json."""
     deadline: float | None
     """time.time() at which running runs pause (the time box, less its margin); None: no time box."""
@@ -193,10 +208,10 @@ class Sweep:
     """A Ray cluster's head (the ray backend; None: a local Ray instance)."""
     on_done: Callable[[Outcome], None] = lambda outcome: None
     """Called with each run's Outcome as it is recorded."""
-    on_progress: Callable[[tuple, int], None] = lambda key, samples: None
+    on_progress: Callable[[RunKey, int], None] = lambda key, samples: None
     """Called with (problem, algo, preset, seed) and the samples a run has done, as its progress reports arrive."""
 
-    def record(self, spec: RunSpec, computed) -> None:
+    def record(self, spec: RunSpec, computed: Computed) -> None:
         """Record what a worker computed for ``spec`` (record) and pass the Outcome to on_done."""
         self.on_done(record(spec, self.out, computed, self.command, self.code_state))
 
@@ -241,7 +256,8 @@ def _run_local(due: list[RunSpec], sweep: Sweep) -> None:
         queue.close()
 
 
-def _run_pool(specs: list[RunSpec], size: int, context, queue, sweep: Sweep) -> tuple[list[RunSpec], list[RunSpec]]:
+def _run_pool(specs: list[RunSpec], size: int, context: BaseContext, queue: Queue[tuple[RunKey, int]],
+              sweep: Sweep) -> tuple[list[RunSpec], list[RunSpec]]:
     """One pool of ``size`` workers for ``specs``, each finished run passed to on_done; the runs a broken pool (a
     worker died) left unfinished: (those seen running, those not started)."""
     pool = ProcessPoolExecutor(max_workers=size, mp_context=context, initializer=_init_worker, initargs=(queue,))
@@ -275,7 +291,7 @@ def _run_pool(specs: list[RunSpec], size: int, context, queue, sweep: Sweep) -> 
     return ([futures[f] for f in broken if f in started], [futures[f] for f in broken if f not in started])
 
 
-def _drain(queue, on_progress) -> None:
+def _drain(queue: Queue[tuple[RunKey, int]], on_progress: Callable[[RunKey, int], None]) -> None:
     """Pass every progress report waiting in the workers' queue to ``on_progress``."""
     while True:
         try:
@@ -330,9 +346,9 @@ def _run_due(specs: list[RunSpec], due: list[RunSpec], outcomes: dict[Path, Outc
     total = sum(s.steps for s in due)
     bar = tqdm(total=total, unit="sample", unit_scale=True, file=sys.stderr, disable=not show_progress or None,
                desc=f"{len(due)} runs ({len(specs) - len(due)} done or unusable)")
-    seen: dict[tuple, int] = {}
+    seen: dict[RunKey, int] = {}
 
-    def on_progress(key, samples: int) -> None:
+    def on_progress(key: RunKey, samples: int) -> None:
         bar.update(samples - seen.get(key, 0))
         seen[key] = samples
 
@@ -366,7 +382,7 @@ def _run_due(specs: list[RunSpec], due: list[RunSpec], outcomes: dict[Path, Outc
 
 
 def print_plan(label: str, specs: list[RunSpec], out: Path, workers: int, list_runs: bool,
-               rates: dict | None = None,
+               rates: Mapping[str, Mapping[str, float]] | None = None,
                rates_source: str = "the rates in profiles.TRAINING_SAMPLES_PER_SECOND") -> None:
     """How many runs are complete already and the rest's projected core-hours (remaining_core_hours at
     ``rates``, which come from ``rates_source``) and, with ``list_runs``, every run's folder: what --dry-run
@@ -386,13 +402,15 @@ def samples_done(out: Path, spec: RunSpec) -> int:
     return 0 if progress is None else min(progress[0], spec.steps)
 
 
-def remaining_core_hours(specs: list[RunSpec], out: Path, rates: dict | None = None) -> float:
+def remaining_core_hours(specs: list[RunSpec], out: Path,
+                         rates: Mapping[str, Mapping[str, float]] | None = None) -> float:
     """Core-hours unfinished runs still need at ``rates`` (as in profiles.projected_core_hours), less what
     their checkpoints in ``out`` have done."""
     return sum(projected_core_hours([spec], rates) * (1.0 - samples_done(out, spec) / spec.steps) for spec in specs)
 
 
-def resumable_line(outcomes: list[Outcome], out: Path, rates: dict | None = None) -> str | None:
+def resumable_line(outcomes: list[Outcome], out: Path,
+                   rates: Mapping[str, Mapping[str, float]] | None = None) -> str | None:
     """"resumable: N runs left, about X core-hours" (remaining_core_hours) for the paused runs of a time-boxed
     sweep, or None."""
     paused = [o.spec for o in outcomes if o.status == "paused"]

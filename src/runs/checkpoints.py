@@ -24,8 +24,9 @@ import inspect
 import io
 import json
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -41,23 +42,23 @@ class CheckpointError(ValueError):
     """A checkpoint file that is not one of this run's (foreign, truncated, tampered or of another schema)."""
 
 
-def _declared(obj, name: str) -> frozenset:
+def _declared(obj: object, name: str) -> frozenset[str]:
     """The names every class of ``obj``'s hierarchy lists in its attribute ``name`` (_VIEWS, HOOKS,
     RETIRED_FIELDS): each class lists its own, a subclass inherits its parents'."""
     return frozenset(field for cls in type(obj).__mro__ for field in vars(cls).get(name, ()))
 
 
-def _skipped(obj) -> frozenset:
+def _skipped(obj: object) -> frozenset[str]:
     """Not saved, not compared: SKIPPED, a class's views of its own arrays (``_VIEWS``) and the methods the compiled
     path puts on an instance (``HOOKS``, compiled.attach): code, not state."""
     return SKIPPED | _declared(obj, "_VIEWS") | _declared(obj, "HOOKS")
 
 
-def _is_plain(value) -> bool:
+def _is_plain(value: object) -> TypeGuard[bool | int | float | str | None]:
     return value is None or isinstance(value, (bool, int, float, str))
 
 
-def capture(obj, prefix: str, arrays: dict[str, np.ndarray], seen: dict[int, str] | None = None):
+def capture(obj: object, prefix: str, arrays: dict[str, np.ndarray], seen: dict[int, str] | None = None) -> object:
     """The JSON-ready tree of ``obj``'s state; its arrays go into ``arrays`` under dotted paths (an array met
     again, by identity, is referred to by its first path)."""
     seen = {} if seen is None else seen
@@ -89,7 +90,7 @@ def capture(obj, prefix: str, arrays: dict[str, np.ndarray], seen: dict[int, str
     raise TypeError(f"{prefix}: cannot save a {type(obj).__name__}")
 
 
-def _rebuild(tree, arrays, where: str, live: dict[str, np.ndarray]):
+def _rebuild(tree: Any, arrays: dict[str, np.ndarray], where: str, live: dict[str, np.ndarray]) -> object:
     """A saved tree as plain values (lists, tuples, dicts, arrays); objects are not rebuilt here."""
     if _is_plain(tree):
         return tree
@@ -114,7 +115,7 @@ def _rebuild(tree, arrays, where: str, live: dict[str, np.ndarray]):
     raise CheckpointError(f"{where}: a {kind!r} can only be restored into an existing object")
 
 
-def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoint",
+def restore(target: object, tree: Any, arrays: dict[str, np.ndarray], where: str = "checkpoint",
             live: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
     """Copy a captured tree into ``target`` (an object built from the run's spec), field by field.
 
@@ -156,7 +157,7 @@ def restore(target, tree, arrays: dict[str, np.ndarray], where: str = "checkpoin
     return live
 
 
-def save(path: Path, header: dict, objects: dict[str, object]) -> None:
+def save(path: Path, header: Mapping[str, Any], objects: dict[str, object]) -> None:
     """Write ``objects`` (name -> object) and ``header`` as one .npz, atomically (folders.atomic_write_bytes)."""
     arrays: dict[str, np.ndarray] = {}
     seen: dict[int, str] = {}                  # shared across the objects: the book refers to agent arrays
@@ -168,7 +169,7 @@ def save(path: Path, header: dict, objects: dict[str, object]) -> None:
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def load(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
+def load(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """(header, arrays) of a checkpoint file; CheckpointError if it is not a readable one of this schema."""
     try:
         with np.load(path, allow_pickle=False) as data:

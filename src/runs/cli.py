@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from algorithms.agents import ALGORITHMS
 from algorithms.names import PAPER_PROBLEMS, parse_names
 from algorithms.presets import PRESETS
 from algorithms.problems import PROBLEMS, get_problem
 from runs.batch import BACKENDS, Outcome, print_plan, resumable_line, run_sweep
-from runs.experiment import ALGORITHMS, DEFAULT_OUT, RunSpec, resolve_config
+from runs.experiment import DEFAULT_OUT, RunSpec, resolve_config
 from runs.folders import RunFolderError, run_folder
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
 from runs.ray_backend import check_ray_address
@@ -215,7 +216,7 @@ def specs_from_args(args: argparse.Namespace, problem: str | None) -> list[RunSp
 
 
 def summary_table(outcomes: list[Outcome]) -> str:
-    groups: dict[tuple, list[Outcome]] = {}
+    groups: dict[tuple[str, str, str], list[Outcome]] = {}
     for o in outcomes:
         groups.setdefault((o.spec.problem, o.spec.algo, o.spec.preset), []).append(o)
     lines = [f"{'problem':<27s} {'algorithm':<11s} {'preset':<8s} {'runs ok':>7s}  final performance (mean ± std)"]

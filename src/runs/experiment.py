@@ -14,19 +14,22 @@ import dataclasses
 import hashlib
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, NamedTuple, TypedDict
+from typing import Any, NamedTuple, Protocol, TypedDict, cast
 
+import gymnasium as gym
 import numpy as np
 
-from algorithms.agents import ALGORITHMS, frozen_policy
+from algorithms.actor_critic import LinearActorCriticConfig
+from algorithms.agents import ALGORITHMS, Learner, frozen_policy
+from algorithms.ars import ARSConfig
 from algorithms.names import check_choice
 from algorithms.presets import PRESETS, preset_values
-from algorithms.problems import Problem, action_box, derive_seeds, get_problem, make_env
+from algorithms.problems import Problem, RunSeeds, action_box, derive_seeds, get_problem, make_env
 from runs import checkpoints
-from runs.folders import RunFolderError, policy_order
+from runs.folders import RunFolderError, RunSummary, policy_order
 from runs.paths import REPO_ROOT
 from runs.provenance import blas_core
 
@@ -64,7 +67,7 @@ class RunSpec:
     (choosing the best test selects on its noise; a re-test does not); 0 = none."""
     profile: str = "custom"
     """Label of the budget (profiles.PROFILES name, or ``custom``)."""
-    overrides: dict = field(default_factory=dict)
+    overrides: dict[str, Any] = field(default_factory=dict)
     """Hyper-parameters set on the command line on top of the preset."""
 
     def __post_init__(self) -> None:
@@ -80,7 +83,7 @@ class RunSpec:
             raise ValueError(f"seed must be a non-negative integer, got {self.seed}")
 
 
-def resolve_config(spec: RunSpec):
+def resolve_config(spec: RunSpec) -> LinearActorCriticConfig | ARSConfig:
     """The algorithm's typed config: the preset's values for the problem's family, then overrides."""
     config_cls, _ = ALGORITHMS[spec.algo]
     values = preset_values(spec.preset, spec.problem, spec.algo)
@@ -90,7 +93,7 @@ def resolve_config(spec: RunSpec):
         raise ValueError(f"{', '.join(unknown)} is not a hyper-parameter of {spec.algo}; "
                          f"valid: {', '.join(sorted(valid))}")
     values.update(spec.overrides)
-    return config_cls(**values)
+    return cast("LinearActorCriticConfig | ARSConfig", config_cls(**values))   # ALGORITHMS types its classes as type
 
 
 class ConfigRecord(TypedDict):
@@ -121,7 +124,7 @@ class Episode(NamedTuple):
     """The return, summed step by step from 0.0 (the order every test of this project sums in)."""
 
 
-def play_episode(env, act: Callable[[np.ndarray], np.ndarray], seed: int | None,
+def play_episode(env: gym.Env[np.ndarray, np.ndarray], act: Callable[[np.ndarray], np.ndarray], seed: int | None,
                  after_step: Callable[[int], None] | None = None) -> Episode:
     """The one test-episode loop (the runs' tests and re-tests, the re-scoring under the authors' schemes, the
     rendered policies and the SB3 peer check all play through it): reset ``env`` with ``seed`` (None continues its
@@ -135,7 +138,7 @@ def play_episode(env, act: Callable[[np.ndarray], np.ndarray], seed: int | None,
         after_step(0)
     while not done:
         obs, reward, terminated, truncated, _ = env.step(act(obs))
-        total += reward
+        total += reward                  # type: ignore[operator]  # gymnasium's SupportsFloat; ours are floats
         rewards.append(float(reward))
         done = terminated or truncated
         if after_step is not None:
@@ -143,7 +146,14 @@ def play_episode(env, act: Callable[[np.ndarray], np.ndarray], seed: int | None,
     return Episode(rewards, float(total))
 
 
-def evaluate(agent, env, episodes: int, first_seed: int | None) -> tuple[list[float], list[int]]:
+class DeterministicPolicy(Protocol):
+    """What a test plays (evaluate): an agent, a saved policy or the SB3 peer's, by its deterministic action."""
+
+    def deterministic_action(self, obs: np.ndarray) -> np.ndarray: ...
+
+
+def evaluate(agent: DeterministicPolicy, env: gym.Env[np.ndarray, np.ndarray], episodes: int,
+             first_seed: int | None) -> tuple[list[float], list[int]]:
     """Play ``episodes`` full episodes with the deterministic policy (play_episode): their returns and lengths.
 
     ``first_seed`` seeds the evaluation env's very first reset only; later tests continue its stream.
@@ -161,11 +171,11 @@ def evaluate(agent, env, episodes: int, first_seed: int | None) -> tuple[list[fl
 class RunResult:
     """What one run produced."""
 
-    curve: list[dict]
+    curve: list[CurveRow]
     """One row per test, keys CURVE_COLUMNS."""
     parameters: dict[str, np.ndarray]
     """Final policy (and critic) parameters, and the best-so-far policy's under ``best_*`` keys."""
-    summary: dict
+    summary: RunSummary
     """final_performance, final_performance_best and timings."""
 
 
@@ -173,19 +183,19 @@ class RunResult:
 class _Bookkeeping:
     """A run's record besides the agent: what a checkpoint saves with it."""
 
-    curve: list = field(default_factory=list)
-    test_returns: list = field(default_factory=list)
+    curve: list[CurveRow] = field(default_factory=list)
+    test_returns: list[float] = field(default_factory=list)
     """Every test episode's return, in order."""
-    best_test_returns: list = field(default_factory=list)
+    best_test_returns: list[float] = field(default_factory=list)
     """Per test, the episodes of the best-so-far policy's test (the paper tests "the best policy so far")."""
-    best: tuple = field(default_factory=lambda: (-np.inf, 0, []))
+    best: tuple[float, int, list[float]] = field(default_factory=lambda: (-np.inf, 0, []))
     """(mean, samples, returns) of the best test so far."""
-    best_parameters: dict = field(default_factory=dict)
+    best_parameters: dict[str, np.ndarray] = field(default_factory=dict)
     train_episodes: int = 0
     train_time: float = 0.0
     eval_time: float = 0.0
     next_checkpoint: int = 0
-    resumed_at: list = field(default_factory=list)
+    resumed_at: list[int] = field(default_factory=list)
     """Samples at which this run was resumed from a checkpoint."""
 
 
@@ -214,7 +224,7 @@ class Retest(TypedDict):
     best_policy_retest_episodes: int
 
 
-def _test(agent, eval_env, spec: RunSpec, book: _Bookkeeping, first_seed: int | None) -> CurveRow:
+def _test(agent: Learner, eval_env: gym.Env, spec: RunSpec, book: _Bookkeeping, first_seed: int | None) -> CurveRow:
     """One deterministic test of the current policy; updates the best-so-far record; returns the curve row."""
     start = time.perf_counter()
     returns, lengths = evaluate(agent, eval_env, spec.eval_episodes, first_seed)
@@ -238,11 +248,11 @@ def _test(agent, eval_env, spec: RunSpec, book: _Bookkeeping, first_seed: int | 
     return row
 
 
-def _env_rng_state(env) -> dict[str, Any]:
+def _env_rng_state(env: gym.Env) -> Mapping[str, Any]:
     return env.unwrapped.np_random.bit_generator.state
 
 
-def _restored_env(problem: Problem, seed: int, rng_state: dict[str, Any]):
+def _restored_env(problem: Problem, seed: int, rng_state: Mapping[str, Any]) -> gym.Env:
     """A new env in the state of a checkpointed one between episodes: initialised, then its RNG restored."""
     env = make_env(problem)
     env.reset(seed=seed)
@@ -250,7 +260,7 @@ def _restored_env(problem: Problem, seed: int, rng_state: dict[str, Any]):
     return env
 
 
-def new_agent(spec: RunSpec, env, seeds):
+def new_agent(spec: RunSpec, env: gym.Env, seeds: RunSeeds) -> Learner:
     return ALGORITHMS[spec.algo][1](env, resolve_config(spec), np.random.default_rng(seeds.agent), seeds.train_env,
                                     spec.steps)
 
@@ -270,8 +280,8 @@ def training_pace(spec: RunSpec, samples: int = 3_000, warm_up: int = 500) -> fl
         env.close()
 
 
-def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book: _Bookkeeping,
-                     blas_cores: list[str]) -> None:
+def _save_checkpoint(path: Path, spec: RunSpec, agent: Learner, train_env: gym.Env, eval_env: gym.Env,
+                     book: _Bookkeeping, blas_cores: list[str]) -> None:
     """checkpoints.save: the agent and the bookkeeping as data, the envs by their RNG states (between episodes),
     and the BLAS kernel of every segment so far (provenance.blas_core)."""
     header = {"config_hash": config_record(spec)["config_hash"], "train_env_rng": _env_rng_state(train_env),
@@ -279,7 +289,8 @@ def _save_checkpoint(path: Path, spec: RunSpec, agent, train_env, eval_env, book
     checkpoints.save(path, header, {"agent": agent, "book": book})
 
 
-def load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
+def load_checkpoint(path: Path, spec: RunSpec, problem: Problem,
+                    seeds: RunSeeds) -> tuple[Learner, _Bookkeeping, gym.Env, gym.Env, list[str]]:
     """(agent, book, train_env, eval_env, blas_cores) from a checkpoint of this very run (blas_cores: the BLAS
     kernel of each segment before it, "unrecorded" for checkpoints older than that record); raises
     RunFolderError otherwise.
@@ -305,7 +316,7 @@ def load_checkpoint(path: Path, spec: RunSpec, problem: Problem, seeds):
     return agent, book, train_env, eval_env, blas_cores
 
 
-def _saved_number(tree):
+def _saved_number(tree: float | dict[str, Any]) -> float:
     """A number as checkpoints.capture saved it: plain, or {"scalar": dtype, "value": v} for a numpy scalar."""
     return tree["value"] if isinstance(tree, dict) else tree
 
@@ -322,8 +333,8 @@ def checkpoint_progress(path: Path) -> tuple[int, float] | None:
         return None
 
 
-def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
-        checkpoint_every: int | None = None, should_pause=None) -> RunResult:
+def run(spec: RunSpec, progress: Callable[[int, CurveRow], None] | None = None, checkpoint_path: Path | None = None,
+        checkpoint_every: int | None = None, should_pause: Callable[[], bool] | None = None) -> RunResult:
     """Train one run and test it every ``eval_every`` samples (and at 0 and at the end).
 
     ``progress(samples, row)`` is called after every test. With ``checkpoint_path`` the run resumes
@@ -333,8 +344,8 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
     ``should_pause()`` (with ``checkpoint_path``) is asked before every stretch of ``eval_every``
     samples: once it says True the run checkpoints at its next episode boundary and raises RunPaused.
     """
-    pausing = should_pause is not None and checkpoint_path is not None
-    if pausing and should_pause():                       # not started, or nothing new since its checkpoint
+    pausing = should_pause is not None and checkpoint_path is not None   # if True, should_pause is not None
+    if pausing and should_pause():  # type: ignore[misc]  # not started, or nothing new since its checkpoint
         raise RunPaused(0)
     problem = get_problem(spec.problem)
     seeds = derive_seeds(spec.seed)
@@ -354,7 +365,7 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
         while agent.samples < spec.steps:
             target = min((agent.samples // spec.eval_every + 1) * spec.eval_every, spec.steps)
             start = time.perf_counter()
-            pause = pausing and should_pause()
+            pause = pausing and should_pause()  # type: ignore[misc]  # pausing: not None
             if checkpoint_path is not None and (pause or (checkpoint_every and agent.samples >= book.next_checkpoint)):
                 while agent.samples < target and not agent.at_episode_boundary:
                     agent.train(1)
@@ -375,14 +386,15 @@ def run(spec: RunSpec, progress=None, checkpoint_path: Path | None = None,
         eval_env.close()
     start = time.perf_counter()
     retest = retest_best_policy(book.best_parameters, problem, seeds.retest_env, spec.best_retest_episodes,
-                                agent.config.learner)
+                                agent.config.learner)  # type: ignore[attr-defined]  # Learner omits it, agents have it
 
     last, last_best = book.test_returns[-100:], book.best_test_returns[-100:]
-    summary = {"final_performance": float(np.mean(last)), "final_performance_best": float(np.mean(last_best)),
-               "final_performance_episodes": len(last), **retest, "train_time_s": book.train_time,
-               "eval_time_s": book.eval_time, "retest_time_s": time.perf_counter() - start,
-               "samples_per_second": spec.steps / book.train_time if book.train_time > 0 else float("nan"),
-               "resumed_at_samples": book.resumed_at, "blas_cores": blas_cores, "seeds": dataclasses.asdict(seeds)}
+    summary: RunSummary = {
+        "final_performance": float(np.mean(last)), "final_performance_best": float(np.mean(last_best)),
+        "final_performance_episodes": len(last), **retest, "train_time_s": book.train_time,
+        "eval_time_s": book.eval_time, "retest_time_s": time.perf_counter() - start,
+        "samples_per_second": spec.steps / book.train_time if book.train_time > 0 else float("nan"),
+        "resumed_at_samples": book.resumed_at, "blas_cores": blas_cores, "seeds": dataclasses.asdict(seeds)}
     parameters = policy_order({**agent.parameters(), **{f"best_{k}": v for k, v in book.best_parameters.items()}})
     return RunResult(curve=book.curve, parameters=parameters, summary=summary)
 

@@ -20,14 +20,17 @@ import os
 import platform
 import socket
 import zipfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 
 from algorithms.problems import get_problem
 from runs.provenance import cpu_description, git_state, package_versions
+
+if TYPE_CHECKING:                                   # experiment.py imports this module: its types only
+    from runs.experiment import RunResult, RunSpec
 
 SCHEMA_VERSION = 1
 """Version of run.json's layout."""
@@ -40,7 +43,7 @@ class RunFolderError(RuntimeError):
     """The output folder cannot be used without losing or mislabelling data."""
 
 
-def run_folder(out: Path, spec) -> Path:
+def run_folder(out: Path, spec: RunSpec) -> Path:
     """out / profile / problem / algo-preset[-overrides] / seed<N>."""
     tag = "".join(f"-{k}{v}" for k, v in sorted(spec.overrides.items()))
     return Path(out) / spec.profile / spec.problem / f"{spec.algo}-{spec.preset}{tag}" / f"seed{spec.seed}"
@@ -63,7 +66,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
-def format_curve(curve: list[dict]) -> str:
+def format_curve(curve: Sequence[Mapping[str, Any]]) -> str:
     """curve.csv: one row per test, floats in shortest round-trip form (byte-stable across reruns)."""
     lines = [",".join(CURVE_COLUMNS)]
     for row in curve:
@@ -120,7 +123,27 @@ COMPUTE_FIELDS = ("train_time_s", "eval_time_s", "retest_time_s")
 """run.json's seconds of training, testing and re-testing: they add up over every segment of a resumed run."""
 
 
-def compute_seconds(meta: dict) -> float:
+class RunSummary(TypedDict):
+    """run.json's record of a run's results (experiment.run's summary; its re-test keys are experiment.Retest's): the
+    final performances, the best policy's re-test, the times (COMPUTE_FIELDS), the samples it resumed at, each
+    segment's BLAS kernel and the seeds."""
+
+    final_performance: float
+    final_performance_best: float
+    final_performance_episodes: int
+    best_policy_retest_mean: float | None
+    best_policy_retest_std: float | None
+    best_policy_retest_episodes: int
+    train_time_s: float
+    eval_time_s: float
+    retest_time_s: float
+    samples_per_second: float
+    resumed_at_samples: list[int]
+    blas_cores: list[str]
+    seeds: dict[str, int]
+
+
+def compute_seconds(meta: Mapping[str, Any]) -> float:
     """Seconds one complete run computed (run.json's COMPUTE_FIELDS summed), over all its segments; its
     ``wall_time_s`` and ``started_at`` are those of the last segment only."""
     return sum(float(meta.get(name, 0.0)) for name in COMPUTE_FIELDS)
@@ -135,7 +158,7 @@ def policy_order(parameters: dict[str, np.ndarray]) -> dict[str, Any]:
     return {k: parameters[k] for k in final + best + [k for k in parameters if k not in final and k not in best]}
 
 
-def policy_bytes(parameters: dict) -> bytes:
+def policy_bytes(parameters: dict[str, np.ndarray]) -> bytes:
     """policy.npz's content: the parameters in policy_order, as numpy's uncompressed npz (fixed zip dates)."""
     buffer = io.BytesIO()
     np.savez(buffer, **policy_order(parameters))
@@ -183,7 +206,7 @@ def sha256_hex(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def check_digests(folder: Path, meta: dict) -> None:
+def check_digests(folder: Path, meta: Mapping[str, Any]) -> None:
     """RunFolderError naming the file when a complete run's curve.csv or policy.npz is missing or is not the file
     its run.json records (edited, truncated or replaced), or when run.json records no digests."""
     digests = meta.get("digests")
@@ -207,7 +230,7 @@ def read_curve_rows(folder: Path) -> list[dict[str, Any]]:
         return list(csv.DictReader(f))
 
 
-def check_consistency(folder: Path, meta: dict, rows: list[dict] | None = None) -> None:
+def check_consistency(folder: Path, meta: Mapping[str, Any], rows: list[dict[str, Any]] | None = None) -> None:
     """RunFolderError naming the file when a complete run's curve.csv (``rows``: read_curve_rows, read here if not
     given) disagrees with its run.json: another number of tests than ``n_tests``, a last test not at the run's
     samples, a row cut short, or a final performance that is not the mean of the last 100 test episodes
@@ -243,7 +266,7 @@ def _agrees(recomputed: float, recorded: float) -> bool:
                                                                               and math.isnan(recorded))
 
 
-def best_test_episodes(curve: Path, rows: list[dict]) -> list[float]:
+def best_test_episodes(curve: Path, rows: list[dict[str, Any]]) -> list[float]:
     """Per test, the episodes of the best-so-far policy's test (the row its ``best_samples`` names), in order: what
     run.json's final_performance_best averages the last 100 of; RunFolderError naming ``curve`` if a row names no
     test."""
@@ -313,7 +336,7 @@ def check_sealed(folder: Path) -> None:
                              "provenance edited after the tables stage sealed it)")
 
 
-def check_run(folder: Path, meta: dict, rows: list[dict] | None = None) -> None:
+def check_run(folder: Path, meta: Mapping[str, Any], rows: list[dict[str, Any]] | None = None) -> None:
     """check_digests, check_consistency, then check_sealed: what every loader, and the sweep before it skips a
     complete run, asks of a run folder."""
     check_digests(folder, meta)
@@ -321,7 +344,7 @@ def check_run(folder: Path, meta: dict, rows: list[dict] | None = None) -> None:
     check_sealed(folder)
 
 
-def run_json_bytes(meta: dict) -> bytes:
+def run_json_bytes(meta: Mapping[str, Any]) -> bytes:
     """run.json's text: sorted keys, two-space indent, a final newline."""
     return (json.dumps(meta, indent=2, sort_keys=True) + "\n").encode()
 
@@ -347,7 +370,7 @@ def upgrade_legacy_run(folder: Path) -> bool:
     return add_digests(folder)
 
 
-def write_run(folder: Path, record: Mapping[str, Any], result, started: dt.datetime, wall_time: float,
+def write_run(folder: Path, record: Mapping[str, Any], result: RunResult, started: dt.datetime, wall_time: float,
               command: list[str], code_state: tuple[str, bool | None] | None = None) -> None:
     """Write curve.csv, policy.npz and finally run.json, each atomically (a folder with a run.json is complete).
 

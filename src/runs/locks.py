@@ -7,8 +7,9 @@ import json
 import os
 import secrets
 import socket
+from collections.abc import Mapping
 from pathlib import Path
-from typing import TypedDict
+from typing import Any, TypedDict
 
 from runs.folders import RunFolderError
 
@@ -58,7 +59,7 @@ def _holder() -> LockHolder:
             "started": dt.datetime.now(dt.UTC).isoformat(timespec="seconds")}
 
 
-def _stale(holder: dict) -> bool:
+def _stale(holder: Mapping[str, Any]) -> bool:
     """Whether a lock's holder is gone: same host, and a reboot since, or no such process, or a pid now of another
     process; this process's own lock (left by an earlier sweep of it) too. A holder on another host is taken to
     be alive (its liveness cannot be seen from here)."""

@@ -5,11 +5,16 @@ profile that produced it, so a short profile is never mistaken for the paper's 5
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
 
 from algorithms.names import ALGORITHM_IDS
 from algorithms.presets import Preset
+
+if TYPE_CHECKING:                                   # its type only: importing experiment.py loads the agents
+    from runs.experiment import RunSpec
 
 
 class ProfileName(StrEnum):
@@ -116,7 +121,7 @@ ratios: InvertedPendulum-v5 1.11 (PD-RAC), 1.03 (RAC), 1.16 (ARS), 0.94 (PPO-Lin
 InvertedDoublePendulum-v5 0.55, 0.55, 0.65, 0.85, the mean of two seeds."""
 
 
-def projected_core_hours(specs, rates: dict | None = None) -> float:
+def projected_core_hours(specs: Iterable[RunSpec], rates: Mapping[str, Mapping[str, float]] | None = None) -> float:
     """Core-hours a list of RunSpecs should take at ``rates`` (problem -> algorithm -> samples per second;
     default TRAINING_SAMPLES_PER_SECOND), 5,000/s where a rate is unknown."""
     rates = TRAINING_SAMPLES_PER_SECOND if rates is None else rates

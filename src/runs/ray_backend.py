@@ -10,6 +10,7 @@ import socket
 import sys
 import tempfile
 import traceback
+from collections.abc import Callable
 from pathlib import Path
 
 from runs.batch import CHECKPOINT, ONE_THREAD, Sweep, compute
@@ -33,7 +34,7 @@ def _write_token(path: str, token: str) -> None:
     Path(path).write_text(token)
 
 
-def check_shared_out(out: Path, writers: dict) -> None:
+def check_shared_out(out: Path, writers: dict[str, Callable[[str, str], None]]) -> None:
     """ConnectionError (one line) unless a file each node's worker writes under ``out`` appears on the driver:
     workers write checkpoints and the driver the results into the same folders, so on a cluster --out must be
     one folder every node shares. ``writers``: node name -> write(path, token), running _write_token there."""
@@ -75,14 +76,15 @@ def run_ray(due: list[RunSpec], sweep: Sweep) -> None:
             from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
             writer = ray.remote(num_cpus=0, runtime_env={"env_vars": env_vars})(_write_token)
-            nodes = [n for n in ray.nodes() if n.get("Alive")]
-            check_shared_out(out, {n.get("NodeManagerAddress", n["NodeID"]): (
-                lambda path, token, node=n["NodeID"]: ray.get(writer.options(
+            nodes = [n for n in ray.nodes() if n.get("Alive")]  # type: ignore[no-untyped-call]  # ray leaves it untyped
+            check_shared_out(out, {n.get("NodeManagerAddress", n["NodeID"]): (   # mypy cannot infer this lambda
+                lambda path, token, node=n["NodeID"]: ray.get(writer.options(  # type: ignore[misc]
                     scheduling_strategy=NodeAffinitySchedulingStrategy(node_id=node, soft=False)).remote(path, token)))
                 for n in nodes})
         remote = ray.remote(num_cpus=1, runtime_env={"env_vars": env_vars})(compute)
-        refs = {remote.remote(spec, str(run_folder(out, spec) / CHECKPOINT), sweep.checkpoint_every, None,
-                              sweep.deadline): spec for spec in due}
+        refs = {remote.remote(  # type: ignore[call-arg]  # ray's overloads type compute's 3 required arguments only
+            spec, str(run_folder(out, spec) / CHECKPOINT), sweep.checkpoint_every, None, sweep.deadline): spec
+            for spec in due}
         pending = list(refs)
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
