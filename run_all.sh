@@ -20,7 +20,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$ROOT"
 
 MAIN_STAGES=(derivations fig1 notebook train tables figures report)
-ALL_STAGES=(derivations fig1 notebook train tables figures report test verify benchmark mutants campaign control rho_k switches mujoco rescore render)
+ALL_STAGES=(derivations fig1 notebook train tables figures report test verify benchmark mutants campaign control rho_k switches history mujoco rescore render)
 PROFILES=(smoke quick medium paper)
 PROFILE=quick
 MAX_HOURS=""
@@ -47,7 +47,7 @@ Stages:
                paper/verdicts.json (src/judge_claims.py), Table I, Table II with its statistics, the
                evaluation-protocol finding, the controls' tables and figures, from data/ (src/table1.py,
                table2.py, eval_protocol.py, matched_control.py, rho_k_sweep.py, authors_switches.py,
-               mujoco_control.py)
+               code_history.py, mujoco_control.py)
   figures      Sec. VI-A: Fig. 3 learning curves from data/ (src/fig3_curves.py)
   report       paper/REPORT.md, README.md's generated blocks (src/report.py, from paper/verdicts.json,
                data/ and paper/tables/) and notebooks/results.ipynb executed in place
@@ -75,6 +75,11 @@ Stages:
                each of the authors' departures from Table I set back one at a time, 5M samples, --seeds S (default
                0-4), time-boxed by --max-hours H on --workers N (6.6 core-hours projected); the tables stage
                re-reads its runs
+  history      whether an earlier state of the authors' code accounts for a Table II gap (src/code_history.py):
+               the code of 21 November 2018 (the last edit of their 31-seed scripts) on LunarLander's RAC, ARS
+               and PPO-Linear and on IDP's and InvertedPendulum's PD-RAC, 5M samples, --seeds S (default 0-4),
+               time-boxed by --max-hours H on --workers N (2.4 core-hours projected); the tables stage re-reads
+               its runs
   mujoco       the step-size finding on a second simulator (src/mujoco_control.py): PD-RAC, RAC and RAC with
                PD-RAC's step sizes (authors preset) on MuJoCo's InvertedPendulum-v5 and InvertedDoublePendulum-v5
                (not in the paper), 5M samples, --seeds S (default 0-4), time-boxed by --max-hours H on --workers N
@@ -179,6 +184,7 @@ run_stage() {
                    && "$PY" src/rho_k_sweep.py --no-train --quiet >/dev/null \
                    && "$PY" src/authors_switches.py --no-train --quiet >/dev/null \
                    && "$PY" src/authors_switches.py --reverse --no-train --quiet >/dev/null \
+                   && "$PY" src/code_history.py --no-train --quiet >/dev/null \
                    && "$PY" src/mujoco_control.py --no-train --quiet >/dev/null ;;
     figures)     "$PY" src/fig3_curves.py ;;
     report)      "$PY" src/report.py && "$PY" src/notebook_walkthrough.py --notebook results ;;
@@ -190,6 +196,8 @@ run_stage() {
     control)     "$PY" src/matched_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     rho_k)       "$PY" src/rho_k_sweep.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} ;;
     switches)    "$PY" src/authors_switches.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
+                   ${SEEDS:+--seeds "$SEEDS"} ;;
+    history)     "$PY" src/code_history.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
                    ${SEEDS:+--seeds "$SEEDS"} ;;
     mujoco)      "$PY" src/mujoco_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
                    ${SEEDS:+--seeds "$SEEDS"} ;;

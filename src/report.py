@@ -167,6 +167,8 @@ APPENDICES = (("claims_detail.md", "the claims campaign in detail: the 5M runs s
                "InvertedPendulum at 5M (`./run_all.sh switches`)"),
               ("tables/authors_switches_reverse.md", "the same the other way: the paper preset plus one of the "
                "authors' switches"),
+              ("tables/code_history.md", "the authors' code of 21 November 2018 on LunarLander's competitors and "
+               "the pendulums' PD-RAC at 5M (`./run_all.sh history`)"),
               ("tables/mujoco_control.md", "the step-size finding on a second simulator: PD-RAC, RAC and RAC with "
                "PD-RAC's step sizes on MuJoCo's pendulums at 5M (`./run_all.sh mujoco`; not in the paper, E22)"),
               ("tables/authors_switches_ip.md", "every algorithm's switches on InvertedPendulum at 150k (a dated "

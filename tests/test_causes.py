@@ -29,11 +29,17 @@ def test_rescored_shifts_are_the_authors_schemes_minus_ours_on_the_5m_final_poli
     assert causes.rescored_shifts(None) == {} and causes.signed_span((-4.75, 3.5)) == "-4.8 to +3.5"
 
 
-def test_lunar_lander_names_what_its_tests_ruled_out_with_the_data_and_what_is_untested():
+def test_lunar_lander_names_what_its_tests_ruled_out_with_the_data_and_the_code_of_21_november():
     text = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
                shifts=causes.rescored_shifts(RESCORED))
     assert "every algorithm reaches 201 to 257 here" in text and "(the paper: -77 to 188)" in text
-    assert "Ruled out: the test protocol" in text and "by -4.8 to +3.5" in text and "Untested:" in text
+    assert "Ruled out: the test protocol" in text and "by -4.8 to +3.5" in text
+    assert text.endswith("§7): the authors' code of 21 November 2018 had this cell's settings of the last commit "
+                         "(so not that)")                                # PD-RAC's Gym settings did not change
+    rac = why(cell("lunar_lander", "rac"), shifts=causes.rescored_shifts(RESCORED),
+              history={("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap"})
+    assert rac.endswith("§7): with the authors' code of 21 November 2018 (tables/code_history.md): 12.0 ± 3.0 "
+                        "(n = 5), closes the gap")
     assert "not yet re-scored" in why(cell(), problem_means=(201.3,), paper_means=(155.77,))    # no re-scoring yet
 
 
@@ -69,7 +75,7 @@ def test_a_stronger_baseline_names_the_preset_it_was_run_under():
 def test_every_cause_formats_with_the_fields_why_fills():
     fields = {name: "x" for name in ("n", "mdd_pct", "std", "successes", "paper_mean", "other_mean", "switches",
                                      "current_verdict", "current_mean", "current_std", "problem_range", "paper_range",
-                                     "rescored_shift", "matched_mean")}
+                                     "rescored_shift", "matched_mean", "history")}
     for cause in causes.CAUSES:
         assert cause.text.format(**fields)
         assert set(cause.statuses) <= {"reproduced", "higher", "lower", "undecided"}
@@ -86,8 +92,8 @@ def test_the_switches_finding_names_what_closes_a_gap_or_that_nothing_did_yet():
     assert found["inverted_double_pendulum"] == "none of the 1 switches run (of 2) closes it alone; a raise it"
     assert found["mountain_car"].startswith("none of its 1 switches has the two runs a test needs yet")
     lower = cell("inverted_pendulum", status="lower", paper=(1000.0, 0.0), ours=(632.8, 383.8), successes=4)
-    assert why(lower, "authors", switches=found).endswith("tables/authors_switches.md): closed alone by a (2 of 2 "
-                                                          "switches run)")
+    assert ("tables/authors_switches.md): closed alone by a (2 of 2 switches run); the authors' code of 21 November "
+            "2018 not run on this cell") in why(lower, "authors", switches=found)
 
 
 def test_a_switch_with_one_run_is_counted_as_begun_not_as_run():

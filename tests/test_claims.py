@@ -418,6 +418,10 @@ def test_the_campaigns_cost_is_stated_by_item_with_its_machines():
     assert costs.campaign_item("lunar_lander", "authors", "pdrac", '{"sigma": 1.0}') == costs.CAMPAIGN_ITEMS[4]
     assert costs.campaign_item("mujoco_inverted_pendulum", "authors", "rac", '{"alpha": 0.0003, "beta": 3e-05}') \
         == costs.CAMPAIGN_ITEMS[5]                                     # the MuJoCo control, not the matched one
+    history = costs.CAMPAIGN_ITEMS[6]                                  # the code of 21 November 2018, not matched
+    assert costs.campaign_item("lunar_lander", "authors", "rac", '{"alpha": 5e-05, "beta": 5e-06}') == history
+    assert costs.campaign_item("inverted_double_pendulum", "authors", "pdrac", '{"K": 3}') == history
+    assert costs.campaign_item("inverted_double_pendulum", "authors", "pdrac", '{"K": 10}') == costs.CAMPAIGN_ITEMS[4]
 
 
 def test_the_typed_records_name_every_field_the_verdicts_hold_and_the_schema_requires():

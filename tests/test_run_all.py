@@ -46,9 +46,10 @@ def test_the_verify_stage_passes_run_folders_and_a_cell_to_verify(tmp_path):
     assert first.returncode == 0 and "python src/verify.py fig1\n" in first.stdout
 
 
-def test_the_mujoco_stage_trains_time_boxed_and_the_tables_stage_rereads_its_runs(tmp_path):
-    """``./run_all.sh mujoco`` passes --max-hours, --workers and --seeds to src/mujoco_control.py; the tables stage
-    regenerates its page with --no-train (a copy whose .venv's python only logs what it is given)."""
+def test_the_mujoco_and_history_stages_train_time_boxed_and_the_tables_stage_rereads_their_runs(tmp_path):
+    """``./run_all.sh mujoco`` and ``history`` pass --max-hours, --workers and --seeds to src/mujoco_control.py and
+    src/code_history.py; the tables stage regenerates their pages with --no-train (a copy whose .venv's python only
+    logs what it is given)."""
     import shutil
 
     shutil.copy(RUN_ALL, tmp_path / "run_all.sh")
@@ -60,9 +61,12 @@ def test_the_mujoco_stage_trains_time_boxed_and_the_tables_stage_rereads_its_run
     python.write_text(f'#!/bin/sh\necho "python $*" >> {log}\n')
     python.chmod(0o755)
     done = subprocess.run([str(tmp_path / "run_all.sh"), "--max-hours", "2", "--workers", "1", "--seeds", "0-1",
-                           "mujoco", "tables"], capture_output=True, text=True)
+                           "mujoco", "history", "tables"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     calls = log.read_text().splitlines()
     assert calls[0] == "python src/mujoco_control.py --max-hours 2 --workers 1 --seeds 0-1"
+    assert calls[1] == "python src/code_history.py --max-hours 2 --workers 1 --seeds 0-1"
     assert calls[-1] == "python src/mujoco_control.py --no-train --quiet"                # the tables stage's last
-    assert "mujoco" in subprocess.run([RUN_ALL, "--help"], capture_output=True, text=True, check=True).stdout
+    assert "python src/code_history.py --no-train --quiet" in calls[2:]
+    usage = subprocess.run([RUN_ALL, "--help"], capture_output=True, text=True, check=True).stdout
+    assert "mujoco" in usage and "history" in usage

@@ -9,10 +9,12 @@ evidence, listed once here; each names the test that would confirm or overturn i
 """
 from __future__ import annotations
 
+import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from algorithms.names import PROBLEM_NAMES
+from algorithms.presets import code_state_overrides
 from analysis.records import Cell, JsonObject, Summary
 
 ANY = None
@@ -29,8 +31,9 @@ class Cause:
     policy), {problem_range} (the lowest and highest mean of every algorithm on the problem, both presets),
     {paper_range} (the same of the paper's Table II), {rescored_shift} (the lowest and highest shift the authors'
     test schemes give our 5M final policies on the problem: rescored_shifts), {switches} (what the authors' switches
-    one at a time did to the gap: switch_findings) and {matched_mean} (RAC given PD-RAC's step sizes, 5M matched
-    control) are filled in from the data ("-" where there is none)."""
+    one at a time did to the gap: switch_findings), {matched_mean} (RAC given PD-RAC's step sizes, 5M matched
+    control) and {history} (the cell under the authors' code of 21 November 2018: history_text) are filled in from
+    the data ("-" where there is none)."""
     statuses: tuple[str, ...]
     """The verdicts it explains (claims.CELL_STATUSES)."""
     problems: tuple[str, ...] | None = ANY
@@ -58,13 +61,13 @@ CAUSES = (
           "Ruled out: the test protocol (the authors' test schemes move our 5M final policies' scores by "
           "{rescored_shift}, tables/eval_protocol_rescored.md), the time limit (1000 steps, as in the paper's gym) "
           "and, by gymnasium's version notes, v3's reward and dynamics (the paper's v2 no longer installs, E12). "
-          "Untested: which state of the authors' code made Table II (several Gym settings changed late, two "
-          "commits naming LunarLander: authors_code.md §7)", statuses=("higher",),
+          "Which state of the authors' code made Table II (several Gym settings changed late, two commits naming "
+          "LunarLander: authors_code.md §7): {history}", statuses=("higher",),
           problems=("lunar_lander",), when=lambda cell, fields: fields["rescored_shift"] != "-"),
     Cause("LunarLander: every algorithm reaches {problem_range} here under both presets (the paper: {paper_range}); "
           "the time limit (1000 steps) is the paper's gym's and, by gymnasium's version notes, v3's reward and "
           "dynamics are v2's (E12); the 5M policies not yet re-scored under the authors' test schemes "
-          "(`./run_all.sh rescore`)", statuses=("higher",), problems=("lunar_lander",)),
+          "(`./run_all.sh rescore`); {history}", statuses=("higher",), problems=("lunar_lander",)),
     Cause("unexplained: the paper's baseline does not reproduce, ours (run with Table I's settings as printed, E15) "
           "is stronger", statuses=("higher",), algos=("rac", "ars", "ppo_linear"), presets=("paper",)),
     Cause("unexplained: the paper's baseline does not reproduce, stronger here under the authors' code too "
@@ -75,10 +78,10 @@ CAUSES = (
     Cause("unexplained: RAC given PD-RAC's alpha and beta reaches {matched_mean} here (5M matched control, E19), so "
           "with those step sizes RAC's update solves the problem and PD-RAC's does not; a candidate: the windowed "
           "Adam rule moves like a smaller step (derivations: windowed-adam-moves-like-smaller-rac-steps); the "
-          "authors' switches one at a time at 5M (tables/authors_switches.md): {switches}", statuses=("lower",),
-          problems=("inverted_double_pendulum",), algos=("pdrac",), presets=("authors",)),
+          "authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
+          statuses=("lower",), problems=("inverted_double_pendulum",), algos=("pdrac",), presets=("authors",)),
     Cause("{successes} of {n} runs reach 1000; a candidate: the authors' code bootstraps at termination (E20); "
-          "the authors' switches one at a time at 5M (tables/authors_switches.md): {switches}",
+          "the authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
           statuses=("lower",), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",)),
     Cause("unexplained: no erratum, control or test accounts for it yet", statuses=("higher", "lower")),
 )
@@ -135,6 +138,42 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
     return findings
 
 
+HISTORY_READINGS = {"reproduced": "closes the gap", "higher": "still above the paper's value",
+                    "lower": "below the paper's value", "undecided": "undecided against the paper's value"}
+"""A code-history cell's verdict against the paper (code_history.py's paper_status), in words."""
+
+
+NOT_RUN_YET = "not run yet (`./run_all.sh history`)"
+
+
+def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
+    """(problem, algorithm) -> what the authors' code of 21 November 2018 (code_history.json) gives the cell: its
+    runs' mean ± std (n) and whether that closes the gap to the paper's value, or how many runs it has yet."""
+    findings = {}
+    for row in (record or {}).get("rows", []):
+        values = row["values"]
+        if len(values) < 2:
+            findings[row["problem"], row["algo"]] = (f"{len(values)} run so far (a test needs two)" if values
+                                                     else NOT_RUN_YET)
+            continue
+        reading = HISTORY_READINGS.get(row["paper_status"], row["paper_status"])
+        if row["paper_status"] == "undecided" and row["against_paper"].get("mdd") is not None:
+            reading += f" (MDD {row['against_paper']['mdd']:.1f})"
+        findings[row["problem"], row["algo"]] = (f"{statistics.fmean(values):.1f} ± {statistics.stdev(values):.1f} "
+                                                 f"(n = {len(values)}), {reading}")
+    return findings
+
+
+def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) -> str:
+    """The why's sentence on the authors' code of 21 November 2018 for one cell: its finding (history_findings), or
+    that the code of that day had the last commit's settings for it, or that it is not run."""
+    if (problem, algo) in findings:
+        return f"with the authors' code of 21 November 2018 (tables/code_history.md): {findings[problem, algo]}"
+    if not code_state_overrides(problem, algo):
+        return "the authors' code of 21 November 2018 had this cell's settings of the last commit (so not that)"
+    return "the authors' code of 21 November 2018 not run on this cell (tables/code_history.md)"
+
+
 def signed_span(span: tuple[float, float]) -> str:
     """"-9.7 to +9.0": a range of signed differences at one decimal."""
     return f"{span[0]:+.1f} to {span[1]:+.1f}"
@@ -152,12 +191,13 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         percent: Callable[[float | None], str], number: Callable[[float | None], str],
         current: Cell | None = None, problem_means: tuple[float, ...] = (), paper_means: tuple[float, ...] = (),
         shifts: dict[str, tuple[float, float]] | None = None, switches: dict[str, str] | None = None,
+        history: dict[tuple[str, str], str] | None = None,
         verdict: Callable[[Cell], str] = lambda cell: cell["status"]) -> str:
     """The cell's "why": the first CAUSES entry that covers it, its numbers filled in (``percent``, ``number`` and
     ``verdict`` format them as the page does); "" for a cell not run or not testable, or a reproduced one that no
     entry covers. ``current`` is the same cell on the current policy, ``problem_means`` and ``paper_means`` every
     algorithm's mean on the problem (ours under both presets; the paper's), ``shifts`` rescored_shifts, ``switches``
-    switch_findings."""
+    switch_findings, ``history`` history_findings."""
     if cell["status"] in ("not run", "not testable"):
         return ""
     other = other_cell.get("ours") if other_cell else None
@@ -173,6 +213,7 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         "paper_range": _span(paper_means),
         "rescored_shift": _span((shifts or {}).get(cell["problem"], ()), signed=True),
         "switches": (switches or {}).get(cell["problem"], "not yet run (`./run_all.sh switches`)"),
-        "matched_mean": number(matched.get(cell["problem"]))}
+        "matched_mean": number(matched.get(cell["problem"])),
+        "history": history_text(cell["problem"], cell["algo"], history or {})}
     cause = next((c for c in CAUSES if _covers(c, cell, preset, fields)), None)
     return "" if cause is None else cause.text.format(**fields)

@@ -8,6 +8,7 @@ from typing import TypedDict
 import pandas as pd
 
 from algorithms.names import PAPER_PROBLEMS
+from algorithms.presets import code_state_overrides, preset_values
 from analysis.records import CampaignItem
 from analysis.runs_table import PAPER_PROTOCOL
 from runs.profiles import CAMPAIGN_PROFILE
@@ -15,20 +16,28 @@ from runs.profiles import CAMPAIGN_PROFILE
 CAMPAIGN_ITEMS = ("Table II, Table I settings", "Table II, authors' code: PD-RAC and RAC",
                   "Table II, authors' code: ARS and PPO-Linear", "matched control: RAC with PD-RAC's step sizes",
                   "PD-RAC with one of the authors' switches changed",
-                  "MuJoCo's pendulums (not in the paper): PD-RAC, RAC and RAC with PD-RAC's step sizes")
+                  "MuJoCo's pendulums (not in the paper): PD-RAC, RAC and RAC with PD-RAC's step sizes",
+                  "the authors' code of 21 November 2018")
 """The parts of the 5M runs their cost is stated for (campaign_item): the claims campaign's, in the order they were
-run, then the switch experiment's (src/authors_switches.py), then the MuJoCo control's (src/mujoco_control.py)."""
+run, then the switch experiment's (src/authors_switches.py), the MuJoCo control's (src/mujoco_control.py) and the
+code-history experiment's (src/code_history.py)."""
 
 
 def campaign_item(problem: str, preset: str, algo: str, overrides: str) -> str:
     """Which CAMPAIGN_ITEMS a CAMPAIGN_PROFILE run belongs to, from its runs.csv problem, preset, algo and overrides
     (JSON): a problem not in the paper is the MuJoCo control's; the matched control's overrides are RAC's alpha and
-    beta, any other a switch."""
+    beta, set to PD-RAC's of the preset; the code history's, the authors' code of 21 November 2018
+    (presets.code_state_overrides); any other a switch."""
     if problem not in PAPER_PROBLEMS:
         return CAMPAIGN_ITEMS[5]
     if overrides != "{}":
-        return CAMPAIGN_ITEMS[3] if algo == "rac" and set(json.loads(overrides)) == {"alpha", "beta"} else \
-            CAMPAIGN_ITEMS[4]
+        fields = json.loads(overrides)
+        pdrac = preset_values(preset, problem, "pdrac")
+        if algo == "rac" and fields == {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}:
+            return CAMPAIGN_ITEMS[3]
+        if preset == "authors" and fields == code_state_overrides(problem, algo):
+            return CAMPAIGN_ITEMS[6]
+        return CAMPAIGN_ITEMS[4]
     if preset == "paper":
         return CAMPAIGN_ITEMS[0]
     return CAMPAIGN_ITEMS[1] if algo in ("pdrac", "rac") else CAMPAIGN_ITEMS[2]

@@ -270,9 +270,11 @@ class Controls(TypedDict):
     derivations: JsonObject | None
     eval_protocol_rescored: JsonObject | None
     authors_switches: JsonObject | None
+    code_history: JsonObject | None
     mujoco_control: JsonObject | None
 
 
 NO_CONTROLS: Controls = {"matched_control": None, "matched_control_claims": None, "rho_k": None, "derivations": None,
-                         "eval_protocol_rescored": None, "authors_switches": None, "mujoco_control": None}
+                         "eval_protocol_rescored": None, "authors_switches": None, "code_history": None,
+                         "mujoco_control": None}
 """The controls before any control stage has run."""

@@ -6,11 +6,8 @@ from __future__ import annotations
 import statistics
 from typing import TypedDict
 
-from algorithms.names import (
-    PROBLEM_NAMES,
-    SHORT_PROBLEM_NAMES,
-)
-from analysis.causes import switch_findings
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
+from analysis.causes import NOT_RUN_YET, history_findings, switch_findings
 from analysis.records import Controls, JsonObject
 from analysis.render import mdd_range, number, table, tally
 
@@ -59,6 +56,7 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
         mdds = [m for _, m in verdict["mdd"]]
         return f"**{verdict['status']}** ({tally(statuses)}" + (f"; {mdd_range(mdds)}" if mdds else "") + ")"
 
+    history = history_findings(controls.get("code_history"))
     derivations = controls.get("derivations") or {}
     checks = ("periodic-rule-is-reweighted-rac", "windowed-adam-moves-like-smaller-rac-steps")
     rho_k = controls.get("rho_k")
@@ -93,6 +91,11 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
         + "; ".join(f"{SHORT_PROBLEM_NAMES[p]}: {finding}"
                     for p, finding in switch_findings(controls.get("authors_switches")).items())
         + f" (`./run_all.sh switches`: [table]({root}tables/authors_switches.md)).",
+        "- **An earlier state of the authors' code** (Table II's source is not on record; their code of 21 November "
+        "2018, the last edit of the scripts of their 31-seed runs, 5 seeds at 5M): "
+        + ("; ".join(f"{SHORT_PROBLEM_NAMES[p]} {ALGORITHM_NAMES[a]}: {finding}" for (p, a), finding in history.items())
+           if any(finding != NOT_RUN_YET for finding in history.values()) else "not run yet")
+        + f" (`./run_all.sh history`: [table]({root}tables/code_history.md)).",
     ]
 
 

@@ -1,0 +1,87 @@
+"""The authors' code of 21 November 2018 at 5M (src/code_history.py): which cells it changes and how, and the two
+readings of each cell (against the paper's value, and against the last commit's runs of the cell)."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import code_history as ch
+from algorithms.presets import code_state_overrides
+from analysis import causes
+from analysis.runs_table import Run, read_paper_table2
+
+
+def test_the_cells_take_the_settings_of_that_day_on_top_of_the_authors_preset():
+    assert code_state_overrides("lunar_lander", "rac") == {"alpha": 5e-5, "beta": 5e-6}
+    assert code_state_overrides("lunar_lander", "ars") == {"step_size": 0.005, "noise": 0.025}
+    assert code_state_overrides("inverted_double_pendulum", "pdrac") == {"K": 3}
+    assert code_state_overrides("lunar_lander", "pdrac") == {}          # PD-RAC's Gym settings did not change
+    cells = ch.history_cells([0, 1])
+    assert list(cells) == list(ch.CELLS) and all(len(specs) == 2 for specs in cells.values())
+    spec = cells["lunar_lander", "ppo_linear"][1]
+    assert (spec.preset, spec.overrides, spec.steps, spec.profile, spec.seed) == (
+        "authors", {"alpha": 3e-5, "beta": 3e-5}, 5_000_000, "claims", 1)
+    last = ch.last_commit_cells([0])["lunar_lander", "ppo_linear", "last commit"][0]
+    assert (last.preset, last.overrides) == ("authors", {})
+
+
+def test_a_cell_the_code_of_that_day_does_not_change_is_refused(monkeypatch):
+    monkeypatch.setattr(ch, "CELLS", (("lunar_lander", "pdrac"),))
+    with pytest.raises(ValueError, match="equals the authors preset"):
+        ch.history_cells([0])
+
+
+def fake_runs(values) -> list[Run]:
+    return [Run(Path(f"seed{i}"), {"best_policy_retest_mean": float(v), "spec": {"seed": i}}, np.zeros(1),
+                np.zeros(1), np.zeros(1)) for i, v in enumerate(values)]
+
+
+def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
+    rng = np.random.default_rng(0)
+    ll, idp = "lunar_lander", "inverted_double_pendulum"
+    loaded = {(ll, "rac"): fake_runs(-17 + 3 * rng.standard_normal(5)),            # the paper's -16.73 ± 37.79
+              (ll, "rac", "last commit"): fake_runs(200 + 5 * rng.standard_normal(5)),
+              (ll, "ars"): fake_runs(250 + 5 * rng.standard_normal(5)),            # far above the paper's -77
+              (ll, "ars", "last commit"): fake_runs(250 + 5 * rng.standard_normal(5)),
+              (idp, "pdrac"): fake_runs(9280 + 20 * rng.standard_normal(5)),       # the paper's 9271.13 ± 131.03
+              (idp, "pdrac", "last commit"): fake_runs(3700 + 50 * rng.standard_normal(5)),
+              ("inverted_pendulum", "pdrac"): fake_runs([1000.0])}                   # one run: not testable
+    rows = {(r["problem"], r["algo"]): r for r in ch.comparisons(loaded, read_paper_table2())}
+    assert list(rows) == list(ch.CELLS)
+    rac, ars, pdrac = rows[ll, "rac"], rows[ll, "ars"], rows[idp, "pdrac"]
+    assert (pdrac["paper_status"], pdrac["status"]) == ("reproduced", "ahead")
+    assert (ars["paper_status"], ars["status"]) == ("higher", "equivalent")
+    assert (rac["paper_status"], rac["status"]) == ("undecided", "behind")     # 10% of -16.73 is no margin at all
+    assert rac["against_paper"]["family"]["size"] == 3                            # the cells with two runs
+    assert rac["against_last_commit"]["p_holm"] >= rac["against_last_commit"]["p"]
+    assert rac["against_last_commit"]["margin"] == pytest.approx(0.1 * 155.77)     # 10% of the paper's PD-RAC
+    assert rows["inverted_pendulum", "pdrac"]["paper_status"] == "not testable"
+    assert rows[ll, "ppo_linear"]["paper_status"] == "not run"
+    page = ch.build(list(rows.values()), read_paper_table2(), [0, 1, 2, 3, 4], "cmd")
+    assert "| Lunar Lander Continuous | RAC | alpha 5e-05, beta 5e-06 | -16.73 ± 37.79 | 5 |" in page
+    assert "| higher | **closes it** |" in page and "| equivalent | no (above) |" in page
+    findings = causes.history_findings(json.loads(ch.results_json(list(rows.values()))))
+    assert findings[idp, "pdrac"].endswith("(n = 5), closes the gap")
+    assert "(n = 5), undecided against the paper's value (MDD " in findings[ll, "rac"]
+    assert findings["inverted_pendulum", "pdrac"] == "1 run so far (a test needs two)"
+    assert findings[ll, "ppo_linear"] == causes.NOT_RUN_YET
+
+
+def test_the_why_names_the_code_of_that_day_or_says_it_had_the_last_commits_settings():
+    findings = {("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap"}
+    assert causes.history_text("lunar_lander", "rac", findings).endswith("): 12.0 ± 3.0 (n = 5), closes the gap")
+    assert "settings of the last commit" in causes.history_text("lunar_lander", "pdrac", findings)
+    assert "not run on this cell" in causes.history_text("mountain_car", "rac", findings)
+
+
+def test_the_table_of_no_runs_yet_says_so_and_bad_seeds_are_refused(tmp_path, capsys):
+    out = tmp_path / "paper"
+    assert ch.main(["--no-train", "--data", str(tmp_path / "none"), "--out-dir", str(out), "--seeds", "0-1"]) == 0
+    page = (out / "tables" / "code_history.md").read_text()
+    assert page.count("| 0 | - | - | - |") == len(ch.CELLS)
+    data = json.loads((out / "tables" / "code_history.json").read_text())
+    assert [[r["problem"], r["algo"]] for r in data["rows"]] == [list(c) for c in ch.CELLS]
+    with pytest.raises(SystemExit):
+        ch.main(["--seeds", "x", "--no-train"])
+    assert "seed" in capsys.readouterr().err
