@@ -38,7 +38,7 @@ def test_lunar_lander_names_what_its_tests_ruled_out_with_the_data_and_the_code_
                          "(so not that)")                                # PD-RAC's Gym settings did not change
     rac = why(cell("lunar_lander", "rac"), shifts=causes.rescored_shifts(RESCORED),
               history={("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap"})
-    assert rac.endswith("§7): with the authors' code of 21 November 2018 (tables/code_history.md): 12.0 ± 3.0 "
+    assert rac.endswith("§7): with the authors' code of 21 November 2018 (E23, tables/code_history.md): 12.0 ± 3.0 "
                         "(n = 5), closes the gap")
     assert "not yet re-scored" in why(cell(), problem_means=(201.3,), paper_means=(155.77,))    # no re-scoring yet
 

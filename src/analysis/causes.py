@@ -168,7 +168,7 @@ def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) 
     """The why's sentence on the authors' code of 21 November 2018 for one cell: its finding (history_findings), or
     that the code of that day had the last commit's settings for it, or that it is not run."""
     if (problem, algo) in findings:
-        return f"with the authors' code of 21 November 2018 (tables/code_history.md): {findings[problem, algo]}"
+        return f"with the authors' code of 21 November 2018 (E23, tables/code_history.md): {findings[problem, algo]}"
     if not code_state_overrides(problem, algo):
         return "the authors' code of 21 November 2018 had this cell's settings of the last commit (so not that)"
     return "the authors' code of 21 November 2018 not run on this cell (tables/code_history.md)"
