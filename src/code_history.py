@@ -2,22 +2,24 @@
 
 No log says which commit made Table II (paper/authors_code.md §7). The scripts that launched the authors' 31-seed
 cluster runs were last edited on 21 November 2018, and several settings changed after that
-(presets.AUTHORS_CODE_2018_11_21). This experiment runs the cells whose gap that state could explain with the code
-of that day: on LunarLander, where every algorithm here is far above the paper's RAC (-16.73) and ARS (-77.04),
-RAC, ARS and PPO-Linear; on the two pendulums of PD-RAC's largest gaps (InvertedDoublePendulum, InvertedPendulum),
-PD-RAC with K = 3. Each is the ``authors`` preset with the overrides of that day
-(presets.code_state_overrides), at the paper's budget (the claims profile: 5M samples, a 5-episode test every
-10,000, the best policy re-tested on 100 fresh episodes). The other cells that state changes (the other Gym
-problems' competitors, the other Bullet cells' ARS and PPO-Linear) are not run: a state that does not move these
-gaps is not Table II's.
+(presets.AUTHORS_CODE_2018_11_21). This experiment runs the cells whose gap that state could explain with the code of
+that day: on LunarLander, where RAC here is far above the paper's -16.73 under both presets and ARS above its -77.04
+with Table I's settings, RAC, ARS and PPO-Linear; on the two pendulums of PD-RAC's largest gaps (InvertedDoublePendulum,
+InvertedPendulum), PD-RAC with K = 3. Each is the ``authors`` preset with the overrides of that day
+(presets.code_state_overrides), at the paper's budget (the claims profile: 5M samples, a 5-episode test every 10,000,
+the best policy re-tested on 100 fresh episodes). The other cells that state changes (the other Gym problems'
+competitors, the other Bullet cells' ARS and PPO-Linear) are not run: a state that does not move these gaps is not
+Table II's.
 
 Per cell, on Table II's measure (the best policy so far, re-tested): the mean ± std over seeds; against the paper's
-Table II value by Table II's cell rule (TOST within 10% of the paper's mean first, then Welch against its 30 runs,
-or the zero-spread rank test for an entry printed ± 0.00; Holm over this experiment's cells): reproduced / higher /
-lower / undecided, i.e. whether that state closes the gap; and against the campaign's cell of the last commit (the
-``authors`` preset, the same seeds): the difference with its 95% Welch interval, Holm over the cells, equivalent
-within 10% of the paper's PD-RAC value. Written to paper/tables/code_history.md and its data code_history.json; the
-tables stage regenerates both from the run folders (``--no-train``).
+Table II value by Table II's cell rule (TOST within 10% of the paper's mean first, then Welch against its 30 runs, or
+the zero-spread rank test for an entry printed ± 0.00; Holm over this experiment's cells): reproduced / higher / lower /
+undecided, i.e. whether that state closes the gap; and against the campaign's cell of the last commit (the ``authors``
+preset, the same seeds; "-" until the campaign has run it): the difference with its 95% Welch interval, Holm over the
+cells, equivalent within judging.equivalence_margin (10% of the smaller of the paper's PD-RAC value on the problem and
+the last commit's mean: two arms far below the paper's scale are not equivalent within 10% of it). Written to
+paper/tables/code_history.md and its data code_history.json; the tables stage regenerates both from the run folders
+(``--no-train``).
 
     python src/code_history.py --max-hours 2 --workers 1     # ./run_all.sh history --max-hours 2
     python src/code_history.py --no-train                    # the table from the run folders as they are
@@ -37,7 +39,7 @@ from analysis import stats
 from analysis.campaign_plan import arm_spec
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
 from analysis.control_runs import add_arguments, budget_spec, checked_seeds, load_cells, train_missing
-from analysis.judging import adjust_family, compare_arms, judge_family
+from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_family
 from analysis.records import Cell, Comparison, JsonObject
 from analysis.runs_table import PaperTable2, Run, publish, read_paper_table2
 from runs.batch import print_plan
@@ -85,14 +87,14 @@ def retested(runs: list[Run]) -> np.ndarray:
 def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
     """Per cell: its runs against the paper's Table II value (claims.cell_row, judging.judge_family over the cells)
     in ``against_paper`` and ``paper_status``, and against the last commit's runs of the cell (judging.compare_arms
-    within 10% of the paper's PD-RAC value on the problem, its return scale; Holm over the cells)."""
+    within judging.equivalence_margin of the last commit's runs; Holm over the cells)."""
     against_last: list[Comparison] = []
     against_paper: list[Cell] = []
     rows: list[JsonObject] = []
     for problem, algo in CELLS:
         values = retested(loaded.get((problem, algo), []))
         last = retested(loaded.get((problem, algo, "last commit"), []))
-        margin = stats.EQUIVALENCE_MARGIN * abs(paper[("pdrac", problem)][0])       # the problem's return scale
+        margin = equivalence_margin(paper, problem, algo, last, True, False)
         against_last.append({"problem": problem, **compare_arms(values, last, margin)})
         against_paper.append(cell_row(problem, algo, paper[(algo, problem)], values, HEADLINE_MEASURE))
         rows.append({"problem": problem, "algo": algo, "overrides": code_state_overrides(problem, algo),
@@ -128,8 +130,9 @@ def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command:
              "episodes). Each cell is the `authors` preset with the settings of 21 November 2018, the last edit of "
              "the scripts that launched the authors' 31-seed runs (`algorithms/presets.py`: "
              "AUTHORS_CODE_2018_11_21; paper/authors_code.md §7). *last commit*: the campaign's cell under the "
-             "`authors` preset, the same seeds. *vs last commit*: the difference, Welch 95% CI, Holm p over the "
-             f"cells, equivalent within {margin} of the paper's PD-RAC value. *closes the gap*: the cell against the "
+             "`authors` preset, the same seeds (\"-\" until the campaign has run it). *vs last commit*: the "
+             f"difference, Welch 95% CI, Holm p over the cells, equivalent within {margin} of the smaller of the "
+             "paper's PD-RAC value and the last commit's mean. *closes the gap*: the cell against the "
              f"paper's Table II value by Table II's cell rule (TOST within {margin} of the paper's mean first, then "
              "Welch against its 30 runs; Holm over the cells).", "",
              "| problem | algorithm | settings of 21 November | paper (30 runs) | n | mean ± std | last commit | "

@@ -328,6 +328,9 @@ def test_the_cost_of_the_papers_30_runs_is_the_runs_each_cell_lacks_at_its_media
     assert cost["cells"] == 2 and cost["runs"] == 27 + 28
     assert cost["core_hours"] == pytest.approx(27 * 1.0 + 28 * 0.1)
     assert cost["wall_hours"] == {"32": pytest.approx(10.0), "128": pytest.approx(10.0)}   # the longest run bounds
+    beside = [runs.assign(overrides='{"sigma": 1.0}', cell="switch"),                  # a switch of the authors'
+              runs.assign(problem="mujoco_inverted_pendulum", cell="mujoco")]          # the MuJoCo control
+    assert costs.cost_to_paper_runs(pd.concat([runs, *beside], ignore_index=True)) == cost   # not the campaign's
 
 
 def test_equivalence_decides_first_so_a_small_significant_gap_is_reproduced_within_the_margin():

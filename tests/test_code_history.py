@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import code_history as ch
-from algorithms.presets import code_state_overrides
-from analysis import causes
+from algorithms.presets import AUTHORS_CODE_2018_11_21, code_state_overrides, preset_values
+from analysis import causes, render_causes
+from analysis.records import NO_CONTROLS
 from analysis.runs_table import Run, read_paper_table2
 
 
@@ -24,6 +25,17 @@ def test_the_cells_take_the_settings_of_that_day_on_top_of_the_authors_preset():
         "authors", {"alpha": 3e-5, "beta": 3e-5}, 5_000_000, "claims", 1)
     last = ch.last_commit_cells([0])["lunar_lander", "ppo_linear", "last commit"][0]
     assert (last.preset, last.overrides) == ("authors", {})
+
+
+@pytest.mark.parametrize("family, problem", [("gym", "lunar_lander"), ("bullet", "inverted_double_pendulum")])
+def test_every_setting_of_that_day_differs_from_the_last_commits(family, problem):
+    """Each entry of AUTHORS_CODE_2018_11_21 changes what the authors preset runs (none restates it)."""
+    for algo, fields in AUTHORS_CODE_2018_11_21[family].items():
+        now = preset_values("authors", problem, algo)
+        assert fields and all(now[k] != v for k, v in fields.items()), (family, algo)
+    assert code_state_overrides("inverted_pendulum_swingup", "ars") == {"noise": 0.025}
+    assert code_state_overrides("inverted_pendulum", "ppo_linear") == {"alpha": 3e-5, "beta": 3e-5}
+    assert code_state_overrides("inverted_pendulum", "rac") == {}        # Bullet's RAC rate did not change
 
 
 def test_a_cell_the_code_of_that_day_does_not_change_is_refused(monkeypatch):
@@ -56,6 +68,8 @@ def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
     assert rac["against_paper"]["family"]["size"] == 3                            # the cells with two runs
     assert rac["against_last_commit"]["p_holm"] >= rac["against_last_commit"]["p"]
     assert rac["against_last_commit"]["margin"] == pytest.approx(0.1 * 155.77)     # 10% of the paper's PD-RAC
+    last_idp = np.mean(ch.retested(loaded[idp, "pdrac", "last commit"]))
+    assert pdrac["against_last_commit"]["margin"] == pytest.approx(0.1 * last_idp)  # far below the paper's scale
     assert rows["inverted_pendulum", "pdrac"]["paper_status"] == "not testable"
     assert rows[ll, "ppo_linear"]["paper_status"] == "not run"
     page = ch.build(list(rows.values()), read_paper_table2(), [0, 1, 2, 3, 4], "cmd")
@@ -73,6 +87,25 @@ def test_the_why_names_the_code_of_that_day_or_says_it_had_the_last_commits_sett
     assert causes.history_text("lunar_lander", "rac", findings).endswith("): 12.0 ± 3.0 (n = 5), closes the gap")
     assert "settings of the last commit" in causes.history_text("lunar_lander", "pdrac", findings)
     assert "not run on this cell" in causes.history_text("mountain_car", "rac", findings)
+    waiting = {("lunar_lander", "rac"): causes.NOT_RUN_YET}
+    assert causes.history_text("lunar_lander", "rac", waiting) == ("the authors' code of 21 November 2018 (E23): "
+                                                                   + causes.NOT_RUN_YET)
+    record = {"rows": [{"problem": "lunar_lander", "algo": "rac", "values": [10.0, 14.0], "paper_status": "undecided",
+                        "against_paper": {"mdd": 60.0}}]}
+    lines = render_causes.cause_lines({**NO_CONTROLS, "code_history": record}, root="")
+    history = next(line for line in lines if line.startswith("- **An earlier state of the authors' code**"))
+    assert "LunarLander RAC: 12.0 ± 2.8 (n = 2), undecided against the paper's value (MDD 60.0)" in history
+    empty = {"rows": [{**record["rows"][0], "values": []}]}
+    assert "5M samples): not run yet (`./run_all.sh history`" in next(
+        line for line in render_causes.cause_lines({**NO_CONTROLS, "code_history": empty}, root="")
+        if line.startswith("- **An earlier state"))
+
+
+def test_the_dry_run_lists_every_run_and_trains_nothing(tmp_path, capsys):
+    assert ch.main(["--dry-run", "--data", str(tmp_path), "--seeds", "0-1"]) == 0
+    out = capsys.readouterr().out
+    assert f"{2 * len(ch.CELLS)} runs x 5,000,000 samples, 0 complete" in out
+    assert "lunar_lander/rac-authors-alpha5e-05-beta5e-06/seed1" in out and not any(tmp_path.iterdir())
 
 
 def test_the_table_of_no_runs_yet_says_so_and_bad_seeds_are_refused(tmp_path, capsys):

@@ -96,11 +96,12 @@ AUTHORS_CODE_2018_11_21: dict[str, dict[str, dict[str, float]]] = {
 """Where the authors' code of 21 November 2018, the last edit of the scripts that launched their 31-seed cluster
 runs, differs from its last commit (the ``authors`` preset), per family and algorithm: the values of that day, by
 the repository's history (paper/authors_code.md §7). RAC's Gym learning rate was 5e-5 (raised to 3e-4 on 28
-November, then 2e-4); its critic's is taken as a tenth of it, the ratio of every later state (the history names the
-one rate). ARS's step was 0.005 and its noise 0.025 on both families (the Gym step became 0.05, then 0.03; the
+November, then 2e-4): its critic's, alpha; the actor's, beta, is a tenth of it, as the code derives it in every
+state. ARS's step was 0.005 and its noise 0.025 on both families (the Gym step became 0.05, then 0.03; the
 noise 0.03). PPO-Linear's learning rate was 3e-5 (then 1e-5, and 1e-4 on the Gym problems). PD-RAC's K on the
-Bullet problems was 3 (5 from 28 November). Not a config field, so not here: the clip of ARS's actions in its tests
-(added on 1 December; the environments clip their actions themselves today)."""
+Bullet problems was 3 (5 from 28 November). Not config fields, so not here: the clip of ARS's actions in its tests
+(added on 1 December; the environments clip their actions themselves today) and the seeds (randomised on 28
+November)."""
 
 
 def code_state_overrides(problem: str, algo: str) -> dict[str, float]:

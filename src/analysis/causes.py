@@ -138,7 +138,7 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
     return findings
 
 
-HISTORY_READINGS = {"reproduced": "closes the gap", "higher": "still above the paper's value",
+HISTORY_READINGS = {"reproduced": "closes the gap", "higher": "above the paper's value",
                     "lower": "below the paper's value", "undecided": "undecided against the paper's value"}
 """A code-history cell's verdict against the paper (code_history.py's paper_status), in words."""
 
@@ -167,6 +167,8 @@ def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
 def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) -> str:
     """The why's sentence on the authors' code of 21 November 2018 for one cell: its finding (history_findings), or
     that the code of that day had the last commit's settings for it, or that it is not run."""
+    if findings.get((problem, algo)) == NOT_RUN_YET:
+        return f"the authors' code of 21 November 2018 (E23): {NOT_RUN_YET}"
     if (problem, algo) in findings:
         return f"with the authors' code of 21 November 2018 (E23, tables/code_history.md): {findings[problem, algo]}"
     if not code_state_overrides(problem, algo):

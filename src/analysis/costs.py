@@ -23,6 +23,10 @@ run, then the switch experiment's (src/authors_switches.py), the MuJoCo control'
 code-history experiment's (src/code_history.py)."""
 
 
+CLAIMS_CAMPAIGN_ITEMS = CAMPAIGN_ITEMS[:4]
+"""The claims campaign's own items (src/campaign.py's cells); the rest are the experiments run beside it."""
+
+
 def campaign_item(problem: str, preset: str, algo: str, overrides: str) -> str:
     """Which CAMPAIGN_ITEMS a CAMPAIGN_PROFILE run belongs to, from its runs.csv problem, preset, algo and overrides
     (JSON): a problem not in the paper is the MuJoCo control's; the matched control's overrides are RAC's alpha and
@@ -115,12 +119,15 @@ CLUSTER_CORES = (32, 128)
 
 
 def cost_to_paper_runs(table: pd.DataFrame) -> PaperRunsCost:
-    """The projected cost of bringing every CAMPAIGN_PROFILE cell (the matched-control arms included) from the
-    seeds it has to the paper's 30 runs: per cell the median compute of its committed runs times the runs it
-    lacks, summed, in core-hours; and the wall hours on each of CLUSTER_CORES cores, at least core-hours / cores
-    and never less than the longest committed run (one run is one core's work; the bound assumes the runs pack
-    perfectly)."""
+    """The projected cost of bringing every cell of the claims campaign (CLAIMS_CAMPAIGN_ITEMS: Table II's cells
+    under both presets and the matched-control arms; not the experiments beside it) from the seeds it has to the
+    paper's 30 runs: per cell the median compute of its committed runs times the runs it lacks, summed, in
+    core-hours; and the wall hours on each of CLUSTER_CORES cores, at least core-hours / cores and never less than
+    the longest committed run (one run is one core's work; the bound assumes the runs pack perfectly)."""
     runs = table[table["profile"] == CAMPAIGN_PROFILE]
+    if len(runs):
+        items = runs.apply(lambda r: campaign_item(r["problem"], r["preset"], r["algo"], r["overrides"]), axis=1)
+        runs = runs[items.isin(CLAIMS_CAMPAIGN_ITEMS)]
     if runs.empty:
         return {"cells": 0, "runs": 0, "core_hours": 0.0, "wall_hours": {}}
     per_cell = runs.groupby("cell").agg(seconds=("compute_seconds", "median"), seeds=("seed", "nunique"))

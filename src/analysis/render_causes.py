@@ -92,7 +92,7 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
                     for p, finding in switch_findings(controls.get("authors_switches")).items())
         + f" (`./run_all.sh switches`: [table]({root}tables/authors_switches.md)).",
         "- **An earlier state of the authors' code** (Table II's source is not on record; their code of 21 November "
-        "2018, the last edit of the scripts of their 31-seed runs, 5 seeds at 5M): "
+        "2018, the last edit of the scripts of their 31-seed runs; 5M samples): "
         + ("; ".join(f"{SHORT_PROBLEM_NAMES[p]} {ALGORITHM_NAMES[a]}: {finding}" for (p, a), finding in history.items())
            if any(finding != NOT_RUN_YET for finding in history.values()) else "not run yet")
         + f" (`./run_all.sh history`: [table]({root}tables/code_history.md)).",
