@@ -78,7 +78,7 @@ def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
     findings = causes.history_findings(json.loads(ch.results_json(list(rows.values()))))
     assert findings[idp, "pdrac"].endswith("(n = 5), closes the gap")
     assert "(n = 5), undecided against the paper's value (MDD " in findings[ll, "rac"]
-    assert findings["inverted_pendulum", "pdrac"] == "1 run so far (a test needs two)"
+    assert findings["inverted_pendulum", "pdrac"] == "one run so far, 1000.0 (a test needs two)"
     assert findings[ll, "ppo_linear"] == causes.NOT_RUN_YET
 
 
@@ -118,3 +118,15 @@ def test_the_table_of_no_runs_yet_says_so_and_bad_seeds_are_refused(tmp_path, ca
     with pytest.raises(SystemExit):
         ch.main(["--seeds", "x", "--no-train"])
     assert "seed" in capsys.readouterr().err
+
+
+def test_the_summary_says_what_the_code_of_that_day_gave_beside_the_papers_value():
+    from analysis import render_summary
+
+    assert render_summary._code_history(NO_CONTROLS).endswith("not run yet (`./run_all.sh history`).")
+    row = {"problem": "lunar_lander", "algo": "ars", "values": [-150.0, -140.0], "paper_status": "undecided",
+           "against_paper": {"mdd": 80.0, "paper": {"mean": -77.04}}}
+    waiting = {**row, "algo": "rac", "values": [], "against_paper": {"paper": {"mean": -16.73}}}
+    line = render_summary._code_history({**NO_CONTROLS, "code_history": {"rows": [row, waiting]}})
+    assert line.endswith("re-tested): LunarLander ARS: -145.0 ± 7.1 (n = 2), undecided against the paper's value "
+                         "(MDD 80.0) (the paper: -77.04).")                  # the cell not run yet left out

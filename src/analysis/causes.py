@@ -153,7 +153,7 @@ def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
     for row in (record or {}).get("rows", []):
         values = row["values"]
         if len(values) < 2:
-            findings[row["problem"], row["algo"]] = (f"{len(values)} run so far (a test needs two)" if values
+            findings[row["problem"], row["algo"]] = (f"one run so far, {values[0]:.1f} (a test needs two)" if values
                                                      else NOT_RUN_YET)
             continue
         reading = HISTORY_READINGS.get(row["paper_status"], row["paper_status"])

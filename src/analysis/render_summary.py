@@ -11,6 +11,7 @@ from algorithms.names import (
     PROBLEM_NAMES,
     SHORT_PROBLEM_NAMES,
 )
+from analysis.causes import NOT_RUN_YET, history_findings
 from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS
 from analysis.judging import COMPARISON_STATUSES
 from analysis.records import Budget, Cell, Controls, JsonObject, Verdicts
@@ -103,6 +104,7 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                      f"{idp['status']} (Holm p {p_value(idp['p_holm'])}); on the other problems the matched control "
                      "is " + _matched_elsewhere(controls) + " (E19).")
     lines.append(_second_simulator(controls))
+    lines.append(_code_history(controls))
     more = verdicts.get("stage_three")
     if more is not None:
         lines.append(f"- **More seeds**: of the tests still open, {len(more['tests'])} could be decided at "
@@ -125,6 +127,21 @@ def _second_simulator(controls: Controls) -> str:
             f"\"{STEP_SIZE_PATTERN}\" " + "; ".join(
                 f"{r['pattern']} on {r['task']} (PD-RAC {r['arms'][0]}, RAC {r['arms'][1]}, RAC with its step sizes "
                 f"{r['arms'][2]}; Bullet: {bullet.get(r['task'], 'not run')})" for r in run) + ".")
+
+
+def _code_history(controls: Controls) -> str:
+    """What the authors' code of 21 November 2018 gives the cells it was run on (causes.history_findings), each
+    beside the paper's value, or that it is not run yet."""
+    record = controls["code_history"]
+    findings = history_findings(record)
+    paper = {(r["problem"], r["algo"]): r["against_paper"]["paper"]["mean"] for r in (record or {}).get("rows", [])}
+    run = [(cell, finding) for cell, finding in findings.items() if finding != NOT_RUN_YET]
+    head = ("- **An earlier state of the authors' code** (their code of 21 November 2018, E23; 5M, best so far "
+            "re-tested)")
+    if not run:
+        return f"{head}: not run yet (`./run_all.sh history`)."
+    return (f"{head}: " + "; ".join(f"{SHORT_PROBLEM_NAMES[p]} {ALGORITHM_NAMES[a]}: {finding} (the paper: "
+                                   f"{paper[p, a]:.2f})" for (p, a), finding in run) + ".")
 
 
 def _brief_verdict(cell: Cell) -> str:
@@ -158,7 +175,8 @@ def _fallback_note(budget: Budget) -> str:
     if not taken:
         return ""
     algos = [a for a in ALGORITHM_IDS if any(t[0] == a for t in taken)]
-    return ("; " + ", ".join(f"{ALGORITHM_NAMES[a]} on {sum(t[0] == a for t in taken)} problems" for a in algos)
+    counted = {a: sum(t[0] == a for t in taken) for a in algos}
+    return ("; " + ", ".join(f"{ALGORITHM_NAMES[a]} on {n} problem{'s' * (n != 1)}" for a, n in counted.items())
             + f" from the Table I settings' runs (fewer than {OWN_COMPETITOR_RUNS} under this preset yet)")
 
 
