@@ -224,13 +224,13 @@ def check_digests(folder: Path, meta: Mapping[str, Any]) -> None:
                                  "truncated or replaced)")
 
 
-def read_curve_rows(folder: Path) -> list[dict[str, Any]]:
+def read_curve_rows(folder: Path) -> list[dict[str, str]]:
     """A run folder's curve.csv as its rows (column -> text), the one place it is parsed."""
     with open(folder / "curve.csv") as f:
         return list(csv.DictReader(f))
 
 
-def check_consistency(folder: Path, meta: Mapping[str, Any], rows: list[dict[str, Any]] | None = None) -> None:
+def check_consistency(folder: Path, meta: Mapping[str, Any], rows: list[dict[str, str]] | None = None) -> None:
     """RunFolderError naming the file when a complete run's curve.csv (``rows``: read_curve_rows, read here if not
     given) disagrees with its run.json: another number of tests than ``n_tests``, a last test not at the run's
     samples, a row cut short, or a final performance that is not the mean of the last 100 test episodes
