@@ -137,7 +137,8 @@ def measurement_line(rescored: JsonObject | None) -> str:
         return (line + (f"; the {', '.join(profiles)} policies re-scored" if profiles else "")
                 + " (the 5M policies are not re-scored yet: `./run_all.sh rescore`).")
     return (line + f"; the committed policies ({', '.join(profiles)} profiles, {rescored['runs']} runs) re-scored "
-            "under each scheme: the shift the authors' schemes give a 5M final policy's score, by problem: "
+            "under each scheme: the shift the authors' schemes give the final policies of the 5M runs (the claims "
+            "profile; the table's ranges cover every profile), by problem: "
             + "; ".join(f"{SHORT_PROBLEM_NAMES.get(p, p)} {signed_span(shifts[p])}"
                         for p in in_order(shifts, PROBLEM_NAMES))
             + " ([tables/eval_protocol_rescored.md](tables/eval_protocol_rescored.md): which of Table II's gaps "

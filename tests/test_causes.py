@@ -58,6 +58,9 @@ def test_an_undecided_cell_the_other_measure_decides_says_so_before_too_few_runs
     assert text.startswith("the measure decides it: on the current policy, 93.1, it is reproduced, within 10%")
     assert "re-test with std 7.7 against the current policy's 0.02" in text
     assert why(best, current={**current, "status": "undecided"}).startswith("too few runs to tell: MDD 14%")
+    below = cell("lunar_lander", "ars", "undecided", paper=(-77.04, 83.59), ours=(10.0, 124.6), mdd=199.0)
+    assert why(below) == ("too few runs to tell: MDD 199.0 in the return's units (the paper's value is at or below 0) "
+                          "at n = 10")                                    # a % of a negative value says nothing
     rank = {**best, "problem": "inverted_pendulum", "mdd_pct": None}
     assert "the zero-spread rank test has no effect size" in why(rank)
 
@@ -73,7 +76,7 @@ def test_a_stronger_baseline_names_the_preset_it_was_run_under():
 
 
 def test_every_cause_formats_with_the_fields_why_fills():
-    fields = {name: "x" for name in ("n", "mdd_pct", "std", "successes", "paper_mean", "other_mean", "switches",
+    fields = {name: "x" for name in ("n", "mdd_size", "std", "successes", "paper_mean", "other_mean", "switches",
                                      "current_verdict", "current_mean", "current_std", "problem_range", "paper_range",
                                      "rescored_shift", "matched_mean", "history")}
     for cause in causes.CAUSES:

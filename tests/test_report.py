@@ -229,7 +229,7 @@ def test_the_readme_table_gives_each_preset_n_the_verdict_with_its_size_and_why(
                                                                                     0.5))]
     rows = [line for line in render_table2.compact_cell_table({"budgets": budgets}) if line.startswith("| MountainCar")]
     assert rows[0] == ("| MountainCar | PD-RAC | 93 | 10: **reproduced**, within 10% (+0.2%) | 10: **reproduced** "
-                       "(-0.0%) | - |")
+                       "(0.0%) | - |")
     assert rows[1] == ("| MountainCar | RAC | 91 | 10: undecided, MDD 14% | 10: undecided, MDD 14% | too few runs to "
                        "tell: MDD 14% of the paper's value at n = 10 |")
 
@@ -278,6 +278,8 @@ def test_the_step_size_pattern_holds_only_where_both_halves_are_decided_its_way(
     assert pattern(c("ahead"), {"status": "not testable", "n": [1, 1]}) == "too few runs"
     assert pattern(None, c("not testable")) == pattern(None, None) == "not run"
     assert pattern({"status": "not testable", "n": [1, 1]}, {"status": "not testable", "n": [1, 0]}) == "too few runs"
+    ceiling = {"status": "equivalent", "test": "no spread"}                # every arm at 1000, no spread
+    assert pattern(ceiling, ceiling) == "uninformative" and pattern(ceiling, c("behind")) == "contradicted"
 
 
 def _second_simulator_records():

@@ -26,7 +26,8 @@ class Cause:
     """One explanation of the gaps of some Table II cells."""
 
     text: str
-    """The explanation, a format string: {n}, {mdd_pct}, {std}, {successes}, {paper_mean}, {other_mean} (the same
+    """The explanation, a format string: {n}, {mdd_size} (the MDD as a % of the paper's value, or in the return's
+    units where that value is at or below 0), {std}, {successes}, {paper_mean}, {other_mean} (the same
     cell under the other preset), {current_verdict}, {current_mean}, {current_std} (the same cell on the current
     policy), {problem_range} (the lowest and highest mean of every algorithm on the problem, both presets),
     {paper_range} (the same of the paper's Table II), {rescored_shift} (the lowest and highest shift the authors'
@@ -56,7 +57,7 @@ CAUSES = (
                                                                                          "lower")),
     Cause("too few runs to tell at n = {n} (the zero-spread rank test has no effect size)", statuses=("undecided",),
           when=lambda cell, fields: cell.get("mdd_pct") is None),
-    Cause("too few runs to tell: MDD {mdd_pct} of the paper's value at n = {n}", statuses=("undecided",)),
+    Cause("too few runs to tell: MDD {mdd_size} at n = {n}", statuses=("undecided",)),
     Cause("LunarLander: every algorithm reaches {problem_range} here under both presets (the paper: {paper_range}). "
           "Ruled out: the test protocol (the authors' test schemes move our 5M final policies' scores by "
           "{rescored_shift}, tables/eval_protocol_rescored.md), the time limit (1000 steps, as in the paper's gym) "
@@ -75,7 +76,8 @@ CAUSES = (
           presets=("authors",)),
     Cause("a candidate: Table I's plain steps (E15) learn little here; the same cell under the authors' code (Adam, "
           "schedules) reaches {other_mean}", statuses=("lower",), algos=("pdrac", "rac"), presets=("paper",)),
-    Cause("unexplained: RAC given PD-RAC's alpha and beta reaches {matched_mean} here (5M matched control, E19), so "
+    Cause("why the authors' PD-RAC stops here is open; bearing on it: RAC given PD-RAC's alpha and beta reaches "
+          "{matched_mean} here (5M matched control, E19), so "
           "with those step sizes RAC's update solves the problem and PD-RAC's does not; a candidate: the windowed "
           "Adam rule moves like a smaller step (derivations: windowed-adam-moves-like-smaller-rac-steps); the "
           "authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
@@ -206,7 +208,10 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
     no_runs: Summary = {}
     ours, now = cell.get("ours") or no_runs, (current.get("ours") if current else None) or no_runs
     fields: dict[str, object] = {
-        "n": cell["n"], "mdd_pct": percent(cell.get("mdd_pct")), "std": number(ours.get("std")),
+        "n": cell["n"], "mdd_size": (f"{percent(cell.get('mdd_pct'))} of the paper's value" if cell["paper"]["mean"] > 0
+                                     else f"{number(cell.get('mdd'))} in the return's units (the paper's value is "
+                                     "at or below 0)"),
+        "std": number(ours.get("std")),
         "successes": cell.get("successes", "-"), "paper_mean": f"{cell['paper']['mean']:.2f}",
         "other_mean": number(other["mean"]) if other else "-",
         "current_status": current.get("status", "-") if current else "-",

@@ -101,7 +101,8 @@ def percent(x: float | None, signed: bool = False) -> str:
     if x is None or not math.isfinite(x):
         return "-"
     text = f"{x:{'+' if signed else ''}.{1 if abs(x) < 10 else 0}f}%"
-    return text.replace("+-", "-")
+    text = text.replace("+-", "-")
+    return text.lstrip("+-") if float(text.rstrip("%")) == 0 else text             # no "-0.0%", no "+0.0%"
 
 
 def measure_label(measure: str) -> str:
@@ -155,7 +156,8 @@ def cell_verdict(cell: Cell, bold: bool = True, with_mdd: bool = True) -> str:
         within = f", within {cell['margin'] / abs(cell['paper']['mean']):.0%}" if cell.get("p_holm", 1) < 0.05 else ""
         return f"{word}{within} ({cell_size(cell)})"
     if status in ("higher", "lower"):
-        return f"{word} ({cell_size(cell)})" if not rank else f"{word} (rank test, Holm p {p_value(cell['p_holm'])})"
+        size, test = cell_size(cell), f"rank test, Holm p {p_value(cell['p_holm'])}" if rank else ""
+        return f"{word} ({'; '.join(part for part in (size if size != '-' else '', test) if part)})"
     if rank:
         return f"{word} (rank test, Holm p {p_value(cell['p_holm'])})"
     return f"{word}, MDD {cell_mdd(cell)}" if with_mdd else word

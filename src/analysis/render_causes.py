@@ -162,10 +162,14 @@ STEP_SIZE_PATTERN = "RAC with PD-RAC's step sizes ≥ PD-RAC > RAC"
 
 def step_size_pattern(rac: JsonObject | None, matched: JsonObject | None) -> str:
     """Whether STEP_SIZE_PATTERN holds in one setting, from PD-RAC's comparisons with RAC as run (``rac``) and with
-    RAC given its step sizes (``matched``): *holds* where PD-RAC is ahead of RAC and behind or equivalent to the
-    matched RAC; *contradicted* where either half is decided against it (PD-RAC behind or equivalent to RAC, as a
-    directional claim reads equivalence, or ahead of the matched RAC); otherwise, where a comparison is not
-    testable, *too few runs* if either has a run, else *not run*; else *undecided*."""
+    RAC given its step sizes (``matched``): *uninformative* where all three arms have the same runs without spread
+    (both comparisons "no spread": every arm solves the task, so the pattern cannot show); *holds* where PD-RAC is
+    ahead of RAC and behind or equivalent to the matched RAC; *contradicted* where either half is decided against it
+    (PD-RAC behind or equivalent to RAC, as a directional claim reads equivalence, or ahead of the matched RAC);
+    otherwise, where a comparison is not testable, *too few runs* if either has a run, else *not run*; else
+    *undecided*."""
+    if all(c and c.get("test") == "no spread" for c in (rac, matched)):
+        return "uninformative"
     statuses = [c["status"] if c else "not testable" for c in (rac, matched)]
     if statuses[0] in ("behind", "equivalent") or statuses[1] == "ahead":
         return "contradicted"

@@ -12,7 +12,8 @@ def methods(verdicts: Verdicts) -> list[str]:
     r = verdicts["rules"]
     margin = f"{r['equivalence_margin']:.0%}"
     return [
-        f"- **Families and levels**: alpha = {r['alpha']}, Holm-adjusted within each family: a claim's comparisons on "
+        f"- **Families and levels**: significance level {r['alpha']}, Holm-adjusted within each family: a claim's "
+        "comparisons on "
         "one measure; Table II's cells of one preset and measure. TOST's p is adjusted in its own family (the rows "
         "that have a margin), and both sizes are recorded in verdicts.json.",
         "- **Two tests together**: TOST (two one-sided Welch tests) first: within the margin is *reproduced* (a "
@@ -24,7 +25,7 @@ def methods(verdicts: Verdicts) -> list[str]:
         "no such cap);",
         f"  - a comparison at a shorter budget: {margin_rule(margin, False)}.",
         f"- **MDD**: the difference the test detects with power {r['power']} at the family's strictest Holm level "
-        "(alpha / family size), from the noncentral t at Welch's degrees of freedom; as a % of the paper's value "
+        "(the level / family size), from the noncentral t at Welch's degrees of freedom; as a % of the paper's value "
         "(a cell) or of the paper's PD-RAC value on the problem (a comparison).",
         f"- **Entries printed ± 0.00**: the zero-spread rank test: all our runs within the spread the entry allows "
         f"(Samuelson's bound over the paper's {r['paper_runs']} runs) is *reproduced*; otherwise its rank-test p "
@@ -50,6 +51,11 @@ GLOSSARY = {
     "undecided": "neither a significant difference nor equivalence: stated with its MDD, or, where the "
                  "zero-spread rank test decided (no effect size, so no MDD), with its p",
     "supported / not supported / inconclusive": "a claim's verdict from its comparisons' (Methods)",
+    "holds / contradicted / uninformative": "whether the step-size pattern \"RAC with PD-RAC's step sizes ≥ PD-RAC > "
+                                            "RAC\" holds in one setting: both of its comparisons go its way / one is "
+                                            "decided against it (PD-RAC behind or equivalent to RAC, or ahead of the "
+                                            "matched RAC) / every arm solves the task without spread, so it cannot "
+                                            "show",
     "not run / not testable": "a cell without runs / with fewer than two runs a side",
     "MDD": "minimum detectable difference: the true difference the test would find with 80% power",
     "TOST": "two one-sided tests: equivalence within a margin",
@@ -66,6 +72,10 @@ GLOSSARY = {
     "Welch / Holm / margin": "Welch's t-test (unequal variances); Holm's step-down adjustment of a family's p values; "
                              "the difference TOST counts as none (Methods)",
     "matched control": "RAC given PD-RAC's alpha and beta, against the authors' PD-RAC (E19)",
+    "alpha / beta": "the critic's and the actor's step sizes (Table I); the significance level is called the level",
+    "cell / a side / (n)": "one problem, algorithm and preset's runs / each of the two sets of runs a test compares / "
+                           "a mean's number of runs, e.g. 1000.0 ± 0.0 (3)",
+    "Bullet / MuJoCo": "pybullet's pendulums, the paper's / gymnasium's MuJoCo pendulums, not in the paper (E22)",
     "plain steps / windowed Adam": "Table I's constant stochastic-approximation steps (E15) / the authors' Adam step "
                                    "on a window of K gradients (A5)",
     "terminal mask": "the critic's target drops V(s') at an episode's end (E9; the authors' code does not, E20)",

@@ -12,7 +12,7 @@ from algorithms.names import (
     SHORT_PROBLEM_NAMES,
 )
 from analysis.causes import NOT_RUN_YET, history_findings
-from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS
+from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
 from analysis.records import Budget, Cell, Controls, JsonObject, Verdicts
 from analysis.render import (
@@ -97,7 +97,8 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
     lines.append("- **The baselines**: " + _baselines_line(budgets))
     idp = _matched_idp(controls)
     if idp:
-        lines.append("- **The strongest evidence on the cause**: on IDP at 5M (current policy), RAC given PD-RAC's "
+        lines.append("- **The strongest evidence on the cause of the paper's PD-RAC-RAC gap**: on IDP at 5M (current "
+                     "policy), RAC given PD-RAC's "
                      f"alpha and beta reaches {shown_number(idp['mean'][1])} ± {shown_number(idp['std'][1])} "
                      f"(n = {idp['n'][1]}, the environment's ceiling) where the authors' PD-RAC reaches "
                      f"{shown_number(idp['mean'][0])} ± {shown_number(idp['std'][0])} (n = {idp['n'][0]}): PD-RAC "
@@ -112,7 +113,7 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                      f"[claims_detail.md]({root}claims_detail.md))"
                      + (f"; {_stage_two_open(verdicts)} stay open at ten seeds a side" if _stage_two_open(verdicts)
                         else "") + ".")
-    return lines + [f"- **Conclusion**: {_conclusion(budgets, controls)}"]
+    return [f"- **In short**: {_conclusion(budgets, controls)}", *lines]
 
 
 def _second_simulator(controls: Controls) -> str:
@@ -147,7 +148,8 @@ def _code_history(controls: Controls) -> str:
 def _brief_verdict(cell: Cell) -> str:
     """A cell's verdict and size in a few words: "-95%", "+38%", "reproduced", "undecided", "not run"."""
     if cell["status"] in ("higher", "lower"):
-        return cell_size(cell) if cell.get("test") != "zero-spread rank test" else cell["status"]
+        rank = cell.get("test") == "zero-spread rank test"
+        return f"{cell['status']} ({cell_size(cell)})" if rank else cell_size(cell)
     return cell["status"]
 
 
@@ -176,8 +178,9 @@ def _fallback_note(budget: Budget) -> str:
         return ""
     algos = [a for a in ALGORITHM_IDS if any(t[0] == a for t in taken)]
     counted = {a: sum(t[0] == a for t in taken) for a in algos}
-    return ("; " + ", ".join(f"{ALGORITHM_NAMES[a]} on {n} problem{'s' * (n != 1)}" for a, n in counted.items())
-            + f" from the Table I settings' runs (fewer than {OWN_COMPETITOR_RUNS} under this preset yet)")
+    return (f"; where this preset has fewer than {OWN_COMPETITOR_RUNS} runs of a competitor, the Table I settings' "
+            "runs stand in: " + ", ".join(f"{ALGORITHM_NAMES[a]} on {n} problem{'s' * (n != 1)}"
+                                          for a, n in counted.items()))
 
 
 def _matched_elsewhere(controls: Controls) -> str:
@@ -221,6 +224,23 @@ def _baselines_line(budgets: list[Budget]) -> str:
     return "; ".join(parts) + "." + verdict
 
 
+def _mostly_ahead(budget: Budget, leads: list[Claim]) -> str:
+    """Where a budget's claims that PD-RAC leads one algorithm are inconclusive: on how many problems it is ahead,
+    e.g. "; with the authors' code PD-RAC is ahead of RAC on 4 of 6 problems and of ARS on 5 of 6 (inconclusive:
+    the claims need all)"."""
+    parts = []
+    for claim in leads:
+        result = claim_result(budget, claim.id, claim.measures[0])
+        theirs = {c["theirs"] for c in result["comparisons"]} if result else set()
+        if result and result["status"] == "inconclusive" and len(theirs) == 1:
+            ahead = sum(c["status"] == "ahead" for c in result["comparisons"])
+            parts.append(f"of {ALGORITHM_NAMES[theirs.pop()]} on {ahead} of {len(result['comparisons'])}")
+    if not parts:
+        return ""
+    return (f"; with {PRESET_PHRASES[budget['preset']]} PD-RAC is ahead {' and '.join(parts)} problems "
+            "(inconclusive: the claims need all)")
+
+
 def _conclusion(budgets: list[Budget], controls: Controls) -> str:
     """From the counts: on how many problems PD-RAC's own Table II value reproduces under each preset; which of the
     paper's claims that PD-RAC leads are supported, and the others that are; and, from the 5M matched control,
@@ -240,8 +260,9 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
             "that PD-RAC leads, "
             + (f"{len(supported_leads)} {'is' if len(supported_leads) == 1 else 'are'} supported "
                f"({', '.join(supported_leads)})" if supported_leads else "none is supported under either preset")
-            + (f"; supported: {', '.join(others)} (on the best-so-far measure; see what the measure moves)"
-               if others else "") + ".")
+            + "".join(_mostly_ahead(b, leads) for b in budgets)
+            + (f"; supported: {', '.join(others)} (on the best-so-far measure only: REPORT.md, what the measure "
+               "moves)" if others else "") + ".")
     record = controls["matched_control_claims"] or {}
     by_setting: dict[str, dict[str, JsonObject]] = {}
     for c in record.get("comparisons", []):
