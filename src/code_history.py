@@ -18,8 +18,9 @@ undecided, i.e. whether that state closes the gap; and against the campaign's ce
 preset, the same seeds; "-" until the campaign has run it): the difference with its 95% Welch interval, Holm over the
 cells, equivalent within judging.equivalence_margin (10% of the smaller of the paper's PD-RAC value on the problem and
 the last commit's mean: two arms far below the paper's scale are not equivalent within 10% of it). Written to
-paper/tables/code_history.md and its data code_history.json; the tables stage regenerates both from the run folders
-(``--no-train``).
+paper/tables/code_history.md, its data code_history.json and its figure paper/figures/code_history.png/.pdf (each
+cell's learning curves, the code of that day beside the last commit); the tables stage regenerates them from the run
+folders (``--no-train``).
 
     python src/code_history.py --max-hours 2 --workers 1     # ./run_all.sh history --max-hours 2
     python src/code_history.py --no-train                    # the table from the run folders as they are
@@ -29,7 +30,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -38,14 +41,18 @@ from algorithms.presets import code_state_overrides
 from analysis import stats
 from analysis.campaign_plan import arm_spec
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
-from analysis.control_runs import add_arguments, budget_spec, checked_seeds, load_cells, train_missing
+from analysis.control_runs import add_arguments, budget_spec, checked_seeds, load_cells, save_figure, train_missing
 from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_family
+from analysis.plots import Style, algorithm_style, caption, draw_runs, legend_below, panel_title
 from analysis.records import Cell, Comparison, JsonObject
-from analysis.runs_table import PaperTable2, Run, publish, read_paper_table2
+from analysis.runs_table import FIGURE_MIN_RUNS, PaperTable2, Run, publish, read_paper_table2
 from runs.batch import print_plan
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 CELLS = (("lunar_lander", "rac"), ("lunar_lander", "ars"), ("lunar_lander", "ppo_linear"),
          ("inverted_double_pendulum", "pdrac"), ("inverted_pendulum", "pdrac"))
@@ -138,6 +145,7 @@ def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command:
              "| problem | algorithm | settings of 21 November | paper (30 runs) | n | mean ± std | last commit | "
              "vs last commit [95% CI] | Holm p | reading | closes the gap |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    figure = f"![each cell under the code of 21 November 2018 beside the last commit](../figures/{OUTPUT}.png)"
     for row in rows:
         mean, std = paper[(row["algo"], row["problem"])]
         settings = ", ".join(f"{k} {v:g}" for k, v in row["overrides"].items())
@@ -151,7 +159,63 @@ def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command:
                      f"{_spread(row['last_commit_values'])} | {diff} | "
                      f"{'-' if p_holm is None else '< 1e-4' if p_holm < 1e-4 else f'{p_holm:.2g}'} | "
                      f"{AGAINST_LAST[row['status']]} | {CLOSES[row['paper_status']]} |")
-    return "\n".join(lines) + "\n"
+    return "\n".join([*lines, "", figure]) + "\n"
+
+
+LAST_COMMIT_STYLE: Style = {"color": "0.45", "marker": "x"}
+"""The last commit's runs in the figure: grey, dashed, beside the algorithm's own colour for the code of 21 November."""
+
+
+def make_figure(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> Figure:
+    """A panel per cell (CELLS, three to a row): the test return over training of its runs with the code of 21
+    November 2018 (the algorithm's colour, solid) and of the last commit (grey, dashed), the mean over seeds with its
+    95% percentile-bootstrap band (plots.draw_runs), and the paper's Table II value as a dotted line. A panel without
+    runs says so."""
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import EngFormatter
+
+    ncols = 3
+    nrows = math.ceil(len(CELLS) / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(13, 3.4 * nrows + 1.6), squeeze=False)
+    for ax, (problem, algo) in zip(axes.flat, CELLS, strict=False):
+        arms: tuple[tuple[tuple[str, ...], Style, str, str], ...] = (
+            ((problem, algo), algorithm_style(algo), "-", "history"),
+            ((problem, algo, "last commit"), LAST_COMMIT_STYLE, "--", "last commit"))
+        counts = []
+        for k, (key, style, linestyle, gid) in enumerate(arms):
+            group = loaded.get(key, [])
+            counts.append(len(group))
+            if group:
+                n_tests = min(len(r.samples) for r in group)
+                draw_runs(ax, group[0].samples[:n_tests], np.array([r.eval_return_mean[:n_tests] for r in group]),
+                          style, linestyle=linestyle, gid=gid, stagger=k)
+        ax.axhline(paper[(algo, problem)][0], color="k", ls=":", lw=1.0, gid="paper")
+        if not any(counts):
+            ax.text(0.5, 0.5, "no runs yet", transform=ax.transAxes, ha="center", va="center", color="0.4")
+        panel_title(ax, f"{PROBLEM_NAMES[problem]}, {ALGORITHM_NAMES[algo]} (runs: {counts[0]} / {counts[1]})",
+                    width=50)
+        ax.set_xlim(-0.02 * PROFILE.steps, PROFILE.steps * 1.02)
+        ax.set_xlabel("training samples")
+        ax.set_ylabel("test return")
+        ax.xaxis.set_major_formatter(EngFormatter(sep=""))
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(CELLS):]:
+        ax.set_visible(False)
+    legend_below(fig, {"the authors' code of 21 November 2018 (solid, in the algorithm's colour; runs: the first "
+                       "number)":
+                       Line2D([], [], color="0.1", ls="-", lw=1.3),
+                       "its last commit (the `authors` preset)":
+                       Line2D([], [], color=LAST_COMMIT_STYLE["color"], marker=LAST_COMMIT_STYLE["marker"], ls="--",
+                              mfc="none", lw=1.3),
+                       "the paper's Table II value": Line2D([], [], color="k", ls=":", lw=1.0)}, ncol=3)
+    top = caption(fig, "The authors' code of 21 November 2018 (the last edit of their 31-seed scripts; E23) beside "
+                  f"its last commit, {PROFILE.steps:,} samples per run: the current policy's test return (one "
+                  f"{PROFILE.eval_episodes}-episode test every {PROFILE.eval_every:,} samples), mean over seeds, "
+                  "shaded its 95% percentile bootstrap interval, the seeds as thin lines where a cell has fewer than "
+                  f"{FIGURE_MIN_RUNS}; dotted: the paper's Table II value.", fontsize=9)
+    fig.tight_layout(rect=(0, 0.7 / fig.get_figheight(), 1, 1 - top))
+    return fig
 
 
 def results_json(rows: list[JsonObject]) -> str:
@@ -189,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
     tables = args.out_dir / "tables"
     publish(build(rows, paper, seeds, "python src/code_history.py --no-train"), tables / f"{OUTPUT}.md")
     (tables / f"{OUTPUT}.json").write_text(results_json(rows))
+    save_figure(make_figure(loaded, paper), args.out_dir / "figures", OUTPUT)
     return 0
 
 

@@ -122,7 +122,9 @@ def causes_section(records: Controls) -> list[str]:
             "![The three arms on Bullet and on MuJoCo](figures/mujoco_control.png)", "",
             "Every candidate cause of the paper's PD-RAC-RAC gap and its test:", "",
             *render_causes.cause_lines(records, root=""),
-            measurement_line(records.get("eval_protocol_rescored")), ""]
+            measurement_line(records.get("eval_protocol_rescored")), "",
+            "![The authors' code of 21 November 2018 beside its last commit, cell by cell](figures/code_history.png)",
+            ""]
 
 
 def measurement_line(rescored: JsonObject | None) -> str:

@@ -130,3 +130,24 @@ def test_the_summary_says_what_the_code_of_that_day_gave_beside_the_papers_value
     line = render_summary._code_history({**NO_CONTROLS, "code_history": {"rows": [row, waiting]}})
     assert line.endswith("re-tested): LunarLander ARS: -145.0 ± 7.1 (n = 2), undecided against the paper's value "
                          "(MDD 80.0) (the paper: -77.04).")                  # the cell not run yet left out
+
+
+def test_the_figure_has_a_panel_per_cell_with_both_arms_and_the_papers_value():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    rng = np.random.default_rng(1)
+
+    def runs(level, n):
+        return [Run(Path(f"seed{i}"), {"spec": {"seed": i}}, np.arange(0, 50_000, 10_000), level + rng.random(5),
+                    np.zeros(5)) for i in range(n)]
+
+    loaded = {("lunar_lander", "rac"): runs(0.0, 2), ("lunar_lander", "rac", "last commit"): runs(200.0, 3)}
+    fig = ch.make_figure(loaded, read_paper_table2())
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(visible) == len(ch.CELLS)                              # a seventh cell would get a panel, not be lost
+    gids = [{line.get_gid() for line in ax.get_lines()} for ax in visible]
+    assert {"mean history", "mean last commit", "paper"} <= gids[0]
+    assert all("paper" in g and "mean history" not in g for g in gids[1:])
+    assert visible[0].get_title().endswith("(runs: 2 / 3)")
+    assert "no runs yet" in [t.get_text() for t in visible[1].texts]

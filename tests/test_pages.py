@@ -21,6 +21,7 @@ PAGES = {
                                                    "tables/authors_switches_reverse.json"]),
     "mujoco_control": ([], ["tables/mujoco_control.md", "tables/mujoco_control.json",
                             "figures/mujoco_control.png"]),
+    "code_history": ([], ["tables/code_history.md", "tables/code_history.json", "figures/code_history.png"]),
 }
 """Script (and flags) -> the committed files it writes under paper/."""
 READS = {"mujoco_control": ["tables/matched_control_claims.json"]}
