@@ -24,7 +24,6 @@ made by an earlier version of this script; its command and date are at its top.
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import sys
@@ -36,10 +35,9 @@ from algorithms.names import PROBLEM_NAMES
 from analysis import stats
 from analysis.campaign_plan import arm_spec
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
-from analysis.control_runs import add_arguments, budget_spec, checked_seeds, load_cells, train_missing
+from analysis.control_runs import budget_spec, checked_seeds, control_parser, dry_run_or_train, load_cells
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin, judge_family
 from analysis.runs_table import Run, publish, read_paper_table2
-from runs.batch import print_plan
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -214,26 +212,20 @@ def results_json(rows: list[dict], reverse: bool) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n")[-1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(parser, DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
+    parser = control_parser(__doc__ or "", DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
     parser.add_argument("--reverse", action="store_true",
                         help="the paper preset with one of the authors' switches (default: the authors preset "
                              "with one switch set back); writes tables/authors_switches_reverse.*")
-    parser.add_argument("--dry-run", action="store_true", help="print the runs to train and stop")
     args = parser.parse_args(argv)
     try:
         seeds = checked_seeds(args)
         cells = switch_cells(seeds, args.reverse)
     except ValueError as err:
         parser.error(str(err))
-    if args.dry_run:
-        print_plan(f"authors' switches ({base_preset(args.reverse)} preset), seeds {args.seeds}",
-                   sorted((s for group in cells.values() for s in group), key=lambda s: s.seed), args.data,
-                   args.workers, True)
-        return 0
-    if not args.no_train and not train_missing(cells, args, "authors' switches", "authors_switches.py"):
-        return 1
+    status = dry_run_or_train(cells, args, f"authors' switches ({base_preset(args.reverse)} preset)",
+                              "authors_switches.py")
+    if status is not None:
+        return status
     try:
         loaded = load_cells({**reference_cells(seeds, args.reverse), **cells}, args.data)
     except (OSError, ValueError, KeyError, RunFolderError) as err:

@@ -28,7 +28,6 @@ folders (``--no-train``).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -41,12 +40,18 @@ from algorithms.presets import code_state_overrides
 from analysis import stats
 from analysis.campaign_plan import arm_spec
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
-from analysis.control_runs import add_arguments, budget_spec, checked_seeds, load_cells, save_figure, train_missing
+from analysis.control_runs import (
+    budget_spec,
+    checked_seeds,
+    control_parser,
+    dry_run_or_train,
+    load_cells,
+    save_figure,
+)
 from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_family
-from analysis.plots import Style, algorithm_style, caption, draw_runs, legend_below, panel_title
+from analysis.plots import Style, algorithm_style, caption, draw_runs, legend_below, panel_title, training_axes
 from analysis.records import Cell, Comparison, JsonObject
 from analysis.runs_table import FIGURE_MIN_RUNS, PaperTable2, Run, publish, read_paper_table2
-from runs.batch import print_plan
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -173,7 +178,6 @@ def make_figure(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) ->
     runs says so."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
-    from matplotlib.ticker import EngFormatter
 
     ncols = 3
     nrows = math.ceil(len(CELLS) / ncols)
@@ -195,11 +199,7 @@ def make_figure(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) ->
             ax.text(0.5, 0.5, "no runs yet", transform=ax.transAxes, ha="center", va="center", color="0.4")
         panel_title(ax, f"{PROBLEM_NAMES[problem]}, {ALGORITHM_NAMES[algo]} (runs: {counts[0]} / {counts[1]})",
                     width=50)
-        ax.set_xlim(-0.02 * PROFILE.steps, PROFILE.steps * 1.02)
-        ax.set_xlabel("training samples")
-        ax.set_ylabel("test return")
-        ax.xaxis.set_major_formatter(EngFormatter(sep=""))
-        ax.grid(alpha=0.3)
+        training_axes(ax, PROFILE.steps)
     for ax in list(axes.flat)[len(CELLS):]:
         ax.set_visible(False)
     legend_below(fig, {"the authors' code of 21 November 2018 (solid, in the algorithm's colour; runs: the first "
@@ -225,24 +225,16 @@ def results_json(rows: list[JsonObject]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n")[-1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(parser, DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
-    parser.add_argument("--dry-run", action="store_true", help="print the runs to train and stop")
+    parser = control_parser(__doc__ or "", DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
     args = parser.parse_args(argv)
     try:
         seeds = checked_seeds(args)
         cells = history_cells(seeds)
     except ValueError as err:
         parser.error(str(err))
-    if args.dry_run:
-        print_plan(f"the authors' code of 21 November 2018, seeds {args.seeds}",
-                   sorted((s for group in cells.values() for s in group), key=lambda s: s.seed), args.data,
-                   args.workers, True)
-        return 0
-    if not args.no_train and not train_missing(cells, args, "the authors' code of 21 November 2018",
-                                               "code_history.py"):
-        return 1
+    status = dry_run_or_train(cells, args, "the authors' code of 21 November 2018", "code_history.py")
+    if status is not None:
+        return status
     try:
         loaded = load_cells({**last_commit_cells(seeds), **cells}, args.data)
     except (OSError, ValueError, KeyError, RunFolderError) as err:

@@ -27,7 +27,6 @@ before any run.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -39,12 +38,19 @@ from algorithms.names import PROBLEM_NAMES
 from algorithms.registry import PROBLEM_REGISTRY
 from analysis.campaign_plan import PROFILE, arm_name, arm_spec
 from analysis.claims import Stage, json_safe
-from analysis.control_runs import add_arguments, checked_seeds, load_cells, save_figure, train_missing
+from analysis.control_runs import checked_seeds, control_parser, dry_run_or_train, load_cells, save_figure
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin
-from analysis.plots import CONTROL_ARM_STYLES, caption, draw_runs, legend_below, panel_title, seeds_range
+from analysis.plots import (
+    CONTROL_ARM_STYLES,
+    caption,
+    draw_runs,
+    legend_below,
+    panel_title,
+    seeds_range,
+    training_axes,
+)
 from analysis.runs_table import FIGURE_MIN_RUNS, Run, publish, read_paper_table2
 from analysis.stats import EQUIVALENCE_MARGIN
-from runs.batch import print_plan
 from runs.experiment import RunSpec
 from runs.folders import RunFolderError
 from runs.profiles import projected_core_hours
@@ -236,7 +242,6 @@ def make_figure(loaded: dict, bullet: dict):
     so. ``loaded`` and ``bullet`` map (MuJoCo problem, arm id) -> runs."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
-    from matplotlib.ticker import EngFormatter
 
     fig, axes = plt.subplots(len(PROBLEMS), len(SIMULATORS), figsize=(11, 3.6 * len(PROBLEMS) + 1.8),
                              sharey="row", squeeze=False)
@@ -260,11 +265,7 @@ def make_figure(loaded: dict, bullet: dict):
             task = PROBLEM_NAMES[BULLET_TWINS[problem]]
             panel_title(ax, f"{task}, {simulator}" + (f" ({seeds_range(counts)} per arm)" if counts else ""),
                         width=60)
-            ax.set_xlim(-0.02 * PROFILE.steps, PROFILE.steps * 1.02)
-            ax.set_xlabel("training samples")
-            ax.set_ylabel("test return")
-            ax.xaxis.set_major_formatter(EngFormatter(sep=""))
-            ax.grid(alpha=0.3)
+            training_axes(ax, PROFILE.steps)
     if entries:
         legend_below(fig, entries, ncol=3)
     top = caption(fig, f"The step-size finding on two simulators: the authors' PD-RAC, RAC as they ran it and RAC "
@@ -295,22 +296,16 @@ def results_json(loaded: dict, rows: list[dict], seeds: list[int]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n")[-1],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(parser, DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
-    parser.add_argument("--dry-run", action="store_true", help="print the runs to train and stop")
+    parser = control_parser(__doc__ or "", DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
     args = parser.parse_args(argv)
     try:
         seeds = checked_seeds(args)
     except ValueError as err:
         parser.error(str(err))
     cells = control_cells(seeds)
-    if args.dry_run:
-        print_plan(f"MuJoCo control, seeds {args.seeds}", sorted((s for group in cells.values() for s in group),
-                                                                 key=lambda s: s.seed), args.data, args.workers, True)
-        return 0
-    if not args.no_train and not train_missing(cells, args, "MuJoCo control", "mujoco_control.py"):
-        return 1
+    status = dry_run_or_train(cells, args, "MuJoCo control", "mujoco_control.py")
+    if status is not None:
+        return status
     try:
         loaded, bullet = load_cells(cells, args.data), load_cells(bullet_cells(), args.data)
     except (OSError, ValueError, KeyError, RunFolderError) as err:

@@ -1,11 +1,21 @@
 """Synthetic run folders whose statistics are known, shared by the Sec. VI tests (test_runs_table.py,
-test_table1.py, test_table2.py, test_fig3_curves.py, test_report.py)."""
+test_table1.py, test_table2.py, test_fig3_curves.py, test_report.py), and runs in memory for the control
+experiments' tests (retested_runs)."""
 import json
+from pathlib import Path
 
 import numpy as np
 
 from algorithms.names import PAPER_PROBLEMS
+from analysis.runs_table import Run
 from runs.folders import DIGESTED_FILES, policy_bytes, sha256_hex
+
+
+def retested_runs(values) -> list[Run]:
+    """Runs in memory whose best policy so far, re-tested, scored ``values`` (by seed): what the 5M control
+    experiments judge (authors_switches.py, code_history.py)."""
+    return [Run(Path(f"seed{i}"), {"best_policy_retest_mean": float(v), "spec": {"seed": i}}, np.zeros(1),
+                np.zeros(1), np.zeros(1)) for i, v in enumerate(values)]
 
 
 def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000, overrides=None):

@@ -1,12 +1,12 @@
 """The authors' switches one at a time at 5M (src/authors_switches.py): which switches apply where, and the
 two readings of each (against the authors' PD-RAC, and whether it closes the gap to the paper's value)."""
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import authors_switches as sw
-from analysis.runs_table import Run, read_paper_table2
+from analysis.runs_table import read_paper_table2
+from synthetic_runs import retested_runs
 
 
 def test_a_switch_applies_only_where_the_presets_differ_and_stands_alone():
@@ -27,20 +27,15 @@ def test_a_switch_applies_only_where_the_presets_differ_and_stands_alone():
     assert reverse[idp, sw.TERMINAL_MASK][0].overrides == {"terminal_mask": False}
 
 
-def fake_runs(values) -> list[Run]:
-    return [Run(Path(f"seed{i}"), {"best_policy_retest_mean": float(v), "spec": {"seed": i}}, np.zeros(1),
-                np.zeros(1), np.zeros(1)) for i, v in enumerate(values)]
-
-
 def test_each_switch_is_read_against_the_authors_pdrac_and_against_the_papers_value():
     rng = np.random.default_rng(0)
     idp, ip = "inverted_double_pendulum", "inverted_pendulum"
-    loaded = {(idp, "reference"): fake_runs(3700 + 50 * rng.standard_normal(5)),
-              (idp, sw.TERMINAL_MASK): fake_runs(9280 + 20 * rng.standard_normal(5)),     # closes the gap
-              (idp, "sigma e^0.05 -> 1"): fake_runs(3700 + 50 * rng.standard_normal(5)),  # changes nothing
-              (ip, "reference"): fake_runs([1000, 400, 1000, 150, 600]),
-              (ip, sw.TERMINAL_MASK): fake_runs([1000.0] * 5),                             # every run at the cap
-              (ip, "sigma e^0.05 -> 1"): fake_runs([1000, 300, 200, 1000, 500])}
+    loaded = {(idp, "reference"): retested_runs(3700 + 50 * rng.standard_normal(5)),
+              (idp, sw.TERMINAL_MASK): retested_runs(9280 + 20 * rng.standard_normal(5)),     # closes the gap
+              (idp, "sigma e^0.05 -> 1"): retested_runs(3700 + 50 * rng.standard_normal(5)),  # changes nothing
+              (ip, "reference"): retested_runs([1000, 400, 1000, 150, 600]),
+              (ip, sw.TERMINAL_MASK): retested_runs([1000.0] * 5),                             # every run at the cap
+              (ip, "sigma e^0.05 -> 1"): retested_runs([1000, 300, 200, 1000, 500])}
     rows = {(r["problem"], r["switch"]): r for r in sw.comparisons(loaded, read_paper_table2())}
     mask, sigma = rows[idp, sw.TERMINAL_MASK], rows[idp, "sigma e^0.05 -> 1"]
     assert (mask["status"], mask["paper_status"]) == ("ahead", "reproduced")

@@ -11,6 +11,7 @@ from algorithms.presets import AUTHORS_CODE_2018_11_21, code_state_overrides, pr
 from analysis import causes, render_causes
 from analysis.records import NO_CONTROLS
 from analysis.runs_table import Run, read_paper_table2
+from synthetic_runs import retested_runs
 
 
 def test_the_cells_take_the_settings_of_that_day_on_top_of_the_authors_preset():
@@ -44,21 +45,16 @@ def test_a_cell_the_code_of_that_day_does_not_change_is_refused(monkeypatch):
         ch.history_cells([0])
 
 
-def fake_runs(values) -> list[Run]:
-    return [Run(Path(f"seed{i}"), {"best_policy_retest_mean": float(v), "spec": {"seed": i}}, np.zeros(1),
-                np.zeros(1), np.zeros(1)) for i, v in enumerate(values)]
-
-
 def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
     rng = np.random.default_rng(0)
     ll, idp = "lunar_lander", "inverted_double_pendulum"
-    loaded = {(ll, "rac"): fake_runs(-17 + 3 * rng.standard_normal(5)),            # the paper's -16.73 ± 37.79
-              (ll, "rac", "last commit"): fake_runs(200 + 5 * rng.standard_normal(5)),
-              (ll, "ars"): fake_runs(250 + 5 * rng.standard_normal(5)),            # far above the paper's -77
-              (ll, "ars", "last commit"): fake_runs(250 + 5 * rng.standard_normal(5)),
-              (idp, "pdrac"): fake_runs(9280 + 20 * rng.standard_normal(5)),       # the paper's 9271.13 ± 131.03
-              (idp, "pdrac", "last commit"): fake_runs(3700 + 50 * rng.standard_normal(5)),
-              ("inverted_pendulum", "pdrac"): fake_runs([1000.0])}                   # one run: not testable
+    loaded = {(ll, "rac"): retested_runs(-17 + 3 * rng.standard_normal(5)),            # the paper's -16.73 ± 37.79
+              (ll, "rac", "last commit"): retested_runs(200 + 5 * rng.standard_normal(5)),
+              (ll, "ars"): retested_runs(250 + 5 * rng.standard_normal(5)),            # far above the paper's -77
+              (ll, "ars", "last commit"): retested_runs(250 + 5 * rng.standard_normal(5)),
+              (idp, "pdrac"): retested_runs(9280 + 20 * rng.standard_normal(5)),       # the paper's 9271.13 ± 131.03
+              (idp, "pdrac", "last commit"): retested_runs(3700 + 50 * rng.standard_normal(5)),
+              ("inverted_pendulum", "pdrac"): retested_runs([1000.0])}                   # one run: not testable
     rows = {(r["problem"], r["algo"]): r for r in ch.comparisons(loaded, read_paper_table2())}
     assert list(rows) == list(ch.CELLS)
     rac, ars, pdrac = rows[ll, "rac"], rows[ll, "ars"], rows[idp, "pdrac"]

@@ -125,6 +125,29 @@ def train_missing(cells: dict[Any, list[RunSpec]], args: argparse.Namespace, lab
     return not failed
 
 
+def control_parser(doc: str, default_seeds: str, outputs: str) -> argparse.ArgumentParser:
+    """A 5M control experiment's command line: its docstring's first paragraph as the description and its last (the
+    usage lines) as the epilog, the flags every control has (add_arguments) and --dry-run."""
+    parser = argparse.ArgumentParser(description=doc.split("\n\n")[0], epilog=doc.split("\n\n")[-1],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(parser, default_seeds, outputs)
+    parser.add_argument("--dry-run", action="store_true", help="print the runs to train and stop")
+    return parser
+
+
+def dry_run_or_train(cells: dict[Any, list[RunSpec]], args: argparse.Namespace, label: str,
+                     script: str) -> int | None:
+    """--dry-run: the runs the cells need, seed-major, printed (exit status 0); otherwise, unless --no-train, train
+    the missing ones (train_missing; exit status 1 if one failed). None: go on to the tables."""
+    if args.dry_run:
+        print_plan(f"{label}, seeds {args.seeds}", sorted((s for group in cells.values() for s in group),
+                                                          key=lambda s: s.seed), args.data, args.workers, True)
+        return 0
+    if not args.no_train and not train_missing(cells, args, label, script):
+        return 1
+    return None
+
+
 def load_or_explain(cells: dict[Any, list[RunSpec]], data: Path, what: str, how: str) -> dict[Any, list[Run]] | None:
     """load_cells, or None with the reason on stderr (a foreign folder, or no runs at all yet)."""
     try:

@@ -98,6 +98,18 @@ def draw_runs(ax: Axes, x: np.ndarray, curves: np.ndarray, style: Style, linesty
         ax.plot(x, curve, linestyle, color=style["color"], lw=0.5, alpha=0.4, zorder=2)[0].set_gid(f"seed {gid}")
 
 
+def training_axes(ax: Axes, steps: int) -> None:
+    """A learning-curve panel's axes over a run of ``steps`` samples: 2% margins, "training samples" in engineering
+    notation (100k, 5M: full numbers collide), "test return", a light grid."""
+    from matplotlib.ticker import EngFormatter
+
+    ax.set_xlim(-0.02 * steps, steps * 1.02)
+    ax.set_xlabel("training samples")
+    ax.set_ylabel("test return")
+    ax.xaxis.set_major_formatter(EngFormatter(sep=""))
+    ax.grid(alpha=0.3)
+
+
 def seeds_range(counts: list[int]) -> str:
     """'5 seeds' or '5-10 seeds' for a panel's curves."""
     low, high = min(counts), max(counts)
