@@ -78,8 +78,8 @@ Stages:
   history      whether an earlier state of the authors' code accounts for a Table II gap (src/code_history.py):
                the code of 21 November 2018 (the last edit of their 31-seed scripts) on LunarLander's RAC, ARS
                and PPO-Linear and on IDP's and InvertedPendulum's PD-RAC, 5M samples, --seeds S (default 0-4),
-               time-boxed by --max-hours H on --workers N (2.4 core-hours projected); the tables stage re-reads
-               its runs
+               time-boxed by --max-hours H on --workers N (2.4 core-hours projected), --cells C to train only
+               some (e.g. inverted_pendulum/pdrac); the tables stage re-reads its runs
   mujoco       the step-size finding on a second simulator (src/mujoco_control.py): PD-RAC, RAC and RAC with
                PD-RAC's step sizes (authors preset) on MuJoCo's InvertedPendulum-v5 and InvertedDoublePendulum-v5
                (not in the paper), 5M samples, --seeds S (default 0-4), time-boxed by --max-hours H on --workers N
@@ -198,7 +198,7 @@ run_stage() {
     switches)    "$PY" src/authors_switches.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
                    ${SEEDS:+--seeds "$SEEDS"} ;;
     history)     "$PY" src/code_history.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
-                   ${SEEDS:+--seeds "$SEEDS"} ;;
+                   ${SEEDS:+--seeds "$SEEDS"} ${CELLS:+--cells "$CELLS"} ;;
     mujoco)      "$PY" src/mujoco_control.py ${MAX_HOURS:+--max-hours "$MAX_HOURS"} ${WORKERS:+--workers "$WORKERS"} \
                    ${SEEDS:+--seeds "$SEEDS"} ;;
     rescore)     "$PY" src/eval_protocol.py --rescore ;;

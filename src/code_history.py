@@ -84,6 +84,18 @@ def history_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
     return cells
 
 
+def chosen_cells(names: str | None) -> list[tuple[str, ...]]:
+    """The CELLS named by ``--cells`` (problem/algorithm, comma-separated; every cell without it); ValueError naming
+    an unknown one."""
+    if not names:
+        return list(CELLS)
+    known = {f"{problem}/{algo}": (problem, algo) for problem, algo in CELLS}
+    unknown = [name for name in names.split(",") if name not in known]
+    if unknown:
+        raise ValueError(f"--cells: unknown {', '.join(unknown)} (known: {', '.join(known)})")
+    return [known[name] for name in names.split(",")]
+
+
 def last_commit_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
     """(problem, algorithm, "last commit") -> the campaign's runs of the same cell under the ``authors`` preset."""
     return {(problem, algo, "last commit"): [arm_spec(problem, (algo, "authors"), seed) for seed in seeds]
@@ -226,13 +238,17 @@ def results_json(rows: list[JsonObject]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = control_parser(__doc__ or "", DEFAULT_SEEDS, f"tables/{OUTPUT}.md and .json")
+    parser.add_argument("--cells", help="train only these cells, comma-separated problem/algorithm (e.g. "
+                                        "inverted_pendulum/pdrac; default: every cell); the page has them all")
     args = parser.parse_args(argv)
     try:
         seeds = checked_seeds(args)
         cells = history_cells(seeds)
+        chosen = chosen_cells(args.cells)
     except ValueError as err:
         parser.error(str(err))
-    status = dry_run_or_train(cells, args, "the authors' code of 21 November 2018", "code_history.py")
+    status = dry_run_or_train({cell: specs for cell, specs in cells.items() if cell in chosen}, args,
+                              "the authors' code of 21 November 2018", "code_history.py")
     if status is not None:
         return status
     try:

@@ -102,6 +102,13 @@ def test_the_dry_run_lists_every_run_and_trains_nothing(tmp_path, capsys):
     out = capsys.readouterr().out
     assert f"{2 * len(ch.CELLS)} runs x 5,000,000 samples, 0 complete" in out
     assert "lunar_lander/rac-authors-alpha5e-05-beta5e-06/seed1" in out and not any(tmp_path.iterdir())
+    assert ch.main(["--dry-run", "--data", str(tmp_path), "--seeds", "2-4", "--cells",
+                    "inverted_pendulum/pdrac,inverted_double_pendulum/pdrac"]) == 0
+    out = capsys.readouterr().out
+    assert "6 runs x 5,000,000 samples" in out and "lunar_lander" not in out
+    with pytest.raises(SystemExit):
+        ch.main(["--dry-run", "--cells", "lunar_lander/pdrac"])
+    assert "--cells: unknown lunar_lander/pdrac" in capsys.readouterr().err
 
 
 def test_the_table_of_no_runs_yet_says_so_and_bad_seeds_are_refused(tmp_path, capsys):
