@@ -78,7 +78,7 @@ def test_a_stronger_baseline_names_the_preset_it_was_run_under():
 def test_every_cause_formats_with_the_fields_why_fills():
     fields = {name: "x" for name in ("n", "mdd_size", "std", "successes", "paper_mean", "other_mean", "switches",
                                      "current_verdict", "current_mean", "current_std", "problem_range", "paper_range",
-                                     "rescored_shift", "matched_mean", "history")}
+                                     "rescored_shift", "matched_mean", "history", "closed_by")}
     for cause in causes.CAUSES:
         assert cause.text.format(**fields)
         assert set(cause.statuses) <= {"reproduced", "higher", "lower", "undecided"}

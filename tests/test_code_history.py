@@ -154,3 +154,18 @@ def test_the_figure_has_a_panel_per_cell_with_both_arms_and_the_papers_value():
     assert all("paper" in g and "mean history" not in g for g in gids[1:])
     assert visible[0].get_title().endswith("(runs: 2 / 3)")
     assert "no runs yet" in [t.get_text() for t in visible[1].texts]
+
+
+def test_a_cell_the_code_of_that_day_reproduces_says_so_first_with_the_setting_that_differs():
+    record = {"rows": [{"problem": "inverted_double_pendulum", "algo": "pdrac", "overrides": {"K": 3},
+                        "values": [9000.0, 9300.0], "paper_status": "reproduced", "against_paper": {}},
+                       {"problem": "lunar_lander", "algo": "rac", "overrides": {"alpha": 5e-5, "beta": 5e-6},
+                        "values": [60.0, 160.0], "paper_status": "higher", "against_paper": {}}]}
+    assert causes.history_closes(record) == {("inverted_double_pendulum", "pdrac"): "K = 3, the last commit's 5"}
+    lower = {"problem": "inverted_double_pendulum", "algo": "pdrac", "status": "lower", "n": 10,
+             "paper": {"mean": 9271.13, "std": 131.03}, "ours": {"mean": 3863.1, "std": 442.2}, "mdd_pct": None}
+    text = causes.why(lower, "authors", None, {"inverted_double_pendulum": 9359.5}, lambda x: f"{x}%", str,
+                      history=causes.history_findings(record), closed=causes.history_closes(record))
+    assert text.startswith("with the authors' code of 21 November 2018 (E23, tables/code_history.md): 9150.0 ± 212.1 "
+                           "(n = 2), closes the gap (K = 3, the last commit's 5); bearing on why: RAC given PD-RAC's")
+    assert "9359.5" in text

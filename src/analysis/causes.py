@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from algorithms.names import PROBLEM_NAMES
-from algorithms.presets import code_state_overrides
+from algorithms.presets import code_state_overrides, preset_values
 from analysis.records import Cell, JsonObject, Summary
 
 ANY = None
@@ -33,7 +33,8 @@ class Cause:
     {paper_range} (the same of the paper's Table II), {rescored_shift} (the lowest and highest shift the authors'
     test schemes give our 5M final policies on the problem: rescored_shifts), {switches} (what the authors' switches
     one at a time did to the gap: switch_findings), {matched_mean} (RAC given PD-RAC's step sizes, 5M matched
-    control) and {history} (the cell under the authors' code of 21 November 2018: history_text) are filled in from
+    control), {history} (the cell under the authors' code of 21 November 2018: history_text) and {closed_by} (the
+    settings of that day where they reproduce the paper's value: history_closes; "" elsewhere) are filled in from
     the data ("-" where there is none)."""
     statuses: tuple[str, ...]
     """The verdicts it explains (claims.CELL_STATUSES)."""
@@ -74,6 +75,9 @@ CAUSES = (
     Cause("unexplained: the paper's baseline does not reproduce, stronger here under the authors' code too "
           "({other_mean} with Table I's settings)", statuses=("higher",), algos=("rac", "ars", "ppo_linear"),
           presets=("authors",)),
+    Cause("{history} ({closed_by}); bearing on why: RAC given PD-RAC's alpha and beta reaches {matched_mean} here "
+          "(5M matched control, E19)", statuses=("lower",),
+          algos=("pdrac",), presets=("authors",), when=lambda cell, fields: bool(fields["closed_by"])),
     Cause("a candidate: Table I's plain steps (E15) learn little here; the same cell under the authors' code (Adam, "
           "schedules) reaches {other_mean}", statuses=("lower",), algos=("pdrac", "rac"), presets=("paper",)),
     Cause("why the authors' PD-RAC stops here is open; bearing on it: RAC given PD-RAC's alpha and beta reaches "
@@ -166,6 +170,16 @@ def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
     return findings
 
 
+def history_closes(record: JsonObject | None) -> dict[tuple[str, str], str]:
+    """(problem, algorithm) -> the settings of 21 November 2018 that differ from the last commit's, in words (e.g.
+    "K = 3, the last commit's 5"), for each cell whose runs with that code reproduce the paper's value
+    (code_history.json's paper_status)."""
+    return {(row["problem"], row["algo"]): ", ".join(
+        f"{field} = {value:g}, the last commit's {preset_values('authors', row['problem'], row['algo'])[field]:g}"
+        for field, value in row["overrides"].items())
+        for row in (record or {}).get("rows", []) if row["paper_status"] == "reproduced"}
+
+
 def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) -> str:
     """The why's sentence on the authors' code of 21 November 2018 for one cell: its finding (history_findings), or
     that the code of that day had the last commit's settings for it, or that it is not run."""
@@ -195,13 +209,13 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         percent: Callable[[float | None], str], number: Callable[[float | None], str],
         current: Cell | None = None, problem_means: tuple[float, ...] = (), paper_means: tuple[float, ...] = (),
         shifts: dict[str, tuple[float, float]] | None = None, switches: dict[str, str] | None = None,
-        history: dict[tuple[str, str], str] | None = None,
+        history: dict[tuple[str, str], str] | None = None, closed: dict[tuple[str, str], str] | None = None,
         verdict: Callable[[Cell], str] = lambda cell: cell["status"]) -> str:
     """The cell's "why": the first CAUSES entry that covers it, its numbers filled in (``percent``, ``number`` and
     ``verdict`` format them as the page does); "" for a cell not run or not testable, or a reproduced one that no
     entry covers. ``current`` is the same cell on the current policy, ``problem_means`` and ``paper_means`` every
     algorithm's mean on the problem (ours under both presets; the paper's), ``shifts`` rescored_shifts, ``switches``
-    switch_findings, ``history`` history_findings."""
+    switch_findings, ``history`` history_findings, ``closed`` history_closes."""
     if cell["status"] in ("not run", "not testable"):
         return ""
     other = other_cell.get("ours") if other_cell else None
@@ -221,6 +235,7 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         "rescored_shift": _span((shifts or {}).get(cell["problem"], ()), signed=True),
         "switches": (switches or {}).get(cell["problem"], "not yet run (`./run_all.sh switches`)"),
         "matched_mean": number(matched.get(cell["problem"])),
-        "history": history_text(cell["problem"], cell["algo"], history or {})}
+        "history": history_text(cell["problem"], cell["algo"], history or {}),
+        "closed_by": (closed or {}).get((cell["problem"], cell["algo"]), "")}
     cause = next((c for c in CAUSES if _covers(c, cell, preset, fields)), None)
     return "" if cause is None else cause.text.format(**fields)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import TypedDict
 
 from algorithms.names import ALGORITHM_NAMES, PAPER_ALGORITHMS, PAPER_PROBLEMS, SHORT_PROBLEM_NAMES
-from analysis.causes import history_findings, matched_means, rescored_shifts, switch_findings, why
+from analysis.causes import history_closes, history_findings, matched_means, rescored_shifts, switch_findings, why
 from analysis.records import NO_CONTROLS, Cell, Controls, Verdicts
 from analysis.render import (
     cell_mdd,
@@ -71,7 +71,7 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
                for b in budgets}
     shifts = rescored_shifts(records["eval_protocol_rescored"])
     switches = switch_findings(records["authors_switches"])
-    history = history_findings(records["code_history"])
+    history, closed = history_findings(records["code_history"]), history_closes(records["code_history"])
     rows: list[Table2Row] = []
     for problem in PAPER_PROBLEMS:
         problem_means = tuple(c["ours"]["mean"] for cells in by_budget.values() for (p, _), c in cells.items()
@@ -86,7 +86,7 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
                 now = current[preset].get((problem, algo))
                 rows.append({"problem": problem, "algo": algo, "preset": preset, "cell": cell, "current": now,
                              "why": why(cell, preset, other, matched, percent, shown_number, now, problem_means,
-                                        paper_means, shifts, switches, history,
+                                        paper_means, shifts, switches, history, closed,
                                         lambda c: cell_verdict(c, bold=False))})
     return rows
 
