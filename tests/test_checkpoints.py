@@ -197,10 +197,11 @@ def test_a_checkpoint_of_the_older_code_resumes_into_the_uninterrupted_run(tmp_p
 
 
 def test_the_committed_checkpoints_of_paused_runs_restore_into_this_code():
-    """Every checkpoint under data/ (a paused 5M run of the claims campaign, the switch experiment or the MuJoCo
-    control, resumed on another machine) loads into the agent this code builds from the run's spec, retired scratch
-    and all."""
+    """Every checkpoint under data/ (a paused 5M run of the claims campaign, the switch experiment, the MuJoCo
+    control or the code history, resumed on another machine) loads into the agent this code builds from the run's
+    spec, retired scratch and all."""
     import authors_switches
+    import code_history
     import mujoco_control
     from algorithms.problems import derive_seeds, get_problem
     from analysis.campaign_plan import PROBLEMS, claim_specs
@@ -209,7 +210,8 @@ def test_the_committed_checkpoints_of_paused_runs_restore_into_this_code():
 
     others = [*authors_switches.switch_cells(range(10)).values(),
               *authors_switches.switch_cells(range(10), reverse=True).values(),
-              *mujoco_control.control_cells(range(10)).values()]
+              *mujoco_control.control_cells(range(10)).values(),
+              *code_history.history_cells(list(range(10))).values()]
     specs = {run_folder(DEFAULT_OUT, spec): spec
              for spec in [*claim_specs(PROBLEMS, range(10)), *(spec for group in others for spec in group)]}
     for path in sorted(DEFAULT_OUT.rglob("checkpoint.npz")):
