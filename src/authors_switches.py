@@ -35,9 +35,17 @@ from algorithms.names import PROBLEM_NAMES
 from analysis import stats
 from analysis.campaign_plan import arm_spec
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
-from analysis.control_runs import budget_spec, checked_seeds, control_parser, dry_run_or_train, load_cells
+from analysis.control_runs import (
+    budget_spec,
+    checked_seeds,
+    control_parser,
+    dry_run_or_train,
+    load_cells,
+    p_cell,
+    retested,
+)
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin, judge_family
-from analysis.runs_table import Run, publish, read_paper_table2
+from analysis.runs_table import publish, read_paper_table2
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -121,12 +129,6 @@ def reference_cells(seeds, reverse: bool = False) -> dict[tuple[str, str], list[
             for problem in PROBLEMS}
 
 
-def retested(runs: list[Run]) -> np.ndarray:
-    """Table II's measure of each run: the best policy so far, re-tested on fresh episodes."""
-    values = np.array([r.best_policy_retest for r in runs], float)
-    return values[np.isfinite(values)]
-
-
 def comparisons(loaded: dict, paper: dict, reverse: bool = False) -> list[dict]:
     """Per problem and switch: its runs against the reference PD-RAC (judging.compare_arms within 10% of the
     reference's mean, Holm over the problem's switches: ahead / behind / equivalent / undecided) and against the
@@ -164,10 +166,6 @@ AGAINST_REFERENCE = {"ahead": "higher", "behind": "lower", "equivalent": "equiva
 """A comparison's status, read as the switch against the reference PD-RAC."""
 
 
-def _p(p: float | None) -> str:
-    return "-" if p is None else "< 1e-4" if p < 1e-4 else f"{p:.2g}"
-
-
 def build(loaded: dict, rows: list[dict], paper: dict, seeds: list[int], reverse: bool, command: str) -> str:
     """The page: per problem the reference PD-RAC, then each switch's row (module docstring)."""
     base = base_preset(reverse)
@@ -199,7 +197,7 @@ def build(loaded: dict, rows: list[dict], paper: dict, seeds: list[int], reverse
                 continue
             ci = row.get("ci95") or [float("nan")] * 2
             lines.append(f"| {row['switch']} | {len(values)} | {np.mean(values):.1f} ± {np.std(values, ddof=1):.1f} "
-                         f"| {row['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}] | {_p(row.get('p_holm'))} | "
+                         f"| {row['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}] | {p_cell(row.get('p_holm'))} | "
                          f"{AGAINST_REFERENCE[row['status']]} | {CLOSES[row['paper_status']]} |")
         lines.append("")
     return "\n".join(lines)

@@ -46,6 +46,8 @@ from analysis.control_runs import (
     control_parser,
     dry_run_or_train,
     load_cells,
+    p_cell,
+    retested,
     save_figure,
 )
 from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_family
@@ -100,12 +102,6 @@ def last_commit_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
     """(problem, algorithm, "last commit") -> the campaign's runs of the same cell under the ``authors`` preset."""
     return {(problem, algo, "last commit"): [arm_spec(problem, (algo, "authors"), seed) for seed in seeds]
             for problem, algo in CELLS}
-
-
-def retested(runs: list[Run]) -> np.ndarray:
-    """Table II's measure of each run: the best policy so far, re-tested on fresh episodes."""
-    values = np.array([r.best_policy_retest for r in runs], float)
-    return values[np.isfinite(values)]
 
 
 def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
@@ -170,11 +166,10 @@ def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command:
         ci = last.get("ci95")
         diff = (f"{last['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}]" if ci and None not in ci
                 else "-")
-        p_holm = last.get("p_holm")
         lines.append(f"| {PROBLEM_NAMES[row['problem']]} | {ALGORITHM_NAMES[row['algo']]} | {settings} | "
                      f"{mean:.2f} ± {std:.2f} | {len(row['values'])} | {_spread(row['values'])} | "
                      f"{_spread(row['last_commit_values'])} | {diff} | "
-                     f"{'-' if p_holm is None else '< 1e-4' if p_holm < 1e-4 else f'{p_holm:.2g}'} | "
+                     f"{p_cell(last.get('p_holm'))} | "
                      f"{AGAINST_LAST[row['status']]} | {CLOSES[row['paper_status']]} |")
     return "\n".join([*lines, "", figure]) + "\n"
 

@@ -28,7 +28,6 @@ before any run.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 
@@ -38,7 +37,7 @@ from algorithms.names import PROBLEM_NAMES
 from algorithms.registry import PROBLEM_REGISTRY
 from analysis.campaign_plan import PROFILE, arm_name, arm_spec
 from analysis.claims import Stage, json_safe
-from analysis.control_runs import checked_seeds, control_parser, dry_run_or_train, load_cells, save_figure
+from analysis.control_runs import checked_seeds, control_parser, dry_run_or_train, load_cells, p_cell, save_figure
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin
 from analysis.plots import (
     CONTROL_ARM_STYLES,
@@ -162,10 +161,6 @@ def _mean_std(values: np.ndarray) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
 
 
-def _p(p: float | None) -> str:
-    return "-" if p is None or not math.isfinite(p) else "< 1e-4" if p < 1e-4 else f"{p:.2g}"
-
-
 def _bullet(row: dict | None) -> str:
     if row is None:
         return "-"
@@ -223,8 +218,8 @@ def build(loaded: dict, rows: list[dict], bullet: dict, seeds: list[int], core_h
                 cells = [n, "-", "-", "-", "not run yet" if not any(row["n"]) else "not testable"]
             else:
                 ci = row["ci95"]
-                margin = f"{_p(row.get('p_tost_holm'))} ({row['margin']:.1f})" if row["p_tost"] is not None else "-"
-                cells = [n, f"{row['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}]", _p(row.get("p_holm")), margin,
+                margin = f"{p_cell(row.get('p_tost_holm'))} ({row['margin']:.1f})" if row["p_tost"] is not None else "-"
+                cells = [n, f"{row['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}]", p_cell(row.get("p_holm")), margin,
                          f"**{reading(row)}**"]
             if bullet_column:
                 cells.append(_bullet(bullet.get((problem, arm))))

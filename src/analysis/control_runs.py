@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -51,6 +52,19 @@ def load_cells(cells: dict[Any, list[RunSpec]], data: Path) -> dict[Any, list[Ru
 
 def finals(runs: list[Run]) -> np.ndarray:
     return np.array([r.final_performance for r in runs])
+
+
+def retested(runs: list[Run]) -> np.ndarray:
+    """Table II's measure of each run: the best policy so far, re-tested on fresh episodes (runs without it left
+    out)."""
+    values = np.array([r.best_policy_retest for r in runs], float)
+    finite: np.ndarray = values[np.isfinite(values)]
+    return finite
+
+
+def p_cell(p: float | None) -> str:
+    """A p value in a control page's table cell: 2 significant digits, "< 1e-4" below that, "-" for none."""
+    return "-" if p is None or not math.isfinite(p) else "< 1e-4" if p < 1e-4 else f"{p:.2g}"
 
 
 def mean_ci(values: np.ndarray) -> tuple[float, float, float]:
