@@ -17,7 +17,9 @@ the zero-spread rank test for an entry printed ± 0.00; Holm over this experimen
 undecided, i.e. whether that state closes the gap; and against the campaign's cell of the last commit (the ``authors``
 preset, the same seeds; "-" until the campaign has run it): the difference with its 95% Welch interval, Holm over the
 cells, equivalent within judging.equivalence_margin (10% of the smaller of the paper's PD-RAC value on the problem and
-the last commit's mean: two arms far below the paper's scale are not equivalent within 10% of it). Written to
+the last commit's mean: two arms far below the paper's scale are not equivalent within 10% of it). And the matched
+control's question asked of that day's code (step_size_comparisons): PD-RAC with K = 3 against the campaign's RAC as
+the authors ran it and RAC given PD-RAC's step sizes, which that day's code shares with the last commit. Written to
 paper/tables/code_history.md, its data code_history.json and its figure paper/figures/code_history.png/.pdf (each
 cell's learning curves, the code of that day beside the last commit); the tables stage regenerates them from the run
 folders (``--no-train``).
@@ -38,13 +40,14 @@ import numpy as np
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides
 from analysis import stats
-from analysis.campaign_plan import arm_spec
+from analysis.campaign_plan import Arm, arm_name, arm_spec
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
 from analysis.control_runs import (
     budget_spec,
     checked_seeds,
     control_parser,
     dry_run_or_train,
+    finals,
     load_cells,
     p_cell,
     retested,
@@ -70,6 +73,12 @@ OUTPUT = "code_history"
 """paper/tables/<OUTPUT>.md and .json."""
 FAMILY = "code-history"
 """The Holm families' name stem: one over the cells against the paper, one against the last commit."""
+
+
+STEP_SIZE_ARMS: dict[str, Arm] = {"rac": ("rac", "authors"), "rac_matched": ("rac", "authors", "matched")}
+"""The matched control's RAC arms (matched_control.py's ids -> campaign_plan.ARMS), each compared with PD-RAC under
+the code of 21 November 2018 on the problems where that code changes PD-RAC's K only (step_size_cells checks)."""
+PDRAC_CELLS = tuple((problem, algo) for problem, algo in CELLS if algo == "pdrac")
 
 
 def history_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
@@ -102,6 +111,38 @@ def last_commit_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
     """(problem, algorithm, "last commit") -> the campaign's runs of the same cell under the ``authors`` preset."""
     return {(problem, algo, "last commit"): [arm_spec(problem, (algo, "authors"), seed) for seed in seeds]
             for problem, algo in CELLS}
+
+
+def step_size_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
+    """(problem, "rac", arm id) -> the campaign's runs of each STEP_SIZE_ARMS arm on PDRAC_CELLS' problems. They are
+    the code of 21 November 2018's own RAC arms only where that code has the last commit's RAC and PD-RAC's step
+    sizes there; ValueError where it does not."""
+    cells: dict[tuple[str, ...], list[RunSpec]] = {}
+    for problem, algo in PDRAC_CELLS:
+        if code_state_overrides(problem, "rac") or {"alpha", "beta"} & set(code_state_overrides(problem, algo)):
+            raise ValueError(f"{problem}: the code of 21 November 2018 changes a step size there, so the "
+                             "campaign's RAC arms are not that code's")
+        for arm_id, arm in STEP_SIZE_ARMS.items():
+            cells[problem, "rac", arm_id] = [arm_spec(problem, arm, seed) for seed in seeds]
+    return cells
+
+
+def step_size_comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
+    """The matched control's question (E19: is PD-RAC's lead over RAC its step sizes?) asked of the code of 21
+    November 2018: per PDRAC_CELLS problem that code's PD-RAC (K = 3) against each STEP_SIZE_ARMS arm, on the current
+    policy's final performance (the matched control's measure) and by its rules (matched_control.comparisons): Welch,
+    Holm within each arm's family over the problems, TOST within judging.equivalence_margin (directional)."""
+    rows: list[JsonObject] = []
+    for arm_id in STEP_SIZE_ARMS:
+        family: list[JsonObject] = []
+        for problem, algo in PDRAC_CELLS:
+            ours, theirs = finals(loaded.get((problem, algo), [])), finals(loaded.get((problem, "rac", arm_id), []))
+            margin = equivalence_margin(paper, problem, arm_id, ours, True, True)
+            family.append({"problem": problem, "arm": arm_id, "scale": paper[("pdrac", problem)][0],
+                           **compare_arms(ours, theirs, margin)})
+        adjust_family(family, f"{FAMILY}/step-sizes/{arm_id}")
+        rows += family
+    return rows
 
 
 def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
@@ -141,8 +182,10 @@ def _spread(values: list[float]) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
 
 
-def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command: str) -> str:
-    """The page: a row per cell (module docstring)."""
+def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTable2, seeds: list[int],
+          command: str) -> str:
+    """The page: a row per cell (module docstring), then PD-RAC with that day's K against the matched control's RAC
+    arms (step_size_comparisons)."""
     margin = f"{stats.EQUIVALENCE_MARGIN:.0%}"
     lines = ["# The authors' code of 21 November 2018: does it account for a Table II gap?", "",
              f"Generated by `{command}` from the run folders: {PROFILE.steps:,} samples per run, seeds "
@@ -171,7 +214,44 @@ def build(rows: list[JsonObject], paper: PaperTable2, seeds: list[int], command:
                      f"{_spread(row['last_commit_values'])} | {diff} | "
                      f"{p_cell(last.get('p_holm'))} | "
                      f"{AGAINST_LAST[row['status']]} | {CLOSES[row['paper_status']]} |")
-    return "\n".join([*lines, "", figure]) + "\n"
+    return "\n".join([*lines, "", figure, "", *step_size_section(step_sizes)]) + "\n"
+
+
+STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind", "equivalent": "equivalent",
+                      "undecided": "undecided", "not testable": "-"}
+"""A step-size comparison's status (PD-RAC minus the RAC arm), in words."""
+
+
+def step_size_section(rows: list[JsonObject]) -> list[str]:
+    """The page's second table: step_size_comparisons, a row per problem and RAC arm."""
+    margin = f"{stats.EQUIVALENCE_MARGIN:.0%}"
+    lines = ["## PD-RAC with K = 3 against RAC at the same step sizes", "",
+             "The matched control's question (E19: does PD-RAC's lead over RAC come from its larger step sizes?), "
+             "asked of the code of 21 November 2018. That day's RAC, and PD-RAC's alpha and beta, on these problems "
+             "are the last commit's, so the campaign's RAC arms (the same seeds) are that day's. Measure: the current "
+             "policy's final performance (the mean of the last 100 test episodes), the matched control's; Welch, "
+             "Holm over the problems per RAC arm; *equivalent* where TOST puts the difference within the margin "
+             f"({margin} of the smaller of the paper's PD-RAC value and this PD-RAC's mean, for RAC with its own step "
+             "sizes at most the paper's PD-RAC-RAC lead); *undecided* with its MDD.", "",
+             "| problem | PD-RAC, K = 3 | RAC arm | its runs | PD-RAC minus RAC [95% CI] | Holm p | TOST p (margin) "
+             "| reading |", "|---|---|---|---|---|---|---|---|"]
+    order = [problem for problem, _ in PDRAC_CELLS]
+    for row in sorted(rows, key=lambda r: order.index(r["problem"])):
+        arm = arm_name(STEP_SIZE_ARMS[row["arm"]])
+        if "mean" not in row:
+            lines.append(f"| {PROBLEM_NAMES[row['problem']]} | n = {row['n'][0]} | {arm} | n = {row['n'][1]} | - | - "
+                         "| - | not testable (fewer than two runs a side) |")
+            continue
+        ci = row["ci95"]
+        tost = (f"{row['p_tost']:.2g} (±{row['margin']:.1f})" if row.get("p_tost") is not None else "-")
+        reading = STEP_SIZE_READINGS[row["status"]]
+        if row["status"] == "undecided" and row.get("mdd") is not None:
+            reading += f", MDD {row['mdd']:.1f}"
+        lines.append(f"| {PROBLEM_NAMES[row['problem']]} | {row['mean'][0]:.1f} ± {row['std'][0]:.1f} "
+                     f"({row['n'][0]}) | {arm} | {row['mean'][1]:.1f} ± "
+                     f"{row['std'][1]:.1f} ({row['n'][1]}) | {row['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}] | "
+                     f"{p_cell(row.get('p_holm'))} | {tost} | {reading} |")
+    return lines
 
 
 LAST_COMMIT_STYLE: Style = {"color": "0.45", "marker": "x"}
@@ -225,10 +305,10 @@ def make_figure(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) ->
     return fig
 
 
-def results_json(rows: list[JsonObject]) -> str:
-    """The page's data (report.py reads it)."""
-    return json.dumps(json_safe({"profile": PROFILE.name, "date": "2018-11-21", "rows": rows}), indent=1,
-                      sort_keys=True) + "\n"
+def results_json(rows: list[JsonObject], step_sizes: list[JsonObject]) -> str:
+    """The page's data (report.py reads it): the cells' rows and the step-size comparisons."""
+    return json.dumps(json_safe({"profile": PROFILE.name, "date": "2018-11-21", "rows": rows,
+                                 "step_sizes": step_sizes}), indent=1, sort_keys=True) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -247,15 +327,15 @@ def main(argv: list[str] | None = None) -> int:
     if status is not None:
         return status
     try:
-        loaded = load_cells({**last_commit_cells(seeds), **cells}, args.data)
+        loaded = load_cells({**last_commit_cells(seeds), **step_size_cells(seeds), **cells}, args.data)
     except (OSError, ValueError, KeyError, RunFolderError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
     paper = read_paper_table2()
-    rows = comparisons(loaded, paper)
+    rows, step_sizes = comparisons(loaded, paper), step_size_comparisons(loaded, paper)
     tables = args.out_dir / "tables"
-    publish(build(rows, paper, seeds, "python src/code_history.py --no-train"), tables / f"{OUTPUT}.md")
-    (tables / f"{OUTPUT}.json").write_text(results_json(rows))
+    publish(build(rows, step_sizes, paper, seeds, "python src/code_history.py --no-train"), tables / f"{OUTPUT}.md")
+    (tables / f"{OUTPUT}.json").write_text(results_json(rows, step_sizes))
     save_figure(make_figure(loaded, paper), args.out_dir / "figures", OUTPUT)
     return 0
 

@@ -18,6 +18,13 @@ def retested_runs(values) -> list[Run]:
                 np.zeros(1), np.zeros(1)) for i, v in enumerate(values)]
 
 
+def final_runs(values) -> list[Run]:
+    """Runs in memory whose current policy's final performance is ``values`` (by seed): what the matched control's
+    comparisons judge (code_history.step_size_comparisons)."""
+    return [Run(Path(f"seed{i}"), {"final_performance": float(v), "spec": {"seed": i}}, np.zeros(1), np.zeros(1),
+                np.zeros(1)) for i, v in enumerate(values)]
+
+
 def write_run(root, problem, algo, seed, final, preset="paper", profile="synthetic", steps=20_000, overrides=None):
     """A minimal complete run folder with the given final performance: a 3-test curve (test returns 0, final / 2,
     final; each test's one episode returns ``final``, so the final performance is what curve.csv says), a

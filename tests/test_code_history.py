@@ -11,7 +11,7 @@ from algorithms.presets import AUTHORS_CODE_2018_11_21, code_state_overrides, pr
 from analysis import causes, render_causes
 from analysis.records import NO_CONTROLS
 from analysis.runs_table import Run, read_paper_table2
-from synthetic_runs import retested_runs
+from synthetic_runs import final_runs, retested_runs
 
 
 def test_the_cells_take_the_settings_of_that_day_on_top_of_the_authors_preset():
@@ -68,14 +68,61 @@ def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
     assert pdrac["against_last_commit"]["margin"] == pytest.approx(0.1 * last_idp)  # far below the paper's scale
     assert rows["inverted_pendulum", "pdrac"]["paper_status"] == "not testable"
     assert rows[ll, "ppo_linear"]["paper_status"] == "not run"
-    page = ch.build(list(rows.values()), read_paper_table2(), [0, 1, 2, 3, 4], "cmd")
+    page = ch.build(list(rows.values()), [], read_paper_table2(), [0, 1, 2, 3, 4], "cmd")
     assert "| Lunar Lander Continuous | RAC | alpha 5e-05, beta 5e-06 | -16.73 ± 37.79 | 5 |" in page
     assert "| higher | **closes it** |" in page and "| equivalent | no (above) |" in page
-    findings = causes.history_findings(json.loads(ch.results_json(list(rows.values()))))
+    findings = causes.history_findings(json.loads(ch.results_json(list(rows.values()), [])))
     assert findings[idp, "pdrac"].endswith("(n = 5), closes the gap")
     assert "(n = 5), undecided against the paper's value (MDD " in findings[ll, "rac"]
     assert findings["inverted_pendulum", "pdrac"] == "one run so far, 1000.0 (a test needs two)"
     assert findings[ll, "ppo_linear"] == causes.NOT_RUN_YET
+
+
+def test_the_campaigns_rac_arms_are_that_days_where_it_changes_pdracs_k_only(monkeypatch):
+    cells = ch.step_size_cells([0, 1])
+    idp = "inverted_double_pendulum"
+    assert list(cells) == [(p, "rac", arm) for p, _ in ch.PDRAC_CELLS for arm in ch.STEP_SIZE_ARMS]
+    pdrac = preset_values("authors", idp, "pdrac")
+    own, matched = cells[idp, "rac", "rac"][1], cells[idp, "rac", "rac_matched"][1]
+    assert (own.algo, own.preset, own.overrides, own.steps, own.seed) == ("rac", "authors", {}, 5_000_000, 1)
+    assert matched.overrides == {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}
+    monkeypatch.setattr(ch, "PDRAC_CELLS", (("lunar_lander", "pdrac"),))        # that day changed RAC's Gym rate
+    with pytest.raises(ValueError, match="changes a step size there"):
+        ch.step_size_cells([0])
+
+
+def test_pdrac_with_that_days_k_is_read_against_rac_at_its_step_sizes_on_the_current_policy():
+    rng = np.random.default_rng(1)
+    idp, ip = "inverted_double_pendulum", "inverted_pendulum"
+    loaded = {(idp, "pdrac"): final_runs(9200 + 20 * rng.standard_normal(5)),
+              (idp, "rac", "rac"): final_runs(1260 + 50 * rng.standard_normal(5)),
+              (idp, "rac", "rac_matched"): final_runs(9359.4 + 0.05 * rng.standard_normal(5)),
+              (idp, "pdrac", "last commit"): retested_runs([1.0, 2.0]),          # not this comparison's runs
+              (ip, "pdrac"): final_runs([1000.0]), (ip, "rac", "rac_matched"): final_runs([1000.0, 10.0])}
+    rows = ch.step_size_comparisons(loaded, read_paper_table2())
+    by = {(r["problem"], r["arm"]): r for r in rows}
+    assert [by[idp, arm]["status"] for arm in ("rac", "rac_matched")] == ["ahead", "equivalent"]
+    assert by[idp, "rac_matched"]["margin"] == pytest.approx(0.1 * np.mean(ch.finals(loaded[idp, "pdrac"])))
+    assert by[idp, "rac_matched"]["family"]["size"] == 1 and by[ip, "rac_matched"]["status"] == "not testable"
+    assert by[idp, "rac"]["diff_pct"] == pytest.approx(100 * by[idp, "rac"]["diff"] / 9271.13)
+    section = "\n".join(ch.step_size_section(rows))
+    assert section.index("| Inverted Double Pendulum | 9") < section.index("| Inverted Pendulum | n = 1 |")
+    assert "| RAC with PD-RAC's alpha, beta (authors) | 9359.4 ± 0.0 (5) |" in section
+    assert section.count("| equivalent |") == 1 and section.count("| PD-RAC ahead |") == 1
+    record = json.loads(ch.results_json([], rows))
+    finding = causes.step_size_findings(record)
+    assert list(finding) == [idp]
+    assert finding[idp].startswith("PD-RAC reaches 9") and finding[idp].endswith(
+        "(n = 5): equivalent (within the 10% margin)")
+    from analysis import render_summary
+    controls = {**NO_CONTROLS, "code_history": record}
+    assert render_summary._k3_idp(controls) == ("; with the authors' code of 21 November 2018 (K = 3: the state whose "
+                                                "PD-RAC reaches the paper's IDP value), " + finding[idp])
+    assert render_summary._k3_idp(NO_CONTROLS) == "" and render_summary._k3_status(NO_CONTROLS) == ""
+    assert render_summary._k3_status(controls) == (", and with K = 3 (their code of 21 November 2018, which reaches the "
+                                                   "paper's IDP value) equivalent (within the 10% margin) on IDP")
+    step = next(line for line in render_causes.cause_lines(controls, root="") if line.startswith("- **Step sizes**"))
+    assert f"(K = 3; 5M, current policy): IDP {finding[idp]} ([table](tables/code_history.md))." in step
 
 
 def test_the_why_names_the_code_of_that_day_or_says_it_had_the_last_commits_settings():

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from algorithms.names import PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
 from analysis.records import Cell, JsonObject, Summary
+from analysis.render import shown_number
 
 ANY = None
 """A Cause field left open: it matches every value."""
@@ -178,6 +179,28 @@ def history_closes(record: JsonObject | None) -> dict[tuple[str, str], str]:
         f"{field} = {value:g}, the last commit's {preset_values('authors', row['problem'], row['algo'])[field]:g}"
         for field, value in row["overrides"].items())
         for row in (record or {}).get("rows", []) if row["paper_status"] == "reproduced"}
+
+
+STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind",
+                      "equivalent": "equivalent (within the 10% margin)", "undecided": "undecided"}
+"""A code-history step-size comparison's status (PD-RAC minus RAC at PD-RAC's step sizes), in words."""
+
+
+def step_size_findings(record: JsonObject | None) -> dict[str, str]:
+    """problem -> PD-RAC under the authors' code of 21 November 2018 (K = 3) against RAC given PD-RAC's step sizes
+    (code_history.json's step_sizes, the matched arm, current policy): both means (n) and the reading, for the
+    problems where both sides have two runs or more."""
+    findings = {}
+    for row in (record or {}).get("step_sizes", []):
+        if row["arm"] != "rac_matched" or "mean" not in row or row["status"] not in STEP_SIZE_READINGS:
+            continue
+        reading = STEP_SIZE_READINGS[row["status"]]
+        if row["status"] == "undecided" and row.get("mdd") is not None:
+            reading += f", MDD {row['mdd']:.1f}"
+        findings[row["problem"]] = (f"PD-RAC reaches {shown_number(row['mean'][0])} ± {shown_number(row['std'][0])} "
+                                    f"(n = {row['n'][0]}) and RAC at its step sizes {shown_number(row['mean'][1])} ± "
+                                    f"{shown_number(row['std'][1])} (n = {row['n'][1]}): {reading}")
+    return findings
 
 
 def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) -> str:

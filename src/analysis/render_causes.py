@@ -7,7 +7,7 @@ import statistics
 from typing import TypedDict
 
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
-from analysis.causes import NOT_RUN_YET, history_findings, switch_findings
+from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
 from analysis.records import Controls, JsonObject
 from analysis.render import mdd_range, number, table, tally
 
@@ -45,6 +45,15 @@ def rho_k_line(verdict: JsonObject) -> str:
             f"{best['K']}: {best['diff']:+.0f}")
 
 
+def _with_k3(findings: dict[str, str], root: str) -> str:
+    """The step-size bullet's clause on the authors' code of 21 November 2018 (causes.step_size_findings)."""
+    if not findings:
+        return ""
+    return ("; with the authors' code of 21 November 2018 (K = 3; 5M, current policy): "
+            + "; ".join(f"{SHORT_PROBLEM_NAMES[p]} {finding}" for p, finding in findings.items())
+            + f" ([table]({root}tables/code_history.md))")
+
+
 def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
     """The bullets on what might explain the paper's PD-RAC-RAC gap, each with its status from the data the command
     writes (``controls``: report.control_records) and its tables (``root``: the page's way to paper/)."""
@@ -72,7 +81,8 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
         "- **Step sizes**: in the authors' code PD-RAC steps larger than RAC (errata E19). \"PD-RAC beats RAC when "
         f"both get PD-RAC's step sizes\": 170k samples {matched(controls.get('matched_control'))}, 5M "
         f"{matched(controls.get('matched_control_claims'))} (`./run_all.sh control`: "
-        f"[170k]({root}tables/matched_control.md), [5M]({root}tables/matched_control_claims.md)).",
+        f"[170k]({root}tables/matched_control.md), [5M]({root}tables/matched_control_claims.md))"
+        + _with_k3(step_size_findings(controls.get("code_history")), root) + ".",
         "- **What the rule is**: on plain steps Eqs. 18-19 are RAC with a K-periodic reweighting of its steps, and the "
         "authors' windowed Adam moves nearer RAC-Adam with a smaller step than with its own (closed loop on "
         "InvertedPendulum): "

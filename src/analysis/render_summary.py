@@ -11,7 +11,7 @@ from algorithms.names import (
     PROBLEM_NAMES,
     SHORT_PROBLEM_NAMES,
 )
-from analysis.causes import NOT_RUN_YET, history_findings
+from analysis.causes import NOT_RUN_YET, STEP_SIZE_READINGS, history_findings, step_size_findings
 from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
 from analysis.records import Budget, Cell, Controls, JsonObject, Verdicts
@@ -103,7 +103,7 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                      f"(n = {idp['n'][1]}, the environment's ceiling) where the authors' PD-RAC reaches "
                      f"{shown_number(idp['mean'][0])} ± {shown_number(idp['std'][0])} (n = {idp['n'][0]}): PD-RAC "
                      f"{idp['status']} (Holm p {p_value(idp['p_holm'])}); on the other problems the matched control "
-                     "is " + _matched_elsewhere(controls) + " (E19).")
+                     "is " + _matched_elsewhere(controls) + " (E19)" + _k3_idp(controls) + ".")
     lines.append(_second_simulator(controls))
     lines.append(_code_history(controls))
     more = verdicts.get("stage_three")
@@ -114,6 +114,15 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                      + (f"; {_stage_two_open(verdicts)} stay open at ten seeds a side" if _stage_two_open(verdicts)
                         else "") + ".")
     return [f"- **In short**: {_conclusion(budgets, controls)}", *lines]
+
+
+def _k3_idp(controls: Controls) -> str:
+    """The strongest-evidence line's clause on IDP under the authors' code of 21 November 2018, whose PD-RAC (K = 3)
+    reproduces the paper's value: PD-RAC against RAC at its step sizes (causes.step_size_findings)."""
+    finding = step_size_findings(controls["code_history"]).get("inverted_double_pendulum")
+    return (f"; with the authors' code of 21 November 2018 (K = 3: the state whose PD-RAC reaches the paper's IDP "
+             f"value), {finding}"
+            if finding else "")
 
 
 def _second_simulator(controls: Controls) -> str:
@@ -273,8 +282,20 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
         matched = [f"{arms['rac_matched']['status']} on {setting}" for setting, arms in leads_rac
                    if "rac_matched" in arms]
         text += (f" With the authors' code PD-RAC beats RAC on {' and '.join(s for s, _ in leads_rac)} (5M, current "
-                 f"policy); against RAC given the same step sizes it is {' and '.join(matched)}.")
+                 f"policy); against RAC given the same step sizes it is {' and '.join(matched)}"
+                 + _k3_status(controls) + ".")
     return text
+
+
+def _k3_status(controls: Controls) -> str:
+    """The conclusion's clause on IDP under the authors' code of 21 November 2018: PD-RAC with K = 3 against RAC at
+    its step sizes, the status only (causes.step_size_findings has the numbers)."""
+    row = next((r for r in (controls["code_history"] or {}).get("step_sizes", []) if r["arm"] == "rac_matched"
+                and r["problem"] == "inverted_double_pendulum" and "mean" in r), None)
+    if row is None or row["status"] not in STEP_SIZE_READINGS:
+        return ""
+    return (f", and with K = 3 (their code of 21 November 2018, which reaches the paper's IDP value) "
+            f"{STEP_SIZE_READINGS[row['status']]} on IDP")
 
 
 def readme_block(verdicts: Verdicts, controls: Controls) -> list[str]:
