@@ -119,8 +119,8 @@ def test_pdrac_with_that_days_k_is_read_against_rac_at_its_step_sizes_on_the_cur
     assert render_summary._k3_idp(controls) == ("; with the authors' code of 21 November 2018 (K = 3: the state whose "
                                                 "PD-RAC reaches the paper's IDP value), " + finding[idp])
     assert render_summary._k3_idp(NO_CONTROLS) == "" and render_summary._k3_status(NO_CONTROLS) == ""
-    assert render_summary._k3_status(controls) == (", and with K = 3 (their code of 21 November 2018, which reaches the "
-                                                   "paper's IDP value) equivalent (within the 10% margin) on IDP")
+    assert render_summary._k3_status(controls) == (", and with K = 3 (their code of 21 November 2018, which reaches "
+                                                   "the paper's IDP value) equivalent (within the 10% margin) on IDP")
     step = next(line for line in render_causes.cause_lines(controls, root="") if line.startswith("- **Step sizes**"))
     assert f"(K = 3; 5M, current policy): IDP {finding[idp]} ([table](tables/code_history.md))." in step
 

@@ -26,7 +26,7 @@ import json
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypeGuard
+from typing import Any, Required, TypedDict, TypeGuard, cast
 
 import numpy as np
 
@@ -36,6 +36,26 @@ SCHEMA_VERSION = 1
 SKIPPED = frozenset({"env", "config"})
 """Attributes rebuilt from the spec, not saved."""
 _HEADER = "__header__"
+
+
+class RunFields(TypedDict):
+    """What a run adds to its checkpoint's header (experiment._save_checkpoint): the config it belongs to, each env's
+    RNG state between episodes (numpy's bit-generator state, JSON) and the BLAS kernel of every segment so far."""
+
+    config_hash: str
+    train_env_rng: Mapping[str, Any]
+    eval_env_rng: Mapping[str, Any]
+    blas_cores: list[str]
+
+
+class Header(RunFields, total=False):
+    """A checkpoint's JSON header as load returns it: the run's fields (``blas_cores`` missing in checkpoints older
+    than that record), the schema, and per saved object its tree (capture: nested JSON, so typed loosely). Read
+    from a file, so a caller still checks what it uses (load_checkpoint turns a KeyError or TypeError into a
+    one-line error)."""
+
+    schema_version: Required[int]
+    objects: Required[dict[str, Any]]
 
 
 class CheckpointError(ValueError):
@@ -157,7 +177,7 @@ def restore(target: object, tree: Any, arrays: dict[str, np.ndarray], where: str
     return live
 
 
-def save(path: Path, header: Mapping[str, Any], objects: dict[str, object]) -> None:
+def save(path: Path, header: RunFields, objects: dict[str, object]) -> None:
     """Write ``objects`` (name -> object) and ``header`` as one .npz, atomically (folders.atomic_write_bytes)."""
     arrays: dict[str, np.ndarray] = {}
     seen: dict[int, str] = {}                  # shared across the objects: the book refers to agent arrays
@@ -169,7 +189,7 @@ def save(path: Path, header: Mapping[str, Any], objects: dict[str, object]) -> N
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def load(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+def load(path: Path) -> tuple[Header, dict[str, np.ndarray]]:
     """(header, arrays) of a checkpoint file; CheckpointError if it is not a readable one of this schema."""
     try:
         with np.load(path, allow_pickle=False) as data:
@@ -181,4 +201,4 @@ def load(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         found = header.get("schema_version") if isinstance(header, dict) else "?"
         raise CheckpointError(f"{path} has checkpoint schema {found}, "
                               f"this code reads {SCHEMA_VERSION}")
-    return header, arrays
+    return cast(Header, header), arrays

@@ -284,8 +284,9 @@ def _save_checkpoint(path: Path, spec: RunSpec, agent: Learner, train_env: gym.E
                      book: _Bookkeeping, blas_cores: list[str]) -> None:
     """checkpoints.save: the agent and the bookkeeping as data, the envs by their RNG states (between episodes),
     and the BLAS kernel of every segment so far (provenance.blas_core)."""
-    header = {"config_hash": config_record(spec)["config_hash"], "train_env_rng": _env_rng_state(train_env),
-              "eval_env_rng": _env_rng_state(eval_env), "blas_cores": blas_cores}
+    header: checkpoints.RunFields = {"config_hash": config_record(spec)["config_hash"],
+                                     "train_env_rng": _env_rng_state(train_env),
+                                     "eval_env_rng": _env_rng_state(eval_env), "blas_cores": blas_cores}
     checkpoints.save(path, header, {"agent": agent, "book": book})
 
 

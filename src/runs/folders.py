@@ -149,7 +149,7 @@ def compute_seconds(meta: Mapping[str, Any]) -> float:
     return sum(float(meta.get(name, 0.0)) for name in COMPUTE_FIELDS)
 
 
-def policy_order(parameters: dict[str, np.ndarray]) -> dict[str, Any]:
+def policy_order(parameters: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """policy.npz's one key order, whatever resumes a run had: the final policy's keys in the order the agent gives
     them, then ``best_<key>`` in that same order (a resumed run's best-so-far parameters come back from its
     checkpoint's sorted JSON header in sorted order), then anything else as given."""
@@ -161,7 +161,8 @@ def policy_order(parameters: dict[str, np.ndarray]) -> dict[str, Any]:
 def policy_bytes(parameters: dict[str, np.ndarray]) -> bytes:
     """policy.npz's content: the parameters in policy_order, as numpy's uncompressed npz (fixed zip dates)."""
     buffer = io.BytesIO()
-    np.savez(buffer, **policy_order(parameters))
+    arrays: dict[str, Any] = policy_order(parameters)          # Any: numpy's stub types savez's keywords as flags
+    np.savez(buffer, **arrays)
     return buffer.getvalue()
 
 
