@@ -41,6 +41,7 @@ from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides
 from analysis import stats
 from analysis.campaign_plan import Arm, arm_name, arm_spec
+from analysis.causes import step_size_reading
 from analysis.claims import HEADLINE_MEASURE, cell_row, cell_spreads, json_safe
 from analysis.control_runs import (
     budget_spec,
@@ -77,7 +78,8 @@ FAMILY = "code-history"
 
 STEP_SIZE_ARMS: dict[str, Arm] = {"rac": ("rac", "authors"), "rac_matched": ("rac", "authors", "matched")}
 """The matched control's RAC arms (matched_control.py's ids -> campaign_plan.ARMS), each compared with PD-RAC under
-the code of 21 November 2018 on the problems where that code changes PD-RAC's K only (step_size_cells checks)."""
+the code of 21 November 2018 on PDRAC_CELLS' problems, where that code changes neither RAC nor PD-RAC's step sizes
+(step_size_cells checks)."""
 PDRAC_CELLS = tuple((problem, algo) for problem, algo in CELLS if algo == "pdrac")
 
 
@@ -217,36 +219,33 @@ def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTabl
     return "\n".join([*lines, "", figure, "", *step_size_section(step_sizes)]) + "\n"
 
 
-STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind", "equivalent": "equivalent",
-                      "undecided": "undecided", "not testable": "-"}
-"""A step-size comparison's status (PD-RAC minus the RAC arm), in words."""
-
-
 def step_size_section(rows: list[JsonObject]) -> list[str]:
     """The page's second table: step_size_comparisons, a row per problem and RAC arm."""
     margin = f"{stats.EQUIVALENCE_MARGIN:.0%}"
     lines = ["## PD-RAC with K = 3 against RAC at the same step sizes", "",
              "The matched control's question (E19: does PD-RAC's lead over RAC come from its larger step sizes?), "
-             "asked of the code of 21 November 2018. That day's RAC, and PD-RAC's alpha and beta, on these problems "
-             "are the last commit's, so the campaign's RAC arms (the same seeds) are that day's. Measure: the current "
-             "policy's final performance (the mean of the last 100 test episodes), the matched control's; Welch, "
-             "Holm over the problems per RAC arm; *equivalent* where TOST puts the difference within the margin "
-             f"({margin} of the smaller of the paper's PD-RAC value and this PD-RAC's mean, for RAC with its own step "
-             "sizes at most the paper's PD-RAC-RAC lead); *undecided* with its MDD.", "",
-             "| problem | PD-RAC, K = 3 | RAC arm | its runs | PD-RAC minus RAC [95% CI] | Holm p | TOST p (margin) "
-             "| reading |", "|---|---|---|---|---|---|---|---|"]
+             "asked of the code of 21 November 2018. On these problems that day's settings of RAC, and PD-RAC's alpha "
+             "and beta, are the last commit's (AUTHORS_CODE_2018_11_21 changes PD-RAC's K there and neither step "
+             "size), so the campaign's RAC arms, the same seeds, stand for that day's. Measure: the current policy's "
+             "final performance (the mean of the last 100 test episodes), the matched control's; Welch, Holm over the "
+             "problems per RAC arm; *equivalent* where TOST (Holm-adjusted, as shown) puts the difference within the "
+             f"margin ({margin} of the smaller of the paper's PD-RAC value and this PD-RAC's mean, for RAC with its "
+             "own step sizes at most the paper's PD-RAC-RAC lead); *undecided* with its MDD. An arm at the "
+             "environment's ceiling (IDP's RAC at PD-RAC's step sizes) cannot be beaten: there the test can show "
+             "PD-RAC level with it or behind, not ahead.", "",
+             "| problem | PD-RAC, K = 3 | RAC arm | RAC arm's runs | PD-RAC minus RAC [95% CI] | Holm p | "
+             "TOST Holm p (margin) | reading |", "|---|---|---|---|---|---|---|---|"]
     order = [problem for problem, _ in PDRAC_CELLS]
-    for row in sorted(rows, key=lambda r: order.index(r["problem"])):
+    for row in sorted(rows, key=lambda r: order.index(r["problem"])):      # a problem's arms together
         arm = arm_name(STEP_SIZE_ARMS[row["arm"]])
         if "mean" not in row:
             lines.append(f"| {PROBLEM_NAMES[row['problem']]} | n = {row['n'][0]} | {arm} | n = {row['n'][1]} | - | - "
                          "| - | not testable (fewer than two runs a side) |")
             continue
         ci = row["ci95"]
-        tost = (f"{row['p_tost']:.2g} (±{row['margin']:.1f})" if row.get("p_tost") is not None else "-")
-        reading = STEP_SIZE_READINGS[row["status"]]
-        if row["status"] == "undecided" and row.get("mdd") is not None:
-            reading += f", MDD {row['mdd']:.1f}"
+        tost = (f"{p_cell(row['p_tost_holm'])} (±{row['margin']:.1f})" if row.get("p_tost_holm") is not None
+                else "-")
+        reading = step_size_reading(row)
         lines.append(f"| {PROBLEM_NAMES[row['problem']]} | {row['mean'][0]:.1f} ± {row['std'][0]:.1f} "
                      f"({row['n'][0]}) | {arm} | {row['mean'][1]:.1f} ± "
                      f"{row['std'][1]:.1f} ({row['n'][1]}) | {row['diff']:+.1f} [{ci[0]:+.1f}, {ci[1]:+.1f}] | "

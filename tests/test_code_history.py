@@ -78,7 +78,7 @@ def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
     assert findings[ll, "ppo_linear"] == causes.NOT_RUN_YET
 
 
-def test_the_campaigns_rac_arms_are_that_days_where_it_changes_pdracs_k_only(monkeypatch):
+def test_the_campaigns_rac_arms_stand_for_that_days_where_it_changes_no_step_size(monkeypatch):
     cells = ch.step_size_cells([0, 1])
     idp = "inverted_double_pendulum"
     assert list(cells) == [(p, "rac", arm) for p, _ in ch.PDRAC_CELLS for arm in ch.STEP_SIZE_ARMS]
@@ -89,38 +89,54 @@ def test_the_campaigns_rac_arms_are_that_days_where_it_changes_pdracs_k_only(mon
     monkeypatch.setattr(ch, "PDRAC_CELLS", (("lunar_lander", "pdrac"),))        # that day changed RAC's Gym rate
     with pytest.raises(ValueError, match="changes a step size there"):
         ch.step_size_cells([0])
+    monkeypatch.setattr(ch, "PDRAC_CELLS", ((idp, "pdrac"),))
+    monkeypatch.setattr(ch, "code_state_overrides", lambda problem, algo: {"K": 3, "beta": 1e-5} if algo == "pdrac"
+                        else {})                                             # a PD-RAC step size changed that day
+    with pytest.raises(ValueError, match="changes a step size there"):
+        ch.step_size_cells([0])
 
 
 def test_pdrac_with_that_days_k_is_read_against_rac_at_its_step_sizes_on_the_current_policy():
     rng = np.random.default_rng(1)
     idp, ip = "inverted_double_pendulum", "inverted_pendulum"
-    loaded = {(idp, "pdrac"): final_runs(9200 + 20 * rng.standard_normal(5)),
+    paper = {**read_paper_table2(), ("rac", idp): (9000.0, 50.0)}    # a PD-RAC-RAC lead of 271.13 < 10% of 9271.13
+    loaded = {(idp, "pdrac"): final_runs(9300 + 20 * rng.standard_normal(5)),    # above the paper's 9271.13
               (idp, "rac", "rac"): final_runs(1260 + 50 * rng.standard_normal(5)),
               (idp, "rac", "rac_matched"): final_runs(9359.4 + 0.05 * rng.standard_normal(5)),
               (idp, "pdrac", "last commit"): retested_runs([1.0, 2.0]),          # not this comparison's runs
               (ip, "pdrac"): final_runs([1000.0]), (ip, "rac", "rac_matched"): final_runs([1000.0, 10.0])}
-    rows = ch.step_size_comparisons(loaded, read_paper_table2())
+    rows = ch.step_size_comparisons(loaded, paper)
     by = {(r["problem"], r["arm"]): r for r in rows}
     assert [by[idp, arm]["status"] for arm in ("rac", "rac_matched")] == ["ahead", "equivalent"]
-    assert by[idp, "rac_matched"]["margin"] == pytest.approx(0.1 * np.mean(ch.finals(loaded[idp, "pdrac"])))
+    assert by[idp, "rac_matched"]["margin"] == pytest.approx(927.113)   # 10% of the paper's PD-RAC: the smaller
+    assert by[idp, "rac"]["margin"] == pytest.approx(271.13)            # capped by the paper's PD-RAC-RAC lead
     assert by[idp, "rac_matched"]["family"]["size"] == 1 and by[ip, "rac_matched"]["status"] == "not testable"
     assert by[idp, "rac"]["diff_pct"] == pytest.approx(100 * by[idp, "rac"]["diff"] / 9271.13)
-    section = "\n".join(ch.step_size_section(rows))
-    assert section.index("| Inverted Double Pendulum | 9") < section.index("| Inverted Pendulum | n = 1 |")
-    assert "| RAC with PD-RAC's alpha, beta (authors) | 9359.4 ± 0.0 (5) |" in section
-    assert section.count("| equivalent |") == 1 and section.count("| PD-RAC ahead |") == 1
+    section = ch.step_size_section(rows)
+    own_name, matched_name = "RAC (authors)", "RAC with PD-RAC's alpha, beta (authors)"
+    assert [(cells[0], cells[2]) for line in section if line.startswith("| Inverted")
+            for cells in [line.split(" | ")]] == [("| Inverted Double Pendulum", own_name),
+                                                   ("| Inverted Double Pendulum", matched_name),
+                                                   ("| Inverted Pendulum", own_name),
+                                                   ("| Inverted Pendulum", matched_name)]   # a problem's arms together
+    text = "\n".join(section)
+    assert "| RAC with PD-RAC's alpha, beta (authors) | 9359.4 ± 0.0 (5) |" in text
+    assert text.count("| equivalent within 10% (±927.1) |") == 1 and text.count("| PD-RAC ahead |") == 1
     record = json.loads(ch.results_json([], rows))
     finding = causes.step_size_findings(record)
     assert list(finding) == [idp]
     assert finding[idp].startswith("PD-RAC reaches 9") and finding[idp].endswith(
-        "(n = 5): equivalent (within the 10% margin)")
+        "(n = 5): equivalent within 10% (±927.1)")
+    assert "and RAC at PD-RAC's step sizes 9359.4" in finding[idp]
     from analysis import render_summary
     controls = {**NO_CONTROLS, "code_history": record}
-    assert render_summary._k3_idp(controls) == ("; with the authors' code of 21 November 2018 (K = 3: the state whose "
-                                                "PD-RAC reaches the paper's IDP value), " + finding[idp])
+    assert render_summary._k3_idp(controls).endswith("(K = 3: the state whose PD-RAC reaches the paper's IDP value on "
+                                                     "the best-so-far measure; here the current policy, seeds 0-4), "
+                                                     + finding[idp])
     assert render_summary._k3_idp(NO_CONTROLS) == "" and render_summary._k3_status(NO_CONTROLS) == ""
-    assert render_summary._k3_status(controls) == (", and with K = 3 (their code of 21 November 2018, which reaches "
-                                                   "the paper's IDP value) equivalent (within the 10% margin) on IDP")
+    assert render_summary._k3_status(controls) == (", and PD-RAC with K = 3 (their code of 21 November 2018, whose "
+                                                   "PD-RAC reaches the paper's IDP value) is equivalent on Inverted "
+                                                   "Double Pendulum (n = 5)")
     step = next(line for line in render_causes.cause_lines(controls, root="") if line.startswith("- **Step sizes**"))
     assert f"(K = 3; 5M, current policy): IDP {finding[idp]} ([table](tables/code_history.md))." in step
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from algorithms.names import PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
+from analysis import stats
 from analysis.records import Cell, JsonObject, Summary
 from analysis.render import shown_number
 
@@ -181,26 +182,36 @@ def history_closes(record: JsonObject | None) -> dict[tuple[str, str], str]:
         for row in (record or {}).get("rows", []) if row["paper_status"] == "reproduced"}
 
 
-STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind",
-                      "equivalent": "equivalent (within the 10% margin)", "undecided": "undecided"}
-"""A code-history step-size comparison's status (PD-RAC minus RAC at PD-RAC's step sizes), in words."""
+STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind", "equivalent": "equivalent",
+                      "undecided": "undecided"}
+"""A code-history step-size comparison's status (PD-RAC minus a RAC arm, code_history.step_size_comparisons), in
+words."""
+
+
+def step_size_reading(row: JsonObject) -> str:
+    """A step-size comparison's reading: STEP_SIZE_READINGS, the margin of an equivalent one, the MDD of an undecided
+    one."""
+    reading = STEP_SIZE_READINGS[row["status"]]
+    if row["status"] == "equivalent":
+        reading += f" within {stats.EQUIVALENCE_MARGIN:.0%} (±{row['margin']:.1f})"
+    if row["status"] == "undecided" and row.get("mdd") is not None:
+        reading += f", MDD {row['mdd']:.1f}"
+    return reading
+
+
+def matched_step_size_rows(record: JsonObject | None) -> dict[str, JsonObject]:
+    """problem -> code_history.json's comparison of PD-RAC under the code of 21 November 2018 (K = 3) with RAC given
+    PD-RAC's step sizes, where both sides have two runs or more (a status STEP_SIZE_READINGS words)."""
+    return {row["problem"]: row for row in (record or {}).get("step_sizes", [])
+            if row["arm"] == "rac_matched" and "mean" in row and row["status"] in STEP_SIZE_READINGS}
 
 
 def step_size_findings(record: JsonObject | None) -> dict[str, str]:
-    """problem -> PD-RAC under the authors' code of 21 November 2018 (K = 3) against RAC given PD-RAC's step sizes
-    (code_history.json's step_sizes, the matched arm, current policy): both means (n) and the reading, for the
-    problems where both sides have two runs or more."""
-    findings = {}
-    for row in (record or {}).get("step_sizes", []):
-        if row["arm"] != "rac_matched" or "mean" not in row or row["status"] not in STEP_SIZE_READINGS:
-            continue
-        reading = STEP_SIZE_READINGS[row["status"]]
-        if row["status"] == "undecided" and row.get("mdd") is not None:
-            reading += f", MDD {row['mdd']:.1f}"
-        findings[row["problem"]] = (f"PD-RAC reaches {shown_number(row['mean'][0])} ± {shown_number(row['std'][0])} "
-                                    f"(n = {row['n'][0]}) and RAC at its step sizes {shown_number(row['mean'][1])} ± "
-                                    f"{shown_number(row['std'][1])} (n = {row['n'][1]}): {reading}")
-    return findings
+    """problem -> matched_step_size_rows' comparison in words (current policy): both means (n) and the reading."""
+    return {problem: (f"PD-RAC reaches {shown_number(row['mean'][0])} ± {shown_number(row['std'][0])} "
+                      f"(n = {row['n'][0]}) and RAC at PD-RAC's step sizes {shown_number(row['mean'][1])} ± "
+                      f"{shown_number(row['std'][1])} (n = {row['n'][1]}): {step_size_reading(row)}")
+            for problem, row in matched_step_size_rows(record).items()}
 
 
 def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) -> str:

@@ -30,13 +30,13 @@ if TYPE_CHECKING:
 
 SPEC_FIELDS = ("problem", "algo", "preset", "seed", "steps", "overrides")
 """The fields of a run.json spec that must equal the control's spec for the run to count."""
-CellKey = TypeVar("CellKey", bound=Hashable)
+CellId = TypeVar("CellId", bound=Hashable)
 """A control's name for one of its cells (a tuple, a Setting and arm, ...): what its runs are loaded under."""
 
 
-def load_cells(cells: dict[CellKey, list[RunSpec]], data: Path) -> dict[CellKey, list[Run]]:
+def load_cells(cells: dict[CellId, list[RunSpec]], data: Path) -> dict[CellId, list[Run]]:
     """Cell -> its complete runs (seed order of the specs); a folder holding another spec is refused."""
-    loaded: dict[CellKey, list[Run]] = {}
+    loaded: dict[CellId, list[Run]] = {}
     for key, specs in cells.items():
         runs = []
         for spec in specs:
@@ -165,8 +165,8 @@ def dry_run_or_train(cells: dict[Any, list[RunSpec]], args: argparse.Namespace, 
     return None
 
 
-def load_or_explain(cells: dict[CellKey, list[RunSpec]], data: Path, what: str,
-                    how: str) -> dict[CellKey, list[Run]] | None:
+def load_or_explain(cells: dict[CellId, list[RunSpec]], data: Path, what: str,
+                    how: str) -> dict[CellId, list[Run]] | None:
     """load_cells, or None with the reason on stderr (a foreign folder, or no runs at all yet)."""
     try:
         loaded = load_cells(cells, data)

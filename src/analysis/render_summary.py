@@ -11,7 +11,7 @@ from algorithms.names import (
     PROBLEM_NAMES,
     SHORT_PROBLEM_NAMES,
 )
-from analysis.causes import NOT_RUN_YET, STEP_SIZE_READINGS, history_findings, step_size_findings
+from analysis.causes import NOT_RUN_YET, history_findings, matched_step_size_rows, step_size_findings
 from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
 from analysis.records import Budget, Cell, Controls, JsonObject, Verdicts
@@ -121,8 +121,7 @@ def _k3_idp(controls: Controls) -> str:
     reproduces the paper's value: PD-RAC against RAC at its step sizes (causes.step_size_findings)."""
     finding = step_size_findings(controls["code_history"]).get("inverted_double_pendulum")
     return (f"; with the authors' code of 21 November 2018 (K = 3: the state whose PD-RAC reaches the paper's IDP "
-             f"value), {finding}"
-            if finding else "")
+            f"value on the best-so-far measure; here the current policy, seeds 0-4), {finding}" if finding else "")
 
 
 def _second_simulator(controls: Controls) -> str:
@@ -289,13 +288,12 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
 
 def _k3_status(controls: Controls) -> str:
     """The conclusion's clause on IDP under the authors' code of 21 November 2018: PD-RAC with K = 3 against RAC at
-    its step sizes, the status only (causes.step_size_findings has the numbers)."""
-    row = next((r for r in (controls["code_history"] or {}).get("step_sizes", []) if r["arm"] == "rac_matched"
-                and r["problem"] == "inverted_double_pendulum" and "mean" in r), None)
-    if row is None or row["status"] not in STEP_SIZE_READINGS:
+    PD-RAC's step sizes, its status and n (causes.matched_step_size_rows; step_size_findings has the numbers)."""
+    row = matched_step_size_rows(controls["code_history"]).get("inverted_double_pendulum")
+    if row is None:
         return ""
-    return (f", and with K = 3 (their code of 21 November 2018, which reaches the paper's IDP value) "
-            f"{STEP_SIZE_READINGS[row['status']]} on IDP")
+    return (", and PD-RAC with K = 3 (their code of 21 November 2018, whose PD-RAC reaches the paper's IDP value) is "
+            f"{row['status']} on {PROBLEM_NAMES['inverted_double_pendulum']} (n = {row['n'][0]})")
 
 
 def readme_block(verdicts: Verdicts, controls: Controls) -> list[str]:

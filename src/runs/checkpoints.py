@@ -49,10 +49,10 @@ class RunFields(TypedDict):
 
 
 class Header(RunFields, total=False):
-    """A checkpoint's JSON header as load returns it: the run's fields (``blas_cores`` missing in checkpoints older
-    than that record), the schema, and per saved object its tree (capture: nested JSON, so typed loosely). Read
-    from a file, so a caller still checks what it uses (load_checkpoint turns a KeyError or TypeError into a
-    one-line error)."""
+    """A checkpoint's JSON header as load returns it: the run's fields, the schema, and per saved object its tree
+    (capture: nested JSON, so typed loosely). Typed as this code writes it; read from a file, so a caller still
+    checks what it uses: ``blas_cores`` is missing in checkpoints older than that record (load_checkpoint reads it
+    with a default), and load_checkpoint turns a KeyError or TypeError into a one-line error."""
 
     schema_version: Required[int]
     objects: Required[dict[str, Any]]
