@@ -218,6 +218,7 @@ def build(runs: list[Run], verdicts: Verdicts, records: Controls) -> str:
             "excludes 0 can stand beside *undecided*. *why*: the erratum, control or test that bears on a gap "
             "(a cause is named as tested or as a candidate), or what is still unexplained (src/analysis/causes.py).",
             "", *render_table2.cell_table(verdicts, records), "",
+            *(lines + [""] if (lines := render_table2.lunar_lander_line(verdicts, records)) else []),
             "What the choice of measure moves:", "", *render_claims.sensitivity_lines(verdicts), "",
             "![Fig. 3 at 5M samples](figures/fig3_claims.png)", ""],
         "Why: the causes of the gaps": causes_section(records),

@@ -32,15 +32,23 @@ def test_rescored_shifts_are_the_authors_schemes_minus_ours_on_the_5m_final_poli
 def test_lunar_lander_names_what_its_tests_ruled_out_with_the_data_and_the_code_of_21_november():
     text = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
                shifts=causes.rescored_shifts(RESCORED))
-    assert "every algorithm reaches 201 to 257 here" in text and "(the paper: -77 to 188)" in text
-    assert "Ruled out: the test protocol" in text and "by -4.8 to +3.5" in text
-    assert text.endswith("§7): the authors' code of 21 November 2018 had this cell's settings of the last commit "
-                         "(so not that)")                                # PD-RAC's Gym settings did not change
-    rac = why(cell("lunar_lander", "rac"), shifts=causes.rescored_shifts(RESCORED),
-              history={("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap"})
-    assert rac.endswith("§7): with the authors' code of 21 November 2018 (E23, tables/code_history.md): 12.0 ± 3.0 "
-                        "(n = 5), closes the gap")
-    assert "not yet re-scored" in why(cell(), problem_means=(201.3,), paper_means=(155.77,))    # no re-scoring yet
+    assert text.startswith("every algorithm is above the paper here (the LunarLander note below Table II")
+    assert text.endswith("ruled out); the authors' code of 21 November 2018 had this cell's settings of the last "
+                         "commit (so not that)")                         # PD-RAC's Gym settings did not change
+    history = {("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap",
+               ("inverted_double_pendulum", "pdrac"): "9000.0 ± 1.0 (n = 5), closes the gap"}
+    rac = why(cell("lunar_lander", "rac"), history=history)
+    assert rac.endswith("ruled out); with the authors' code of 21 November 2018 (E23, tables/code_history.md): "
+                        "12.0 ± 3.0 (n = 5), closes the gap")
+    note = causes.lunar_lander_note((201.3, 257.4, 214.5), (155.77, -16.73, -77.04, 188.04),
+                                    causes.rescored_shifts(RESCORED), history)
+    assert note.startswith("every algorithm reaches 201 to 257 here under both presets (the paper: -77 to 188). "
+                           "Ruled out: the test protocol (the authors' test schemes move our 5M final policies' "
+                           "scores by -4.8 to +3.5")
+    assert note.endswith("(E23, tables/code_history.md): RAC 12.0 ± 3.0 (n = 5), closes the gap.")   # LL's only
+    pending = causes.lunar_lander_note((201.3,), (155.77,), {}, {})
+    assert "not yet re-scored" in pending and "Ruled out: the time limit" in pending
+    assert pending.endswith(causes.NOT_RUN_YET + ".")
 
 
 def test_a_reproduced_cell_is_explained_only_where_an_entry_covers_it():

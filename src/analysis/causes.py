@@ -13,7 +13,7 @@ import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from algorithms.names import PROBLEM_NAMES
+from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
 from analysis import stats
 from analysis.records import Cell, JsonObject, Summary
@@ -61,17 +61,8 @@ CAUSES = (
     Cause("too few runs to tell at n = {n} (the zero-spread rank test has no effect size)", statuses=("undecided",),
           when=lambda cell, fields: cell.get("mdd_pct") is None),
     Cause("too few runs to tell: MDD {mdd_size} at n = {n}", statuses=("undecided",)),
-    Cause("LunarLander: every algorithm reaches {problem_range} here under both presets (the paper: {paper_range}). "
-          "Ruled out: the test protocol (the authors' test schemes move our 5M final policies' scores by "
-          "{rescored_shift}, tables/eval_protocol_rescored.md), the time limit (1000 steps, as in the paper's gym) "
-          "and, by gymnasium's version notes, v3's reward and dynamics (the paper's v2 no longer installs, E12). "
-          "Which state of the authors' code made Table II (several Gym settings changed late, two commits naming "
-          "LunarLander: authors_code.md §7): {history}", statuses=("higher",),
-          problems=("lunar_lander",), when=lambda cell, fields: fields["rescored_shift"] != "-"),
-    Cause("LunarLander: every algorithm reaches {problem_range} here under both presets (the paper: {paper_range}); "
-          "the time limit (1000 steps) is the paper's gym's and, by gymnasium's version notes, v3's reward and "
-          "dynamics are v2's (E12); the 5M policies not yet re-scored under the authors' test schemes "
-          "(`./run_all.sh rescore`); {history}", statuses=("higher",), problems=("lunar_lander",)),
+    Cause("every algorithm is above the paper here (the LunarLander note below Table II: what was ruled out); "
+          "{history}", statuses=("higher",), problems=("lunar_lander",)),
     Cause("unexplained: the paper's baseline does not reproduce, ours (run with Table I's settings as printed, E15) "
           "is stronger", statuses=("higher",), algos=("rac", "ars", "ppo_linear"), presets=("paper",)),
     Cause("unexplained: the paper's baseline does not reproduce, stronger here under the authors' code too "
@@ -94,6 +85,27 @@ CAUSES = (
     Cause("unexplained: no erratum, control or test accounts for it yet", statuses=("higher", "lower")),
 )
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
+
+
+def lunar_lander_note(problem_means: Iterable[float], paper_means: Iterable[float],
+                      shifts: dict[str, tuple[float, float]], history: dict[tuple[str, str], str]) -> str:
+    """What LunarLander's cells share (their why points here): the range of every algorithm's mean here (both
+    presets) beside the paper's, the candidate causes ruled out (the authors' test schemes by ``shifts``, the time
+    limit, v3's reward and dynamics) and what the authors' code of 21 November 2018 gave its cells (``history``:
+    history_findings)."""
+    span = shifts.get("lunar_lander")
+    protocol = (f"the test protocol (the authors' test schemes move our 5M final policies' scores by "
+                f"{signed_span(span)}, tables/eval_protocol_rescored.md), " if span else "")
+    pending = ("" if span else
+               "; the 5M policies not yet re-scored under the authors' test schemes (`./run_all.sh rescore`)")
+    cells = [f"{ALGORITHM_NAMES[algo]} {finding}" for (problem, algo), finding in history.items()
+             if problem == "lunar_lander"]
+    return (f"every algorithm reaches {_span(problem_means)} here under both presets (the paper: "
+            f"{_span(paper_means)}). Ruled out: {protocol}the time limit (1000 steps, as in the paper's gym) and, by "
+            "gymnasium's version notes, v3's reward and dynamics (the paper's v2 no longer installs, E12)" + pending
+            + ". Which state of the authors' code made Table II is not on record (several Gym settings changed late, "
+            "two commits naming LunarLander: authors_code.md §7); its code of 21 November 2018 (E23, "
+            "tables/code_history.md): " + ("; ".join(cells) if cells else NOT_RUN_YET) + ".")
 
 
 def _covers(cause: Cause, cell: Cell, preset: str, fields: dict[str, object]) -> bool:

@@ -33,7 +33,7 @@ from analysis.render import (
 from analysis.render_causes import STEP_SIZE_PATTERN, cause_lines, second_simulator_readings
 from analysis.render_claims import claims_brief_table
 from analysis.render_runs import counts_line
-from analysis.render_table2 import compact_cell_table
+from analysis.render_table2 import compact_cell_table, lunar_lander_line
 
 
 def _cells_by_status(cells: list[Cell], status: str) -> list[Cell]:
@@ -305,6 +305,7 @@ def readme_block(verdicts: Verdicts, controls: Controls) -> list[str]:
             "with the difference as a % of the paper's value (its units where that is at or below 0) or the MDD of "
             "an undecided cell. Details: [REPORT.md](paper/REPORT.md).", "",
             *compact_cell_table(verdicts, controls), "",
+            *(lines + [""] if (lines := lunar_lander_line(verdicts, controls)) else []),
             "**The claims of Sec. VI at 5M** (Holm within each claim; each comparison in REPORT.md):",
             "", *claims_brief_table(verdicts), "",
             "**What might explain the paper's PD-RAC-RAC gap**: each candidate cause, its test's verdict and the "

@@ -6,7 +6,15 @@ from __future__ import annotations
 from typing import TypedDict
 
 from algorithms.names import ALGORITHM_NAMES, PAPER_ALGORITHMS, PAPER_PROBLEMS, SHORT_PROBLEM_NAMES
-from analysis.causes import history_closes, history_findings, matched_means, rescored_shifts, switch_findings, why
+from analysis.causes import (
+    history_closes,
+    history_findings,
+    lunar_lander_note,
+    matched_means,
+    rescored_shifts,
+    switch_findings,
+    why,
+)
 from analysis.records import NO_CONTROLS, Cell, Controls, Verdicts
 from analysis.render import (
     cell_mdd,
@@ -74,10 +82,7 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
     history, closed = history_findings(records["code_history"]), history_closes(records["code_history"])
     rows: list[Table2Row] = []
     for problem in PAPER_PROBLEMS:
-        problem_means = tuple(c["ours"]["mean"] for cells in by_budget.values() for (p, _), c in cells.items()
-                              if p == problem and c.get("ours"))
-        paper_means = tuple({c["paper"]["mean"] for cells in by_budget.values() for (p, _), c in cells.items()
-                             if p == problem})
+        problem_means, paper_means = _problem_means(by_budget, problem)
         for algo in PAPER_ALGORITHMS:
             for b in budgets:
                 preset = b["preset"]
@@ -89,6 +94,29 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
                                         paper_means, shifts, switches, history, closed,
                                         lambda c: cell_verdict(c, bold=False))})
     return rows
+
+
+def _problem_means(by_budget: dict[str, dict[tuple[str, str], Cell]],
+                   problem: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(every algorithm's mean on the problem, ours under both presets; the paper's): what a problem-wide why
+    quotes."""
+    cells = [c for by_cell in by_budget.values() for (p, _), c in by_cell.items() if p == problem]
+    return (tuple(c["ours"]["mean"] for c in cells if c.get("ours")),
+            tuple(dict.fromkeys(c["paper"]["mean"] for c in cells)))
+
+
+def lunar_lander_line(verdicts: Verdicts, controls: Controls | None = None) -> list[str]:
+    """The note the LunarLander cells' why points to (causes.lunar_lander_note), as a bullet; none without 5M
+    LunarLander cells above the paper."""
+    budgets = paper_budgets(verdicts)
+    by_budget = {b["preset"]: {(c["problem"], c["algo"]): c for c in headline_cells(b)} for b in budgets}
+    if not any(c["status"] == "higher" for cells in by_budget.values() for (p, _), c in cells.items()
+               if p == "lunar_lander"):
+        return []
+    records = controls or NO_CONTROLS
+    shifts, history = rescored_shifts(records["eval_protocol_rescored"]), history_findings(records["code_history"])
+    note = lunar_lander_note(*_problem_means(by_budget, "lunar_lander"), shifts, history)
+    return [f"- **LunarLander**: {note}"]
 
 
 def cell_table(verdicts: Verdicts, controls: Controls | None = None) -> list[str]:
