@@ -46,7 +46,7 @@ from runs.batch import run_sweep
 from runs.cli import nonempty, nonempty_path
 from runs.experiment import RunSpec, training_pace
 from runs.folders import RunFolderError, check_run, compute_seconds, read_policy, run_folder
-from runs.provenance import blas_core, cpu_description, git_state
+from runs.provenance import CODE_PATHS, blas_core, cpu_description, git_state
 
 RESULT_KEYS = ("final_performance", "final_performance_best", "final_performance_episodes", "n_tests",
                "best_policy_retest_mean", "best_policy_retest_std", "best_policy_retest_episodes")
@@ -287,10 +287,6 @@ def ledger_names(folders: list[Path], root: Path) -> dict[Path, tuple[str, str]]
                                  "(python src/tabulate_runs.py --upgrade-legacy)")
         names[folder] = (run, digest)
     return names
-
-
-CODE_PATHS = ("src", "environment.txt")
-"""What a rerun's bits depend on besides its spec: the code and the pinned packages (a ledger row's ``-dirty``)."""
 
 
 def ledger_rows(results: list[Outcome], kernels: dict[Path, str], names: dict[Path, tuple[str, str]],

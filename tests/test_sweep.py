@@ -427,3 +427,18 @@ def test_ray_is_sent_the_checkpoint_path_resolved_from_a_relative_out(tmp_path, 
     (outcome,) = run_sweep([spec], Path("relative"), workers=1, backend="ray", show_progress=False)
     assert outcome.status == "paused"
     assert sent == [str(run_folder(tmp_path / "relative", spec) / batch.CHECKPOINT)]
+
+
+def test_a_runs_git_dirty_is_the_codes_not_the_data_a_campaign_changes(tmp_path, monkeypatch):
+    """A campaign resumes committed checkpoints and rewrites its progress page while it runs, so tracked files
+    below data/ differ from the commit; a run's ``git_dirty`` asks only about src/ and environment.txt
+    (provenance.CODE_PATHS), the paths a rerun's bits depend on."""
+    from runs import batch, provenance
+
+    asked = []
+    monkeypatch.setattr(batch, "git_state", lambda paths=(): asked.append(paths) or ("abc123", False))
+    spec = RunSpec(problem="inverted_pendulum", algo="ars", steps=200, eval_every=200, eval_episodes=1)
+    run_sweep([spec], tmp_path, workers=1, show_progress=False)
+    meta = json.loads((run_folder(tmp_path, spec) / "run.json").read_text())
+    assert asked == [provenance.CODE_PATHS] == [("src", "environment.txt")]
+    assert (meta["git_commit"], meta["git_dirty"]) == ("abc123", False)

@@ -41,7 +41,7 @@ from runs.folders import (
 )
 from runs.locks import lock_run_folder, unlock_run_folder
 from runs.profiles import projected_core_hours
-from runs.provenance import git_state
+from runs.provenance import CODE_PATHS, git_state
 
 if TYPE_CHECKING:
     from multiprocessing.context import BaseContext
@@ -201,7 +201,8 @@ class Sweep:
     command: list[str]
     """The command line, recorded in each run.json."""
     code_state: tuple[str, bool | None]
-    """(commit, whether tracked files differed) of the code the sweep runs (provenance.git_state), in each run.json."""
+    """(commit, whether src/ or environment.txt differed: provenance.CODE_PATHS) of the code the sweep runs, in each
+    run.json."""
     deadline: float | None
     """time.time() at which running runs pause (the time box, less its margin); None: no time box."""
     address: str | None = None
@@ -315,7 +316,7 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
         deadline = time.time() + box - max(60.0, TIME_BOX_MARGIN * box)
     check_writable(Path(out))
     command = command or []
-    code_state = git_state()                           # the code this sweep runs, recorded in every run.json
+    code_state = git_state(CODE_PATHS)                 # the code this sweep runs, recorded in every run.json
     outcomes: dict[Path, Outcome] = {}                 # keyed by run folder
     due: list[RunSpec] = []
     try:

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any, TypedDict
 import numpy as np
 
 from algorithms.problems import get_problem
-from runs.provenance import cpu_description, git_state, package_versions
+from runs.provenance import CODE_PATHS, cpu_description, git_state, package_versions
 
 if TYPE_CHECKING:                                   # experiment.py imports this module: its types only
     from runs.experiment import RunResult, RunSpec
@@ -381,7 +381,7 @@ def write_run(folder: Path, record: Mapping[str, Any], result: RunResult, starte
     files = {"curve.csv": format_curve(result.curve).encode(), "policy.npz": policy_bytes(result.parameters)}
     for name, data in files.items():
         atomic_write_bytes(folder / name, data)
-    commit, dirty = code_state or git_state()      # a sweep passes the state it started from
+    commit, dirty = code_state or git_state(CODE_PATHS)      # a sweep passes the state it started from
     problem = get_problem(record["spec"]["problem"])
     meta = {"schema_version": SCHEMA_VERSION, **record,
             "problem": dataclasses.asdict(problem), **result.summary,

@@ -15,6 +15,12 @@ VERSIONED_PACKAGES = ("numpy", "scipy", "gymnasium", "Box2D", "pybullet", "pybul
                       "torch")
 
 
+CODE_PATHS = ("src", "environment.txt")
+"""What a run's bits depend on besides its spec: the code and the pinned packages. A run's ``git_dirty`` and a
+rerun ledger row's ``-dirty`` say whether these differed from the commit (data/ and paper/ change as a campaign runs:
+its paused checkpoints, its progress page)."""
+
+
 def git_state(paths: tuple[str, ...] = ()) -> tuple[str, bool | None]:
     """(commit, whether tracked files differ from it: every file, or only those below ``paths``) of this checkout;
     ("unknown", None) outside git."""
