@@ -179,9 +179,8 @@ APPENDICES = (("claims_detail.md", "the claims campaign in detail: the 5M runs s
                "experiment: `git show fa7530a:src/authors_switches.py`)"),
               ("tables/peer_check_sb3.md", "PPO-Linear against stable-baselines3 (a dated snapshot, its command and "
                "date at its top: no stage regenerates it)"),
-              ("tables/benchmark.md", "throughput against the env and stable-baselines3"),
-              ("tables/benchmark_mujoco.md", "the same benchmark on MuJoCo's pendulums beside their Bullet twins, "
-               "PD-RAC and RAC under the authors' code (its command at its top)"),
+              ("tables/benchmark.md", "throughput against the env and stable-baselines3, the MuJoCo pendulums beside "
+               "their Bullet twins"),
               ("tables/derivations.md", "the derivation checks of Sec. III"),
               ("tables/table1.md", "Table I as the two presets run it"),
               ("errata.md", "every difference between the paper, the authors' code and this artifact"))
