@@ -15,7 +15,7 @@ from analysis.causes import (
     switch_findings,
     why,
 )
-from analysis.records import NO_CONTROLS, Cell, Controls, Verdicts
+from analysis.records import NO_CONTROLS, Budget, Cell, Controls, Verdicts
 from analysis.render import (
     cell_mdd,
     cell_size,
@@ -74,7 +74,7 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
     budgets = paper_budgets(verdicts)
     records = controls or NO_CONTROLS
     matched = matched_means(records["matched_control_claims"])
-    by_budget = {b["preset"]: {(c["problem"], c["algo"]): c for c in headline_cells(b)} for b in budgets}
+    by_budget = _headline_by_preset(budgets)
     current = {b["preset"]: {(c["problem"], c["algo"]): c for cells in other_cells(b).values() for c in cells}
                for b in budgets}
     shifts = rescored_shifts(records["eval_protocol_rescored"])
@@ -96,6 +96,11 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
     return rows
 
 
+def _headline_by_preset(budgets: list[Budget]) -> dict[str, dict[tuple[str, str], Cell]]:
+    """preset -> (problem, algorithm) -> its headline cell (the paper's measure) at the paper's budget."""
+    return {b["preset"]: {(c["problem"], c["algo"]): c for c in headline_cells(b)} for b in budgets}
+
+
 def _problem_means(by_budget: dict[str, dict[tuple[str, str], Cell]],
                    problem: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(every algorithm's mean on the problem, ours under both presets; the paper's): what a problem-wide why
@@ -109,7 +114,7 @@ def lunar_lander_line(verdicts: Verdicts, controls: Controls | None = None) -> l
     """The note the LunarLander cells' why points to (causes.lunar_lander_note), as a bullet; none without 5M
     LunarLander cells above the paper."""
     budgets = paper_budgets(verdicts)
-    by_budget = {b["preset"]: {(c["problem"], c["algo"]): c for c in headline_cells(b)} for b in budgets}
+    by_budget = _headline_by_preset(budgets)
     if not any(c["status"] == "higher" for cells in by_budget.values() for (p, _), c in cells.items()
                if p == "lunar_lander"):
         return []
