@@ -37,11 +37,13 @@ def test_every_erratum_cited_elsewhere_exists():
 
 
 def test_citation_names_the_paper_with_authors_venue_and_year():
+    """The paper's authors in the order of the first author's publication list (Y Peng, G Chen, M Zhang), IJCNN
+    2020: the source CITATION.cff names."""
     text = (REPO_ROOT / "CITATION.cff").read_text()
     block = text[text.index("preferred-citation:"):]
     assert 'title: "Effective Linear Policy Gradient Search through Primal-Dual Approximation"' in block
-    assert block.count("family-names:") >= 1
-    assert re.search(r"collection-title: .+", block) and re.search(r"year: \d{4}", block)
+    assert re.findall(r'family-names: "(\w+)"', block) == ["Peng", "Chen", "Zhang"]
+    assert re.search(r"collection-title: .+\(IJCNN\)", block) and re.search(r"year: 2020", block)
 
 
 def test_the_front_page_follows_the_reviewers_order():
