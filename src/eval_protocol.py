@@ -1,5 +1,6 @@
 """Sec. VI / paper/authors_code.md §1.6-§1.7: what a policy reads under the authors' three evaluation schemes
-and under ours, first for a perfect InvertedPendulum policy (simulated), then for every committed policy.
+and under ours, first for a perfect InvertedPendulum policy (simulated), then for every committed policy of Table
+II's profiles.
 
 The schemes (re-created from the facts in paper/authors_code.md §1.6):
   * RAC: a test generator on a separate test env, called at step 0 and then at the end of every
@@ -59,8 +60,8 @@ give byte-identical files.
     python src/eval_protocol.py --rescore         # and part 2: paper/tables/eval_protocol_rescored.md
 
 Length: about 520 lines of one purpose, the authors' test schemes: modelled (the generator, the cadences),
-scored on a perfect policy, and applied to every committed policy (--rescore), each part on the same episode
-records.
+scored on a perfect policy, and applied to every committed Table II policy (--rescore), each part on the same
+episode records.
 """
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """runs/profiles.py (Sec. V-C's run budgets): every profile's fields are consistent and usable as a RunSpec, the
-claims profile is the paper's protocol, the campaign's profile exists, and the projected core-hours by hand."""
+claims profile runs the paper's per-run protocol (5M samples, a test every 10,000; the campaign's seeds, not the
+paper's 30), the campaign's profile exists, and the projected core-hours by hand."""
 import dataclasses
 import re
 from types import SimpleNamespace
