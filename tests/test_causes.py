@@ -112,3 +112,12 @@ def test_a_switch_with_one_run_is_counted_as_begun_not_as_run():
              "n": [n, 5]} for s, n in (("a", 1), ("b", 0))]
     assert causes.switch_findings({"rows": rows})["inverted_pendulum"] == \
         "none of its 2 switches has the two runs a test needs yet (1 have one)"
+
+
+def test_the_authors_ars_below_the_paper_names_its_settings_and_the_table_i_cell_beside_it():
+    other = {"ours": {"mean": 9324.4, "std": 40.0}}
+    lower = cell("inverted_double_pendulum", "ars", "lower", paper=(4000.0, 100.0), ours=(400.0, 30.0))
+    text = causes.why(lower, "authors", other, {}, percent, shown_number)
+    assert text.startswith("a candidate: the authors' ARS settings (errata A12-A16")
+    assert "the same cell with Table I's settings reaches 9324.4; not yet tested one switch at a time" in text
+    assert why(lower).startswith("unexplained")                        # Table I's own ARS below the paper: no

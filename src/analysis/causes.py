@@ -82,6 +82,10 @@ CAUSES = (
     Cause("{successes} of {n} runs reach 1000; a candidate: the authors' code bootstraps at termination (E20); "
           "the authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
           statuses=("lower",), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",)),
+    Cause("a candidate: the authors' ARS settings (errata A12-A16: on Bullet a step of 0.005 and noise 0.03 against "
+          "Table I's 0.025 and 0.1, the undiscounted score, σ_R over all 2N scores); the same cell with Table I's "
+          "settings reaches {other_mean}; not yet tested one switch at a time", statuses=("lower",), algos=("ars",),
+          presets=("authors",)),
     Cause("unexplained: no erratum, control or test accounts for it yet", statuses=("higher", "lower")),
 )
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
