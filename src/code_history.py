@@ -7,9 +7,9 @@ that day: on LunarLander, where RAC here is far above the paper's -16.73 under b
 with Table I's settings, RAC, ARS and PPO-Linear; on the two pendulums of PD-RAC's largest gaps (InvertedDoublePendulum,
 InvertedPendulum), PD-RAC with K = 3. Each is the ``authors`` preset with the overrides of that day
 (presets.code_state_overrides), at the paper's budget (the claims profile: 5M samples, a 5-episode test every 10,000,
-the best policy re-tested on 100 fresh episodes). The other cells that state changes (the other Gym problems'
-competitors, the other Bullet cells' ARS and PPO-Linear) are not run: a state that does not move these gaps is not
-Table II's.
+the best policy re-tested on 100 fresh episodes), seeds 0-4 and, where five left a cell undecided, 5-9 (MORE_SEEDS).
+The other cells that state changes (the other Gym problems' competitors, the other Bullet cells' ARS and PPO-Linear)
+are not run: a state that does not move these gaps is not Table II's.
 
 Per cell, on Table II's measure (the best policy so far, re-tested): the mean ± std over seeds; against the paper's
 Table II value by Table II's cell rule (TOST within 10% of the paper's mean first, then Welch against its 30 runs, or
@@ -70,6 +70,10 @@ CELLS = (("lunar_lander", "rac"), ("lunar_lander", "ars"), ("lunar_lander", "ppo
 """(problem, algorithm) of every cell run with the code of 21 November 2018 (module docstring: why these)."""
 PROFILE = PROFILES[CAMPAIGN_PROFILE]
 DEFAULT_SEEDS = "0-4"
+MORE_SEEDS: dict[str, tuple[int, ...]] = {"inverted_pendulum": (5, 6, 7, 8, 9)}
+"""Problem -> seeds its cells add to ``--seeds``, the campaign's stage-two rule (claims.Stage.TWO): where five seeds
+left the cell against the paper undecided and the campaign's arms it is compared with have ten. InvertedPendulum's
+PD-RAC with K = 3 was bimodal at five (4 of 5 at 1000)."""
 OUTPUT = "code_history"
 """paper/tables/<OUTPUT>.md and .json."""
 FAMILY = "code-history"
@@ -83,14 +87,21 @@ the code of 21 November 2018 on PDRAC_CELLS' problems, where that code changes n
 PDRAC_CELLS = tuple((problem, algo) for problem, algo in CELLS if algo == "pdrac")
 
 
+def problem_seeds(problem: str, seeds: list[int]) -> list[int]:
+    """The seeds of ``problem``'s cells: ``seeds`` and the problem's MORE_SEEDS, in order."""
+    return sorted({*seeds, *MORE_SEEDS.get(problem, ())})
+
+
 def history_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
-    """(problem, algorithm) -> the runs with the code of 21 November 2018 (the claims profile's budget)."""
+    """(problem, algorithm) -> the runs with the code of 21 November 2018 (the claims profile's budget), at
+    problem_seeds."""
     cells: dict[tuple[str, ...], list[RunSpec]] = {}
     for problem, algo in CELLS:
         overrides = code_state_overrides(problem, algo)
         if not overrides:
             raise ValueError(f"{problem} {algo}: the code of 21 November 2018 equals the authors preset there")
-        specs = [budget_spec(problem, algo, "authors", seed, overrides, PROFILE) for seed in seeds]
+        specs = [budget_spec(problem, algo, "authors", seed, overrides, PROFILE)
+                 for seed in problem_seeds(problem, seeds)]
         for spec in specs:
             resolve_config(spec)                      # an override the config refuses fails here, before any run
         cells[problem, algo] = specs
@@ -109,14 +120,23 @@ def chosen_cells(names: str | None) -> list[tuple[str, ...]]:
     return [known[name] for name in names.split(",")]
 
 
-def last_commit_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
-    """(problem, algorithm, "last commit") -> the campaign's runs of the same cell under the ``authors`` preset."""
-    return {(problem, algo, "last commit"): [arm_spec(problem, (algo, "authors"), seed) for seed in seeds]
+def ran_seeds(history: dict[tuple[str, ...], list[Run]]) -> dict[tuple[str, ...], list[int]]:
+    """(problem, algorithm) -> the seeds of its complete runs with the code of 21 November 2018: the seeds its
+    comparisons take from the campaign (the same seeds, so the arms grow together)."""
+    return {cell: [int(run.meta["spec"]["seed"]) for run in runs] for cell, runs in history.items()}
+
+
+def last_commit_cells(seeds: dict[tuple[str, ...], list[int]]) -> dict[tuple[str, ...], list[RunSpec]]:
+    """(problem, algorithm, "last commit") -> the campaign's runs of the same cell under the ``authors`` preset, at
+    the cell's ``seeds`` (ran_seeds)."""
+    return {(problem, algo, "last commit"): [arm_spec(problem, (algo, "authors"), seed)
+                                             for seed in seeds[problem, algo]]
             for problem, algo in CELLS}
 
 
-def step_size_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
-    """(problem, "rac", arm id) -> the campaign's runs of each STEP_SIZE_ARMS arm on PDRAC_CELLS' problems. They are
+def step_size_cells(seeds: dict[tuple[str, ...], list[int]]) -> dict[tuple[str, ...], list[RunSpec]]:
+    """(problem, "rac", arm id) -> the campaign's runs of each STEP_SIZE_ARMS arm on PDRAC_CELLS' problems, at the
+    PD-RAC cell's ``seeds`` (ran_seeds). They are
     the code of 21 November 2018's own RAC arms only where that code has the last commit's RAC and PD-RAC's step
     sizes there; ValueError where it does not."""
     cells: dict[tuple[str, ...], list[RunSpec]] = {}
@@ -125,7 +145,7 @@ def step_size_cells(seeds: list[int]) -> dict[tuple[str, ...], list[RunSpec]]:
             raise ValueError(f"{problem}: the code of 21 November 2018 changes a step size there, so the "
                              "campaign's RAC arms are not that code's")
         for arm_id, arm in STEP_SIZE_ARMS.items():
-            cells[problem, "rac", arm_id] = [arm_spec(problem, arm, seed) for seed in seeds]
+            cells[problem, "rac", arm_id] = [arm_spec(problem, arm, seed) for seed in seeds[problem, algo]]
     return cells
 
 
@@ -184,6 +204,14 @@ def _spread(values: list[float]) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
 
 
+def _more_seeds(seeds: list[int]) -> str:
+    """The header's note on MORE_SEEDS (their rule: its docstring), "" where they add none to ``seeds``."""
+    added = [f"{PROBLEM_NAMES[problem]} also {', '.join(map(str, sorted(set(more) - set(seeds))))}"
+             for problem, more in MORE_SEEDS.items() if set(more) - set(seeds)]
+    return (f" ({'; '.join(added)}: where five left the cell against the paper undecided and the arms it is compared "
+            "with have ten, the campaign's stage-two rule)") if added else ""
+
+
 def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTable2, seeds: list[int],
           command: str) -> str:
     """The page: a row per cell (module docstring), then PD-RAC with that day's K against the matched control's RAC
@@ -191,9 +219,9 @@ def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTabl
     margin = f"{stats.EQUIVALENCE_MARGIN:.0%}"
     lines = ["# The authors' code of 21 November 2018: does it account for a Table II gap?", "",
              f"Generated by `{command}` from the run folders: {PROFILE.steps:,} samples per run, seeds "
-             f"{', '.join(map(str, seeds))} asked; Table II's measure (the best policy so far, re-tested on 100 fresh "
-             "episodes). Each cell is the `authors` preset with the settings of 21 November 2018, the last edit of "
-             "the scripts that launched the authors' 31-seed runs (`algorithms/presets.py`: "
+             f"{', '.join(map(str, seeds))} asked{_more_seeds(seeds)}; Table II's measure (the best policy so far, "
+             "re-tested on 100 fresh episodes). Each cell is the `authors` preset with the settings of 21 November "
+             "2018, the last edit of the scripts that launched the authors' 31-seed runs (`algorithms/presets.py`: "
              "AUTHORS_CODE_2018_11_21; paper/authors_code.md §7). *last commit*: the campaign's cell under the "
              "`authors` preset, the same seeds (\"-\" until the campaign has run it). *vs last commit*: the "
              f"difference, Welch 95% CI, Holm p over the cells, equivalent within {margin} of the smaller of the "
@@ -322,11 +350,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         parser.error(str(err))
     status = dry_run_or_train({cell: specs for cell, specs in cells.items() if cell in chosen}, args,
-                              "the authors' code of 21 November 2018", "code_history.py")
+                              "the authors' code of 21 November 2018" + _more_seeds(seeds), "code_history.py")
     if status is not None:
         return status
     try:
-        loaded = load_cells({**last_commit_cells(seeds), **step_size_cells(seeds), **cells}, args.data)
+        history = load_cells(cells, args.data)
+        ran = ran_seeds(history)
+        loaded = {**load_cells({**last_commit_cells(ran), **step_size_cells(ran)}, args.data), **history}
     except (OSError, ValueError, KeyError, RunFolderError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1

@@ -20,12 +20,30 @@ def test_the_cells_take_the_settings_of_that_day_on_top_of_the_authors_preset():
     assert code_state_overrides("inverted_double_pendulum", "pdrac") == {"K": 3}
     assert code_state_overrides("lunar_lander", "pdrac") == {}          # PD-RAC's Gym settings did not change
     cells = ch.history_cells([0, 1])
-    assert list(cells) == list(ch.CELLS) and all(len(specs) == 2 for specs in cells.values())
+    assert list(cells) == list(ch.CELLS)
+    assert {cell: [s.seed for s in specs] for cell, specs in cells.items()} == {
+        cell: [0, 1, 5, 6, 7, 8, 9] if cell[0] == "inverted_pendulum" else [0, 1] for cell in ch.CELLS}   # MORE_SEEDS
     spec = cells["lunar_lander", "ppo_linear"][1]
     assert (spec.preset, spec.overrides, spec.steps, spec.profile, spec.seed) == (
         "authors", {"alpha": 3e-5, "beta": 3e-5}, 5_000_000, "claims", 1)
-    last = ch.last_commit_cells([0])["lunar_lander", "ppo_linear", "last commit"][0]
+    last = ch.last_commit_cells({cell: [0] for cell in ch.CELLS})["lunar_lander", "ppo_linear", "last commit"][0]
     assert (last.preset, last.overrides) == ("authors", {})
+
+
+def test_the_comparisons_take_the_seeds_the_cell_has_run_and_the_page_names_the_added_ones():
+    """The last commit's and the RAC arms' runs are those of the seeds the cell of 21 November has complete, so a
+    cell whose MORE_SEEDS are still running is compared at the seeds it has."""
+    history = {("inverted_pendulum", "pdrac"): retested_runs([1000.0, 500.0]), ("lunar_lander", "rac"): []}
+    for run, seed in zip(history["inverted_pendulum", "pdrac"], (0, 7), strict=True):
+        run.meta["spec"]["seed"] = seed
+    ran = ch.ran_seeds(history)
+    assert ran == {("inverted_pendulum", "pdrac"): [0, 7], ("lunar_lander", "rac"): []}
+    seeds = {**{cell: [] for cell in ch.CELLS}, **ran}
+    assert [s.seed for s in ch.last_commit_cells(seeds)["inverted_pendulum", "pdrac", "last commit"]] == [0, 7]
+    assert [s.seed for s in ch.step_size_cells(seeds)["inverted_pendulum", "rac", "rac_matched"]] == [0, 7]
+    assert ch.last_commit_cells(seeds)["lunar_lander", "rac", "last commit"] == []
+    assert "(Inverted Pendulum also 5, 6, 7, 8, 9: where five left" in ch._more_seeds([0, 1, 2, 3, 4])
+    assert ch._more_seeds(list(range(10))) == ""                        # nothing added to seeds 0-9
 
 
 @pytest.mark.parametrize("family, problem", [("gym", "lunar_lander"), ("bullet", "inverted_double_pendulum")])
@@ -79,7 +97,7 @@ def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
 
 
 def test_the_campaigns_rac_arms_stand_for_that_days_where_it_changes_no_step_size(monkeypatch):
-    cells = ch.step_size_cells([0, 1])
+    cells = ch.step_size_cells({cell: [0, 1] for cell in ch.PDRAC_CELLS})
     idp = "inverted_double_pendulum"
     assert list(cells) == [(p, "rac", arm) for p, _ in ch.PDRAC_CELLS for arm in ch.STEP_SIZE_ARMS]
     pdrac = preset_values("authors", idp, "pdrac")
@@ -88,12 +106,12 @@ def test_the_campaigns_rac_arms_stand_for_that_days_where_it_changes_no_step_siz
     assert matched.overrides == {"alpha": pdrac["alpha"], "beta": pdrac["beta"]}
     monkeypatch.setattr(ch, "PDRAC_CELLS", (("lunar_lander", "pdrac"),))        # that day changed RAC's Gym rate
     with pytest.raises(ValueError, match="changes a step size there"):
-        ch.step_size_cells([0])
+        ch.step_size_cells({cell: [0] for cell in ch.PDRAC_CELLS})
     monkeypatch.setattr(ch, "PDRAC_CELLS", ((idp, "pdrac"),))
     monkeypatch.setattr(ch, "code_state_overrides", lambda problem, algo: {"K": 3, "beta": 1e-5} if algo == "pdrac"
                         else {})                                             # a PD-RAC step size changed that day
     with pytest.raises(ValueError, match="changes a step size there"):
-        ch.step_size_cells([0])
+        ch.step_size_cells({cell: [0] for cell in ch.PDRAC_CELLS})
 
 
 def test_pdrac_with_that_days_k_is_read_against_rac_at_its_step_sizes_on_the_current_policy():
@@ -163,12 +181,12 @@ def test_the_why_names_the_code_of_that_day_or_says_it_had_the_last_commits_sett
 def test_the_dry_run_lists_every_run_and_trains_nothing(tmp_path, capsys):
     assert ch.main(["--dry-run", "--data", str(tmp_path), "--seeds", "0-1"]) == 0
     out = capsys.readouterr().out
-    assert f"{2 * len(ch.CELLS)} runs x 5,000,000 samples, 0 complete" in out
+    assert f"{2 * len(ch.CELLS) + 5} runs x 5,000,000 samples, 0 complete" in out          # IP's MORE_SEEDS
     assert "lunar_lander/rac-authors-alpha5e-05-beta5e-06/seed1" in out and not any(tmp_path.iterdir())
     assert ch.main(["--dry-run", "--data", str(tmp_path), "--seeds", "2-4", "--cells",
                     "inverted_pendulum/pdrac,inverted_double_pendulum/pdrac"]) == 0
     out = capsys.readouterr().out
-    assert "6 runs x 5,000,000 samples" in out and "lunar_lander" not in out
+    assert "11 runs x 5,000,000 samples" in out and "lunar_lander" not in out
     with pytest.raises(SystemExit):
         ch.main(["--dry-run", "--cells", "lunar_lander/pdrac"])
     assert "--cells: unknown lunar_lander/pdrac" in capsys.readouterr().err
