@@ -351,3 +351,20 @@ def test_the_solved_line_counts_each_mujoco_cells_runs_at_gymnasiums_threshold()
     assert line.endswith(": IP (MuJoCo), at 950: PD-RAC (authors) 1 of 2, RAC (authors) 1 of 1.")
     assert render_causes.solved_line({"cells": [{**mujoco["cells"][0], "final_performance": []}]}) == ""
     assert render_causes.solved_line(None) == ""
+
+
+def test_the_conclusion_sentence_says_step_sizes_only_where_rac_at_pdracs_step_sizes_is_level_or_ahead():
+    """render_summary._so: the one-sentence conclusion needs no supported lead claim, a problem where PD-RAC beats
+    RAC as run and RAC given its step sizes is level with it or ahead, and no such problem where PD-RAC stays
+    ahead of that RAC."""
+    def arms(own, matched):
+        return {"rac": {"status": own}, "rac_matched": {"status": matched}}
+
+    idp = ("Inverted Double Pendulum", arms("ahead", "behind"))
+    ll = ("Lunar Lander Continuous", arms("ahead", "undecided"))
+    text = render_summary._so(False, [idp, ll])
+    assert text.startswith(" So the paper's lead for PD-RAC does not reproduce, and on Inverted Double Pendulum, where")
+    assert "Lunar Lander" not in text and "re-using past gradients adds nothing on top of them." in text
+    assert render_summary._so(True, [idp]) == ""                        # a supported lead: no such sentence
+    assert render_summary._so(False, [ll]) == ""                        # nothing level or ahead of PD-RAC
+    assert render_summary._so(False, [idp, ("Swingup", arms("ahead", "ahead"))]) == ""   # PD-RAC ahead somewhere

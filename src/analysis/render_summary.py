@@ -283,7 +283,20 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
         text += (f" With the authors' code PD-RAC beats RAC on {' and '.join(s for s, _ in leads_rac)} (5M, current "
                  f"policy); against RAC given the same step sizes it is {' and '.join(matched)}"
                  + _k3_status(controls) + ".")
-    return text
+    return text + _so(bool(supported_leads), leads_rac)
+
+
+def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, JsonObject]]]) -> str:
+    """The conclusion in one sentence, where the data bear it: no claim that PD-RAC leads is supported, and where it
+    beats RAC as the authors ran them, RAC given PD-RAC's step sizes is level with it or ahead (and nowhere behind)."""
+    level = [setting for setting, arms in leads_rac
+             if arms.get("rac_matched", {}).get("status") in ("behind", "equivalent")]
+    if any_lead_supported or not level or any(arms.get("rac_matched", {}).get("status") == "ahead"
+                                              for _, arms in leads_rac):
+        return ""
+    return (" So the paper's lead for PD-RAC does not reproduce, and on " + " and ".join(level) + ", where PD-RAC "
+            "beats RAC as the authors ran them, RAC given PD-RAC's step sizes does as well or better: there the "
+            "larger step sizes account for the lead, and re-using past gradients adds nothing on top of them.")
 
 
 def _k3_status(controls: Controls) -> str:
