@@ -71,8 +71,8 @@ CELLS = (("lunar_lander", "rac"), ("lunar_lander", "ars"), ("lunar_lander", "ppo
 PROFILE = PROFILES[CAMPAIGN_PROFILE]
 DEFAULT_SEEDS = "0-4"
 MORE_SEEDS: dict[str, tuple[int, ...]] = {"inverted_pendulum": (5, 6, 7, 8, 9)}
-"""Problem -> seeds its cells add to ``--seeds``, the campaign's stage-two rule (claims.Stage.TWO): where five seeds
-left the cell against the paper undecided and the campaign's arms it is compared with have ten. InvertedPendulum's
+"""Problem -> seeds its cells add to ``--seeds``: where five seeds left the cell against the paper undecided and the
+campaign's arms it is compared with have ten (seeds 5-9, as the campaign's second stage adds them). InvertedPendulum's
 PD-RAC with K = 3 was bimodal at five (4 of 5 at 1000)."""
 OUTPUT = "code_history"
 """paper/tables/<OUTPUT>.md and .json."""
@@ -209,7 +209,7 @@ def _more_seeds(seeds: list[int]) -> str:
     added = [f"{PROBLEM_NAMES[problem]} also {', '.join(map(str, sorted(set(more) - set(seeds))))}"
              for problem, more in MORE_SEEDS.items() if set(more) - set(seeds)]
     return (f" ({'; '.join(added)}: where five left the cell against the paper undecided and the arms it is compared "
-            "with have ten, the campaign's stage-two rule)") if added else ""
+            "with have ten)") if added else ""
 
 
 def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTable2, seeds: list[int],
