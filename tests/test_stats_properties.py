@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from analysis import stats
-from analysis.judging import compare_arms
+from analysis.judging import adjust_family, compare_arms
 
 PROPERTY = settings(max_examples=60, deadline=None, derandomize=True, database=None)
 """A fixed, derandomized budget and no example database: the suite stays fast, reruns the same examples and
@@ -47,20 +47,44 @@ def test_the_mdd_shrinks_with_more_runs_and_grows_with_the_spread(std_a, std_b, 
     assert stats.mdd_summary(std_a * 1.5, n_a, std_b * 1.5, n_b, 0.05 / 6) > mdd
 
 
+def test_one_arm_alone_can_move_the_mdd_against_its_own_direction_as_welchs_df_moves():
+    """Not invariants (hypothesis found both): one arm's n or spread alone need not move Welch's MDD the way the
+    two together do, because Welch's df depends on how balanced the two standard errors are. Another run in the
+    tighter arm unbalances them, df falls and the noncentral-t quantile grows faster than the standard error shrinks;
+    a wider tighter arm balances them, df rises and the MDD falls. At small n (3 here) the df dominates."""
+    level = 0.05 / 6
+    base = stats.mdd_summary(1.0, 3, 2.0, 3, level)
+    assert stats.mdd_summary(1.0, 4, 2.0, 3, level) > base                    # one more run, a larger MDD
+    assert stats.welch_se_df(1.0, 4, 2.0, 3)[1] < stats.welch_se_df(1.0, 3, 2.0, 3)[1]
+    assert stats.mdd_summary(1.5, 3, 2.0, 3, level) < base                    # a wider arm, a smaller MDD
+    assert stats.welch_se_df(1.5, 3, 2.0, 3)[1] > stats.welch_se_df(1.0, 3, 2.0, 3)[1]
+
+
 @PROPERTY
-@given(returns, returns, st.randoms(use_true_random=False))
-def test_a_comparison_does_not_depend_on_which_seed_is_which(a, b, rng):
-    if not (spread(a) and spread(b)):
+@given(returns, returns, returns, st.randoms(use_true_random=False))
+def test_a_verdict_does_not_depend_on_which_seed_is_which(a, b, c, rng):
+    """A family of two comparisons (a against b, a against c) judged by adjust_family (Welch and TOST, Holm over
+    the family, the four-way verdict): relabelling the seeds within each arm changes no number and no verdict."""
+    if not (spread(a) and spread(b) and spread(c)):
         return
     margin = 0.1 * abs(float(np.mean(a))) + 1.0
-    shuffled_a, shuffled_b = list(a), list(b)
-    rng.shuffle(shuffled_a)
-    rng.shuffle(shuffled_b)
-    row, relabelled = compare_arms(np.array(a), np.array(b), margin), compare_arms(np.array(shuffled_a),
-                                                                                  np.array(shuffled_b), margin)
-    for key in ("diff", "p", "p_tost", "p_mann_whitney"):
-        assert math.isclose(row[key], relabelled[key], rel_tol=1e-9, abs_tol=1e-9), key
-    assert row.get("status") == relabelled.get("status")
+
+    def family(arms):
+        rows = [{**compare_arms(np.array(arms[0]), np.array(other), margin), "scale": 100.0} for other in arms[1:]]
+        adjust_family(rows, "relabelled")
+        return rows
+
+    shuffled = [list(arm) for arm in (a, b, c)]
+    for arm in shuffled:
+        rng.shuffle(arm)
+    for row, relabelled in zip(family([a, b, c]), family(shuffled), strict=True):
+        for key in ("diff", "p", "p_holm", "p_tost", "p_tost_holm", "p_mann_whitney", "p_mann_whitney_holm", "mdd"):
+            if row.get(key) is None:
+                assert relabelled.get(key) is None, key
+            else:
+                assert math.isclose(row[key], relabelled[key], rel_tol=1e-9, abs_tol=1e-9), key
+        assert row["status"] in ("equivalent", "ahead", "behind", "undecided")      # a verdict was reached
+        assert row["status"] == relabelled["status"]
 
 
 @PROPERTY
