@@ -21,7 +21,7 @@ paper/tables/benchmark.md with the machine, versions and date. Compare ratios, t
     python src/benchmark.py --problems mountain_car --rollouts 1 --repeats 1 --quick --out /tmp/bench.md
                                                           # a smoke run: does the benchmark work here?
 
-Length: about 650 lines of one purpose, the benchmark page: the measurements (each in a fresh process), the
+Length: over 400 lines of one purpose, the benchmark page: the measurements (each in a fresh process), the
 breakdowns of a step into its pieces, and the page that reports them with the machine and versions.
 """
 from __future__ import annotations

@@ -10,7 +10,7 @@ consistent one (max error > tolerance), so that the erratum is a measured fact.
 
 Exit status 1 if any check fails.
 
-Length: about 440 lines, a check per derivation in Sec. III's order, so that a reviewer follows the section
+Length: over 400 lines, a check per derivation in Sec. III's order, so that a reviewer follows the section
 in one file beside the notebook.
 """
 from __future__ import annotations

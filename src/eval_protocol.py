@@ -18,7 +18,7 @@ for the whole 1000-step episode, earning +1 a step, so every full test episode r
 training run of 1000-step episodes is simulated too, so the test calls fall where they would in the
 authors' loop. Writes paper/tables/eval_protocol.md.
 
-Part 2, the committed policies (``--rescore``, about 40 minutes on one core, most of it BipedalWalker's): the
+Part 2, the committed policies (``--rescore``, tens of minutes on one core, most of it BipedalWalker's): the
 final and the best-so-far policy of every run of the profiles given (default: every Table II profile, the 5M
 claims runs and the short-budget quick and medium ones) are frozen (policy.FrozenLinearPolicy from
 policy.npz) and played under each scheme. For a frozen policy the schemes differ in measurement only, which
@@ -47,7 +47,7 @@ in between. Per policy:
     episodes from successive resets are independent draws, so the generator is fed the episodes of the
     previous scheme (the very same ones, so the difference between the two columns is the measurement
     alone), drawn with replacement from a Generator of fixed seed. With a perfect InvertedPendulum policy
-    this gives exactly part 1's last logged values (927.3 and 922.8; a test checks it).
+    this gives exactly part 1's last logged values (its table; a test checks it).
 The output is paper/tables/eval_protocol_rescored.md: per (problem, algorithm, preset, profile) the mean
 over runs of each score and each authors' scheme minus ours, for the final and the best policy, and the
 paper's Table II gaps between PD-RAC and each competitor set against what the measurement alone does to that
@@ -59,7 +59,7 @@ give byte-identical files.
     python src/eval_protocol.py                   # part 1: paper/tables/eval_protocol.md
     python src/eval_protocol.py --rescore         # and part 2: paper/tables/eval_protocol_rescored.md
 
-Length: about 520 lines of one purpose, the authors' test schemes: modelled (the generator, the cadences),
+Length: over 400 lines of one purpose, the authors' test schemes: modelled (the generator, the cadences),
 scored on a perfect policy, and applied to every committed Table II policy (--rescore), each part on the same
 episode records.
 """

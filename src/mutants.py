@@ -8,7 +8,7 @@ Prints killed / survived and exits 1 if any mutant survived; a run of every muta
 paper/tables/mutants.md (each mutant, its change, the tests it ran and the outcome), the evidence behind
 the README's "all are caught".
 
-    python src/mutants.py                 # ./run_all.sh mutants (a side stage: about 10 minutes)
+    python src/mutants.py                 # ./run_all.sh mutants (a side stage: minutes)
     python src/mutants.py --only ppo      # mutants whose name contains "ppo" (no log written)
 """
 from __future__ import annotations

@@ -46,7 +46,7 @@ blas_cores; paper/errata.md E21).
 The JIT cache lives under .venv (or, without one, in the system temp folder), never in the home
 folder: the first process on a machine compiles (a few seconds, see the benchmark), later ones load.
 
-Length: about 930 lines, one file on purpose while the numerics are frozen: the kernels call each other
+Length: over 400 lines, one file on purpose while the numerics are frozen: the kernels call each other
 and share the arena's layout (ArenaLayout, SEGMENTS), the mutation check (src/mutants.py) and tests/test_layout.py
 address it as the one compiled module, and tests/compiled_fingerprints.py pins it as a unit. PPO-Linear's batch
 passes are the seam for a split (their own section below).

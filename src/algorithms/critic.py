@@ -5,7 +5,7 @@ V(z) = w3 . h2 + b3,  h2 = tanh(W2^T h1 + b2),  h1 = tanh(W1^T z + b1)   (64-64 
 All parameters live in one flat float64 vector ``params`` (W1 (obs, 64), b1, W2 (64, 64), b2,
 w3 (64,), b3 (1,)); the layer matrices are views into it, so an optimiser updates one array.
 Forward and backward passes are hand-written numpy (a test checks them against torch autograd):
-a per-step torch critic costs ~13x more than this on a 2-core machine.
+at one sample per call and this size, a torch critic's per-call overhead costs more than the arithmetic.
 
 TD(0) error (Eq. 3), with the time limit handled explicitly:
     delta = r + gamma * (1 - terminated) * V(s') - V(s)

@@ -3,7 +3,7 @@ run can decide (open_questions, value_order; stage_two_plan writes it into verdi
 judge_claims.py calls), its pace and its ledger (PROGRESS.md): data, which render_campaign.py turns into the
 campaign's section of REPORT.md. src/campaign.py runs it; report.py and matched_control.py read it.
 
-Length: about 460 lines: the arms, the stages' plans (typed here), the open questions they are drawn from and the
+Length: over 400 lines: the arms, the stages' plans (typed here), the open questions they are drawn from and the
 order and pace that rank them share one projection of what more seeds could decide.
 """
 from __future__ import annotations

@@ -41,7 +41,7 @@ The rules (stated once here and, from the same numbers, on REPORT.md by render_m
 
     python src/judge_claims.py                       # paper/verdicts.json from data/results/runs.csv
 
-Length: about 450 lines: the claims and Table II's cells share their budgets, measures and the rule for
+Length: over 400 lines: the claims and Table II's cells share their budgets, measures and the rule for
 competitors short of runs; how two groups are judged is judging.py's, what the runs count and cost costs.py's.
 """
 from __future__ import annotations

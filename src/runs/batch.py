@@ -2,7 +2,7 @@
 pause and resume. Every run is runs.experiment.run of its spec; its folder is written by runs.folders; the command
 line every training script shares is runs/cli.py.
 
-Length: about 430 lines: the driver's side of a run (prepare, record), the worker's (compute) and the pool that
+Length: over 400 lines: the driver's side of a run (prepare, record), the worker's (compute) and the pool that
 joins them share the time box, the locks and the outcomes, so they stay in one file."""
 from __future__ import annotations
 
