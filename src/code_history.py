@@ -56,7 +56,7 @@ from analysis.control_runs import (
 )
 from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_family
 from analysis.plots import Style, algorithm_style, caption, draw_runs, legend_below, panel_title, training_axes
-from analysis.records import Cell, Comparison, JsonObject
+from analysis.records import ArmComparison, Cell, Comparison, JsonObject
 from analysis.runs_table import FIGURE_MIN_RUNS, PaperTable2, Run, publish, read_paper_table2
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
@@ -149,14 +149,14 @@ def step_size_cells(seeds: dict[tuple[str, ...], list[int]]) -> dict[tuple[str, 
     return cells
 
 
-def step_size_comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
+def step_size_comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[ArmComparison]:
     """The matched control's question (E19: is PD-RAC's lead over RAC its step sizes?) asked of the code of 21
     November 2018: per PDRAC_CELLS problem that code's PD-RAC (K = 3) against each STEP_SIZE_ARMS arm, on the current
     policy's final performance (the matched control's measure) and by its rules (matched_control.comparisons): Welch,
     Holm within each arm's family over the problems, TOST within judging.equivalence_margin (directional)."""
-    rows: list[JsonObject] = []
+    rows: list[ArmComparison] = []
     for arm_id in STEP_SIZE_ARMS:
-        family: list[JsonObject] = []
+        family: list[ArmComparison] = []
         for problem, algo in PDRAC_CELLS:
             ours, theirs = finals(loaded.get((problem, algo), [])), finals(loaded.get((problem, "rac", arm_id), []))
             margin = equivalence_margin(paper, problem, arm_id, ours, True, True)
@@ -212,7 +212,7 @@ def _more_seeds(seeds: list[int]) -> str:
             "with have ten)") if added else ""
 
 
-def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTable2, seeds: list[int],
+def build(rows: list[JsonObject], step_sizes: list[ArmComparison], paper: PaperTable2, seeds: list[int],
           command: str) -> str:
     """The page: a row per cell (module docstring), then PD-RAC with that day's K against the matched control's RAC
     arms (step_size_comparisons)."""
@@ -247,7 +247,7 @@ def build(rows: list[JsonObject], step_sizes: list[JsonObject], paper: PaperTabl
     return "\n".join([*lines, "", figure, "", *step_size_section(step_sizes)]) + "\n"
 
 
-def step_size_section(rows: list[JsonObject]) -> list[str]:
+def step_size_section(rows: list[ArmComparison]) -> list[str]:
     """The page's second table: step_size_comparisons, a row per problem and RAC arm."""
     margin = f"{stats.EQUIVALENCE_MARGIN:.0%}"
     lines = ["## PD-RAC with K = 3 against RAC at the same step sizes", "",
@@ -332,7 +332,7 @@ def make_figure(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) ->
     return fig
 
 
-def results_json(rows: list[JsonObject], step_sizes: list[JsonObject]) -> str:
+def results_json(rows: list[JsonObject], step_sizes: list[ArmComparison]) -> str:
     """The page's data (report.py reads it): the cells' rows and the step-size comparisons."""
     return json.dumps(json_safe({"profile": PROFILE.name, "date": "2018-11-21", "rows": rows,
                                  "step_sizes": step_sizes}), indent=1, sort_keys=True) + "\n"

@@ -117,3 +117,22 @@ def test_a_long_source_file_states_why_it_is_long():
         if len(text.splitlines()) > LONG_FILE and "\nLength: " not in (ast.get_docstring(ast.parse(text)) or ""):
             long_without.append(path.relative_to(SRC).as_posix())
     assert not long_without, f"over {LONG_FILE} lines without a stated reason: {long_without}"
+
+
+BARE_RECORDS = ("JsonObject", "dict[str, Any]", "Dict[", "Any")
+"""Return annotations that name no record's fields: a loose JSON object, a bare dict of Any, or Any itself."""
+
+
+def test_no_function_of_analysis_or_runs_returns_a_bare_dict():
+    """A record returned by analysis/ or runs/ is typed (analysis/records.py's TypedDicts for JSON on disk, frozen
+    dataclasses otherwise); a mapping whose keys are data (problem -> value) names its value type. Issue 49 §1."""
+    loose = []
+    for wing in ("analysis", "runs"):
+        for path in sorted((SRC / wing).glob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    returned = ast.unparse(node.returns) if node.returns is not None else "(none)"
+                    if returned in ("dict", "dict | None", "(none)") or any(
+                            name in returned for name in BARE_RECORDS if not returned.startswith("Mapping[")):
+                        loose.append(f"{wing}/{path.name}:{node.lineno} {node.name} -> {returned}")
+    assert not loose, loose

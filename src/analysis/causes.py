@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
 from analysis import stats
-from analysis.records import Cell, JsonObject, Summary
+from analysis.records import ArmComparison, Cell, JsonObject, Summary
 from analysis.render import shown_number
 
 ANY = None
@@ -204,7 +204,7 @@ STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind", "equiv
 words."""
 
 
-def step_size_reading(row: JsonObject) -> str:
+def step_size_reading(row: ArmComparison) -> str:
     """A step-size comparison's reading: STEP_SIZE_READINGS, the margin of an equivalent one, the MDD of an undecided
     one."""
     reading = STEP_SIZE_READINGS[row["status"]]
@@ -215,7 +215,7 @@ def step_size_reading(row: JsonObject) -> str:
     return reading
 
 
-def matched_step_size_rows(record: JsonObject | None) -> dict[str, JsonObject]:
+def matched_step_size_rows(record: JsonObject | None) -> dict[str, ArmComparison]:
     """problem -> code_history.json's comparison of PD-RAC under the code of 21 November 2018 (K = 3) with RAC given
     PD-RAC's step sizes, where both sides have two runs or more (a status STEP_SIZE_READINGS words)."""
     return {row["problem"]: row for row in (record or {}).get("step_sizes", [])

@@ -104,6 +104,14 @@ class Comparison(TypedDict, total=False):
     tost_family: Family
 
 
+class ArmComparison(Comparison, total=False):
+    """A control experiment's comparison as its JSON holds it (matched_control, code_history's step sizes): a
+    Comparison with the arm PD-RAC was set against and the setting (problem) it ran in."""
+
+    arm: str
+    setting: str
+
+
 class Cell(TypedDict, total=False):
     """One Table II cell: ours against the paper's entry (claims.cell_row, then judging.judge_family)."""
 

@@ -14,7 +14,7 @@ from algorithms.names import (
 from analysis.causes import NOT_RUN_YET, history_findings, matched_step_size_rows, step_size_findings
 from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
-from analysis.records import Budget, Cell, Controls, JsonObject, Verdicts
+from analysis.records import ArmComparison, Budget, Cell, Controls, Verdicts
 from analysis.render import (
     PRESET_PHRASES,
     README_BEGIN,
@@ -45,7 +45,7 @@ def _cell_names(cells: list[Cell], with_size: bool = True) -> str:
                      + (f" {cell_size(c)}" if with_size and cell_size(c) != "-" else "") for c in cells)
 
 
-def _matched_idp(controls: Controls) -> JsonObject | None:
+def _matched_idp(controls: Controls) -> ArmComparison | None:
     """The 5M matched control's comparison of the authors' PD-RAC with RAC given its step sizes on IDP."""
     record = controls["matched_control_claims"]
     return next((c for c in (record or {}).get("comparisons", []) if c["arm"] == "rac_matched"
@@ -272,7 +272,7 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
             + (f"; supported: {', '.join(others)} (on the best-so-far measure only: REPORT.md, what the measure "
                "moves)" if others else "") + ".")
     record = controls["matched_control_claims"] or {}
-    by_setting: dict[str, dict[str, JsonObject]] = {}
+    by_setting: dict[str, dict[str, ArmComparison]] = {}
     for c in record.get("comparisons", []):
         by_setting.setdefault(c["setting"], {})[c["arm"]] = c
     leads_rac = [(setting, arms) for setting, arms in by_setting.items()
@@ -286,7 +286,7 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
     return text + _so(bool(supported_leads), leads_rac)
 
 
-def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, JsonObject]]]) -> str:
+def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, ArmComparison]]]) -> str:
     """The conclusion in one sentence, where the data bear it: no claim that PD-RAC leads is supported, and where it
     beats RAC as the authors ran them, RAC given PD-RAC's step sizes is level with it or ahead (and nowhere behind)."""
     level = [setting for setting, arms in leads_rac
