@@ -53,7 +53,7 @@ from analysis.campaign_plan import (
 )
 from analysis.claims import Stage
 from analysis.runs_table import publish
-from runs.batch import print_plan, resumable_line, run_sweep
+from runs.batch import SweepOptions, print_plan, resumable_line, run_sweep
 from runs.cli import nonempty, nonempty_path, parse_seeds
 from runs.experiment import DEFAULT_OUT
 from runs.folders import RunFolderError, check_output, run_folder
@@ -131,9 +131,9 @@ def main(argv: list[str] | None = None) -> int:
                args.dry_run, pace, PACE_SOURCE)
     if args.dry_run:
         return 0
-    outcomes = run_sweep(chosen, args.out, args.workers, checkpoint_every=100_000,
-                         command=["campaign.py", *(sys.argv[1:] if argv is None else argv)],
-                         show_progress=not args.quiet, max_hours=args.max_hours)
+    outcomes = run_sweep(chosen, args.out, SweepOptions(
+        args.workers, checkpoint_every=100_000, command=("campaign.py", *(sys.argv[1:] if argv is None else argv)),
+        show_progress=not args.quiet, max_hours=args.max_hours))
     covered = ledger_specs(seeds, Path(args.out), staged)  # again: the runs this box started have folders now
     pace = campaign_pace(covered, Path(args.out))        # measured again, this box's runs included
     publish(ledger(covered, Path(args.out), pace), Path(args.out) / PROFILE.name / "PROGRESS.md")

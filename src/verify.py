@@ -42,7 +42,7 @@ import numpy as np
 from algorithms.names import ALGORITHM_IDS
 from analysis import verifications
 from analysis.runs_table import DATA
-from runs.batch import run_sweep
+from runs.batch import SweepOptions, run_sweep
 from runs.cli import nonempty, nonempty_path
 from runs.experiment import RunSpec, training_pace
 from runs.folders import RunFolderError, check_run, compute_seconds, read_policy, run_folder
@@ -105,7 +105,8 @@ def verify(folders: list[Path], workers: int, show_progress: bool = True) -> lis
     with tempfile.TemporaryDirectory(prefix="pdrac-verify-") as tmp:
         unique = list({run_folder(Path(tmp), spec): spec for spec in specs}.values())   # one rerun per spec
         done = dict(zip((run_folder(Path(tmp), spec) for spec in unique),
-                        run_sweep(unique, Path(tmp), workers, command=["verify.py"], show_progress=show_progress),
+                        run_sweep(unique, Path(tmp), SweepOptions(workers, command=("verify.py",),
+                                                             show_progress=show_progress)),
                         strict=True))
         results: list[tuple[Path, str | None, bool]] = []
         for folder, spec in zip(folders, specs, strict=True):

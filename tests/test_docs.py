@@ -43,7 +43,7 @@ def test_citation_names_the_paper_with_authors_venue_and_year():
     block = text[text.index("preferred-citation:"):]
     assert 'title: "Effective Linear Policy Gradient Search through Primal-Dual Approximation"' in block
     assert re.findall(r'family-names: "(\w+)"', block) == ["Peng", "Chen", "Zhang"]
-    assert re.search(r"collection-title: .+\(IJCNN\)", block) and re.search(r"year: 2020", block)
+    assert re.search(r"collection-title: .+\(IJCNN\)", block) and "year: 2020" in block
 
 
 def test_the_front_page_follows_the_reviewers_order():

@@ -8,9 +8,11 @@ from algorithms.problems import (
     PROBLEMS,
     RunningRewardNormaliser,
     TrainingRewardProcessor,
+    action_box,
     derive_seeds,
     get_problem,
     make_env,
+    observation_size,
 )
 
 PAPER_IDS = {
@@ -157,3 +159,21 @@ def test_lunar_lander_v3_keeps_the_papers_time_limit_and_runs_without_wind():
     env.close()
     with pytest.raises(gym.error.DeprecatedEnv):
         gym.make(get_problem("lunar_lander").paper_env_id)
+
+
+def test_a_discrete_or_nested_space_is_refused_by_name_before_any_policy_is_built():
+    """action_box and observation_size: a linear Gaussian policy needs a Box of actions and a flat Box of
+    observations; anything else is a TypeError naming the space, not an error deep in the policy's shapes."""
+    env = gym.make("CartPole-v1")                                        # discrete actions
+    assert observation_size(env) == 4
+    with pytest.raises(TypeError, match=r"its action space is Discrete\(2\), not a Box"):
+        action_box(env)
+    env.close()
+    image = gym.make("CartPole-v1")
+    image.observation_space = gym.spaces.Box(0.0, 1.0, (2, 3))         # not flat
+    with pytest.raises(TypeError, match=r"its observation space is Box\(0\.0, 1\.0, \(2, 3\), float32\), not a flat"):
+        observation_size(image)
+    image.close()
+    box = make_env(get_problem("mountain_car"))
+    assert action_box(box).shape == (1,) and observation_size(box) == 2
+    box.close()

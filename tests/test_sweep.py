@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT
-from runs.batch import run_sweep
+from runs.batch import SweepOptions, run_sweep
 from runs.cli import main, parse_seeds
 from runs.experiment import RunSpec
 from runs.folders import run_folder
@@ -68,7 +68,9 @@ def test_a_killed_run_resumes_bit_identically(tmp_path):
 def test_a_second_sweep_leaves_the_runs_a_live_one_holds_and_nothing_is_overwritten(tmp_path):
     """Two sweeps into one --out, of different configs sharing run folders (the issue's case): the second finds
     every run folder locked by the first, says so naming its pid, computes nothing and overwrites nothing; the
-    first completes all four runs with its own config and leaves no lock behind."""
+    first completes all four runs with its own config and leaves no lock behind. The first is held stopped (SIGSTOP
+    to its process group: its locks stay live) while the second runs, so no run can finish before the second looks,
+    however loaded the machine."""
     base = ["--problem", "inverted_pendulum", "--algo", "pdrac", "--seeds", "0-3", "--steps", "20000",
             "--eval-every", "5000", "--best-retest-episodes", "2", "--checkpoint-every", "5000", "--quiet",
             "--workers", "1", "--out", str(tmp_path)]
@@ -76,7 +78,11 @@ def test_a_second_sweep_leaves_the_runs_a_live_one_holds_and_nothing_is_overwrit
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     folders = [tmp_path / "custom" / "inverted_pendulum" / "pdrac-paper" / f"seed{seed}" for seed in range(4)]
     _wait_for(folders[3] / ".lock", first)
-    second = subprocess.run([*SWEEP, *base, "--eval-episodes", "3"], env=ENV, capture_output=True, text=True)
+    os.killpg(first.pid, signal.SIGSTOP)
+    try:
+        second = subprocess.run([*SWEEP, *base, "--eval-episodes", "3"], env=ENV, capture_output=True, text=True)
+    finally:
+        os.killpg(first.pid, signal.SIGCONT)
     assert second.returncode == 0, second.stderr
     assert second.stderr.count(f"is being computed by pid {first.pid}") == 4
     assert "0 of 4 runs complete (0 were already); 4 left to the live sweep computing them" in second.stdout
@@ -151,7 +157,7 @@ def test_ctrl_c_keeps_completed_runs_and_exits_130(tmp_path):
 def test_a_crashing_run_is_recorded_and_the_others_complete(tmp_path):
     specs = [RunSpec(problem="crashing_env:CrashingEnv-v0", algo="rac", steps=1000, eval_every=500, eval_episodes=1),
              RunSpec(problem="inverted_pendulum", algo="rac", steps=1000, eval_every=500, eval_episodes=1)]
-    outcomes = run_sweep(specs, tmp_path, workers=2, show_progress=False)
+    outcomes = run_sweep(specs, tmp_path, SweepOptions(workers=2, show_progress=False))
     assert [o.status for o in outcomes] == ["failed", "complete"]
     error = (run_folder(tmp_path, specs[0]) / "error.txt").read_text()
     assert "Traceback" in error and "the env broke down" in error
@@ -172,7 +178,7 @@ def test_a_worker_killed_is_replaced_and_the_unfinished_runs_resubmitted_a_bound
         monkeypatch.setenv("DYING_ENV_ONCE", str(tmp_path / "died"))
     specs = [RunSpec(problem="crashing_env:DyingEnv-v0", algo="rac", steps=1000, eval_every=500, eval_episodes=1),
              RunSpec(problem="inverted_pendulum", algo="rac", steps=1000, eval_every=500, eval_episodes=1)]
-    outcomes = run_sweep(specs, tmp_path / "out", workers=2, checkpoint_every=200, show_progress=False)
+    outcomes = run_sweep(specs, tmp_path / "out", SweepOptions(workers=2, checkpoint_every=200, show_progress=False))
     err = capsys.readouterr().err
     assert "a worker died" in err and "resubmitting" in err
     assert outcomes[1].status == "complete" and (run_folder(tmp_path / "out", specs[1]) / "run.json").exists()
@@ -200,7 +206,7 @@ def test_a_run_folder_appears_with_its_first_file_and_may_vanish_while_the_run_w
         return early
 
     monkeypatch.setattr(batch, "prepare", prepare_then_clean)
-    outcomes = run_sweep(specs, tmp_path, workers=1, checkpoint_every=200, show_progress=False)
+    outcomes = run_sweep(specs, tmp_path, SweepOptions(checkpoint_every=200, show_progress=False))
     assert [o.status for o in outcomes] == ["failed", "complete"]
     assert (run_folder(tmp_path, specs[0]) / "error.txt").exists()
     assert (run_folder(tmp_path, specs[1]) / "run.json").exists()
@@ -211,7 +217,7 @@ def test_a_diverging_run_stops_with_error_txt_and_the_others_complete(tmp_path, 
     diverging = RunSpec(problem=problem, algo="rac", steps=5000, eval_every=2500, eval_episodes=1,
                         overrides={"alpha": 1e10, "beta": 1e300})
     healthy = RunSpec(problem=problem, algo="rac", steps=1000, eval_every=500, eval_episodes=1)
-    outcomes = run_sweep([diverging, healthy], tmp_path, workers=2, show_progress=False)
+    outcomes = run_sweep([diverging, healthy], tmp_path, SweepOptions(workers=2, show_progress=False))
     assert [o.status for o in outcomes] == ["failed", "complete"]
     error = (run_folder(tmp_path, diverging) / "error.txt").read_text()
     assert "RunDiverged: diverged at sample" in error and "non-finite" in error and "alpha=1e+10, beta=1e+300" in error
@@ -424,7 +430,7 @@ def test_ray_is_sent_the_checkpoint_path_resolved_from_a_relative_out(tmp_path, 
     monkeypatch.setitem(sys.modules, "ray", fake)
     monkeypatch.chdir(tmp_path)
     spec = RunSpec(problem="inverted_pendulum", algo="rac", steps=1000, eval_every=500, eval_episodes=1)
-    (outcome,) = run_sweep([spec], Path("relative"), workers=1, backend="ray", show_progress=False)
+    (outcome,) = run_sweep([spec], Path("relative"), SweepOptions(backend="ray", show_progress=False))
     assert outcome.status == "paused"
     assert sent == [str(run_folder(tmp_path / "relative", spec) / batch.CHECKPOINT)]
 
@@ -438,7 +444,7 @@ def test_a_runs_git_dirty_is_the_codes_not_the_data_a_campaign_changes(tmp_path,
     asked = []
     monkeypatch.setattr(batch, "git_state", lambda paths=(): asked.append(paths) or ("abc123", False))
     spec = RunSpec(problem="inverted_pendulum", algo="ars", steps=200, eval_every=200, eval_episodes=1)
-    run_sweep([spec], tmp_path, workers=1, show_progress=False)
+    run_sweep([spec], tmp_path, SweepOptions(show_progress=False))
     meta = json.loads((run_folder(tmp_path, spec) / "run.json").read_text())
     assert asked == [provenance.CODE_PATHS] == [("src", "environment.txt")]
     assert (meta["git_commit"], meta["git_dirty"]) == ("abc123", False)

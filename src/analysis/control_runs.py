@@ -18,7 +18,7 @@ import numpy as np
 
 from analysis import stats
 from analysis.runs_table import Run, read_run
-from runs.batch import print_plan, resumable_line, run_sweep
+from runs.batch import SweepOptions, print_plan, resumable_line, run_sweep
 from runs.cli import parse_seeds
 from runs.experiment import DEFAULT_OUT, RunSpec
 from runs.folders import RunFolderError, run_folder
@@ -131,8 +131,8 @@ def train_missing(cells: dict[Any, list[RunSpec]], args: argparse.Namespace, lab
     False (failures named on stderr) if any run failed."""
     specs = sorted((spec for group in cells.values() for spec in group), key=lambda s: s.seed)
     print_plan(f"{label}, seeds {args.seeds}", specs, args.data, args.workers, False)
-    outcomes = run_sweep(specs, args.data, args.workers, command=[script, *sys.argv[1:]],
-                         show_progress=not args.quiet, max_hours=args.max_hours)
+    outcomes = run_sweep(specs, args.data, SweepOptions(args.workers, command=(script, *sys.argv[1:]),
+                                                        show_progress=not args.quiet, max_hours=args.max_hours))
     resumable = resumable_line(outcomes, args.data)
     if resumable:
         print(resumable)

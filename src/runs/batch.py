@@ -301,21 +301,40 @@ def _drain(queue: Queue[tuple[RunKey, int]], on_progress: Callable[[RunKey, int]
             return
 
 
-def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = "local",
-              checkpoint_every: int = 0, address: str | None = None, command: list[str] | None = None,
-              show_progress: bool = True, max_hours: float | None = None) -> list[Outcome]:
-    """Run every spec (skipping complete ones) and return their outcomes, in the order of ``specs``.
+@dataclass(frozen=True)
+class SweepOptions:
+    """How run_sweep runs its specs: the caller's choices (Sweep adds what the sweep derives from them)."""
 
-    With ``max_hours`` the sweep is time-boxed: shortly before the box ends (TIME_BOX_MARGIN) running runs
-    checkpoint at their next episode boundary and stop, runs not started yet do not start, and all of them
-    come back ``paused``; the same sweep run again resumes them.
-    """
+    workers: int = 1
+    """Runs at a time."""
+    backend: str = "local"
+    """"local" (a process pool) or "ray" (runs.ray_backend)."""
+    checkpoint_every: int = 0
+    """Samples between a running run's checkpoints (0: only at a pause)."""
+    address: str | None = None
+    """A Ray cluster's head (the ray backend; None: a local Ray instance)."""
+    command: tuple[str, ...] = ()
+    """The command line, recorded in each run.json."""
+    show_progress: bool = True
+    """A progress bar and a line per finished run on stderr."""
+    max_hours: float | None = None
+    """The time box: shortly before it ends (TIME_BOX_MARGIN) running runs checkpoint at their next episode
+    boundary and stop, runs not started yet do not start, and all of them come back ``paused``; the same sweep run
+    again resumes them. None: no time box."""
+
+
+DEFAULT_OPTIONS = SweepOptions()
+"""One worker, local, no checkpoints but at a pause, a progress bar, no time box."""
+
+
+def run_sweep(specs: list[RunSpec], out: Path, options: SweepOptions = DEFAULT_OPTIONS) -> list[Outcome]:
+    """Run every spec (skipping complete ones) under ``options`` and return their outcomes, in the order of
+    ``specs``."""
     deadline = None
-    if max_hours is not None:
-        box = max_hours * 3600.0
+    if options.max_hours is not None:
+        box = options.max_hours * 3600.0
         deadline = time.time() + box - max(60.0, TIME_BOX_MARGIN * box)
     check_writable(Path(out))
-    command = command or []
     code_state = git_state(CODE_PATHS)                 # the code this sweep runs, recorded in every run.json
     outcomes: dict[Path, Outcome] = {}                 # keyed by run folder
     due: list[RunSpec] = []
@@ -332,8 +351,9 @@ def run_sweep(specs: list[RunSpec], out: Path, workers: int = 1, backend: str = 
                     outcomes[run_folder(out, spec)] = Outcome(spec, "held", message=note or "")
             else:
                 outcomes[run_folder(out, spec)] = early
-        sweep = Sweep(out, workers, checkpoint_every, command, code_state, deadline, address)
-        return _run_due(specs, due, outcomes, sweep, backend, show_progress)
+        sweep = Sweep(out, options.workers, options.checkpoint_every, list(options.command), code_state, deadline,
+                      options.address)
+        return _run_due(specs, due, outcomes, sweep, options.backend, options.show_progress)
     finally:
         for spec in due:                               # runs that never came back (Ctrl-C, a crash): let them go
             unlock_run_folder(run_folder(out, spec))

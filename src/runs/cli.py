@@ -15,7 +15,7 @@ from algorithms.agents import ALGORITHMS
 from algorithms.names import PAPER_PROBLEMS, parse_names
 from algorithms.presets import PRESETS
 from algorithms.problems import PROBLEMS, get_problem
-from runs.batch import BACKENDS, Outcome, print_plan, resumable_line, run_sweep
+from runs.batch import BACKENDS, Outcome, SweepOptions, print_plan, resumable_line, run_sweep
 from runs.experiment import DEFAULT_OUT, RunSpec, resolve_config
 from runs.folders import RunFolderError, run_folder
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -243,9 +243,10 @@ def main(argv: list[str] | None = None, problem: str | None = None) -> int:
     try:
         if args.backend == "ray" and args.address:
             check_ray_address(args.address)
-        outcomes = run_sweep(specs, args.out, args.workers, args.backend, args.checkpoint_every, args.address,
-                             [parser.prog, *(sys.argv[1:] if argv is None else argv)], show_progress=not args.quiet,
-                             max_hours=args.max_hours)
+        outcomes = run_sweep(specs, args.out, SweepOptions(
+            workers=args.workers, backend=args.backend, checkpoint_every=args.checkpoint_every, address=args.address,
+            command=(parser.prog, *(sys.argv[1:] if argv is None else argv)), show_progress=not args.quiet,
+            max_hours=args.max_hours))
     except (RunFolderError, ConnectionError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
