@@ -44,14 +44,14 @@ from analysis.campaign_plan import (
     campaign_pace,
     cell_specs,
     claim_specs,
-    ledger,
     ledger_specs,
-    print_order,
+    progress,
     questions_now,
     stage_two_cells,
     value_order,
 )
 from analysis.claims import Stage
+from analysis.render_campaign import ledger, order_lines
 from analysis.runs_table import publish
 from runs.batch import SweepOptions, print_plan, resumable_line, run_sweep
 from runs.cli import nonempty, nonempty_path, parse_seeds
@@ -112,13 +112,13 @@ def main(argv: list[str] | None = None) -> int:
     covered = ledger_specs(seeds, Path(args.out), staged)
     pace = campaign_pace(covered, Path(args.out))
     if args.ledger_only:
-        publish(ledger(covered, Path(args.out), pace), Path(args.out) / PROFILE.name / "PROGRESS.md")
+        publish(ledger(progress(covered, Path(args.out), pace)), Path(args.out) / PROFILE.name / "PROGRESS.md")
         print(f"ledger: {Path(args.out) / PROFILE.name / 'PROGRESS.md'}")
         return 0
     if order == "value" and not cells:
         plan = [c for c in value_order(questions, pace, seeds_now) if CELL_IDS[c["cell"]][0] in problems
                 and CELL_IDS[c["cell"]][1][0] in algos]
-        print_order(plan)
+        print("\n".join(order_lines(plan)))
         cells = [c["cell"] for c in plan]
     chosen = (cell_specs(cells, seeds) if cells is not None else
               [spec for spec in claim_specs(problems, seeds) if spec.algo in algos])
@@ -136,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
         show_progress=not args.quiet, max_hours=args.max_hours))
     covered = ledger_specs(seeds, Path(args.out), staged)  # again: the runs this box started have folders now
     pace = campaign_pace(covered, Path(args.out))        # measured again, this box's runs included
-    publish(ledger(covered, Path(args.out), pace), Path(args.out) / PROFILE.name / "PROGRESS.md")
+    publish(ledger(progress(covered, Path(args.out), pace)), Path(args.out) / PROFILE.name / "PROGRESS.md")
     failed = [o for o in outcomes if o.status == "failed"]
     # a run this sweep left unstarted may have been completed meanwhile by a campaign on other seeds
     done_elsewhere = [o for o in outcomes if o.status == "paused" and o.samples == 0

@@ -107,7 +107,7 @@ def test_the_ledger_of_stage_two_covers_the_cells_it_runs_and_names_those_left_a
                                                                        "retest_time_s": 0.0, "git_commit": "abc"}))
     specs = campaign_plan.ledger_specs(range(5, 10), tmp_path, staged)
     assert len(specs) == LEDGER_RUNS + 1
-    text = campaign_plan.ledger(specs, tmp_path, campaign_plan.campaign_pace(specs, tmp_path))
+    text = render_campaign.ledger(campaign_plan.progress(specs, tmp_path, campaign_plan.campaign_pace(specs, tmp_path)))
     assert "| mountain_car/ars-paper | 0-9 | 0 | 0 | 10 |" in text
     assert "| bipedal_walker/rac-paper | 0-4 | 0 | 0 | 5 |" in text
     assert "| bipedal_walker/pdrac-paper | 0-5 | 1 | 0 | 5 |" in text                  # the run that exists
@@ -195,7 +195,7 @@ def test_the_ledger_counts_complete_running_and_left_runs(tmp_path):
     _paused_at(paused, 2_500_000, 3600.0)                 # half-way, at the pace of the complete run
     broken.mkdir(parents=True)
     (broken / "checkpoint.npz").write_bytes(b"")
-    text = campaign_plan.ledger(specs, tmp_path, campaign_plan.campaign_pace(specs, tmp_path))
+    text = render_campaign.ledger(campaign_plan.progress(specs, tmp_path, campaign_plan.campaign_pace(specs, tmp_path)))
     assert "| mountain_car/pdrac-paper | 0-1 | 1 | 1 | 0 |" in text
     assert "| mountain_car/rac-paper | 0-1 | 0 | 1 | 1 |" in text
     assert "| mountain_car/pdrac-authors | 0-1 | 0 | 0 | 2 |" in text

@@ -1,7 +1,8 @@
 """The claims campaign's plan (Sec. V-C at 5M samples): its arms and cells, its stages, stage two's order by what a
 run can decide (open_questions, value_order; stage_two_plan writes it into verdicts.json, through judged, which
-judge_claims.py calls), its pace and its ledger (PROGRESS.md): data, which render_campaign.py turns into the
-campaign's section of REPORT.md. src/campaign.py runs it; report.py and matched_control.py read it.
+judge_claims.py calls), its pace and its state (progress): data only, which render_campaign.py turns into
+PROGRESS.md, the dry run's order and the campaign's section of REPORT.md. src/campaign.py runs it; report.py and
+matched_control.py read it.
 
 Length: over 400 lines: the arms, the stages' plans (typed here), the open questions they are drawn from and the
 order and pace that rank them share one projection of what more seeds could decide.
@@ -11,6 +12,7 @@ from __future__ import annotations
 import json
 import sys
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TypedDict
 
@@ -378,18 +380,6 @@ def slack(test: OpenTest) -> float:
     return min(test["mdd"] - test["difference"], test["observed"] + test["tost_reach"] - test["margin"])
 
 
-def print_order(plan: list[OrderedCell]) -> None:
-    """--dry-run's account of the order: per cell what 10 seeds could decide and what it costs."""
-    print(f"stage two's order ({len(plan)} cells; MDD and TOST's reach projected to {Stage.TWO.total} seeds a "
-          "side):")
-    for rank, c in enumerate(plan, 1):
-        best = sorted(c["tests"], key=slack)[:2]
-        why = "; ".join(f"{q['test']}: MDD {q['mdd']:.3g} vs {q['difference']:.3g}, TOST {q['observed']:.3g} + "
-                        f"{q['tost_reach']:.3g} vs margin {q['margin']:.3g}" for q in best) or "no open test"
-        cost = f"{c['core_hours']:.1f} core-hours" if c["core_hours"] else f"complete at {Stage.TWO.total} seeds"
-        print(f"  {rank:2d}. {c['cell']}: could decide {c['could_change']} of {c['open']} open tests, {cost} ({why})")
-
-
 def campaign_pace(specs: list[RunSpec], out: Path) -> dict[str, dict[str, float]]:
     """Samples per core-second per problem and algorithm as this campaign's own runs among ``specs`` took them
     (tests and re-test included; the median over complete runs and paused runs' checkpoints): at 5M samples
@@ -425,10 +415,34 @@ class CellProgress(TypedDict):
     seeds: set[int]
 
 
-def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> str:
-    """data/results/claims/PROGRESS.md: the campaign's state, read from its run folders (``specs``: ledger_specs),
-    cells by their ``--cells`` names; core-hours left at ``pace`` (campaign_pace). The cells that have only stage
-    one's seeds while others have more are the ones stage two leaves there (ledger_specs), named after the table."""
+@dataclass(frozen=True)
+class Progress:
+    """The campaign's state as its run folders hold it (progress): what data/results/claims/PROGRESS.md shows
+    (render_campaign.ledger renders it)."""
+
+    cells: dict[str, CellProgress]
+    """Cell (its ``--cells`` name) -> its runs, in the order of the specs."""
+    commits: list[str]
+    """The short commits the complete runs were made at, sorted."""
+    paused: list[str]
+    """Each paused run: its cell, seed and samples so far."""
+    spent: float
+    """Core-hours of the complete runs (every segment of a resumed run)."""
+    paused_hours: float
+    """Core-hours the paused runs have taken so far."""
+    left: float
+    """Core-hours left, at the pace given."""
+
+    @property
+    def kept_at_stage_one(self) -> list[str]:
+        """The cells with only stage one's seeds, where other cells have more: those stage two leaves there."""
+        kept = [name for name, cell in self.cells.items() if cell["seeds"] <= set(Stage.ONE.seeds)]
+        return kept if kept and len(kept) < len(self.cells) else []
+
+
+def progress(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -> Progress:
+    """The campaign's state, read from its run folders (``specs``: ledger_specs), cells by their ``--cells`` names;
+    core-hours left at ``pace`` (campaign_pace)."""
     cells: dict[str, CellProgress] = {}
     commits: set[str] = set()
     paused: list[str] = []
@@ -447,35 +461,11 @@ def ledger(specs: list[RunSpec], out: Path, pace: dict[str, dict[str, float]]) -
             continue
         if (folder / CHECKPOINT).exists():
             cell["running"] += 1
-            progress = checkpoint_progress(folder / CHECKPOINT)
-            paused_hours += progress[1] / 3600.0 if progress else 0.0
+            reached = checkpoint_progress(folder / CHECKPOINT)
+            paused_hours += reached[1] / 3600.0 if reached else 0.0
             paused.append(f"{name} seed {spec.seed} at "
-                          + (f"{progress[0]:,} samples" if progress else "an unreadable checkpoint"))
+                          + (f"{reached[0]:,} samples" if reached else "an unreadable checkpoint"))
         else:
             cell["left"] += 1
         left += remaining_core_hours([spec], out, pace)
-    lines = ["# The claims campaign: progress", "",
-             f"Generated by `python src/campaign.py` (`./run_all.sh campaign`). Profile `{PROFILE.name}`: "
-             f"{PROFILE.steps:,} samples per run (the paper's budget), a {PROFILE.eval_episodes}-episode test every "
-             f"{PROFILE.eval_every:,}; *running* = paused with a committed checkpoint. Core-hours spent: {spent:,.1f} "
-             "by the complete runs (training, tests and re-test, every segment of a resumed run; the figure "
-             f"data/results/runs.csv and the README give) and {paused_hours:,.1f} by the paused ones so far; left: "
-             f"about {left:,.1f} at {PACE_SOURCE}. Runs completed at commits: "
-             f"{', '.join(sorted(commits)) or 'none yet'}.", "",
-             "| cell (`--cells` name; -matched: RAC with PD-RAC's alpha, beta) | seeds | complete | running | left |",
-             "|---|---|---|---|---|"]
-    for name, cell in cells.items():
-        lines.append(f"| {name} | {seed_ranges(cell['seeds'])} | {cell['complete']} | {cell['running']} "
-                     f"| {cell['left']} |")
-    done = sum(c["complete"] for c in cells.values())
-    lines += ["", f"{done} of {len(specs)} runs complete."]
-    kept = [name for name, cell in cells.items() if cell["seeds"] <= set(Stage.ONE.seeds)]
-    if kept and len(kept) < len(cells):
-        lines += ["", f"Stage two leaves {len(kept)} cells at seeds {Stage.ONE.seeds[0]}-{Stage.ONE.seeds[-1]} "
-                  f"(runs_in_stage_two: it runs every cell of {', '.join(FIRST_PROBLEMS)}, and a cell of "
-                  f"{', '.join(LAST_PROBLEMS)}, about an hour a run, only where an open test of its could be decided "
-                  f"at {Stage.TWO.total} seeds a side; paper/REPORT.md, 'What {Stage.TWO.total} seeds a side could "
-                  f"decide'): {', '.join(kept)}."]
-    if paused:
-        lines += ["", "Paused part-way: " + "; ".join(paused) + "."]
-    return "\n".join(lines) + "\n"
+    return Progress(cells, sorted(commits), paused, spent, paused_hours, left)
