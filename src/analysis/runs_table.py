@@ -56,7 +56,7 @@ class CellKey(NamedTuple):
     """Training samples per run."""
 
 
-@dataclass
+@dataclass(frozen=True)
 class Run:
     """One complete run, as read from its folder."""
 

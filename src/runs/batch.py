@@ -63,7 +63,7 @@ traceback, 0)."""
 
 
 # ----------------------------------------------------------------------------- one run, any backend
-@dataclass
+@dataclass(frozen=True)
 class Outcome:
     """What became of one run of a sweep."""
 

@@ -167,7 +167,7 @@ def evaluate(agent: DeterministicPolicy, env: gym.Env[np.ndarray, np.ndarray], e
     return returns, lengths
 
 
-@dataclass
+@dataclass(frozen=True)
 class RunResult:
     """What one run produced."""
 
