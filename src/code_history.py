@@ -72,8 +72,8 @@ PROFILE = PROFILES[CAMPAIGN_PROFILE]
 DEFAULT_SEEDS = "0-4"
 MORE_SEEDS: dict[str, tuple[int, ...]] = {"inverted_pendulum": (5, 6, 7, 8, 9)}
 """Problem -> seeds its cells add to ``--seeds``: where five seeds left the cell against the paper undecided and the
-campaign's arms it is compared with have ten (seeds 5-9, as the campaign's second stage adds them). InvertedPendulum's
-PD-RAC with K = 3 was bimodal at five (4 of 5 at 1000)."""
+campaign's arms it is compared with have ten (seeds 5-9, as the campaign's second stage adds them); the cells of
+the problem all take them (problem_seeds), so the comparisons stay at the same seeds."""
 OUTPUT = "code_history"
 """paper/tables/<OUTPUT>.md and .json."""
 FAMILY = "code-history"
@@ -350,7 +350,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         parser.error(str(err))
     status = dry_run_or_train({cell: specs for cell, specs in cells.items() if cell in chosen}, args,
-                              "the authors' code of 21 November 2018" + _more_seeds(seeds), "code_history.py")
+                              "the authors' code of 21 November 2018", "code_history.py")
     if status is not None:
         return status
     try:

@@ -86,7 +86,7 @@ def test_a_stronger_baseline_names_the_preset_it_was_run_under():
 def test_every_cause_formats_with_the_fields_why_fills():
     fields = {name: "x" for name in ("n", "mdd_size", "std", "successes", "paper_mean", "other_mean", "switches",
                                      "current_verdict", "current_mean", "current_std", "problem_range", "paper_range",
-                                     "rescored_shift", "matched_mean", "history", "closed_by")}
+                                     "rescored_shift", "matched_mean", "history", "closed_by", "departures")}
     for cause in causes.CAUSES:
         assert cause.text.format(**fields)
         assert set(cause.statuses) <= {"reproduced", "higher", "lower", "undecided"}
@@ -118,6 +118,11 @@ def test_the_authors_ars_below_the_paper_names_its_settings_and_the_table_i_cell
     other = {"ours": {"mean": 9324.4, "std": 40.0}}
     lower = cell("inverted_double_pendulum", "ars", "lower", paper=(4000.0, 100.0), ours=(400.0, 30.0))
     text = causes.why(lower, "authors", other, {}, percent, shown_number)
-    assert text.startswith("a candidate: the authors' ARS settings (errata A12-A16")
+    assert text.startswith("a candidate: the authors' ARS settings (errata A10, A12-A16: noise 0.03 (Table I 0.1), "
+                           "gamma 1.0 (Table I 0.99), rollout_horizon 1000 (paper preset none), reward_std_over all "
+                           "(paper preset selected), ")
+    assert "step_size 0.005 (Table I 0.025));" in text                  # Bullet's step, from presets.py
     assert "the same cell with Table I's settings reaches 9324.4; not yet tested one switch at a time" in text
     assert why(lower).startswith("unexplained")                        # Table I's own ARS below the paper: no
+    assert "step_size 0.03 (Table I 0.025)" in causes.departures("lunar_lander", "ars")        # Gym's step
+    assert "reward_normalisation" not in causes.departures("inverted_pendulum", "ars")         # its exception

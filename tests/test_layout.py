@@ -119,20 +119,28 @@ def test_a_long_source_file_states_why_it_is_long():
     assert not long_without, f"over {LONG_FILE} lines without a stated reason: {long_without}"
 
 
-BARE_RECORDS = ("JsonObject", "dict[str, Any]", "Dict[", "Any")
-"""Return annotations that name no record's fields: a loose JSON object, a bare dict of Any, or Any itself."""
+LOOSE_RETURNS = ("JsonObject", "Any", "object", "Dict[", "Optional[dict")
+"""Names in a return annotation that name no record's fields: a loose JSON object, Any, object."""
+FREE_FORM = {"runs/checkpoints.py:capture": "the JSON-ready tree of any object's state",
+             "runs/checkpoints.py:_rebuild": "a saved tree of plain values, of any shape",
+             "runs/experiment.py:_env_rng_state": "numpy's bit-generator state, whatever numpy puts in it"}
+"""The functions whose return is free-form by nature, each with why."""
 
 
 def test_no_function_of_analysis_or_runs_returns_a_bare_dict():
     """A record returned by analysis/ or runs/ is typed (analysis/records.py's TypedDicts for JSON on disk, frozen
-    dataclasses otherwise); a mapping whose keys are data (problem -> value) names its value type. Issue 49 §1."""
+    dataclasses otherwise); a mapping whose keys are data (problem -> value) names its value type; only FREE_FORM's
+    functions return a free-form shape. Issue 49 §1."""
     loose = []
     for wing in ("analysis", "runs"):
         for path in sorted((SRC / wing).glob("*.py")):
             for node in ast.walk(ast.parse(path.read_text())):
                 if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
                     returned = ast.unparse(node.returns) if node.returns is not None else "(none)"
-                    if returned in ("dict", "dict | None", "(none)") or any(
-                            name in returned for name in BARE_RECORDS if not returned.startswith("Mapping[")):
+                    bare = (returned in ("dict", "(none)") or "| dict" in returned or returned.startswith("dict |")
+                            or any(name in returned.replace("[", " ").replace("]", " ").replace(",", " ").split()
+                                   for name in LOOSE_RETURNS) or any(name in returned for name in LOOSE_RETURNS
+                                                                    if name.endswith("[")))
+                    if bare and f"{wing}/{path.name}:{node.name}" not in FREE_FORM:
                         loose.append(f"{wing}/{path.name}:{node.lineno} {node.name} -> {returned}")
     assert not loose, loose

@@ -363,8 +363,12 @@ def test_the_conclusion_sentence_says_step_sizes_only_where_rac_at_pdracs_step_s
     idp = ("Inverted Double Pendulum", arms("ahead", "behind"))
     ll = ("Lunar Lander Continuous", arms("ahead", "undecided"))
     text = render_summary._so(False, [idp, ll])
-    assert text.startswith(" So the paper's lead for PD-RAC does not reproduce, and on Inverted Double Pendulum, where")
-    assert "Lunar Lander" not in text and "re-using past gradients adds nothing on top of them." in text
+    assert text == (" So no claim that PD-RAC leads is supported here, and where PD-RAC beats RAC as the authors ran "
+                    "them, RAC given PD-RAC's step sizes does better than PD-RAC on Inverted Double Pendulum: there "
+                    "the step sizes alone reach PD-RAC's level, and PD-RAC's update as the authors coded it adds "
+                    "nothing detectable at 5M.")                                  # LunarLander's undecided arm left out
+    level = render_summary._so(False, [("Swingup", arms("ahead", "equivalent")), idp])
+    assert "matches PD-RAC within the margin on Swingup; does better than PD-RAC on Inverted Double" in level
     assert render_summary._so(True, [idp]) == ""                        # a supported lead: no such sentence
     assert render_summary._so(False, [ll]) == ""                        # nothing level or ahead of PD-RAC
     assert render_summary._so(False, [idp, ("Swingup", arms("ahead", "ahead"))]) == ""   # PD-RAC ahead somewhere

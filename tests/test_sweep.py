@@ -77,17 +77,23 @@ def test_a_second_sweep_leaves_the_runs_a_live_one_holds_and_nothing_is_overwrit
     first = subprocess.Popen([*SWEEP, *base, "--eval-episodes", "2"], env=ENV, start_new_session=True,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     folders = [tmp_path / "custom" / "inverted_pendulum" / "pdrac-paper" / f"seed{seed}" for seed in range(4)]
-    _wait_for(folders[3] / ".lock", first)
-    os.killpg(first.pid, signal.SIGSTOP)
     try:
-        second = subprocess.run([*SWEEP, *base, "--eval-episodes", "3"], env=ENV, capture_output=True, text=True)
+        _wait_for(folders[3] / ".lock", first)
+        os.killpg(first.pid, signal.SIGSTOP)
+        try:
+            second = subprocess.run([*SWEEP, *base, "--eval-episodes", "3"], env=ENV, capture_output=True, text=True,
+                                    timeout=300)
+        finally:
+            os.killpg(first.pid, signal.SIGCONT)
+        assert second.returncode == 0, second.stderr
+        assert second.stderr.count(f"is being computed by pid {first.pid}") == 4
+        assert "0 of 4 runs complete (0 were already); 4 left to the live sweep computing them" in second.stdout
+        _, err = first.communicate(timeout=600)
+        assert first.returncode == 0, err
     finally:
-        os.killpg(first.pid, signal.SIGCONT)
-    assert second.returncode == 0, second.stderr
-    assert second.stderr.count(f"is being computed by pid {first.pid}") == 4
-    assert "0 of 4 runs complete (0 were already); 4 left to the live sweep computing them" in second.stdout
-    _, err = first.communicate(timeout=600)
-    assert first.returncode == 0, err
+        if first.poll() is None:                       # a failed assertion leaves no sweep running behind
+            os.killpg(first.pid, signal.SIGKILL)
+            first.wait()
     for folder in folders:
         assert json.loads((folder / "run.json").read_text())["spec"]["eval_episodes"] == 2
         assert not (folder / ".lock").exists()

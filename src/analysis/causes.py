@@ -9,10 +9,12 @@ evidence, listed once here; each names the test that would confirm or overturn i
 """
 from __future__ import annotations
 
+import dataclasses
 import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
+from algorithms.agents import ALGORITHMS
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
 from analysis import stats
@@ -35,9 +37,10 @@ class Cause:
     {paper_range} (the same of the paper's Table II), {rescored_shift} (the lowest and highest shift the authors'
     test schemes give our 5M final policies on the problem: rescored_shifts), {switches} (what the authors' switches
     one at a time did to the gap: switch_findings), {matched_mean} (RAC given PD-RAC's step sizes, 5M matched
-    control), {history} (the cell under the authors' code of 21 November 2018: history_text) and {closed_by} (the
-    settings of that day where they reproduce the paper's value: history_closes; "" elsewhere) are filled in from
-    the data ("-" where there is none)."""
+    control), {history} (the cell under the authors' code of 21 November 2018: history_text), {closed_by} (the
+    settings of that day where they reproduce the paper's value: history_closes; "" elsewhere) and {departures}
+    (where the authors preset's settings of the cell differ from Table I's: departures) are filled in from the data
+    ("-" where there is none)."""
     statuses: tuple[str, ...]
     """The verdicts it explains (claims.CELL_STATUSES)."""
     problems: tuple[str, ...] | None = ANY
@@ -82,13 +85,23 @@ CAUSES = (
     Cause("{successes} of {n} runs reach 1000; a candidate: the authors' code bootstraps at termination (E20); "
           "the authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
           statuses=("lower",), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",)),
-    Cause("a candidate: the authors' ARS settings (errata A12-A16: on Bullet a step of 0.005 and noise 0.03 against "
-          "Table I's 0.025 and 0.1, the undiscounted score, σ_R over all 2N scores); the same cell with Table I's "
+    Cause("a candidate: the authors' ARS settings (errata A10, A12-A16: {departures}); the same cell with Table I's "
           "settings reaches {other_mean}; not yet tested one switch at a time", statuses=("lower",), algos=("ars",),
           presets=("authors",)),
     Cause("unexplained: no erratum, control or test accounts for it yet", statuses=("higher", "lower")),
 )
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
+
+
+def departures(problem: str, algo: str) -> str:
+    """The authors preset's settings of ``algo`` on ``problem`` where the ``paper`` preset's config differs
+    (presets.preset_values over the algorithm config's defaults), each with the paper preset's value, marked Table I's
+    where Table I sets it: "noise 0.03 (Table I 0.1), ..., reward_std_over all (paper preset selected)"."""
+    table_i, authors = preset_values("paper", problem, algo), preset_values("authors", problem, algo)
+    paper = dataclasses.asdict(ALGORITHMS[algo][0](**table_i))
+    return ", ".join(f"{field} {value} ({'Table I' if field in table_i else 'paper preset'} "
+                     f"{'none' if paper[field] is None else paper[field]})"
+                     for field, value in authors.items() if paper[field] != value) or "-"
 
 
 def lunar_lander_note(problem_means: Iterable[float], paper_means: Iterable[float],
@@ -286,6 +299,7 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         "switches": (switches or {}).get(cell["problem"], "not yet run (`./run_all.sh switches`)"),
         "matched_mean": number(matched.get(cell["problem"])),
         "history": history_text(cell["problem"], cell["algo"], history or {}),
-        "closed_by": (closed or {}).get((cell["problem"], cell["algo"]), "")}
+        "closed_by": (closed or {}).get((cell["problem"], cell["algo"]), ""),
+        "departures": departures(cell["problem"], cell["algo"])}
     cause = next((c for c in CAUSES if _covers(c, cell, preset, fields)), None)
     return "" if cause is None else cause.text.format(**fields)

@@ -287,16 +287,20 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
 
 
 def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, ArmComparison]]]) -> str:
-    """The conclusion in one sentence, where the data bear it: no claim that PD-RAC leads is supported, and where it
-    beats RAC as the authors ran them, RAC given PD-RAC's step sizes is level with it or ahead (and nowhere behind)."""
-    level = [setting for setting, arms in leads_rac
-             if arms.get("rac_matched", {}).get("status") in ("behind", "equivalent")]
+    """The conclusion in one sentence, where the data bear it: no claim that PD-RAC leads is supported, and on a
+    problem where PD-RAC beats RAC as the authors ran them, RAC given PD-RAC's step sizes is ahead of PD-RAC
+    ("behind": it does better) or equivalent to it within the margin ("matches it"), and on no such problem is PD-RAC
+    ahead of that RAC. The problems where that RAC arm is undecided or not run are left out, not counted for it."""
+    words = {"behind": "does better than PD-RAC", "equivalent": "matches PD-RAC within the margin"}
+    level = [(setting, words[status]) for setting, arms in leads_rac
+             if (status := arms.get("rac_matched", {}).get("status", "")) in words]
     if any_lead_supported or not level or any(arms.get("rac_matched", {}).get("status") == "ahead"
                                               for _, arms in leads_rac):
         return ""
-    return (" So the paper's lead for PD-RAC does not reproduce, and on " + " and ".join(level) + ", where PD-RAC "
-            "beats RAC as the authors ran them, RAC given PD-RAC's step sizes does as well or better: there the "
-            "larger step sizes account for the lead, and re-using past gradients adds nothing on top of them.")
+    return (" So no claim that PD-RAC leads is supported here, and where PD-RAC beats RAC as the authors ran them, "
+            "RAC given PD-RAC's step sizes " + "; ".join(f"{word} on {setting}" for setting, word in level)
+            + ": there the step sizes alone reach PD-RAC's level, and PD-RAC's update as the authors coded it adds "
+            "nothing detectable at 5M.")
 
 
 def _k3_status(controls: Controls) -> str:

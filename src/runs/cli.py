@@ -52,7 +52,11 @@ def finite_float(text: str) -> float:
     return value
 
 
-def parse_override(algo: str, text: str) -> tuple[str, object]:
+OverrideValue = bool | int | float | str | tuple[int, ...] | None
+"""A ``--set`` value, typed like its config field (parse_override)."""
+
+
+def parse_override(algo: str, text: str) -> tuple[str, OverrideValue]:
     """``FIELD=VALUE`` -> (field, value typed like the field of the algorithm's config)."""
     config_cls, _ = ALGORITHMS[algo]
     name, sep, raw = text.partition("=")
