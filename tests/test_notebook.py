@@ -96,3 +96,18 @@ def test_each_notebooks_show_saves_the_labels_a_tight_canvas_would_cut(name, mon
     image = imread(io.BytesIO(png))
     saved_dpi = 100 if name == "walkthrough" else 90
     assert image.shape[1] >= needed.width * saved_dpi and image.shape[0] >= needed.height * saved_dpi
+
+
+@pytest.mark.parametrize("name", ["walkthrough", "results"])
+def test_a_committed_notebook_holds_no_stream_on_stderr_and_no_path_of_this_machine(name):
+    """A warning printed into a notebook carries the path of the checkout's .venv, so the main job on another
+    clone would rewrite the file (issue: a cell of one run warned on its std): no stderr output, no absolute path."""
+    import json
+
+    from notebook_walkthrough import NOTEBOOKS
+
+    cells = json.loads(NOTEBOOKS[name].read_text())["cells"]
+    outputs = [o for cell in cells for o in cell.get("outputs", [])]
+    assert not [o for o in outputs if o.get("name") == "stderr"], f"{name}: a cell wrote to stderr"
+    text = json.dumps(outputs)
+    assert str(REPO_ROOT) not in text and "site-packages" not in text, f"{name}: a machine's path in its outputs"
