@@ -123,7 +123,7 @@ def chosen_cells(names: str | None) -> list[tuple[str, ...]]:
 def ran_seeds(history: dict[tuple[str, ...], list[Run]]) -> dict[tuple[str, ...], list[int]]:
     """(problem, algorithm) -> the seeds of its complete runs with the code of 21 November 2018: the seeds its
     comparisons take from the campaign (the same seeds, so the arms grow together)."""
-    return {cell: [int(run.meta["spec"]["seed"]) for run in runs] for cell, runs in history.items()}
+    return {cell: [run.seed for run in runs] for cell, runs in history.items()}
 
 
 def last_commit_cells(seeds: dict[tuple[str, ...], list[int]]) -> dict[tuple[str, ...], list[RunSpec]]:
@@ -206,8 +206,8 @@ def _spread(values: list[float]) -> str:
 
 def _more_seeds(seeds: list[int]) -> str:
     """The header's note on MORE_SEEDS (their rule: its docstring), "" where they add none to ``seeds``."""
-    added = [f"{PROBLEM_NAMES[problem]} also {', '.join(map(str, sorted(set(more) - set(seeds))))}"
-             for problem, more in MORE_SEEDS.items() if set(more) - set(seeds)]
+    extra = {problem: sorted(set(more) - set(seeds)) for problem, more in MORE_SEEDS.items()}
+    added = [f"{PROBLEM_NAMES[problem]} also {', '.join(map(str, new))}" for problem, new in extra.items() if new]
     return (f" ({'; '.join(added)}: where five left the cell against the paper undecided and the arms it is compared "
             "with have ten)") if added else ""
 

@@ -271,7 +271,7 @@ def rescore_run(run: Run, episodes: int = RESCORE_EPISODES) -> dict[tuple[str, s
     """(policy, scheme) -> the score of the run's final and of its best-so-far policy under each scheme
     (a best policy identical to the final one is played once: the same policy, seeds and so scores)."""
     problem = get_problem(run.meta["spec"]["problem"])
-    seed = int(run.meta["spec"]["seed"])
+    seed = run.seed
     learner = run.meta["config"].get("learner", "compiled")      # as retest_best_policy
     parameters = read_policies(run.folder / "policy.npz")
     final = rescore_policy(parameters["final"], problem, seed, episodes, learner)

@@ -241,7 +241,7 @@ def render_best_policy(run: Run, data_root: Path, out: Path, max_frames: int, wi
                            f"steps, {episode_return!r} in {length} without rendering)")
     folder = run.folder.resolve()
     meta = {"problem": problem_name, "algorithm": algorithm, "preset": preset, "profile": profile,
-            "samples": samples, "seed": int(run.meta["spec"]["seed"]),
+            "samples": samples, "seed": run.seed,
             "run": str(folder.relative_to(data_root.resolve()) if folder.is_relative_to(data_root.resolve())
                        else folder),
             "episode_seed": seed, "episode_return": episode_return, "episode_length": length,

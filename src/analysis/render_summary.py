@@ -292,10 +292,9 @@ def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, ArmCompar
     ("behind": it does better) or equivalent to it within the margin ("matches it"), and on no such problem is PD-RAC
     ahead of that RAC. The problems where that RAC arm is undecided or not run are left out, not counted for it."""
     words = {"behind": "does better than PD-RAC", "equivalent": "matches PD-RAC within the margin"}
-    level = [(setting, words[status]) for setting, arms in leads_rac
-             if (status := arms.get("rac_matched", {}).get("status", "")) in words]
-    if any_lead_supported or not level or any(arms.get("rac_matched", {}).get("status") == "ahead"
-                                              for _, arms in leads_rac):
+    matched = [(setting, arms.get("rac_matched", {}).get("status", "")) for setting, arms in leads_rac]
+    level = [(setting, words[status]) for setting, status in matched if status in words]
+    if any_lead_supported or not level or any(status == "ahead" for _, status in matched):
         return ""
     return (" So no claim that PD-RAC leads is supported here, and where PD-RAC beats RAC as the authors ran them, "
             "RAC given PD-RAC's step sizes " + "; ".join(f"{word} on {setting}" for setting, word in level)

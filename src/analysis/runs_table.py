@@ -80,6 +80,10 @@ class Run:
         return int(self.meta["spec"]["steps"])
 
     @property
+    def seed(self) -> int:
+        return int(self.meta["spec"]["seed"])
+
+    @property
     def final_performance(self) -> float:
         return float(self.meta["final_performance"])
 
@@ -367,7 +371,7 @@ def check_runs_table_current(table: pd.DataFrame, runs: list[Run], path: Path = 
     completed, or removed, since the tables stage wrote it, so a page rendered now would not show the data it
     names."""
     listed = set(zip(table["cell"], table["seed"].astype(int), strict=True))
-    present = {(run.cell, int(run.meta["spec"]["seed"])) for run in runs}
+    present = {(run.cell, run.seed) for run in runs}
     if listed != present:
         missing, gone = sorted(present - listed), sorted(listed - present)
         named = [f"{len(missing)} complete run(s) not in it (first: {missing[0][0]} seed {missing[0][1]})"] \
