@@ -44,7 +44,7 @@ from analysis.control_runs import (
     p_cell,
     retested,
 )
-from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin, judge_family
+from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin, judge_cells
 from analysis.runs_table import publish, read_paper_table2
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
@@ -132,7 +132,7 @@ def reference_cells(seeds, reverse: bool = False) -> dict[tuple[str, str], list[
 def comparisons(loaded: dict, paper: dict, reverse: bool = False) -> list[dict]:
     """Per problem and switch: its runs against the reference PD-RAC (judging.compare_arms within 10% of the
     reference's mean, Holm over the problem's switches: ahead / behind / equivalent / undecided) and against the
-    paper's Table II value, judged as a Table II cell is (claims.cell_row and judging.judge_family: TOST within 10% of
+    paper's Table II value, judged as a Table II cell is (claims.cell_row and judging.judge_cells: TOST within 10% of
     its mean first, then Welch against its 30 runs, or the zero-spread rank test for an entry printed ± 0.00; Holm
     over the problem's switches): reproduced / higher / lower / undecided, in ``paper_status``."""
     rows = []
@@ -150,8 +150,7 @@ def comparisons(loaded: dict, paper: dict, reverse: bool = False) -> list[dict]:
             cells.append(cell_row(problem, ALGO, paper[(ALGO, problem)], values, HEADLINE_MEASURE))
             family.append(row)
         adjust_family(family, f"authors-switches/{problem}/{base_preset(reverse)}")
-        judge_family(cells, f"authors-switches/{problem}/{base_preset(reverse)}/against-paper",
-                     ("reproduced", "higher", "lower"), cell_spreads)
+        judge_cells(cells, f"authors-switches/{problem}/{base_preset(reverse)}/against-paper", cell_spreads)
         for row, cell in zip(family, cells, strict=True):
             row.update({"against_paper": cell, "paper_status": cell["status"], "paper_test": cell.get("test")})
         rows += family

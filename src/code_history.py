@@ -54,7 +54,7 @@ from analysis.control_runs import (
     retested,
     save_figure,
 )
-from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_family
+from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_cells
 from analysis.plots import Style, algorithm_style, caption, draw_runs, legend_below, panel_title, training_axes
 from analysis.records import ArmComparison, Cell, Comparison, JsonObject
 from analysis.runs_table import FIGURE_MIN_RUNS, PaperTable2, Run, publish, read_paper_table2
@@ -168,7 +168,7 @@ def step_size_comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: Paper
 
 
 def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
-    """Per cell: its runs against the paper's Table II value (claims.cell_row, judging.judge_family over the cells)
+    """Per cell: its runs against the paper's Table II value (claims.cell_row, judging.judge_cells)
     in ``against_paper`` and ``paper_status``, and against the last commit's runs of the cell (judging.compare_arms
     within judging.equivalence_margin of the last commit's runs; Holm over the cells)."""
     against_last: list[Comparison] = []
@@ -183,7 +183,7 @@ def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) ->
         rows.append({"problem": problem, "algo": algo, "overrides": code_state_overrides(problem, algo),
                      "values": values.tolist(), "last_commit_values": last.tolist()})
     adjust_family(against_last, f"{FAMILY}/against-last-commit")
-    judge_family(against_paper, f"{FAMILY}/against-paper", ("reproduced", "higher", "lower"), cell_spreads)
+    judge_cells(against_paper, f"{FAMILY}/against-paper", cell_spreads)
     for row, last_row, cell in zip(rows, against_last, against_paper, strict=True):
         row.update({"against_last_commit": last_row, "status": last_row["status"], "against_paper": cell,
                     "paper_status": cell["status"]})

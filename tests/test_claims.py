@@ -12,6 +12,7 @@ from statsmodels.stats.multitest import multipletests
 import judge_claims
 from algorithms.names import PAPER_PROBLEMS
 from analysis import campaign_plan, claims, costs, judging
+from analysis.records import CellStatus, ClaimStatus, ComparisonStatus
 from analysis.runs_table import RUNS_COLUMNS, RUNS_CSV, format_runs_table, read_paper_table2, read_runs_table
 
 PAPER = read_paper_table2()
@@ -343,9 +344,24 @@ def test_equivalence_decides_first_so_a_small_significant_gap_is_reproduced_with
     entry = budget(table({("lunar_lander", "pdrac"): noisy(250.0, 1.0, n=30)}))
     assert next(c for c in entry["cells"] if c["algo"] == "pdrac" and c["problem"] == "lunar_lander")[
         "status"] == "higher"
-    assert judging.four_way(True, True, 1.0, ("equivalent", "ahead", "behind")) == "equivalent"
-    assert judging.four_way(True, False, -1.0, ("equivalent", "ahead", "behind")) == "behind"
-    assert judging.four_way(False, False, 1.0, ("equivalent", "ahead", "behind")) == "undecided"
+    words = judging.COMPARISON_WORDS
+    assert judging.four_way(True, True, 1.0, words) is ComparisonStatus.EQUIVALENT     # equivalence decides first
+    assert judging.four_way(True, False, -1.0, words) is ComparisonStatus.BEHIND
+    assert judging.four_way(True, False, 1.0, words) is ComparisonStatus.AHEAD
+    assert judging.four_way(False, False, 1.0, words) is ComparisonStatus.UNDECIDED
+    assert judging.four_way(True, False, 1.0, judging.CELL_WORDS) is CellStatus.HIGHER
+    assert judging.four_way(False, False, 1.0, judging.CELL_WORDS) is CellStatus.UNDECIDED
+
+
+def test_every_status_a_judged_record_carries_is_its_kind_s_enum_member():
+    """The judges write enum members, not loose strings: a Table II cell's status is a CellStatus, a comparison's a
+    ComparisonStatus, a claim's a ClaimStatus (a string in the JSON, the member's value)."""
+    entry = budget(table({("lunar_lander", "pdrac"): noisy(160.0, 20.0, n=10),
+                          ("lunar_lander", "ppo_linear"): noisy(150.0, 20.0, n=10)}))
+    assert entry["cells"] and all(type(c["status"]) is CellStatus for c in entry["cells"])
+    assert all(type(r["status"]) is ClaimStatus for r in entry["claims"])
+    comparisons = [c for r in entry["claims"] for c in r["comparisons"]]
+    assert comparisons and all(type(c["status"]) is ComparisonStatus for c in comparisons)
 
 
 def test_the_headline_measure_is_the_best_policy_re_tested_and_what_the_choice_moves_is_listed():

@@ -24,7 +24,7 @@ from algorithms.presets import preset_values
 from analysis import stats, verifications
 from analysis.claims import Stage, all_verdicts, evaluate, json_safe
 from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin
-from analysis.records import Cell, Comparison, Verdicts
+from analysis.records import Cell, CellStatus, ClaimStatus, Comparison, Verdicts
 from analysis.runs_table import PaperTable2, load_runs, read_paper_table2, runs_table
 from runs.batch import CHECKPOINT, remaining_core_hours
 from runs.experiment import RunSpec, checkpoint_progress, resolve_config
@@ -223,11 +223,11 @@ def open_questions(verdicts: Verdicts, table: pd.DataFrame, paper: PaperTable2,
             continue
         preset = entry["preset"]
         for cell in entry.get("cells", []):
-            if cell["status"] == UNDECIDED and "mdd" in cell:
+            if cell["status"] == CellStatus.UNDECIDED and "mdd" in cell:
                 add("table2", cell["problem"], preset, [(cell["algo"], preset)], f"Table II {cell['algo']}-{preset}",
                     (cell["ours"]["std"], seeds, cell["paper"]["std"], cell["paper"]["n"]), cell,
                     abs(cell["diff"]), cell["margin"], abs(cell["diff"]))
-        for result in (r for r in entry["claims"] if r["status"] == "inconclusive"):
+        for result in (r for r in entry["claims"] if r["status"] == ClaimStatus.INCONCLUSIVE):
             for c in (c for c in result["comparisons"] if c["status"] == UNDECIDED):
                 theirs_preset = c["theirs_preset"]
                 assert theirs_preset is not None                  # an undecided comparison has runs on both sides

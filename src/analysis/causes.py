@@ -18,7 +18,7 @@ from algorithms.agents import ALGORITHMS
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
 from analysis import stats
-from analysis.records import ArmComparison, Cell, JsonObject, Summary
+from analysis.records import UNJUDGED, ArmComparison, Cell, CellStatus, ComparisonStatus, JsonObject, Summary
 from analysis.render import shown_number
 
 ANY = None
@@ -41,7 +41,7 @@ class Cause:
     settings of that day where they reproduce the paper's value: history_closes; "" elsewhere) and {departures}
     (where the authors preset's settings of the cell differ from Table I's: departures) are filled in from the data
     ("-" where there is none)."""
-    statuses: tuple[str, ...]
+    statuses: tuple[CellStatus, ...]
     """The verdicts it explains (claims.CELL_STATUSES)."""
     problems: tuple[str, ...] | None = ANY
     algos: tuple[str, ...] | None = ANY
@@ -55,40 +55,43 @@ CAUSES = (
     Cause("the paper's {paper_mean} reads as a measurement artifact: a perfect policy scores below 1000 under the "
           "authors' PPO-Linear test generator (tables/eval_protocol.md), and their schemes move our 5M final "
           "policies here by {rescored_shift} (tables/eval_protocol_rescored.md); ours plays whole episodes",
-          statuses=("reproduced",),
+          statuses=(CellStatus.REPRODUCED,),
           problems=("inverted_pendulum",), algos=("ppo_linear",)),
     Cause("the measure decides it: on the current policy, {current_mean}, it is {current_verdict}; the best-so-far "
           "policies, chosen on noisy tests (E17), re-test with std {std} against the current policy's {current_std}",
-          statuses=("undecided",), when=lambda cell, fields: fields["current_status"] in ("reproduced", "higher",
-                                                                                         "lower")),
-    Cause("too few runs to tell at n = {n} (the zero-spread rank test has no effect size)", statuses=("undecided",),
-          when=lambda cell, fields: cell.get("mdd_pct") is None),
-    Cause("too few runs to tell: MDD {mdd_size} at n = {n}", statuses=("undecided",)),
+          statuses=(CellStatus.UNDECIDED,),
+          when=lambda cell, fields: fields["current_status"] in (CellStatus.REPRODUCED, CellStatus.HIGHER,
+                                                                 CellStatus.LOWER)),
+    Cause("too few runs to tell at n = {n} (the zero-spread rank test has no effect size)",
+          statuses=(CellStatus.UNDECIDED,), when=lambda cell, fields: cell.get("mdd_pct") is None),
+    Cause("too few runs to tell: MDD {mdd_size} at n = {n}", statuses=(CellStatus.UNDECIDED,)),
     Cause("every algorithm is above the paper here (the LunarLander note below Table II: what was ruled out); "
-          "{history}", statuses=("higher",), problems=("lunar_lander",)),
+          "{history}", statuses=(CellStatus.HIGHER,), problems=("lunar_lander",)),
     Cause("unexplained: the paper's baseline does not reproduce, ours (run with Table I's settings as printed, E15) "
-          "is stronger", statuses=("higher",), algos=("rac", "ars", "ppo_linear"), presets=("paper",)),
+          "is stronger", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"), presets=("paper",)),
     Cause("unexplained: the paper's baseline does not reproduce, stronger here under the authors' code too "
-          "({other_mean} with Table I's settings)", statuses=("higher",), algos=("rac", "ars", "ppo_linear"),
+          "({other_mean} with Table I's settings)", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"),
           presets=("authors",)),
     Cause("{history} ({closed_by}); bearing on why: RAC given PD-RAC's alpha and beta reaches {matched_mean} here "
-          "(5M matched control, E19)", statuses=("lower",),
+          "(5M matched control, E19)", statuses=(CellStatus.LOWER,),
           algos=("pdrac",), presets=("authors",), when=lambda cell, fields: bool(fields["closed_by"])),
     Cause("a candidate: Table I's plain steps (E15) learn little here; the same cell under the authors' code (Adam, "
-          "schedules) reaches {other_mean}", statuses=("lower",), algos=("pdrac", "rac"), presets=("paper",)),
+          "schedules) reaches {other_mean}", statuses=(CellStatus.LOWER,), algos=("pdrac", "rac"), presets=("paper",)),
     Cause("why the authors' PD-RAC stops here is open; bearing on it: RAC given PD-RAC's alpha and beta reaches "
           "{matched_mean} here (5M matched control, E19), so "
           "with those step sizes RAC's update solves the problem and PD-RAC's does not; a candidate: the windowed "
           "Adam rule moves like a smaller step (derivations: windowed-adam-moves-like-smaller-rac-steps); the "
           "authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
-          statuses=("lower",), problems=("inverted_double_pendulum",), algos=("pdrac",), presets=("authors",)),
+          statuses=(CellStatus.LOWER,), problems=("inverted_double_pendulum",), algos=("pdrac",), presets=("authors",)),
     Cause("{successes} of {n} runs reach 1000; a candidate: the authors' code bootstraps at termination (E20); "
           "the authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
-          statuses=("lower",), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",)),
+          statuses=(CellStatus.LOWER,), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",)),
     Cause("a candidate: the authors' ARS settings (errata A10, A12-A16: {departures}); the same cell with Table I's "
-          "settings reaches {other_mean}; not yet tested one switch at a time", statuses=("lower",), algos=("ars",),
+          "settings reaches {other_mean}; not yet tested one switch at a time", statuses=(CellStatus.LOWER,),
+          algos=("ars",),
           presets=("authors",)),
-    Cause("unexplained: no erratum, control or test accounts for it yet", statuses=("higher", "lower")),
+    Cause("unexplained: no erratum, control or test accounts for it yet",
+          statuses=(CellStatus.HIGHER, CellStatus.LOWER)),
 )
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
 
@@ -160,8 +163,8 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
         by_problem.setdefault(row["problem"], []).append(row)
     findings = {}
     for problem, rows in by_problem.items():
-        run = [r for r in rows if r["paper_status"] not in ("not run", "not testable")]
-        closing = [r["switch"] for r in run if r["paper_status"] == "reproduced"]
+        run = [r for r in rows if r["paper_status"] not in UNJUDGED]
+        closing = [r["switch"] for r in run if r["paper_status"] == CellStatus.REPRODUCED]
         begun = sum(bool(r.get("n") and r["n"][0]) for r in rows)
         if not run:
             findings[problem] = (f"none of its {len(rows)} switches has the two runs a test needs yet"
@@ -171,7 +174,7 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
         else:
             findings[problem] = (f"none of the {len(run)} switches run (of {len(rows)}) closes it alone"
                                  + (f"; {', '.join(r['switch'] for r in run if r['status'] == 'ahead')} raise it"
-                                    if any(r["status"] == "ahead" for r in run) else ""))
+                                    if any(r["status"] == ComparisonStatus.AHEAD for r in run) else ""))
     return findings
 
 
@@ -194,7 +197,7 @@ def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
                                                      else NOT_RUN_YET)
             continue
         reading = HISTORY_READINGS.get(row["paper_status"], row["paper_status"])
-        if row["paper_status"] == "undecided" and row["against_paper"].get("mdd") is not None:
+        if row["paper_status"] == CellStatus.UNDECIDED and row["against_paper"].get("mdd") is not None:
             reading += f" (MDD {row['against_paper']['mdd']:.1f})"
         findings[row["problem"], row["algo"]] = (f"{statistics.fmean(values):.1f} ± {statistics.stdev(values):.1f} "
                                                  f"(n = {len(values)}), {reading}")
@@ -208,7 +211,7 @@ def history_closes(record: JsonObject | None) -> dict[tuple[str, str], str]:
     return {(row["problem"], row["algo"]): ", ".join(
         f"{field} = {value:g}, the last commit's {preset_values('authors', row['problem'], row['algo'])[field]:g}"
         for field, value in row["overrides"].items())
-        for row in (record or {}).get("rows", []) if row["paper_status"] == "reproduced"}
+        for row in (record or {}).get("rows", []) if row["paper_status"] == CellStatus.REPRODUCED}
 
 
 STEP_SIZE_READINGS = {"ahead": "PD-RAC ahead", "behind": "PD-RAC behind", "equivalent": "equivalent",
@@ -221,9 +224,9 @@ def step_size_reading(row: ArmComparison) -> str:
     """A step-size comparison's reading: STEP_SIZE_READINGS, the margin of an equivalent one, the MDD of an undecided
     one."""
     reading = STEP_SIZE_READINGS[row["status"]]
-    if row["status"] == "equivalent":
+    if row["status"] == ComparisonStatus.EQUIVALENT:
         reading += f" within {stats.EQUIVALENCE_MARGIN:.0%} (±{row['margin']:.1f})"
-    if row["status"] == "undecided" and row.get("mdd") is not None:
+    if row["status"] == ComparisonStatus.UNDECIDED and row.get("mdd") is not None:
         reading += f", MDD {row['mdd']:.1f}"
     return reading
 
@@ -279,7 +282,7 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
     entry covers. ``current`` is the same cell on the current policy, ``problem_means`` and ``paper_means`` every
     algorithm's mean on the problem (ours under both presets; the paper's), ``shifts`` rescored_shifts, ``switches``
     switch_findings, ``history`` history_findings, ``closed`` history_closes."""
-    if cell["status"] in ("not run", "not testable"):
+    if cell["status"] in UNJUDGED:
         return ""
     other = other_cell.get("ours") if other_cell else None
     no_runs: Summary = {}

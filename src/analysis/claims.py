@@ -67,7 +67,7 @@ from analysis.judging import (
     compare_arms,
     equivalence_margin,
     is_paper_budget,
-    judge_family,
+    judge_cells,
     percent_of,
 )
 from analysis.records import (
@@ -302,8 +302,7 @@ def evaluate_cells(runs: pd.DataFrame, paper: PaperTable2, budget: str, measure:
     effect size)."""
     rows = [cell_row(problem, algo, paper[(algo, problem)], _values(runs, problem, algo, measure), measure)
             for problem in PROBLEMS for algo in PAPER_ALGORITHMS]
-    words = (CellStatus.REPRODUCED, CellStatus.HIGHER, CellStatus.LOWER)
-    for row in judge_family(rows, f"table2-cells/{measure}/{budget}", words, cell_spreads):
+    for row in judge_cells(rows, f"table2-cells/{measure}/{budget}", cell_spreads):
         if "mdd" in row:
             row["mdd_pct"] = percent_of(row["mdd"], row["paper"]["mean"])
     return rows

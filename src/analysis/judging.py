@@ -5,17 +5,43 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
 from analysis import stats
-from analysis.records import Cell, Comparison, ComparisonStatus
+from analysis.records import Cell, CellStatus, Comparison, ComparisonStatus
 from analysis.runs_table import PAPER_PROTOCOL, PaperTable2
 
 UNDECIDED = ComparisonStatus.UNDECIDED
-"""Neither a significant difference nor equivalence: always stated with the difference its test could detect."""
+"""A comparison with neither a significant difference nor equivalence: always stated with the difference its test
+could detect (a cell's is CellStatus.UNDECIDED)."""
 COMPARISON_STATUSES = tuple(ComparisonStatus)
+
+Status = TypeVar("Status", CellStatus, ComparisonStatus)
+"""The verdict words of one kind of row: a Table II cell's or a comparison's."""
+
+
+@dataclass(frozen=True)
+class FourWay(Generic[Status]):
+    """The four words four_way reads Welch and TOST into, for one kind of row."""
+
+    equivalent: Status
+    """Equivalent within the margin (TOST), whether or not also significantly different."""
+    above: Status
+    """Significantly above (Welch) and not equivalent."""
+    below: Status
+    """Significantly below and not equivalent."""
+    undecided: Status
+    """Neither."""
+
+
+CELL_WORDS = FourWay(CellStatus.REPRODUCED, CellStatus.HIGHER, CellStatus.LOWER, CellStatus.UNDECIDED)
+"""A Table II cell against the paper's entry."""
+COMPARISON_WORDS = FourWay(ComparisonStatus.EQUIVALENT, ComparisonStatus.AHEAD, ComparisonStatus.BEHIND,
+                           ComparisonStatus.UNDECIDED)
+"""PD-RAC minus another arm."""
 
 
 def is_paper_budget(steps: int) -> bool:
@@ -81,39 +107,40 @@ def compare_arms(a: np.ndarray, b: np.ndarray, margin: float) -> Comparison:
                 "ci95": list(welch["ci95"]), "p": welch["p"],
                 "p_mann_whitney": stats.mann_whitney(a, b), "p_tost": stats.tost(a, b, margin) if has_margin else None})
     if _spread_free_and_equal(a, b):
-        row.update({"status": "equivalent", "test": "no spread"})
+        row.update({"status": ComparisonStatus.EQUIVALENT, "test": "no spread"})
     return row
 
 
-def four_way(significant: bool, equivalent: bool, diff: float, words: tuple[str, str, str]) -> str:
-    """The verdict of Welch and TOST read together: ``words`` = (equivalent, above, below). Equivalence within the
-    margin decides first (a significant difference inside it is reported beside it, not as a gap); then a
-    significant difference; else UNDECIDED."""
+def four_way(significant: bool, equivalent: bool, diff: float, words: FourWay[Status]) -> Status:
+    """The verdict of Welch and TOST read together, in ``words``. Equivalence within the margin decides first (a
+    significant difference inside it is reported beside it, not as a gap); then a significant difference; else
+    undecided."""
     if equivalent:
-        return words[0]
+        return words.equivalent
     if significant:
-        return words[1] if diff > 0 else words[2]
-    return UNDECIDED
+        return words.above if diff > 0 else words.below
+    return words.undecided
 
 
 Row = TypeVar("Row", Cell, Comparison)
-"""A row judge_family judges: a Table II cell or a comparison of two arms."""
+"""A row a Holm family judges: a Table II cell or a comparison of two arms."""
 
 
-def judge_family(rows: list[Row], family: str, words: tuple[str, str, str],
-                 spreads: Callable[[Row], tuple[float, int, float, int] | None]) -> list[Row]:
+def holm_family(rows: list[Row], family: str,
+                spreads: Callable[[Row], tuple[float, int, float, int] | None]) -> list[tuple[Row, bool, bool]]:
     """Holm over the rows of one family that are tested (those without a status yet: not spread-free, not
-    untestable): of Welch's p, and of TOST's over the rows that have a margin (its own family, sized apart); each
-    row's status by four_way in ``words`` (equivalent, above, below), and, where ``spreads(row)`` gives (std_a, n_a,
-    std_b, n_b), its MDD (noncentral t, at the family's strictest Holm level); the family's name and size on every
-    row. Returns the tested rows; in place."""
+    untestable): of Welch's p, and of TOST's over the rows that have a margin (its own family, sized apart); where
+    ``spreads(row)`` gives (std_a, n_a, std_b, n_b), the row's MDD (noncentral t, at the family's strictest Holm
+    level); the family's name and size on every row, in place. Returns each tested row with whether it is
+    significantly different and whether it is equivalent, at ALPHA after Holm (four_way reads the two)."""
     tested = [r for r in rows if "status" not in r]
     with_tost = [(r, p) for r in tested if (p := r["p_tost"]) is not None]
     for (row, _), p_tost_holm in zip(with_tost, stats.holm([p for _, p in with_tost]), strict=True):
         row["p_tost_holm"] = p_tost_holm
+    judged = []
     for row, p_holm in zip(tested, stats.holm([r["p"] for r in tested]), strict=True):
         row["p_holm"] = p_holm
-        row["status"] = four_way(p_holm < stats.ALPHA, row.get("p_tost_holm", 1.0) < stats.ALPHA, row["diff"], words)
+        judged.append((row, p_holm < stats.ALPHA, row.get("p_tost_holm", 1.0) < stats.ALPHA))
         if (spread := spreads(row)) is not None:
             alpha = stats.ALPHA / len(tested)
             std_a, n_a, std_b, n_b = spread
@@ -121,16 +148,29 @@ def judge_family(rows: list[Row], family: str, words: tuple[str, str, str],
     for row in rows:
         row["family"] = {"name": family, "size": len(tested)}
         row["tost_family"] = {"name": f"{family}/tost", "size": len(with_tost)}
-    return tested
+    return judged
+
+
+def judge_cells(cells: list[Cell], family: str,
+                spreads: Callable[[Cell], tuple[float, int, float, int] | None]) -> list[Cell]:
+    """A family of Table II cells (ours against the paper's entry) judged by holm_family, each tested cell's status
+    by four_way in CELL_WORDS (reproduced / higher / lower / undecided). Returns the tested cells; in place."""
+    tested = holm_family(cells, family, spreads)
+    for cell, significant, equivalent in tested:
+        cell["status"] = four_way(significant, equivalent, cell["diff"], CELL_WORDS)
+    return [cell for cell, _, _ in tested]
 
 
 def adjust_family(rows: list[Any], family: str) -> None:
     """A family of comparisons (PD-RAC minus the other arm: Comparison records, each with what else its caller
-    keeps beside it, so typed loosely) judged by judge_family (ahead / behind / equivalent /
-    undecided), beside it the Mann-Whitney p Holm-adjusted in the same family and whether it disagrees with Welch at
-    ALPHA, and the MDD and difference as a % of the row's ``scale`` where it has one; in place."""
-    tested = judge_family(rows, family, (ComparisonStatus.EQUIVALENT, ComparisonStatus.AHEAD, ComparisonStatus.BEHIND),
-                          lambda r: (r["std"][0], r["n"][0], r["std"][1], r["n"][1]))
+    keeps beside it, so typed loosely) judged by holm_family, each tested row's status by four_way in
+    COMPARISON_WORDS (ahead / behind / equivalent / undecided), beside it the Mann-Whitney p Holm-adjusted in the same
+    family and whether it disagrees with Welch at ALPHA, and the MDD and difference as a % of the row's ``scale`` where
+    it has one; in place."""
+    judged = holm_family(rows, family, lambda r: (r["std"][0], r["n"][0], r["std"][1], r["n"][1]))
+    for row, significant, equivalent in judged:
+        row["status"] = four_way(significant, equivalent, row["diff"], COMPARISON_WORDS)
+    tested = [row for row, _, _ in judged]
     for row, p_rank_holm in zip(tested, stats.holm([r["p_mann_whitney"] for r in tested]), strict=True):
         row["p_mann_whitney_holm"] = p_rank_holm
         row["rank_test_disagrees"] = (row["p_holm"] < stats.ALPHA) != (p_rank_holm < stats.ALPHA)

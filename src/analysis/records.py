@@ -38,6 +38,10 @@ class CellStatus(StrEnum):
     NOT_RUN = "not run"
 
 
+UNJUDGED = (CellStatus.NOT_RUN, CellStatus.NOT_TESTABLE)
+"""A Table II cell without a verdict: no runs, or one."""
+
+
 class ClaimStatus(StrEnum):
     """A claim of Sec. VI from its comparisons (claims.claim_status)."""
 
@@ -90,8 +94,7 @@ class Comparison(TypedDict, total=False):
     p_mann_whitney: float
     p_tost: float | None
     test: str
-    status: str
-    """One of judging.COMPARISON_STATUSES."""
+    status: ComparisonStatus
     p_holm: float
     p_tost_holm: float
     p_mann_whitney_holm: float
@@ -113,7 +116,7 @@ class ArmComparison(Comparison, total=False):
 
 
 class Cell(TypedDict, total=False):
-    """One Table II cell: ours against the paper's entry (claims.cell_row, then judging.judge_family)."""
+    """One Table II cell: ours against the paper's entry (claims.cell_row, then judging.judge_cells)."""
 
     problem: str
     algo: str
@@ -121,8 +124,7 @@ class Cell(TypedDict, total=False):
     paper: PaperEntry
     n: int
     margin: float
-    status: str
-    """One of claims.CELL_STATUSES."""
+    status: CellStatus
     ours: Summary
     successes: int
     test: str
@@ -149,8 +151,7 @@ class ClaimResult(TypedDict):
 
     claim: str
     measure: str
-    status: str
-    """One of claims.CLAIM_STATUSES."""
+    status: ClaimStatus
     family: Family
     comparisons: list[Comparison]
 
@@ -172,9 +173,9 @@ class Rules(TypedDict):
     power: float
     equivalence_margin: float
     paper_runs: int
-    comparison_statuses: list[str]
-    claim_statuses: list[str]
-    cell_statuses: list[str]
+    comparison_statuses: list[ComparisonStatus]
+    claim_statuses: list[ClaimStatus]
+    cell_statuses: list[CellStatus]
     cell_measures: list[str]
     mdd: str
     """How the MDD is computed: "noncentral t"."""

@@ -8,7 +8,7 @@ from typing import TypedDict
 
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
-from analysis.records import Controls, JsonObject
+from analysis.records import ComparisonStatus, Controls, JsonObject
 from analysis.render import mdd_range, number, table, tally
 
 
@@ -144,9 +144,9 @@ def _arm_values(c: JsonObject | None, side: int) -> str:
 
 def comparison_verdict(c: JsonObject | None) -> str:
     """A comparison's status with its size: the difference where decided, the MDD where undecided."""
-    if not c or c["status"] == "not testable":
+    if not c or c["status"] == ComparisonStatus.NOT_TESTABLE:
         return "not testable"
-    size = f", MDD {number(c['mdd'])}" if c["status"] == "undecided" else f" ({c['diff']:+.1f})"
+    size = f", MDD {number(c['mdd'])}" if c["status"] == ComparisonStatus.UNDECIDED else f" ({c['diff']:+.1f})"
     return f"{c['status']}{size}"
 
 
@@ -181,9 +181,9 @@ def step_size_pattern(rac: JsonObject | None, matched: JsonObject | None) -> str
     if all(c and c.get("test") == "no spread" for c in (rac, matched)):
         return "uninformative"
     statuses = [c["status"] if c else "not testable" for c in (rac, matched)]
-    if statuses[0] in ("behind", "equivalent") or statuses[1] == "ahead":
+    if statuses[0] in (ComparisonStatus.BEHIND, ComparisonStatus.EQUIVALENT) or statuses[1] == ComparisonStatus.AHEAD:
         return "contradicted"
-    if statuses[0] == "ahead" and statuses[1] in ("behind", "equivalent"):
+    if statuses[0] == ComparisonStatus.AHEAD and statuses[1] in (ComparisonStatus.BEHIND, ComparisonStatus.EQUIVALENT):
         return "holds"
     if "not testable" in statuses:
         return "too few runs" if any(sum((c or {}).get("n", [0])) for c in (rac, matched)) else "not run"

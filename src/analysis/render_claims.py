@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from algorithms.names import ALGORITHM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.claims import CLAIMS, COMPETITOR_FALLBACK_PRESET, OWN_COMPETITOR_RUNS, BestChanged, Claim
-from analysis.records import Budget, ClaimResult, Verdicts
+from analysis.records import Budget, ClaimResult, ComparisonStatus, Verdicts
 from analysis.render import (
     CLAIM_BRIEFS,
     claim_result,
@@ -40,7 +40,8 @@ def claim_reason(result: ClaimResult, preset: str) -> str:
     """A claim's one-line reason: its comparisons by outcome, the largest undecided MDD as a % of the paper's
     PD-RAC value, and the competitors taken from another preset's runs."""
     comparisons = result["comparisons"]
-    pct = [p for c in comparisons if c.get("status") == "undecided" and (p := c.get("mdd_pct")) is not None]
+    pct = [p for c in comparisons
+           if c.get("status") == ComparisonStatus.UNDECIDED and (p := c.get("mdd_pct")) is not None]
     borrowed = sorted({ALGORITHM_NAMES[c["theirs"]] for c in comparisons
                        if c.get("theirs_preset") and c["theirs_preset"] != preset})
     return (comparison_summary(result, with_mdd=False)
@@ -71,7 +72,7 @@ def claims_brief_table(verdicts: Verdicts) -> list[str]:
 
     def brief(result: ClaimResult) -> str:
         pct = [p for c in result["comparisons"]
-               if c.get("status") == "undecided" and (p := c.get("mdd_pct")) is not None]
+               if c.get("status") == ComparisonStatus.UNDECIDED and (p := c.get("mdd_pct")) is not None]
         spread = percent(min(pct)) + ("" if len(pct) == 1 else f"-{percent(max(pct))}") if pct else ""
         return (f"**{result['status']}** ({tally([c['status'] for c in result['comparisons']])}"
                 + (f"; MDD {spread} of the paper's PD-RAC value" if pct else "") + ")")

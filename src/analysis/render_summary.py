@@ -14,7 +14,17 @@ from algorithms.names import (
 from analysis.causes import NOT_RUN_YET, history_findings, matched_step_size_rows, step_size_findings
 from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
-from analysis.records import ArmComparison, Budget, Cell, Controls, Verdicts
+from analysis.records import (
+    UNJUDGED,
+    ArmComparison,
+    Budget,
+    Cell,
+    CellStatus,
+    ClaimStatus,
+    ComparisonStatus,
+    Controls,
+    Verdicts,
+)
 from analysis.render import (
     PRESET_PHRASES,
     README_BEGIN,
@@ -71,10 +81,10 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                                          and c["algo"] == "pdrac")) for b in budgets)
                              for problem in PAPER_PROBLEMS) + ".")
     for b in budgets:
-        cells = [c for c in headline_cells(b) if c["status"] not in ("not run", "not testable")]
-        repro, higher, lower, open_ = (_cells_by_status(cells, s) for s in ("reproduced", "higher", "lower",
-                                                                             "undecided"))
-        not_run, untestable = (len(_cells_by_status(headline_cells(b), s)) for s in ("not run", "not testable"))
+        cells = [c for c in headline_cells(b) if c["status"] not in UNJUDGED]
+        repro, higher, lower, open_ = (_cells_by_status(cells, s) for s in (CellStatus.REPRODUCED, CellStatus.HIGHER,
+                                                                             CellStatus.LOWER, CellStatus.UNDECIDED))
+        not_run, untestable = (len(_cells_by_status(headline_cells(b), s)) for s in UNJUDGED)
         mdds = [m for c in open_ if (m := c.get("mdd_pct")) is not None and in_percent(c)]
         lines.append(f"- **Table II, {preset_label(b['preset'])}**: {len(repro)} of {len(cells)} cells reproduce "
                      f"({_cell_names(repro, with_size=False) or 'none'}); lower {len(lower)} "
@@ -155,7 +165,7 @@ def _code_history(controls: Controls) -> str:
 
 def _brief_verdict(cell: Cell) -> str:
     """A cell's verdict and size in a few words: "-95%", "+38%", "reproduced", "undecided", "not run"."""
-    if cell["status"] in ("higher", "lower"):
+    if cell["status"] in (CellStatus.HIGHER, CellStatus.LOWER):
         rank = cell.get("test") == "zero-spread rank test"
         return f"{cell['status']} ({cell_size(cell)})" if rank else cell_size(cell)
     return cell["status"]
@@ -212,15 +222,15 @@ def _baselines_line(budgets: list[Budget]) -> str:
     most of them do not reproduce."""
     parts, mostly = [], False
     for b in budgets:
-        theirs = [c for c in headline_cells(b) if c["algo"] != "pdrac" and c["status"] not in ("not run",
-                                                                                              "not testable")]
+        theirs = [c for c in headline_cells(b) if c["algo"] != "pdrac" and c["status"] not in UNJUDGED]
         if not theirs:
             continue
-        higher = _cells_by_status(theirs, "higher")
+        higher = _cells_by_status(theirs, CellStatus.HIGHER)
         smallest = min((d for c in higher if (d := c.get("diff_pct")) is not None and in_percent(c)),
                        default=None)
         others = "; ".join(f"{status} {_cell_names(_cells_by_status(theirs, status), with_size=status == 'lower')}"
-                           for status in ("reproduced", "lower", "undecided") if _cells_by_status(theirs, status))
+                           for status in (CellStatus.REPRODUCED, CellStatus.LOWER, CellStatus.UNDECIDED)
+                           if _cells_by_status(theirs, status))
         parts.append(f"{preset_label(b['preset'])}: {len(higher)} of {len(theirs)} competitor cells higher"
                      + (f" (the smallest gap {percent(smallest, signed=True)})" if smallest is not None else "")
                      + (f"; {others}" if others else ""))
@@ -240,8 +250,8 @@ def _mostly_ahead(budget: Budget, leads: list[Claim]) -> str:
     for claim in leads:
         result = claim_result(budget, claim.id, claim.measures[0])
         theirs = {c["theirs"] for c in result["comparisons"]} if result else set()
-        if result and result["status"] == "inconclusive" and len(theirs) == 1:
-            ahead = sum(c["status"] == "ahead" for c in result["comparisons"])
+        if result and result["status"] == ClaimStatus.INCONCLUSIVE and len(theirs) == 1:
+            ahead = sum(c["status"] == ComparisonStatus.AHEAD for c in result["comparisons"])
             parts.append(f"of {ALGORITHM_NAMES[theirs.pop()]} on {ahead} of {len(result['comparisons'])}")
     if not parts:
         return ""
@@ -255,15 +265,14 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
     whether RAC given PD-RAC's step sizes does as well where PD-RAC leads RAC as the authors ran them."""
     values = []
     for b in budgets:
-        pdrac = [c for c in headline_cells(b) if c["algo"] == "pdrac" and c["status"] not in ("not run",
-                                                                                             "not testable")]
+        pdrac = [c for c in headline_cells(b) if c["algo"] == "pdrac" and c["status"] not in UNJUDGED]
         values.append(f"{len(_cells_by_status(pdrac, 'reproduced'))} of {len(pdrac)} problems with "
                       f"{PRESET_PHRASES[b['preset']]}")
     leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
     supported_leads = sorted({c.brief for b in budgets for c in leads
-                              if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == "supported"})
+                              if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
     others = sorted({c.brief for b in budgets for c in CLAIMS if c not in leads
-                     and (r := claim_result(b, c.id, c.measures[0])) and r["status"] == "supported"})
+                     and (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
     text = (f"PD-RAC's own Table II value reproduces on {' and on '.join(values)}. Of the paper's {len(leads)} claims "
             "that PD-RAC leads, "
             + (f"{len(supported_leads)} {'is' if len(supported_leads) == 1 else 'are'} supported "
@@ -276,7 +285,7 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
     for c in record.get("comparisons", []):
         by_setting.setdefault(c["setting"], {})[c["arm"]] = c
     leads_rac = [(setting, arms) for setting, arms in by_setting.items()
-                 if arms.get("rac", {}).get("status") == "ahead"]
+                 if arms.get("rac", {}).get("status") == ComparisonStatus.AHEAD]
     if leads_rac:
         matched = [f"{arms['rac_matched']['status']} on {setting}" for setting, arms in leads_rac
                    if "rac_matched" in arms]
@@ -294,7 +303,7 @@ def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, ArmCompar
     words = {"behind": "does better than PD-RAC", "equivalent": "matches PD-RAC within the margin"}
     matched = [(setting, arms.get("rac_matched", {}).get("status", "")) for setting, arms in leads_rac]
     level = [(setting, words[status]) for setting, status in matched if status in words]
-    if any_lead_supported or not level or any(status == "ahead" for _, status in matched):
+    if any_lead_supported or not level or any(status == ComparisonStatus.AHEAD for _, status in matched):
         return ""
     return (" So no claim that PD-RAC leads is supported here, and where PD-RAC beats RAC as the authors ran them, "
             "RAC given PD-RAC's step sizes " + "; ".join(f"{word} on {setting}" for setting, word in level)

@@ -15,7 +15,7 @@ from analysis.causes import (
     switch_findings,
     why,
 )
-from analysis.records import NO_CONTROLS, Budget, Cell, Controls, Verdicts
+from analysis.records import NO_CONTROLS, Budget, Cell, CellStatus, Controls, Verdicts
 from analysis.render import (
     cell_mdd,
     cell_size,
@@ -115,7 +115,7 @@ def lunar_lander_line(verdicts: Verdicts, controls: Controls | None = None) -> l
     LunarLander cells above the paper."""
     budgets = paper_budgets(verdicts)
     by_budget = _headline_by_preset(budgets)
-    if not any(c["status"] == "higher" for cells in by_budget.values() for (p, _), c in cells.items()
+    if not any(c["status"] == CellStatus.HIGHER for cells in by_budget.values() for (p, _), c in cells.items()
                if p == "lunar_lander"):
         return []
     records = controls or NO_CONTROLS
