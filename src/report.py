@@ -1,9 +1,10 @@
 """Sec. VI: paper/REPORT.md, the reproduction report, its detail page paper/claims_detail.md, and the
 README's results blocks, rendered from paper/verdicts.json (src/analysis/claims.py), data/ and paper/tables/.
 
-REPORT.md has the shape of an ML Reproducibility Challenge report (SECTIONS): the summary, the claims, Table II once
-(both presets, both measures, why), the causes led by the 5M matched control, the methods and a glossary, the
-reruns and their cost, the derivations, and the appendices linked, never copied. The README's blocks between
+REPORT.md has the shape of an ML Reproducibility Challenge report (SECTIONS): the summary, the claims (the
+derivations of Sec. III, then the experiments of Sec. VI), Table II once (both presets, both measures, why), the
+causes led by the 5M matched control, the methods and a glossary, the reruns and their cost, and the appendices
+linked, never copied. The README's blocks between
 render.README_BEGIN and README_END (and the rerun block) are rewritten from the same JSON. It reads files only (the
 tables stage first: ./run_all.sh does).
 
@@ -51,30 +52,6 @@ def what_was_run(runs: list[Run], verdicts: Verdicts) -> str:
             f"- Machines (run.json's CPU model; one core per run, every segment of a resumed run counted): "
             f"{', '.join(machines)}.\n"
             f"- Versions: {', '.join(versions)}.\n")
-
-
-def claim_rows(derivations: JsonObject) -> list[tuple[str, str, str]]:
-    """(claim, status, evidence) for the claims of Sec. III and the explained artifact; Table II's cells and the
-    claims of Sec. VI are the opening tables (from paper/verdicts.json)."""
-    def check(name: str) -> str:
-        record = derivations.get(name)
-        return "not yet checked" if record is None else "reproduced" if record["passed"] else "not reproduced"
-
-    return [
-        ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
-         "derivations: eq17-maximises-eq11 (with mu_t from the text after Eq. 16; Eq. 15 as printed is wrong, E3)"),
-        ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's",
-         check("rho1-is-eq8-average"),
-         "derivations: rho1-is-eq8-average (Eq. 9 as printed is wrong, E1)"),
-        ("With rho = 1, Eqs. 18-19 are equivalent to Eq. 5 (PD-RAC generalises RAC)", check("pdrac-rho1-is-rac"),
-         "derivations: eq18-rho1-is-eq5 and pdrac-rho1-is-rac (real trajectories, 1e-8)"),
-        ("Fig. 1: Eq. 17 applied once for large t is biased; the periodic rule is not", "reproduced",
-         "paper/figures/fig1_bias.png (src/fig1_bias.py; numbers printed by ./run_all.sh fig1)"),
-        ("Table II: PPO-Linear 931.19 ± 3.56 on Inverted Pendulum (below PD-RAC's 1000)",
-         "explained (a measurement artifact)",
-         "a perfect policy scores below 1000 under the authors' PPO/RAC test protocol "
-         "(paper/tables/eval_protocol.md)"),
-    ]
 
 
 CONTROL_FILES = tuple(Controls.__annotations__)
@@ -147,8 +124,9 @@ def measurement_line(rescored: JsonObject | None) -> str:
             "that accounts for).")
 
 
-SECTIONS = ("Summary", "The claims of Sec. VI", "Table II at the paper's budget", "Why: the causes of the gaps",
-            "Methods and rules", "Glossary", "Reruns and what they cost", "Sec. III: the derivations", "Appendices")
+SECTIONS = ("Summary", "The claims of Sec. III: the derivations", "The claims of Sec. VI",
+            "Table II at the paper's budget", "Why: the causes of the gaps", "Methods and rules", "Glossary",
+            "Reruns and what they cost", "Appendices")
 """REPORT.md's sections, in order: the table of contents and the headings come from this one list."""
 
 
@@ -233,8 +211,9 @@ def build(runs: list[Run], verdicts: Verdicts, records: Controls) -> str:
             *render_runs.campaign_cost_table(verdicts), "",
             what_was_run(runs, verdicts),
             f"The campaign's state, cell by cell: [PROGRESS.md](../{PROGRESS.relative_to(REPO_ROOT)})."],
-        "Sec. III: the derivations": render.table(["claim", "status", "evidence"],
-                                                  [list(row) for row in claim_rows(records["derivations"] or {})]),
+        "The claims of Sec. III: the derivations": render.table(
+            ["claim", "status", "evidence"],
+            [list(row) for row in render_claims.derivation_rows(records["derivations"])]),
         "Appendices": [f"- [{path}]({path}): {what}" for path, what in APPENDICES],
     }
     parts = ["# PD-RAC reproduction report", "",

@@ -89,13 +89,15 @@ def caption(groups: dict) -> str:
 
 def paper_layout(groups: dict, paper: dict, profile: str, steps: int) -> list[str]:
     """Table II as the paper prints it (algorithms x problems) for one (profile, samples): per cell the
-    mean ± std over runs of the `paper` preset, of the `authors` preset marked (a), and the paper's value. The
+    mean ± std over runs of the `paper` preset, of the `authors` preset marked (a) (the legend names it only where
+    this budget has such runs), and the paper's value. The
     paper's six problems, then any other with runs at this budget, without a paper value."""
     problems = in_order([*PAPER_PROBLEMS, *(k.problem for k in groups if (k.profile, k.steps) == (profile, steps))],
                         PROBLEM_NAMES)
+    has_authors = any(k.preset == "authors" for k in groups if (k.profile, k.steps) == (profile, steps))
     lines = [f"### In the paper's layout: profile {profile}, {steps:,} samples per run", "",
-             "Per cell: `paper` preset; `authors` preset (a); the paper's Table II at 5M samples. Mean ± std over "
-             "runs (runs per cell in the table above).", "",
+             "Per cell: `paper` preset; " + ("`authors` preset (a); " if has_authors else "")
+             + "the paper's Table II at 5M samples. Mean ± std over runs (runs per cell in the table above).", "",
              "| algorithm | " + " | ".join(PROBLEM_NAMES.get(p, p) for p in problems) + " |",
              "|---|" + "---|" * len(problems)]
     for algo, name in ALGORITHM_NAMES.items():

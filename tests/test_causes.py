@@ -33,8 +33,8 @@ def test_lunar_lander_names_what_its_tests_ruled_out_with_the_data_and_the_code_
     text = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
                shifts=causes.rescored_shifts(RESCORED))
     assert text.startswith("every algorithm is above the paper here (the LunarLander note below Table II")
-    assert text.endswith("ruled out); the authors' code of 21 November 2018 had this cell's settings of the last "
-                         "commit (so not that)")                         # PD-RAC's Gym settings did not change
+    assert text.endswith("ruled out); the authors' code of 21 November 2018 had the last commit's settings for this "
+                         "cell, so it cannot explain the gap")          # PD-RAC's Gym settings did not change
     history = {("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap",
                ("inverted_double_pendulum", "pdrac"): "9000.0 ± 1.0 (n = 5), closes the gap"}
     rac = why(cell("lunar_lander", "rac"), history=history)

@@ -8,7 +8,7 @@ import pytest
 
 import code_history as ch
 from algorithms.presets import AUTHORS_CODE_2018_11_21, code_state_overrides, preset_values
-from analysis import causes, render_causes
+from analysis import causes, render, render_causes
 from analysis.records import NO_CONTROLS
 from analysis.runs_table import Run, read_paper_table2
 from synthetic_runs import final_runs, retested_runs
@@ -90,8 +90,9 @@ def test_each_cell_is_read_against_the_paper_and_against_the_last_commit():
     assert "| Lunar Lander Continuous | RAC | alpha 5e-05, beta 5e-06 | -16.73 ± 37.79 | 5 |" in page
     assert "| higher | **closes it** |" in page and "| equivalent | no (above) |" in page
     findings = causes.history_findings(json.loads(ch.results_json(list(rows.values()), [])))
-    assert findings[idp, "pdrac"].endswith("(n = 5), closes the gap")
-    assert "(n = 5), undecided against the paper's value (MDD " in findings[ll, "rac"]
+    assert findings[idp, "pdrac"].endswith("(n = 5), reproduced (" + render.percent(
+        rows[idp, "pdrac"]["against_paper"]["diff_pct"], signed=True) + ") against the paper")    # render.cell_verdict
+    assert "(n = 5), undecided, MDD " in findings[ll, "rac"]
     assert findings["inverted_pendulum", "pdrac"] == "one run so far, 1000.0 (a test needs two)"
     assert findings[ll, "ppo_linear"] == causes.NOT_RUN_YET
 
@@ -139,22 +140,18 @@ def test_pdrac_with_that_days_k_is_read_against_rac_at_its_step_sizes_on_the_cur
                                                    ("| Inverted Pendulum", matched_name)]   # a problem's arms together
     text = "\n".join(section)
     assert "| RAC with PD-RAC's alpha, beta (authors) | 9359.4 ± 0.0 (5) |" in text
-    assert text.count("| equivalent within 10% (±927.1) |") == 1 and text.count("| PD-RAC ahead |") == 1
+    assert text.count("| equivalent (TOST, margin ±927.1) |") == 1 and text.count("| PD-RAC ahead |") == 1
     record = json.loads(ch.results_json([], rows))
     finding = causes.step_size_findings(record)
     assert list(finding) == [idp]
     assert finding[idp].startswith("PD-RAC reaches 9") and finding[idp].endswith(
-        "(n = 5): equivalent within 10% (±927.1)")
+        "(n = 5): equivalent (TOST, margin ±927.1)")
     assert "and RAC at PD-RAC's step sizes 9359.4" in finding[idp]
     from analysis import render_summary
     controls = {**NO_CONTROLS, "code_history": record}
-    assert render_summary._k3_idp(controls).endswith("(K = 3: the state whose PD-RAC reaches the paper's IDP value on "
-                                                     "the best-so-far measure; here the current policy, seeds 0-4), "
-                                                     + finding[idp])
-    assert render_summary._k3_idp(NO_CONTROLS) == "" and render_summary._k3_status(NO_CONTROLS) == ""
-    assert render_summary._k3_status(controls) == (", and PD-RAC with K = 3 (their code of 21 November 2018, whose "
-                                                   "PD-RAC reaches the paper's IDP value) is equivalent on Inverted "
-                                                   "Double Pendulum (n = 5)")
+    assert render_summary._k3_idp(controls) == f"; with their code of 21 November 2018 (K = 3; current policy), " \
+                                               f"{finding[idp]}"
+    assert render_summary._k3_idp(NO_CONTROLS) == ""
     step = next(line for line in render_causes.cause_lines(controls, root="") if line.startswith("- **Step sizes**"))
     assert f"(K = 3; 5M, current policy): IDP {finding[idp]} ([table](tables/code_history.md))." in step
 
@@ -162,16 +159,16 @@ def test_pdrac_with_that_days_k_is_read_against_rac_at_its_step_sizes_on_the_cur
 def test_the_why_names_the_code_of_that_day_or_says_it_had_the_last_commits_settings():
     findings = {("lunar_lander", "rac"): "12.0 ± 3.0 (n = 5), closes the gap"}
     assert causes.history_text("lunar_lander", "rac", findings).endswith("): 12.0 ± 3.0 (n = 5), closes the gap")
-    assert "settings of the last commit" in causes.history_text("lunar_lander", "pdrac", findings)
+    assert "the last commit's settings for this cell" in causes.history_text("lunar_lander", "pdrac", findings)
     assert "not run on this cell" in causes.history_text("mountain_car", "rac", findings)
     waiting = {("lunar_lander", "rac"): causes.NOT_RUN_YET}
     assert causes.history_text("lunar_lander", "rac", waiting) == ("the authors' code of 21 November 2018 (E23): "
                                                                    + causes.NOT_RUN_YET)
     record = {"rows": [{"problem": "lunar_lander", "algo": "rac", "values": [10.0, 14.0], "paper_status": "undecided",
-                        "against_paper": {"mdd": 60.0}}]}
+                        "against_paper": {"status": "undecided", "mdd": 60.0, "paper": {"mean": -16.73}}}]}
     lines = render_causes.cause_lines({**NO_CONTROLS, "code_history": record}, root="")
     history = next(line for line in lines if line.startswith("- **An earlier state of the authors' code**"))
-    assert "LunarLander RAC: 12.0 ± 2.8 (n = 2), undecided against the paper's value (MDD 60.0)" in history
+    assert "LunarLander RAC: 12.0 ± 2.8 (n = 2), undecided, MDD 60.0 against the paper" in history
     empty = {"rows": [{**record["rows"][0], "values": []}]}
     assert "5M samples): not run yet (`./run_all.sh history`" in next(
         line for line in render_causes.cause_lines({**NO_CONTROLS, "code_history": empty}, root="")
@@ -209,11 +206,11 @@ def test_the_summary_says_what_the_code_of_that_day_gave_beside_the_papers_value
 
     assert render_summary._code_history(NO_CONTROLS).endswith("not run yet (`./run_all.sh history`).")
     row = {"problem": "lunar_lander", "algo": "ars", "values": [-150.0, -140.0], "paper_status": "undecided",
-           "against_paper": {"mdd": 80.0, "paper": {"mean": -77.04}}}
+           "against_paper": {"status": "undecided", "mdd": 80.0, "paper": {"mean": -77.04}}}
     waiting = {**row, "algo": "rac", "values": [], "against_paper": {"paper": {"mean": -16.73}}}
     line = render_summary._code_history({**NO_CONTROLS, "code_history": {"rows": [row, waiting]}})
-    assert line.endswith("re-tested): LunarLander ARS: -145.0 ± 7.1 (n = 2), undecided against the paper's value "
-                         "(MDD 80.0) (the paper: -77.04).")                  # the cell not run yet left out
+    assert line.endswith("re-tested): LunarLander ARS: -145.0 ± 7.1 (n = 2), undecided, MDD 80.0 against the "
+                         "paper.")          # the MDD in return units (the paper's value is below 0); not run: left out
 
 
 def test_the_figure_has_a_panel_per_cell_with_both_arms_and_the_papers_value():
@@ -239,14 +236,17 @@ def test_the_figure_has_a_panel_per_cell_with_both_arms_and_the_papers_value():
 
 def test_a_cell_the_code_of_that_day_reproduces_says_so_first_with_the_setting_that_differs():
     record = {"rows": [{"problem": "inverted_double_pendulum", "algo": "pdrac", "overrides": {"K": 3},
-                        "values": [9000.0, 9300.0], "paper_status": "reproduced", "against_paper": {}},
+                        "values": [9000.0, 9300.0], "paper_status": "reproduced",
+                        "against_paper": {"status": "reproduced", "diff_pct": -1.3, "paper": {"mean": 9271.13}}},
                        {"problem": "lunar_lander", "algo": "rac", "overrides": {"alpha": 5e-5, "beta": 5e-6},
-                        "values": [60.0, 160.0], "paper_status": "higher", "against_paper": {}}]}
+                        "values": [60.0, 160.0], "paper_status": "higher",
+                        "against_paper": {"status": "higher", "diff": 126.7, "paper": {"mean": -16.73}}}]}
     assert causes.history_closes(record) == {("inverted_double_pendulum", "pdrac"): "K = 3, the last commit's 5"}
     lower = {"problem": "inverted_double_pendulum", "algo": "pdrac", "status": "lower", "n": 10,
              "paper": {"mean": 9271.13, "std": 131.03}, "ours": {"mean": 3863.1, "std": 442.2}, "mdd_pct": None}
     text = causes.why(lower, "authors", None, {"inverted_double_pendulum": 9359.5}, lambda x: f"{x}%", str,
                       history=causes.history_findings(record), closed=causes.history_closes(record))
     assert text.startswith("with the authors' code of 21 November 2018 (E23, tables/code_history.md): 9150.0 ± 212.1 "
-                           "(n = 2), closes the gap (K = 3, the last commit's 5); bearing on why: RAC given PD-RAC's")
+                           "(n = 2), reproduced (-1.3%) against the paper (K = 3, the last commit's 5); bearing on "
+                           "why: RAC given PD-RAC's")
     assert "9359.5" in text

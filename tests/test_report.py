@@ -7,7 +7,7 @@ import pytest
 
 from algorithms.names import PAPER_ALGORITHMS, PAPER_PROBLEMS
 from analysis import claims, render, render_causes, render_runs, render_summary, render_table2
-from analysis.records import NO_CONTROLS
+from analysis.records import NO_CONTROLS, UNJUDGED
 from analysis.runs_table import RUNS_COLUMNS, load_runs, read_paper_table2, read_runs_table, runs_table
 from synthetic_runs import synthetic, write_run
 
@@ -98,11 +98,12 @@ def test_the_summary_says_what_reproduces_by_how_much_and_why_from_the_numbers()
     verdicts = claims.read_verdicts()
     records = report.control_records(REPO_ROOT / "paper" / "tables")
     lines = render_summary.summary(verdicts, records)
-    assert len(lines) <= 15
+    assert len(lines) <= 15 and sum(len(line.split()) for line in lines) < 900      # about four minutes' reading
+    table2 = next(line for line in lines if line.startswith("- **Table II**"))
     for budget in render.paper_budgets(verdicts):
         reproduced = sum(c["status"] == "reproduced" for c in budget["cells"])
-        assert any(line.startswith(f"- **Table II, {render.preset_label(budget['preset'])}**: {reproduced} of ")
-                   for line in lines)
+        judged = sum(c["status"] not in UNJUDGED for c in budget["cells"])
+        assert f"{reproduced} of {judged} reproduce" in table2
     idp = render_summary._matched_idp(records)
     assert idp and f"reaches {render.number(idp['mean'][1])}" in "\n".join(lines)
 
@@ -332,8 +333,7 @@ def test_the_second_simulator_is_read_beside_bullet_on_the_current_policy_task_b
     assert "Inverted Pendulum:" not in line and "(tables/mujoco_control.md)" in line
     summary = render_summary._second_simulator({**NO_CONTROLS, "mujoco_control": mujoco,
                                                  "matched_control_claims": bullet})
-    assert summary.endswith("holds on Inverted Double Pendulum (PD-RAC 4100.0 ± 141.4 (2), RAC 1050.0 ± 70.7 (2), "
-                            "RAC with its step sizes 9325.0 ± 35.4 (2); Bullet: holds).")
+    assert summary.endswith("holds on Inverted Double Pendulum (Bullet: holds).")      # the numbers: the causes
     assert "not run yet" in render_causes.second_simulator_line(None, bullet)
     assert render_causes.second_simulator_table(None, bullet)[0].startswith("_The MuJoCo control has not been")
     assert "not run yet" in render_summary._second_simulator(NO_CONTROLS)
@@ -363,10 +363,9 @@ def test_the_conclusion_sentence_says_step_sizes_only_where_rac_at_pdracs_step_s
     idp = ("Inverted Double Pendulum", arms("ahead", "behind"))
     ll = ("Lunar Lander Continuous", arms("ahead", "undecided"))
     text = render_summary._so(False, [idp, ll])
-    assert text == (" So no claim that PD-RAC leads is supported here, and where PD-RAC beats RAC as the authors ran "
-                    "them, RAC given PD-RAC's step sizes does better than PD-RAC on Inverted Double Pendulum: there "
-                    "the step sizes alone reach PD-RAC's level, and PD-RAC's update as the authors coded it adds "
-                    "nothing detectable at 5M.")                                  # LunarLander's undecided arm left out
+    assert text == (" So where PD-RAC beats RAC as the authors ran them, RAC given PD-RAC's step sizes does better "
+                    "than PD-RAC on Inverted Double Pendulum: there the step sizes alone reach PD-RAC's level, and "
+                    "PD-RAC's update as the authors coded it adds nothing detectable at 5M.")  # LL undecided: left out
     level = render_summary._so(False, [("Swingup", arms("ahead", "equivalent")), idp])
     assert "matches PD-RAC within the margin on Swingup; does better than PD-RAC on Inverted Double" in level
     assert render_summary._so(True, [idp]) == ""                        # a supported lead: no such sentence

@@ -17,9 +17,8 @@ from dataclasses import dataclass
 from algorithms.agents import ALGORITHMS
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES
 from algorithms.presets import code_state_overrides, preset_values
-from analysis import stats
 from analysis.records import UNJUDGED, ArmComparison, Cell, CellStatus, ComparisonStatus, JsonObject, Summary
-from analysis.render import shown_number
+from analysis.render import cell_verdict, percent, shown_number
 
 ANY = None
 """A Cause field left open: it matches every value."""
@@ -49,6 +48,8 @@ class Cause:
     when: Callable[[Cell, dict[str, object]], bool] | None = ANY
     """A further condition on the cell and the fields of ``text`` (with {current_status}: the same cell's verdict on
     the current policy)."""
+    unexplained: bool = False
+    """The text names no cause: why() lists after it what the data rule out (ruled_out)."""
 
 
 CAUSES = (
@@ -68,10 +69,11 @@ CAUSES = (
     Cause("every algorithm is above the paper here (the LunarLander note below Table II: what was ruled out); "
           "{history}", statuses=(CellStatus.HIGHER,), problems=("lunar_lander",)),
     Cause("unexplained: the paper's baseline does not reproduce, ours (run with Table I's settings as printed, E15) "
-          "is stronger", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"), presets=("paper",)),
+          "is stronger", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"), presets=("paper",),
+          unexplained=True),
     Cause("unexplained: the paper's baseline does not reproduce, stronger here under the authors' code too "
           "({other_mean} with Table I's settings)", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"),
-          presets=("authors",)),
+          presets=("authors",), unexplained=True),
     Cause("{history} ({closed_by}); bearing on why: RAC given PD-RAC's alpha and beta reaches {matched_mean} here "
           "(5M matched control, E19)", statuses=(CellStatus.LOWER,),
           algos=("pdrac",), presets=("authors",), when=lambda cell, fields: bool(fields["closed_by"])),
@@ -90,8 +92,8 @@ CAUSES = (
           "settings reaches {other_mean}; not yet tested one switch at a time", statuses=(CellStatus.LOWER,),
           algos=("ars",),
           presets=("authors",)),
-    Cause("unexplained: no erratum, control or test accounts for it yet",
-          statuses=(CellStatus.HIGHER, CellStatus.LOWER)),
+    Cause("unexplained: no erratum, control or test accounts for it", statuses=(CellStatus.HIGHER, CellStatus.LOWER),
+          unexplained=True),
 )
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
 
@@ -178,17 +180,13 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
     return findings
 
 
-HISTORY_READINGS = {"reproduced": "closes the gap", "higher": "above the paper's value",
-                    "lower": "below the paper's value", "undecided": "undecided against the paper's value"}
-"""A code-history cell's verdict against the paper (code_history.py's paper_status), in words."""
-
-
 NOT_RUN_YET = "not run yet (`./run_all.sh history`)"
 
 
 def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
     """(problem, algorithm) -> what the authors' code of 21 November 2018 (code_history.json) gives the cell: its
-    runs' mean ± std (n) and whether that closes the gap to the paper's value, or how many runs it has yet."""
+    runs' mean ± std (n) and their verdict against the paper's value as a Table II cell's (render.cell_verdict: its
+    size, or the MDD of an undecided one), or how many runs it has yet."""
     findings = {}
     for row in (record or {}).get("rows", []):
         values = row["values"]
@@ -196,11 +194,9 @@ def history_findings(record: JsonObject | None) -> dict[tuple[str, str], str]:
             findings[row["problem"], row["algo"]] = (f"one run so far, {values[0]:.1f} (a test needs two)" if values
                                                      else NOT_RUN_YET)
             continue
-        reading = HISTORY_READINGS.get(row["paper_status"], row["paper_status"])
-        if row["paper_status"] == CellStatus.UNDECIDED and row["against_paper"].get("mdd") is not None:
-            reading += f" (MDD {row['against_paper']['mdd']:.1f})"
         findings[row["problem"], row["algo"]] = (f"{statistics.fmean(values):.1f} ± {statistics.stdev(values):.1f} "
-                                                 f"(n = {len(values)}), {reading}")
+                                                 f"(n = {len(values)}), "
+                                                 f"{cell_verdict(row['against_paper'], bold=False)} against the paper")
     return findings
 
 
@@ -221,13 +217,14 @@ words."""
 
 
 def step_size_reading(row: ArmComparison) -> str:
-    """A step-size comparison's reading: STEP_SIZE_READINGS, the margin of an equivalent one, the MDD of an undecided
-    one."""
+    """A step-size comparison's reading: STEP_SIZE_READINGS, the margin of an equivalent one (TOST), the MDD of an
+    undecided one (and as a % of the paper's PD-RAC value where the row has that scale)."""
     reading = STEP_SIZE_READINGS[row["status"]]
     if row["status"] == ComparisonStatus.EQUIVALENT:
-        reading += f" within {stats.EQUIVALENCE_MARGIN:.0%} (±{row['margin']:.1f})"
+        reading += f" (TOST, margin ±{row['margin']:.1f})"
     if row["status"] == ComparisonStatus.UNDECIDED and row.get("mdd") is not None:
-        reading += f", MDD {row['mdd']:.1f}"
+        pct = row.get("mdd_pct")
+        reading += f", MDD {row['mdd']:.1f}" + (f" ({percent(pct)} of the paper's PD-RAC value)" if pct else "")
     return reading
 
 
@@ -254,7 +251,8 @@ def history_text(problem: str, algo: str, findings: dict[tuple[str, str], str]) 
     if (problem, algo) in findings:
         return f"with the authors' code of 21 November 2018 (E23, tables/code_history.md): {findings[problem, algo]}"
     if not code_state_overrides(problem, algo):
-        return "the authors' code of 21 November 2018 had this cell's settings of the last commit (so not that)"
+        return ("the authors' code of 21 November 2018 had the last commit's settings for this cell, so it cannot "
+                "explain the gap")
     return "the authors' code of 21 November 2018 not run on this cell (tables/code_history.md)"
 
 
@@ -305,4 +303,16 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         "closed_by": (closed or {}).get((cell["problem"], cell["algo"]), ""),
         "departures": departures(cell["problem"], cell["algo"])}
     cause = next((c for c in CAUSES if _covers(c, cell, preset, fields)), None)
-    return "" if cause is None else cause.text.format(**fields)
+    if cause is None:
+        return ""
+    ruled = ruled_out(cell, (shifts or {}).get(cell["problem"])) if cause.unexplained else []
+    return cause.text.format(**fields) + (f"; ruled out: {'; '.join(ruled)}" if ruled else "")
+
+
+def ruled_out(cell: Cell, shift: tuple[float, float] | None) -> list[str]:
+    """What the data rule out as the cause of a cell's gap: the test protocol, where the authors' test schemes move
+    the problem's re-scored 5M final policies (rescored_shifts) by less than the gap."""
+    if shift is None or max(abs(shift[0]), abs(shift[1])) >= abs(cell["diff"]):
+        return []
+    return [f"the test protocol (the authors' test schemes move our 5M policies here by {signed_span(shift)}, "
+            "tables/eval_protocol_rescored.md)"]

@@ -358,7 +358,9 @@ def measure_sensitivity(entry: Budget) -> list[MeasureMove]:
 def best_changed(runs: pd.DataFrame) -> BestChanged:
     """The runs whose best-so-far policy changed during the tests of their final performance (runs.csv's
     best_changes_in_final_tests > 0): for them the paper's measure, those tests of the best policy so far, mixes
-    policies, and the best policy re-tested at the end estimates it only approximately; per cell, by seed."""
+    policies, and the best policy re-tested at the end estimates it only approximately; per cell, by seed. Table II's
+    problems only (a control's runs on another problem may share the profile and preset)."""
+    runs = runs[runs["problem"].isin(PAPER_PROBLEMS)]
     changed = runs[runs["best_changes_in_final_tests"] > 0]
     return {"runs": len(changed), "of": len(runs),
             "cells": {str(cell): sorted(int(s) for s in group["seed"]) for cell, group in changed.groupby("cell")}}
@@ -386,7 +388,7 @@ def evaluate(table: pd.DataFrame, paper: PaperTable2) -> Verdicts:
         same = table[(table["profile"] == profile) & (table["steps"] == steps) & (table["overrides"] == "{}")]
         runs, competitors = same[same["preset"] == preset], same[same["preset"] == COMPETITOR_FALLBACK_PRESET]
         name = f"{profile}/{preset}"
-        seeds = runs.groupby("cell")["seed"].nunique()
+        seeds = runs[runs["problem"].isin(PAPER_PROBLEMS)].groupby("cell")["seed"].nunique()     # Table II's cells
         entry: Budget = {"budget": name, "profile": profile, "preset": preset, "steps": int(steps),
                  "paper_budget": is_paper_budget(steps),
                  "seeds_per_cell": [int(seeds.min()), int(seeds.max())],

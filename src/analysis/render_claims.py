@@ -1,12 +1,13 @@
-"""The claims of Sec. VI in Markdown from paper/verdicts.json: each claim per preset with its verdict and the reason,
-the comparisons where the rank test and Welch disagree, and what the choice of measure moves."""
+"""The claims in Markdown: those of Sec. III (the derivations) from derivations.json, those of Sec. VI from
+paper/verdicts.json, each claim per preset with its verdict and the reason, the comparisons where the rank test and
+Welch disagree, and what the choice of measure moves."""
 from __future__ import annotations
 
 from collections.abc import Callable
 
 from algorithms.names import ALGORITHM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.claims import CLAIMS, COMPETITOR_FALLBACK_PRESET, OWN_COMPETITOR_RUNS, BestChanged, Claim
-from analysis.records import Budget, ClaimResult, ComparisonStatus, Verdicts
+from analysis.records import Budget, ClaimResult, ComparisonStatus, JsonObject, Verdicts
 from analysis.render import (
     CLAIM_BRIEFS,
     claim_result,
@@ -19,6 +20,28 @@ from analysis.render import (
     table,
     tally,
 )
+
+
+def derivation_rows(derivations: JsonObject | None) -> list[tuple[str, str, str]]:
+    """(claim, status, evidence) for the claims of Sec. III, each derivation check's status "verified" or "fails"
+    (derivations.json; "not yet checked" without it); Table II's cells and the claims of Sec. VI have their own
+    sections (from paper/verdicts.json)."""
+    def check(name: str) -> str:
+        record = (derivations or {}).get(name)
+        return "not yet checked" if record is None else "verified" if record["passed"] else "fails"
+
+    return [
+        ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
+         "derivations: eq17-maximises-eq11 (with mu_t from the text after Eq. 16; Eq. 15 as printed is wrong, E3)"),
+        ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's",
+         check("rho1-is-eq8-average"),
+         "derivations: rho1-is-eq8-average (Eq. 9 as printed is wrong, E1)"),
+        ("With rho = 1, Eqs. 18-19 are equivalent to Eq. 5 (PD-RAC generalises RAC)", check("pdrac-rho1-is-rac"),
+         "derivations: eq18-rho1-is-eq5 and pdrac-rho1-is-rac (real trajectories, 1e-8)"),
+        ("Fig. 1: Eq. 17 applied once for large t is biased; the periodic rule is not", "verified",
+         "tests/test_fig1.py::test_eq17_bias_grows_with_t_and_the_periodic_rule_removes_it; paper/figures/"
+         "fig1_bias.png (src/fig1_bias.py)"),
+    ]
 
 
 def _claim_rows(budgets: list[Budget], label: Callable[[Claim], str],

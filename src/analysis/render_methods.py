@@ -64,6 +64,9 @@ GLOSSARY = {
     "current policy": "the mean of the last 100 test episodes of the policy being trained (its last 20 tests of 5 "
                       "episodes, over the run's last 200k samples)",
     "within 10%": "beside *reproduced*: equivalent within the margin, though also significantly different",
+    "final performance": "the mean of a run's last 100 test episodes (Sec. V-C); the paper tests the best policy so "
+                         "far, so its measure is *best so far, re-tested* here; runs.csv's `final_performance` is the "
+                         "*current policy*'s",
     "curve area": "the mean test return over the whole run: Fig. 3's curve as one number (Sec. VI-A)",
     "Table I / authors' code": "the two presets: Table I's settings as printed (`--preset paper`), and our "
                                "re-implementation of what the authors' released code runs (`--preset authors`; "
@@ -72,6 +75,8 @@ GLOSSARY = {
     "Welch / Holm / margin": "Welch's t-test (unequal variances); Holm's step-down adjustment of a family's p values; "
                              "the difference TOST counts as none (Methods)",
     "matched control": "RAC given PD-RAC's alpha and beta, against the authors' PD-RAC (E19)",
+    "arm": "one of the sets of runs a control experiment compares, e.g. PD-RAC, RAC, and RAC with PD-RAC's step sizes",
+    "rho / K": "PD-RAC's weight of past gradients and its period: Eq. 18 re-anchors every K steps (Table I)",
     "alpha / beta": "the critic's and the actor's step sizes (Table I); the significance level is called the level",
     "cell / a side / (n)": "one problem, algorithm and preset's runs / each of the two sets of runs a test compares / "
                            "a mean's number of runs, e.g. 1000.0 ± 0.0 (3)",
@@ -85,7 +90,14 @@ GLOSSARY = {
     "IDP / Swingup": "InvertedDoublePendulum / InvertedPendulumSwingup (pybullet)",
     "claims profile": "5M samples per run, the runs every verdict here stands on; quick, medium and control are "
                       "short budgets (150-170k), never the paper's protocol",
-    "stage one / two": "the claims campaign's seeds 0-4 in every cell / seeds 5-9 added where they could decide",
+    "campaign / stage one / two": "the claims profile's runs, trained in time boxes over many sessions "
+                                  "(src/campaign.py) / its seeds 0-4 in every cell / seeds 5-9 added where they could "
+                                  "decide",
+    "time box / segment": "the hours one training session may take; a run paused at its end resumes from its "
+                          "committed checkpoint, each stretch of it a segment (its cost counts every segment)",
+    "ledger": "data/results/verifications.csv: every recorded rerun and whether it matched",
+    "test schemes / generator": "how a test's episodes are seeded and played; the authors' PPO and RAC code each "
+                                "draw them from their own generator (tables/eval_protocol.md)",
     "identical to the byte": "a rerun whose curve.csv, policy.npz and results equal the committed ones bit for bit",
 }
 """Every word a verdict page uses, defined once (REPORT.md's glossary; the README links it)."""

@@ -11,8 +11,8 @@ from algorithms.names import (
     PROBLEM_NAMES,
     SHORT_PROBLEM_NAMES,
 )
-from analysis.causes import NOT_RUN_YET, history_findings, matched_step_size_rows, step_size_findings
-from analysis.claims import CLAIM_STATUSES, CLAIMS, OWN_COMPETITOR_RUNS, Claim
+from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings
+from analysis.claims import CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
 from analysis.records import (
     UNJUDGED,
@@ -29,6 +29,7 @@ from analysis.render import (
     PRESET_PHRASES,
     README_BEGIN,
     README_END,
+    cell_mdd,
     cell_size,
     claim_result,
     headline_cells,
@@ -41,7 +42,7 @@ from analysis.render import (
     shown_number,
 )
 from analysis.render_causes import STEP_SIZE_PATTERN, cause_lines, second_simulator_readings
-from analysis.render_claims import claims_brief_table
+from analysis.render_claims import claims_brief_table, derivation_rows
 from analysis.render_runs import counts_line
 from analysis.render_table2 import compact_cell_table, lunar_lander_line
 
@@ -63,59 +64,42 @@ def _matched_idp(controls: Controls) -> ArmComparison | None:
 
 
 def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]:
-    """The reproduction in at most 15 lines, every number from verdicts.json and the controls' data: the scope,
-    PD-RAC against the paper problem by problem, per preset Table II's cells by verdict with the size of each gap,
-    the claims' verdicts, the baselines, the strongest evidence on the cause of the PD-RAC-RAC gap, what more seeds
-    could decide, and the conclusion those numbers support. ``root``: the page's way to paper/ (its links)."""
+    """The reproduction in a few short lines, every number from verdicts.json and the controls' data: the conclusion
+    those numbers support, the scope, PD-RAC against the paper problem by problem, Table II's cells by verdict, the
+    claims, the baselines, the strongest evidence on the cause of the PD-RAC-RAC gap, the earlier state of the
+    authors' code, the second simulator and what more seeds could decide; the detail is in the sections below it.
+    ``root``: the page's way to paper/ (its links)."""
     budgets = paper_budgets(verdicts)
     if not budgets:
         return ["_No runs at the paper's 5M samples yet._"]
-    paper_runs = verdicts["rules"]["paper_runs"]
-    lines = [f"- **Scope**: every run at the paper's budget (5M samples), {seeds_label(verdicts)} (the paper: "
-             f"{paper_runs}), with Table I's settings (`paper` preset) and with our re-implementation of the authors' "
-             "released code (`authors` preset); Table II is judged on the policy the paper tests (the best so far), "
-             "re-tested on fresh episodes, the current policy beside it."]
-    lines.append("- **PD-RAC against the paper** (" + " / ".join(preset_label(b["preset"]) for b in budgets) + "): "
-                 + "; ".join(f"{SHORT_PROBLEM_NAMES[problem]} " + " / ".join(
+    labels = " / ".join(preset_label(b["preset"]) for b in budgets)
+    checks = [status for _, status, _ in derivation_rows(controls["derivations"])]
+    verified = f"{checks.count('verified')} of {len(checks)} checks verified"
+    lines = ["- **In short**: " + (f"the derivations of Sec. III hold ({verified}). " if len(set(checks)) == 1
+                                    and checks[0] == "verified" else f"the derivations of Sec. III: {verified}. ")
+             + _conclusion(budgets, controls),
+             f"- **Scope**: 5M samples per run (the paper's budget), {seeds_label(verdicts)} (the paper: "
+             f"{verdicts['rules']['paper_runs']}), with Table I's settings and with the authors' released code, "
+             "re-implemented; judged on the policy the paper tests (the best so far), re-tested on fresh episodes.",
+             f"- **PD-RAC against the paper** ({labels}): " + "; ".join(
+                 f"{SHORT_PROBLEM_NAMES[problem]} " + " / ".join(
                      _brief_verdict(next(c for c in headline_cells(b) if c["problem"] == problem
-                                         and c["algo"] == "pdrac")) for b in budgets)
-                             for problem in PAPER_PROBLEMS) + ".")
-    for b in budgets:
-        cells = [c for c in headline_cells(b) if c["status"] not in UNJUDGED]
-        repro, higher, lower, open_ = (_cells_by_status(cells, s) for s in (CellStatus.REPRODUCED, CellStatus.HIGHER,
-                                                                             CellStatus.LOWER, CellStatus.UNDECIDED))
-        not_run, untestable = (len(_cells_by_status(headline_cells(b), s)) for s in UNJUDGED)
-        mdds = [m for c in open_ if (m := c.get("mdd_pct")) is not None and in_percent(c)]
-        lines.append(f"- **Table II, {preset_label(b['preset'])}**: {len(repro)} of {len(cells)} cells reproduce "
-                     f"({_cell_names(repro, with_size=False) or 'none'}); lower {len(lower)} "
-                     f"({_cell_names(lower) or 'none'}); higher {len(higher)} (significantly above and beyond the "
-                     f"margin); undecided {len(open_)}"
-                     + (f" (MDD {percent(min(mdds))}-{percent(max(mdds))} of the paper's value)" if mdds else "")
-                     + (f"; {not_run} not run yet" if not_run else "")
-                     + (f"; {untestable} not testable yet (fewer than two runs)" if untestable else "") + "."
-                     + _order_caveat(repro))
-    for b in budgets:
-        by_status: dict[str, list[str]] = {}
-        for claim in CLAIMS:
-            r = claim_result(b, claim.id, claim.measures[0])
-            if r:
-                by_status.setdefault(r["status"], []).append(claim.brief)
-        lines.append(f"- **The claims, {preset_label(b['preset'])}**: "
-                     + "; ".join(f"{status} {len(by_status[status])} ({', '.join(by_status[status])})"
-                                 for status in CLAIM_STATUSES if status in by_status)
-                     + _fallback_note(b) + ".")
-    lines.append("- **The baselines**: " + _baselines_line(budgets))
+                                         and c["algo"] == "pdrac")) for b in budgets) for problem in PAPER_PROBLEMS)
+             + ".",
+             f"- **Table II** ({labels}): " + " / ".join(_cell_counts(b) for b in budgets) + "."
+             + _order_caveat([c for b in budgets for c in headline_cells(b) if c["status"] == CellStatus.REPRODUCED]),
+             f"- **The claims**: {_claims_line(budgets)}",
+             f"- **The baselines**: {_baselines_line(budgets)}"]
     idp = _matched_idp(controls)
     if idp:
-        lines.append("- **The strongest evidence on the cause of the paper's PD-RAC-RAC gap**: on IDP at 5M (current "
-                     "policy), RAC given PD-RAC's "
-                     f"alpha and beta reaches {shown_number(idp['mean'][1])} ± {shown_number(idp['std'][1])} "
-                     f"(n = {idp['n'][1]}, the environment's ceiling) where the authors' PD-RAC reaches "
-                     f"{shown_number(idp['mean'][0])} ± {shown_number(idp['std'][0])} (n = {idp['n'][0]}): PD-RAC "
-                     f"{idp['status']} (Holm p {p_value(idp['p_holm'])}); on the other problems the matched control "
-                     "is " + _matched_elsewhere(controls) + " (E19)" + _k3_idp(controls) + ".")
-    lines.append(_second_simulator(controls))
+        lines.append("- **The strongest evidence on the cause of the paper's PD-RAC-RAC gap** (E19): on IDP at 5M "
+                     f"(current policy) RAC given PD-RAC's alpha and beta reaches {shown_number(idp['mean'][1])} ± "
+                     f"{shown_number(idp['std'][1])} (n = {idp['n'][1]}, the environment's ceiling), the authors' "
+                     f"PD-RAC {shown_number(idp['mean'][0])} ± {shown_number(idp['std'][0])} (n = {idp['n'][0]}): "
+                     f"PD-RAC {idp['status']} (Holm p {p_value(idp['p_holm'])}); on the other problems that control is "
+                     + _matched_elsewhere(controls) + _k3_idp(controls) + ".")
     lines.append(_code_history(controls))
+    lines.append(_second_simulator(controls))
     more = verdicts.get("stage_three")
     if more is not None:
         lines.append(f"- **More seeds**: of the tests still open, {len(more['tests'])} could be decided at "
@@ -123,15 +107,56 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                      f"[claims_detail.md]({root}claims_detail.md))"
                      + (f"; {_stage_two_open(verdicts)} stay open at ten seeds a side" if _stage_two_open(verdicts)
                         else "") + ".")
-    return [f"- **In short**: {_conclusion(budgets, controls)}", *lines]
+    return lines
+
+
+def _cell_counts(budget: Budget) -> str:
+    """One preset's Table II cells by verdict: "4 of 24 reproduce, 14 higher, 2 lower (IDP PD-RAC -95%, ...), 4
+    undecided (MDD 14%-144%)", the lower ones named with their gaps, and the cells without a verdict."""
+    judged = [c for c in headline_cells(budget) if c["status"] not in UNJUDGED]
+    repro, higher, lower, open_ = (_cells_by_status(judged, s) for s in (CellStatus.REPRODUCED, CellStatus.HIGHER,
+                                                                          CellStatus.LOWER, CellStatus.UNDECIDED))
+    untestable = len(_cells_by_status(headline_cells(budget), CellStatus.NOT_TESTABLE))
+    not_run = len(_cells_by_status(headline_cells(budget), CellStatus.NOT_RUN))
+    mdds = [m for c in open_ if (m := c.get("mdd_pct")) is not None and in_percent(c)]
+    return (f"{len(repro)} of {len(judged)} reproduce, {len(higher)} higher, {len(lower)} lower"
+            + (f" ({_cell_names(lower)})" if lower else "") + f", {len(open_)} undecided"
+            + (f" (MDD {percent(min(mdds))}-{percent(max(mdds))})" if mdds else "")
+            + (f", {untestable} with one run" if untestable else "") + (f", {not_run} not run" if not_run else ""))
+
+
+def _claims_line(budgets: list[Budget]) -> str:
+    """The claims in one line: of the paper's claims that PD-RAC leads, which are supported (and, where they are
+    inconclusive, on how many problems PD-RAC is ahead); every other claim with its verdict per preset, and the
+    other measure's verdict where it differs (measure_sensitivity)."""
+    leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
+    supported = sorted({c.brief for b in budgets for c in leads
+                        if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
+    text = (f"of the paper's {len(leads)} claims that PD-RAC leads, "
+            + (f"supported: {', '.join(supported)}" if supported else "none is supported under either preset")
+            + "".join(_mostly_ahead(b, leads) for b in budgets))
+    for claim in (c for c in CLAIMS if c not in leads):
+        words = [_claim_word(b, claim) for b in budgets]
+        text += f"; {claim.brief}: " + (f"{words[0]} under both presets" if len(set(words)) == 1 and len(words) == 2
+                                        else " / ".join(words))
+    return text + "".join(_fallback_note(b) for b in budgets) + "."
+
+
+def _claim_word(budget: Budget, claim: Claim) -> str:
+    """A claim's verdict under one preset on its headline measure, with the current policy's where that differs."""
+    result = claim_result(budget, claim.id, claim.measures[0])
+    if result is None:
+        return "not run"
+    moved = next((m["other"] for m in budget.get("measure_sensitivity", [])
+                  if m["kind"] == "claim" and m.get("claim") == claim.id), None)
+    return result["status"] + (f" (on the current policy: {moved})" if moved else "")
 
 
 def _k3_idp(controls: Controls) -> str:
     """The strongest-evidence line's clause on IDP under the authors' code of 21 November 2018, whose PD-RAC (K = 3)
     reproduces the paper's value: PD-RAC against RAC at its step sizes (causes.step_size_findings)."""
     finding = step_size_findings(controls["code_history"]).get("inverted_double_pendulum")
-    return (f"; with the authors' code of 21 November 2018 (K = 3: the state whose PD-RAC reaches the paper's IDP "
-            f"value on the best-so-far measure; here the current policy, seeds 0-4), {finding}" if finding else "")
+    return (f"; with their code of 21 November 2018 (K = 3; current policy), {finding}" if finding else "")
 
 
 def _second_simulator(controls: Controls) -> str:
@@ -144,30 +169,29 @@ def _second_simulator(controls: Controls) -> str:
                 "(`./run_all.sh mujoco`).")
     return (f"- **A second simulator** (gymnasium's MuJoCo pendulums, not in the paper; 5M, current policy): "
             f"\"{STEP_SIZE_PATTERN}\" " + "; ".join(
-                f"{r['pattern']} on {r['task']} (PD-RAC {r['arms'][0]}, RAC {r['arms'][1]}, RAC with its step sizes "
-                f"{r['arms'][2]}; Bullet: {bullet.get(r['task'], 'not run')})" for r in run) + ".")
+                f"{r['pattern']} on {r['task']} (Bullet: {bullet.get(r['task'], 'not run')})" for r in run) + ".")
 
 
 def _code_history(controls: Controls) -> str:
     """What the authors' code of 21 November 2018 gives the cells it was run on (causes.history_findings), each
     beside the paper's value, or that it is not run yet."""
-    record = controls["code_history"]
-    findings = history_findings(record)
-    paper = {(r["problem"], r["algo"]): r["against_paper"]["paper"]["mean"] for r in (record or {}).get("rows", [])}
+    findings = history_findings(controls["code_history"])
     run = [(cell, finding) for cell, finding in findings.items() if finding != NOT_RUN_YET]
     head = ("- **An earlier state of the authors' code** (their code of 21 November 2018, E23; 5M, best so far "
             "re-tested)")
     if not run:
         return f"{head}: not run yet (`./run_all.sh history`)."
-    return (f"{head}: " + "; ".join(f"{SHORT_PROBLEM_NAMES[p]} {ALGORITHM_NAMES[a]}: {finding} (the paper: "
-                                   f"{paper[p, a]:.2f})" for (p, a), finding in run) + ".")
+    return (f"{head}: " + "; ".join(f"{SHORT_PROBLEM_NAMES[p]} {ALGORITHM_NAMES[a]}: {finding}"
+                                   for (p, a), finding in run) + ".")
 
 
 def _brief_verdict(cell: Cell) -> str:
-    """A cell's verdict and size in a few words: "-95%", "+38%", "reproduced", "undecided", "not run"."""
+    """A cell's verdict and size in a few words: "-95%", "+38%", "reproduced", "undecided (MDD 144%)", "not run"."""
     if cell["status"] in (CellStatus.HIGHER, CellStatus.LOWER):
         rank = cell.get("test") == "zero-spread rank test"
         return f"{cell['status']} ({cell_size(cell)})" if rank else cell_size(cell)
+    if cell["status"] == CellStatus.UNDECIDED:
+        return f"undecided (MDD {cell_mdd(cell)})" if cell.get("mdd") is not None else "undecided (rank test)"
     return cell["status"]
 
 
@@ -196,8 +220,8 @@ def _fallback_note(budget: Budget) -> str:
         return ""
     algos = [a for a in ALGORITHM_IDS if any(t[0] == a for t in taken)]
     counted = {a: sum(t[0] == a for t in taken) for a in algos}
-    return (f"; where this preset has fewer than {OWN_COMPETITOR_RUNS} runs of a competitor, the Table I settings' "
-            "runs stand in: " + ", ".join(f"{ALGORITHM_NAMES[a]} on {n} problem{'s' * (n != 1)}"
+    return (f"; where {PRESET_PHRASES[budget['preset']]} has fewer than {OWN_COMPETITOR_RUNS} runs of a competitor, "
+            "the Table I settings' runs stand in: " + ", ".join(f"{ALGORITHM_NAMES[a]} on {n} problem{'s' * (n != 1)}"
                                           for a, n in counted.items()))
 
 
@@ -218,8 +242,8 @@ def _stage_two_open(verdicts: Verdicts) -> int:
 
 def _baselines_line(budgets: list[Budget]) -> str:
     """How the competitors' cells (RAC, ARS, PPO-Linear) compare with the paper's, per preset, from the counts: how
-    many are higher (and the smallest such gap), and the others by verdict, named; whether, with Table I's settings,
-    most of them do not reproduce."""
+    many are higher (and the smallest such gap) and how many reproduce; whether, with Table I's settings, most of them
+    do not reproduce (Table II names each)."""
     parts, mostly = [], False
     for b in budgets:
         theirs = [c for c in headline_cells(b) if c["algo"] != "pdrac" and c["status"] not in UNJUDGED]
@@ -228,12 +252,9 @@ def _baselines_line(budgets: list[Budget]) -> str:
         higher = _cells_by_status(theirs, CellStatus.HIGHER)
         smallest = min((d for c in higher if (d := c.get("diff_pct")) is not None and in_percent(c)),
                        default=None)
-        others = "; ".join(f"{status} {_cell_names(_cells_by_status(theirs, status), with_size=status == 'lower')}"
-                           for status in (CellStatus.REPRODUCED, CellStatus.LOWER, CellStatus.UNDECIDED)
-                           if _cells_by_status(theirs, status))
         parts.append(f"{preset_label(b['preset'])}: {len(higher)} of {len(theirs)} competitor cells higher"
                      + (f" (the smallest gap {percent(smallest, signed=True)})" if smallest is not None else "")
-                     + (f"; {others}" if others else ""))
+                     + f", {len(_cells_by_status(theirs, CellStatus.REPRODUCED))} reproduce")
         mostly = mostly or (b["preset"] == "paper" and len(higher) * 2 > len(theirs))
     if not parts:
         return "no competitor cell has runs yet."
@@ -260,26 +281,22 @@ def _mostly_ahead(budget: Budget, leads: list[Claim]) -> str:
 
 
 def _conclusion(budgets: list[Budget], controls: Controls) -> str:
-    """From the counts: on how many problems PD-RAC's own Table II value reproduces under each preset; which of the
-    paper's claims that PD-RAC leads are supported, and the others that are; and, from the 5M matched control,
-    whether RAC given PD-RAC's step sizes does as well where PD-RAC leads RAC as the authors ran them."""
+    """From the counts: on how many problems PD-RAC's own Table II value reproduces under each preset and whether any
+    of the paper's claims that PD-RAC leads is supported; from the 5M matched control, where PD-RAC beats RAC as the
+    authors ran them, and the one-sentence conclusion those support (_so)."""
     values = []
     for b in budgets:
         pdrac = [c for c in headline_cells(b) if c["algo"] == "pdrac" and c["status"] not in UNJUDGED]
-        values.append(f"{len(_cells_by_status(pdrac, 'reproduced'))} of {len(pdrac)} problems with "
+        values.append(f"{len(_cells_by_status(pdrac, CellStatus.REPRODUCED))} of {len(pdrac)} problems with "
                       f"{PRESET_PHRASES[b['preset']]}")
     leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
     supported_leads = sorted({c.brief for b in budgets for c in leads
                               if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
-    others = sorted({c.brief for b in budgets for c in CLAIMS if c not in leads
-                     and (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
-    text = (f"PD-RAC's own Table II value reproduces on {' and on '.join(values)}. Of the paper's {len(leads)} claims "
+    text = (f"PD-RAC's own Table II value reproduces on {' and on '.join(values)}; of the paper's {len(leads)} claims "
             "that PD-RAC leads, "
             + (f"{len(supported_leads)} {'is' if len(supported_leads) == 1 else 'are'} supported "
                f"({', '.join(supported_leads)})" if supported_leads else "none is supported under either preset")
-            + "".join(_mostly_ahead(b, leads) for b in budgets)
-            + (f"; supported: {', '.join(others)} (on the best-so-far measure only: REPORT.md, what the measure "
-               "moves)" if others else "") + ".")
+            + ".")
     record = controls["matched_control_claims"] or {}
     by_setting: dict[str, dict[str, ArmComparison]] = {}
     for c in record.get("comparisons", []):
@@ -287,11 +304,8 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
     leads_rac = [(setting, arms) for setting, arms in by_setting.items()
                  if arms.get("rac", {}).get("status") == ComparisonStatus.AHEAD]
     if leads_rac:
-        matched = [f"{arms['rac_matched']['status']} on {setting}" for setting, arms in leads_rac
-                   if "rac_matched" in arms]
         text += (f" With the authors' code PD-RAC beats RAC on {' and '.join(s for s, _ in leads_rac)} (5M, current "
-                 f"policy); against RAC given the same step sizes it is {' and '.join(matched)}"
-                 + _k3_status(controls) + ".")
+                 "policy).")
     return text + _so(bool(supported_leads), leads_rac)
 
 
@@ -305,20 +319,10 @@ def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, ArmCompar
     level = [(setting, words[status]) for setting, status in matched if status in words]
     if any_lead_supported or not level or any(status == ComparisonStatus.AHEAD for _, status in matched):
         return ""
-    return (" So no claim that PD-RAC leads is supported here, and where PD-RAC beats RAC as the authors ran them, "
-            "RAC given PD-RAC's step sizes " + "; ".join(f"{word} on {setting}" for setting, word in level)
+    return (" So where PD-RAC beats RAC as the authors ran them, RAC given PD-RAC's step sizes "
+            + "; ".join(f"{word} on {setting}" for setting, word in level)
             + ": there the step sizes alone reach PD-RAC's level, and PD-RAC's update as the authors coded it adds "
             "nothing detectable at 5M.")
-
-
-def _k3_status(controls: Controls) -> str:
-    """The conclusion's clause on IDP under the authors' code of 21 November 2018: PD-RAC with K = 3 against RAC at
-    PD-RAC's step sizes, its status and n (causes.matched_step_size_rows; step_size_findings has the numbers)."""
-    row = matched_step_size_rows(controls["code_history"]).get("inverted_double_pendulum")
-    if row is None:
-        return ""
-    return (", and PD-RAC with K = 3 (their code of 21 November 2018, whose PD-RAC reaches the paper's IDP value) is "
-            f"{row['status']} on {PROBLEM_NAMES['inverted_double_pendulum']} (n = {row['n'][0]})")
 
 
 def readme_block(verdicts: Verdicts, controls: Controls) -> list[str]:
