@@ -163,7 +163,9 @@ def comparisons(loaded: dict, settings: tuple[Setting, ...], paper_budget: bool 
             a, b = finals(ours), finals(theirs)
             pairs, paired_mean, *paired_ci = paired_difference(ours, theirs)
             margin = equivalence_margin(PAPER, setting.problem, arm, a, paper_budget, directional=True)
-            family.append({"setting": setting.label, "arm": arm, **compare_arms(a, b, margin),
+            scale = PAPER[("pdrac", setting.problem)][0] if paper_budget and ("pdrac", setting.problem) in PAPER \
+                else None                  # at 5M, MDD and difference also as a % of the paper's PD-RAC value
+            family.append({"setting": setting.label, "arm": arm, "scale": scale, **compare_arms(a, b, margin),
                            "pairs": pairs, "paired_mean": paired_mean, "paired_ci": paired_ci})
         adjust_family(family, f"matched-control/{arm}")
         rows += family
@@ -178,7 +180,7 @@ STATEMENTS = {"rac_matched": "PD-RAC beats RAC when both get the same step sizes
 
 def verdicts(rows: list[dict], arms) -> list[dict]:
     """Per RAC arm among ``arms`` its statement's status (claims.claim_status, directional) and its settings by
-    comparison status, with the MDD of each undecided one."""
+    comparison status, with the MDD of each undecided one (and as a % of the paper's PD-RAC value at 5M)."""
     statement = Claim(id="matched", brief="", section="", quote="", kind="directional", comparisons=())
     out = []
     for arm, text in STATEMENTS.items():
@@ -189,7 +191,9 @@ def verdicts(rows: list[dict], arms) -> list[dict]:
                      if any(r["status"] == status for r in mine)]
         out.append({"arm": arm, "statement": text, "status": claim_status(statement, mine) if mine else "not testable",
                     "settings": by_status, "family_size": mine[0]["family"]["size"] if mine else 0,
-                    "mdd": [[r["setting"], r["mdd"]] for r in mine if r["status"] == UNDECIDED]})
+                    "mdd": [[r["setting"], r["mdd"]] for r in mine if r["status"] == UNDECIDED],
+                    "mdd_pct": [[r["setting"], r["mdd_pct"]] for r in mine
+                                if r["status"] == UNDECIDED and r.get("mdd_pct") is not None]})
     return out
 
 

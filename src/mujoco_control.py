@@ -233,13 +233,14 @@ def make_figure(loaded: dict, bullet: dict):
     """Per task (a row: InvertedPendulum, InvertedDoublePendulum) the three arms' test return over training on Bullet
     (left: the campaign's runs, the 5M matched control's) and on MuJoCo (right): the mean over seeds with its 95%
     percentile-bootstrap band (plots.draw_runs: within the seeds' returns), the arms in the matched control's
-    styles; a row's two panels share their y-axis, so the simulators read on one scale. A panel without runs says
-    so. ``loaded`` and ``bullet`` map (MuJoCo problem, arm id) -> runs."""
+    styles; each panel has its own y-axis (MuJoCo's InvertedDoublePendulum scores about a thirtieth of Bullet's, a
+    flat line on a shared axis), which the caption says. A panel without runs says so. ``loaded`` and ``bullet`` map
+    (MuJoCo problem, arm id) -> runs."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
     fig, axes = plt.subplots(len(PROBLEMS), len(SIMULATORS), figsize=(11, 3.6 * len(PROBLEMS) + 1.8),
-                             sharey="row", squeeze=False)
+                             squeeze=False)
     entries: dict[str, Line2D] = {}
     for row, problem in zip(axes, PROBLEMS, strict=True):
         for ax, simulator, runs in zip(row, SIMULATORS, (bullet, loaded), strict=True):
@@ -266,7 +267,7 @@ def make_figure(loaded: dict, bullet: dict):
     top = caption(fig, f"The step-size finding on two simulators: the authors' PD-RAC, RAC as they ran it and RAC "
                   f"with PD-RAC's step sizes, authors preset, {PROFILE.steps:,} samples per run. Left: Bullet "
                   "(pybullet-envs-gymnasium; the 5M matched control's runs); right: MuJoCo (gymnasium v5; not in the "
-                  "paper, errata E22). Curves: the current policy's test return (one "
+                  "paper, errata E22); each panel on its own y scale. Curves: the current policy's test return (one "
                   f"{PROFILE.eval_episodes}-episode test every {PROFILE.eval_every:,} samples), mean over seeds, "
                   "shaded its 95% percentile bootstrap interval; the seeds as thin lines where a cell has fewer than "
                   f"{FIGURE_MIN_RUNS}.", fontsize=9)

@@ -85,7 +85,8 @@ def causes_section(records: Controls) -> list[str]:
     seeds = f" (runs per setting, PD-RAC/RAC: {render_causes.control_seeds(at_5m)})" if at_5m else ""
     return [f"The 5M matched-settings control{seeds}: the authors' PD-RAC against RAC as they ran it and against "
             "RAC given PD-RAC's step sizes (current policy's final performance; Holm within each statement's "
-            "settings; [tables/matched_control_claims.md](tables/matched_control_claims.md)):", "",
+            "settings; a difference in return units, an undecided comparison's MDD as a % of the paper's PD-RAC value; "
+            "[tables/matched_control_claims.md](tables/matched_control_claims.md)):", "",
             *render_causes.matched_control_table(at_5m), "",
             *(f"- {render_causes.control_line(v)}" for v in (at_5m or {}).get("verdicts", [])), "",
             "![The 5M matched-settings control: the learning curves per setting](figures/matched_control_claims.png)",

@@ -124,7 +124,7 @@ def _curve_runs(finals, steps=5_000_000, every=500_000):
 
 
 def test_the_figure_sets_each_task_on_bullet_beside_mujoco_on_one_scale(tmp_path):
-    """A row per task, Bullet left and MuJoCo right on a shared y-axis; the three arms in the matched control's
+    """A row per task, Bullet left and MuJoCo right each on its own y-axis; the three arms in the matched control's
     styles (plots.CONTROL_ARM_STYLES); a panel without runs says so; no text leaves the figure; main writes the
     figure beside the page, which embeds it."""
     import matplotlib.pyplot as plt
@@ -139,7 +139,7 @@ def test_the_figure_sets_each_task_on_bullet_beside_mujoco_on_one_scale(tmp_path
     assert len(axes) == 4 and plots.texts_outside(fig) == []
     assert [ax.get_title().split(",")[1].split("(")[0].strip() for ax in axes] == ["Bullet", "MuJoCo"] * 2
     for left, right in (axes[:2], axes[2:]):
-        assert left.get_shared_y_axes().joined(left, right)
+        assert not left.get_shared_y_axes().joined(left, right)          # scales 30x apart
     for ax in (axes[0], axes[2], axes[3]):
         means = {line.get_gid()[5:]: line for line in ax.lines if (line.get_gid() or "").startswith("mean ")}
         assert list(means) == list(mc.ARMS)

@@ -9,7 +9,7 @@ from typing import TypedDict
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
 from analysis.records import ComparisonStatus, Controls, JsonObject
-from analysis.render import mdd_range, number, table, tally
+from analysis.render import mdd_range, number, percent, table, tally
 
 
 def control_line(verdict: JsonObject) -> str:
@@ -17,7 +17,9 @@ def control_line(verdict: JsonObject) -> str:
     if verdict["status"] == "not testable":
         return f"{verdict['statement']}: **not testable** (no setting has 2 or more runs of both arms)"
     parts = [f"{status} in {len(names)} ({'; '.join(names)})" for status, names in verdict["settings"]]
-    if verdict["mdd"]:
+    if verdict.get("mdd_pct"):             # at 5M: as a % of the paper's PD-RAC value
+        parts.append("MDD " + "; ".join(f"{setting} {percent(m)}" for setting, m in verdict["mdd_pct"]))
+    elif verdict["mdd"]:
         parts.append("MDD " + "; ".join(f"{setting} {number(m)}" for setting, m in verdict["mdd"]))
     return (f"{verdict['statement']}: **{verdict['status']}** (Holm over {verdict['family_size']} settings; "
             + "; ".join(parts) + ")")
@@ -61,9 +63,12 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
         verdict = next((v for v in record["verdicts"] if v["arm"] == "rac_matched"), None) if record else None
         if record is None or verdict is None:
             return "not run"
-        statuses = [c["status"] for c in record["comparisons"] if c["arm"] == "rac_matched"]
+        rows = [c for c in record["comparisons"] if c["arm"] == "rac_matched"]
+        pcts = [p for c in rows if c["status"] == ComparisonStatus.UNDECIDED and (p := c.get("mdd_pct")) is not None]
         mdds = [m for _, m in verdict["mdd"]]
-        return f"**{verdict['status']}** ({tally(statuses)}" + (f"; {mdd_range(mdds)}" if mdds else "") + ")"
+        size = (f"; MDD {percent(min(pcts))}-{percent(max(pcts))} of the paper's PD-RAC value" if pcts
+                else f"; {mdd_range(mdds)}" if mdds else "")
+        return f"**{verdict['status']}** ({tally([c['status'] for c in rows])}{size})"
 
     history = history_findings(controls.get("code_history"))
     derivations = controls.get("derivations") or {}
@@ -143,11 +148,14 @@ def _arm_values(c: JsonObject | None, side: int) -> str:
 
 
 def comparison_verdict(c: JsonObject | None) -> str:
-    """A comparison's status with its size: the difference where decided, the MDD where undecided."""
+    """A comparison's status with its size: the difference where decided, the MDD where undecided (as a % of the
+    paper's PD-RAC value where the row has that scale: the 5M controls)."""
     if not c or c["status"] == ComparisonStatus.NOT_TESTABLE:
         return "not testable"
-    size = f", MDD {number(c['mdd'])}" if c["status"] == ComparisonStatus.UNDECIDED else f" ({c['diff']:+.1f})"
-    return f"{c['status']}{size}"
+    if c["status"] != ComparisonStatus.UNDECIDED:
+        return f"{c['status']} ({c['diff']:+.1f})"
+    pct = c.get("mdd_pct")
+    return f"{c['status']}, MDD " + (percent(pct) if pct is not None else number(c["mdd"]))
 
 
 def matched_control_table(record: JsonObject | None) -> list[str]:

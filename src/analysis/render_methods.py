@@ -51,11 +51,12 @@ GLOSSARY = {
     "undecided": "neither a significant difference nor equivalence: stated with its MDD, or, where the "
                  "zero-spread rank test decided (no effect size, so no MDD), with its p",
     "supported / not supported / inconclusive": "a claim's verdict from its comparisons' (Methods)",
-    "holds / contradicted / uninformative": "whether the step-size pattern \"RAC with PD-RAC's step sizes ≥ PD-RAC > "
-                                            "RAC\" holds in one setting: both of its comparisons go its way / one is "
-                                            "decided against it (PD-RAC behind or equivalent to RAC, or ahead of the "
-                                            "matched RAC) / every arm solves the task without spread, so it cannot "
-                                            "show",
+    "holds / contradicted / uninformative / undecided": "whether the step-size pattern \"RAC with PD-RAC's step "
+                                                        "sizes ≥ PD-RAC > RAC\" holds in one setting: both of its "
+                                                        "comparisons go its way / one is decided against it (PD-RAC "
+                                                        "behind or equivalent to RAC, or ahead of the matched RAC) / "
+                                                        "every arm solves the task without spread, so it cannot show "
+                                                        "/ neither, its tests undecided",
     "not run / not testable": "a cell without runs / with fewer than two runs a side",
     "MDD": "minimum detectable difference: the true difference the test would find with 80% power",
     "TOST": "two one-sided tests: equivalence within a margin",
