@@ -126,3 +126,15 @@ def test_the_authors_ars_below_the_paper_names_its_settings_and_the_table_i_cell
     assert why(lower).startswith("unexplained")                        # Table I's own ARS below the paper: no
     assert "step_size 0.03 (Table I 0.025)" in causes.departures("lunar_lander", "ars")        # Gym's step
     assert "reward_normalisation" not in causes.departures("inverted_pendulum", "ars")         # its exception
+
+
+def test_every_cause_has_its_few_words_and_why_gives_them_on_request():
+    """The README's compact Table II reads Cause.brief: every entry has one, and why(brief=True) gives the brief
+    of the same entry the full text comes from, without the ruled-out list."""
+    assert all(cause.brief for cause in causes.CAUSES)
+    full = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
+               shifts=causes.rescored_shifts(RESCORED))
+    brief = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
+                shifts=causes.rescored_shifts(RESCORED), brief=True)
+    assert full.startswith("every algorithm is above the paper here")
+    assert brief == "every algorithm above the paper here (the note below)"

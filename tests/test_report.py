@@ -219,7 +219,7 @@ def cell(problem, algo, status, mean, paper_mean, **extra):
 def test_the_readme_table_gives_each_preset_n_the_verdict_with_its_size_and_why():
     """One row per problem and algorithm: the paper's value, per preset n and the verdict with the difference as a %
     of the paper's (a significant difference inside the margin: "reproduced, within 10%"), an undecided cell with its
-    MDD %, and the why of the cells that do not reproduce, once where the presets agree."""
+    MDD %, and the why of the cells that do not reproduce in a few words (Cause.brief), once where the presets agree."""
     unrun = [{"problem": p, "algo": a, "status": "not run", "paper": {"mean": 1.0, "std": 0.0, "n": 30}, "n": 0}
              for p in PAPER_PROBLEMS for a in PAPER_ALGORITHMS
              if p != "mountain_car" or a in ("ars", "ppo_linear")]
@@ -231,8 +231,7 @@ def test_the_readme_table_gives_each_preset_n_the_verdict_with_its_size_and_why(
     rows = [line for line in render_table2.compact_cell_table({"budgets": budgets}) if line.startswith("| MountainCar")]
     assert rows[0] == ("| MountainCar | PD-RAC | 93 | 10: **reproduced**, within 10% (+0.2%) | 10: **reproduced** "
                        "(0.0%) | - |")
-    assert rows[1] == ("| MountainCar | RAC | 91 | 10: undecided, MDD 14% | 10: undecided, MDD 14% | too few runs to "
-                       "tell: MDD 14% of the paper's value at n = 10 |")
+    assert rows[1] == "| MountainCar | RAC | 91 | 10: undecided, MDD 14% | 10: undecided, MDD 14% | too few runs |"
 
 
 def test_a_cell_verdict_carries_its_size_and_a_rank_tested_cell_names_its_test():

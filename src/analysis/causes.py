@@ -50,6 +50,8 @@ class Cause:
     the current policy)."""
     unexplained: bool = False
     """The text names no cause: why() lists after it what the data rule out (ruled_out)."""
+    brief: str = ""
+    """The same in a few words, for the README's compact Table II (a format string like ``text``)."""
 
 
 CAUSES = (
@@ -57,43 +59,49 @@ CAUSES = (
           "authors' PPO-Linear test generator (tables/eval_protocol.md), and their schemes move our 5M final "
           "policies here by {rescored_shift} (tables/eval_protocol_rescored.md); ours plays whole episodes",
           statuses=(CellStatus.REPRODUCED,),
-          problems=("inverted_pendulum",), algos=("ppo_linear",)),
+          problems=("inverted_pendulum",), algos=("ppo_linear",), brief="the paper's value: a measurement artifact"),
     Cause("the measure decides it: on the current policy, {current_mean}, it is {current_verdict}; the best-so-far "
           "policies, chosen on noisy tests (E17), re-test with std {std} against the current policy's {current_std}",
           statuses=(CellStatus.UNDECIDED,),
           when=lambda cell, fields: fields["current_status"] in (CellStatus.REPRODUCED, CellStatus.HIGHER,
-                                                                 CellStatus.LOWER)),
+                                                                 CellStatus.LOWER),
+          brief="the measure: {current_verdict} on the current policy"),
     Cause("too few runs to tell at n = {n} (the zero-spread rank test has no effect size)",
-          statuses=(CellStatus.UNDECIDED,), when=lambda cell, fields: cell.get("mdd_pct") is None),
-    Cause("too few runs to tell: MDD {mdd_size} at n = {n}", statuses=(CellStatus.UNDECIDED,)),
+          statuses=(CellStatus.UNDECIDED,), when=lambda cell, fields: cell.get("mdd_pct") is None,
+          brief="too few runs"),
+    Cause("too few runs to tell: MDD {mdd_size} at n = {n}", statuses=(CellStatus.UNDECIDED,), brief="too few runs"),
     Cause("every algorithm is above the paper here (the LunarLander note below Table II: what was ruled out); "
-          "{history}", statuses=(CellStatus.HIGHER,), problems=("lunar_lander",)),
+          "{history}", statuses=(CellStatus.HIGHER,), problems=("lunar_lander",),
+          brief="every algorithm above the paper here (the note below)"),
     Cause("unexplained: the paper's baseline does not reproduce, ours (run with Table I's settings as printed, E15) "
           "is stronger", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"), presets=("paper",),
-          unexplained=True),
+          unexplained=True, brief="unexplained: the paper's baseline is weaker than ours"),
     Cause("unexplained: the paper's baseline does not reproduce, stronger here under the authors' code too "
           "({other_mean} with Table I's settings)", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"),
-          presets=("authors",), unexplained=True),
+          presets=("authors",), unexplained=True, brief="unexplained: the paper's baseline is weaker than ours"),
     Cause("{history} ({closed_by}); bearing on why: RAC given PD-RAC's alpha and beta reaches {matched_mean} here "
           "(5M matched control, E19)", statuses=(CellStatus.LOWER,),
-          algos=("pdrac",), presets=("authors",), when=lambda cell, fields: bool(fields["closed_by"])),
+          algos=("pdrac",), presets=("authors",), when=lambda cell, fields: bool(fields["closed_by"]),
+          brief="the authors' code of 21 November 2018 reproduces it ({closed_by})"),
     Cause("a candidate: Table I's plain steps (E15) learn little here; the same cell under the authors' code (Adam, "
-          "schedules) reaches {other_mean}", statuses=(CellStatus.LOWER,), algos=("pdrac", "rac"), presets=("paper",)),
+          "schedules) reaches {other_mean}", statuses=(CellStatus.LOWER,), algos=("pdrac", "rac"), presets=("paper",),
+          brief="candidate: Table I's plain steps (E15)"),
     Cause("why the authors' PD-RAC stops here is open; bearing on it: RAC given PD-RAC's alpha and beta reaches "
           "{matched_mean} here (5M matched control, E19), so "
           "with those step sizes RAC's update solves the problem and PD-RAC's does not; a candidate: the windowed "
           "Adam rule moves like a smaller step (derivations: windowed-adam-moves-like-smaller-rac-steps); the "
           "authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
-          statuses=(CellStatus.LOWER,), problems=("inverted_double_pendulum",), algos=("pdrac",), presets=("authors",)),
+          statuses=(CellStatus.LOWER,), problems=("inverted_double_pendulum",), algos=("pdrac",), presets=("authors",),
+          brief="open; RAC at PD-RAC's step sizes reaches {matched_mean} (E19)"),
     Cause("{successes} of {n} runs reach 1000; a candidate: the authors' code bootstraps at termination (E20); "
           "the authors' switches one at a time at 5M (tables/authors_switches.md): {switches}; {history}",
-          statuses=(CellStatus.LOWER,), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",)),
+          statuses=(CellStatus.LOWER,), problems=("inverted_pendulum",), algos=("pdrac",), presets=("authors",),
+          brief="candidate: no terminal mask (E20)"),
     Cause("a candidate: the authors' ARS settings (errata A10, A12-A16: {departures}); the same cell with Table I's "
           "settings reaches {other_mean}; not yet tested one switch at a time", statuses=(CellStatus.LOWER,),
-          algos=("ars",),
-          presets=("authors",)),
+          algos=("ars",), presets=("authors",), brief="candidate: the authors' ARS settings (A10, A12-A16)"),
     Cause("unexplained: no erratum, control or test accounts for it", statuses=(CellStatus.HIGHER, CellStatus.LOWER),
-          unexplained=True),
+          unexplained=True, brief="unexplained"),
 )
 """Every explanation, most specific first within each verdict; why() takes the first that covers a cell."""
 
@@ -274,12 +282,13 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
         current: Cell | None = None, problem_means: tuple[float, ...] = (), paper_means: tuple[float, ...] = (),
         shifts: dict[str, tuple[float, float]] | None = None, switches: dict[str, str] | None = None,
         history: dict[tuple[str, str], str] | None = None, closed: dict[tuple[str, str], str] | None = None,
-        verdict: Callable[[Cell], str] = lambda cell: cell["status"]) -> str:
+        verdict: Callable[[Cell], str] = lambda cell: cell["status"], brief: bool = False) -> str:
     """The cell's "why": the first CAUSES entry that covers it, its numbers filled in (``percent``, ``number`` and
     ``verdict`` format them as the page does); "" for a cell not run or not testable, or a reproduced one that no
     entry covers. ``current`` is the same cell on the current policy, ``problem_means`` and ``paper_means`` every
     algorithm's mean on the problem (ours under both presets; the paper's), ``shifts`` rescored_shifts, ``switches``
-    switch_findings, ``history`` history_findings, ``closed`` history_closes."""
+    switch_findings, ``history`` history_findings, ``closed`` history_closes; ``brief``: the entry's few words
+    instead (Cause.brief)."""
     if cell["status"] in UNJUDGED:
         return ""
     other = other_cell.get("ours") if other_cell else None
@@ -305,6 +314,8 @@ def why(cell: Cell, preset: str, other_cell: Cell | None, matched: dict[str, flo
     cause = next((c for c in CAUSES if _covers(c, cell, preset, fields)), None)
     if cause is None:
         return ""
+    if brief:
+        return cause.brief.format(**fields)
     ruled = ruled_out(cell, (shifts or {}).get(cell["problem"])) if cause.unexplained else []
     return cause.text.format(**fields) + (f"; ruled out: {'; '.join(ruled)}" if ruled else "")
 

@@ -3,6 +3,7 @@ the difference as a % of the paper's value, the MDD, the verdict and why (REPORT
 compact one)."""
 from __future__ import annotations
 
+from functools import partial
 from typing import TypedDict
 
 from algorithms.names import ALGORITHM_NAMES, PAPER_ALGORITHMS, PAPER_PROBLEMS, SHORT_PROBLEM_NAMES
@@ -65,6 +66,8 @@ class Table2Row(TypedDict):
     current: Cell | None
     """The same cell on the current policy's measure."""
     why: str
+    why_brief: str
+    """The why in a few words (causes.why's brief form)."""
 
 
 def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Table2Row]:
@@ -89,10 +92,10 @@ def table2_rows(verdicts: Verdicts, controls: Controls | None = None) -> list[Ta
                 cell = by_budget[preset][problem, algo]
                 other = next((cells[problem, algo] for p, cells in by_budget.items() if p != preset), None)
                 now = current[preset].get((problem, algo))
+                why_of = partial(why, cell, preset, other, matched, percent, shown_number, now, problem_means,
+                                 paper_means, shifts, switches, history, closed, lambda c: cell_verdict(c, bold=False))
                 rows.append({"problem": problem, "algo": algo, "preset": preset, "cell": cell, "current": now,
-                             "why": why(cell, preset, other, matched, percent, shown_number, now, problem_means,
-                                        paper_means, shifts, switches, history, closed,
-                                        lambda c: cell_verdict(c, bold=False))})
+                             "why": why_of(), "why_brief": why_of(brief=True)})
     return rows
 
 
@@ -146,7 +149,8 @@ def cell_table(verdicts: Verdicts, controls: Controls | None = None) -> list[str
 
 def compact_cell_table(verdicts: Verdicts, controls: Controls | None = None) -> list[str]:
     """The README's Table II: per problem and algorithm the paper's value, then per preset n, the difference as a %
-    of the paper's and the verdict (paper's measure), and why (each preset's, once where they agree)."""
+    of the paper's and the verdict (paper's measure), and why in a few words (each preset's, once where they agree;
+    REPORT.md's Table II has it in full)."""
     budgets = paper_budgets(verdicts)
     if not budgets:
         return ["_No runs at the paper's 5M samples yet._"]
@@ -157,7 +161,7 @@ def compact_cell_table(verdicts: Verdicts, controls: Controls | None = None) -> 
         first = group[0]["cell"]
         cells = [f"{r['cell']['n']}: {cell_verdict(r['cell'])}" if r["cell"].get("ours") else r["cell"]["status"]
                  for r in group]
-        whys = [(r["preset"], r["why"]) for r in group if r["why"]]
+        whys = [(r["preset"], r["why_brief"]) for r in group if r["why_brief"]]
         same = len(whys) == len(group) and len({w for _, w in whys}) == 1
         why_text = whys[0][1] if same else "; ".join(f"({preset_label(p)}) {w}" for p, w in whys)
         body.append([SHORT_PROBLEM_NAMES[group[0]["problem"]], ALGORITHM_NAMES[group[0]["algo"]],
