@@ -235,7 +235,8 @@ def test_cells_are_judged_only_at_the_papers_budget_and_claims_at_every_budget()
     assert {c["claim"]: c["measure"] for c in entry["claims"]}["better-than-rac"] == "curve_area"
     medium = {"runs": 240, "cells": 24, "core_hours": pytest.approx(4.0)}
     assert verdicts["counts"] == {**medium, "per_profile": {"medium": medium},
-                                  "one_run": {"profile": "claims", "median_core_minutes": {}, "machines": []},
+                                  "one_run": {"profile": "claims", "machine": "", "median_core_minutes": {},
+                                              "elsewhere": [], "machines": []},
                                   "to_paper_runs": {"cells": 0, "runs": 0, "core_hours": 0.0, "wall_hours": {}},
                                   "campaign": []}
 
@@ -247,7 +248,13 @@ def test_one_runs_cost_is_the_median_core_minutes_of_the_papers_budget_runs_per_
     runs.loc[runs["algo"] == "ars", "cpu"] = ["AMD EPYC; X86_V3", "unrecorded"]
     cost = costs.one_run_cost(runs)
     assert cost["median_core_minutes"] == {"inverted_pendulum": {"pdrac": 2.0}, "mountain_car": {"ars": 1.0}}
-    assert cost["machines"] == ["AMD EPYC", "test machine"]
+    assert cost["machines"] == ["AMD EPYC", "test machine"] and cost["machine"] == "test machine"     # made 3 of 5
+    assert cost["elsewhere"] == [["mountain_car", "ars"]]              # none made there: its median on the others
+    runs.loc[runs["algo"] == "pdrac", "cpu"] = "AMD EPYC; X86_V3"
+    runs.loc[runs["algo"] == "pdrac", "compute_seconds"] = [30.0, 60.0, 90.0]
+    on_epyc = costs.one_run_cost(runs)
+    assert on_epyc["machine"] == "AMD EPYC" and on_epyc["elsewhere"] == []
+    assert on_epyc["median_core_minutes"]["inverted_pendulum"]["pdrac"] == 1.0
     assert costs.one_run_cost(runs.assign(preset="authors"))["median_core_minutes"] == {}
 
 

@@ -72,11 +72,15 @@ class ProfileCount(TypedDict):
 
 
 class OneRunCost(TypedDict):
-    """What one run at the paper's budget costs (one_run_cost)."""
+    """What one run at the paper's budget costs, on one named kind of machine (one_run_cost)."""
 
     profile: str
+    machine: str
+    """The kind of machine the medians are taken on: the one that made most of the runs."""
     median_core_minutes: dict[str, dict[str, float]]
     """problem -> algorithm -> median core-minutes."""
+    elsewhere: list[list[str]]
+    """[problem, algorithm] of the cells with no run made on ``machine``: their median is over every machine."""
     machines: list[str]
 
 
@@ -139,12 +143,22 @@ def cost_to_paper_runs(table: pd.DataFrame) -> PaperRunsCost:
 
 
 def one_run_cost(table: pd.DataFrame) -> OneRunCost:
-    """What rerunning one run at the paper's budget costs: per problem and algorithm, the median core-minutes
-    of the committed CAMPAIGN_PROFILE runs of the `paper` preset (training, tests and re-tests, every segment),
-    and the machines (run.json's cpu, up to the ';') those runs were made on."""
+    """What rerunning one run at the paper's budget costs on one named kind of machine: per problem and algorithm, the
+    median core-minutes (training, tests and re-tests, every segment) of the committed CAMPAIGN_PROFILE runs of the
+    `paper` preset made on the kind that made most of them (run.json's cpu up to the ';': the machine of a run's
+    last segment; a tie goes to the first name); a cell with no run there takes the median over every machine and
+    is listed in ``elsewhere``; ``machines``: every kind those runs were made on."""
     runs = table[(table["profile"] == CAMPAIGN_PROFILE) & (table["preset"] == "paper") & (table["overrides"] == "{}")]
-    minutes = {problem: {algo: float(group["compute_seconds"].median() / 60.0)
-                         for algo, group in by_problem.groupby("algo", sort=True)}
-               for problem, by_problem in runs.groupby("problem", sort=True)}
-    machines = sorted({cpu.split(";")[0].strip() for cpu in runs["cpu"] if cpu != "unrecorded"})
-    return {"profile": CAMPAIGN_PROFILE, "median_core_minutes": minutes, "machines": machines}
+    kinds = runs["cpu"].map(lambda cpu: cpu.split(";")[0].strip())
+    recorded = kinds[kinds != "unrecorded"].value_counts()
+    machine = min(recorded.index, key=lambda kind: (-recorded[kind], kind)) if len(recorded) else ""
+    minutes: dict[str, dict[str, float]] = {}
+    elsewhere: list[list[str]] = []
+    for (problem, algo), group in runs.groupby(["problem", "algo"], sort=True):
+        on_machine = group[kinds.loc[group.index] == machine]
+        if on_machine.empty:
+            elsewhere.append([str(problem), str(algo)])
+            on_machine = group
+        minutes.setdefault(str(problem), {})[str(algo)] = float(on_machine["compute_seconds"].median() / 60.0)
+    return {"profile": CAMPAIGN_PROFILE, "machine": machine, "median_core_minutes": minutes, "elsewhere": elsewhere,
+            "machines": sorted(set(recorded.index))}

@@ -39,20 +39,28 @@ def rerun_block(verdicts: Verdicts) -> list[str]:
 
 
 def rerun_table(verdicts: Verdicts, root: str = "") -> list[str]:
-    """One run's median core-minutes per problem and algorithm at the paper's budget (costs.one_run_cost) and the
-    machines they were measured on (``root``: the page's way to the repository's root, for the link)."""
-    cost = verdicts["counts"].get("one_run", {"median_core_minutes": {}, "machines": []})
-    minutes = cost["median_core_minutes"]
-    if not minutes:
+    """One run's median core-minutes per problem and algorithm at the paper's budget on one named kind of machine
+    (costs.one_run_cost; a cell with no run there marked *, its median over every machine) and the kinds that made
+    the runs (``root``: the page's way to the repository's root, for the link)."""
+    cost = verdicts["counts"].get("one_run")
+    minutes = cost["median_core_minutes"] if cost else {}
+    if not cost or not minutes:
         return ["_No committed runs at the paper's budget yet._"]
+    elsewhere = {tuple(cell) for cell in cost["elsewhere"]}
     algos = [a for a in ALGORITHM_IDS if any(a in m for m in minutes.values())]
-    rows = [[PROBLEM_NAMES.get(problem, problem)] + [f"{minutes[problem][a]:.0f}" if a in minutes[problem] else "-"
-                                                     for a in algos] for problem in in_order(minutes, PROBLEM_NAMES)]
-    return [f"Core-minutes of one {cost['profile']} run (5M samples, `paper` preset; the median of the committed runs, "
-            f"made on {'; '.join(cost['machines'])}; one core per run; a cell's runs on whichever of these ran its "
-            "box, and they differ several-fold in pace, so the table prices a rerun and does not rank the "
-            f"algorithms' speed: [paper/tables/benchmark.md]({root}paper/tables/benchmark.md) does, on one "
-            "machine):", "", *table(["problem", *(ALGORITHM_NAMES[a] for a in algos)], rows)]
+    rows = [[PROBLEM_NAMES.get(problem, problem)]
+            + [f"{minutes[problem][a]:.{0 if minutes[problem][a] >= 10 else 1}f}"
+               + ("*" if (problem, a) in elsewhere else "") if a in minutes[problem]
+               else "-" for a in algos] for problem in in_order(minutes, PROBLEM_NAMES)]
+    others = [m for m in cost["machines"] if m != cost["machine"]]
+    return [f"Core-minutes of one {cost['profile']} run (5M samples, Table I's settings, one core) on "
+            f"{cost['machine']}, the machine that made most of them: the median of the committed runs it made"
+            + (f"; *: no run of that cell was made there, the median of its runs on {'; '.join(others)}" if elsewhere
+               else "")
+            + ". Machines differ several-fold in pace, so the table prices a rerun and does not rank the algorithms' "
+            "speed: "
+            f"[paper/tables/benchmark.md]({root}paper/tables/benchmark.md) does, on one machine.", "",
+            *table(["problem", *(ALGORITHM_NAMES[a] for a in algos)], rows)]
 
 
 def campaign_cost_table(verdicts: Verdicts) -> list[str]:
