@@ -119,8 +119,8 @@ def test_the_authors_ars_below_the_paper_names_its_settings_and_the_table_i_cell
     lower = cell("inverted_double_pendulum", "ars", "lower", paper=(4000.0, 100.0), ours=(400.0, 30.0))
     text = causes.why(lower, "authors", other, {}, percent, shown_number)
     assert text.startswith("a candidate: the authors' ARS settings (errata A10, A12-A16: noise 0.03 (Table I 0.1), "
-                           "gamma 1.0 (Table I 0.99), rollout_horizon 1000 (paper preset none), reward_std_over all "
-                           "(paper preset selected), ")
+                           "gamma 1.0 (Table I 0.99), rollout_horizon 1000 (default none), reward_std_over all "
+                           "(default selected), ")
     assert "step_size 0.005 (Table I 0.025));" in text                  # Bullet's step, from presets.py
     assert "the same cell with Table I's settings reaches 9324.4; not yet tested one switch at a time" in text
     assert why(lower).startswith("unexplained")                        # Table I's own ARS below the paper: no

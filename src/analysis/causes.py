@@ -108,11 +108,12 @@ CAUSES = (
 
 def departures(problem: str, algo: str) -> str:
     """The authors preset's settings of ``algo`` on ``problem`` where the ``paper`` preset's config differs
-    (presets.preset_values over the algorithm config's defaults), each with the paper preset's value, marked Table I's
-    where Table I sets it: "noise 0.03 (Table I 0.1), ..., reward_std_over all (paper preset selected)"."""
+    (presets.preset_values over the algorithm config's defaults), each with the paper preset's value: Table I's where
+    Table I sets it, else the config's default: "noise 0.03 (Table I 0.1), ..., reward_std_over all (default
+    selected)"."""
     table_i, authors = preset_values("paper", problem, algo), preset_values("authors", problem, algo)
     paper = dataclasses.asdict(ALGORITHMS[algo][0](**table_i))
-    return ", ".join(f"{field} {value} ({'Table I' if field in table_i else 'paper preset'} "
+    return ", ".join(f"{field} {value} ({'Table I' if field in table_i else 'default'} "
                      f"{'none' if paper[field] is None else paper[field]})"
                      for field, value in authors.items() if paper[field] != value) or "-"
 

@@ -9,7 +9,7 @@ from typing import TypedDict
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
 from analysis.records import ComparisonStatus, Controls, JsonObject
-from analysis.render import mdd_range, number, percent, table, tally
+from analysis.render import mdd_range, number, percent, preset_label, table, tally
 
 
 def control_line(verdict: JsonObject) -> str:
@@ -80,7 +80,7 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
                            for v in (rho_k["verdicts"] if rho_k else []) if v.get("mdd"))
     pairs = max((v["n"] or 0 for v in rho_k["verdicts"]), default=0) if rho_k else 0
     setting = rho_k.get("setting") if rho_k else None
-    where = (f"PD-RAC, `{setting['preset']}` preset, {len(setting['problems'])} Bullet problems, "
+    where = (f"PD-RAC, {preset_label(setting['preset'])}, {len(setting['problems'])} Bullet problems, "
              f"{setting['steps']:,} samples, {pairs} seeds paired; " if setting else "")
     return [
         "- **Step sizes**: in the authors' code PD-RAC steps larger than RAC (errata E19). \"PD-RAC beats RAC when "
