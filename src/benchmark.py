@@ -141,8 +141,8 @@ def measure_sb3(problem_name: str, steps: int) -> tuple[float, float]:
 
 
 def measure_compile_seconds(cache_dir: str | None) -> float:
-    """Seconds a fresh process needs to import compiled.py and run every kernel once, with this cache dir
-    (None: the cache every run uses, warm once anything ran)."""
+    """Seconds a fresh process needs to import the compiled learner (compiled.py and its kernels.py) and run every
+    kernel once, with this cache dir (None: the cache every run uses, warm once anything ran)."""
     code = ("import sys, time; sys.path.insert(0, 'src'); t = time.perf_counter(); from algorithms import compiled; "
             "compiled.warm_up(); print(time.perf_counter() - t)")
     env = {**os.environ, **({} if cache_dir is None else {"NUMBA_CACHE_DIR": cache_dir})}
@@ -256,13 +256,15 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[st
 
     import numba
 
-    from algorithms import compiled as c
+    from algorithms import kernels
+    from algorithms.kernels import ArenaLayout
 
     hidden = 64
-    layout, rng = c.ArenaLayout.for_dimensions(obs_dim, act_dim, (hidden, hidden)), np.random.default_rng(0)
+    layout, rng = ArenaLayout.for_dimensions(obs_dim, act_dim, (hidden, hidden)), np.random.default_rng(0)
     floats = layout.view("floats")
-    floats[c.F_SIGMA], floats[c.F_OBS_CLIP], floats[c.F_GAMMA], floats[c.F_LOSS_SCALE] = 1.0, 5.0, 0.99, 1.0
-    floats[c.F_ALPHA], floats[c.F_BETA], floats[c.F_RHO] = 1e-9, 1e-9, 1.0
+    floats[kernels.F_SIGMA], floats[kernels.F_OBS_CLIP] = 1.0, 5.0
+    floats[kernels.F_GAMMA], floats[kernels.F_LOSS_SCALE] = 0.99, 1.0
+    floats[kernels.F_ALPHA], floats[kernels.F_BETA], floats[kernels.F_RHO] = 1e-9, 1e-9, 1.0
     from algorithms.critic import MLPCritic
 
     net = MLPCritic(obs_dim, rng)                            # the run's initialisation (normc)
@@ -281,12 +283,12 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[st
     @numba.njit
     def whole(n, state, arena, meta):
         for _ in range(n):
-            c.stepwise_sample(state, 0.0, False, False, 0, arena, meta)
+            kernels.stepwise_sample(state, 0.0, False, False, 0, arena, meta)
 
     @numba.njit
     def critic(n, params, obs_dim, z_pair, h1, h2, grad):
         for _ in range(n):
-            c._critic_values_and_grad(params, obs_dim, 64, 64, z_pair, h1, h2, grad)
+            kernels._critic_values_and_grad(params, obs_dim, 64, 64, z_pair, h1, h2, grad)
 
     @numba.njit
     def tanh_calls(n, pre, out):
@@ -297,11 +299,11 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[st
     @numba.njit
     def critic_step(n, kind, params, grad, m, v):
         for _ in range(n):
-            c._optimizer_step(kind, params, grad, 1e-9, 1e-9, m, v, 1, 1e-5)
+            kernels._optimizer_step(kind, params, grad, 1e-9, 1e-9, m, v, 1, 1e-5)
 
     def from_python(n):
         for _ in range(n):
-            c.stepwise_sample(state, 0.0, False, False, 0, arena, meta)
+            kernels.stepwise_sample(state, 0.0, False, False, 0, arena, meta)
 
     pieces: list[tuple[str, Callable[..., Any], tuple]] = [
               ("one step, called from Python (stepwise_sample)", from_python, ()),
@@ -309,8 +311,8 @@ def compiled_breakdown(obs_dim: int, act_dim: int, number: int) -> list[tuple[st
               ("  of which V(s), V(s'), dV(s)/dv (Fig. 2)", critic, (params, obs_dim, z_pair, h1, h2, grad)),
               ("    of which its 256 libm tanh calls", tanh_calls,
                (np.concatenate([pre1.ravel(), pre2.ravel()]), np.zeros(4 * hidden))),
-              ("  of which the plain critic step (Eq. 4)", critic_step, (c.OPT_SGD, params, grad, *moments)),
-              ("an Adam critic step instead (authors preset)", critic_step, (c.OPT_ADAM, params, grad, *moments))]
+              ("  of which the plain critic step (Eq. 4)", critic_step, (kernels.OPT_SGD, params, grad, *moments)),
+              ("an Adam critic step instead (authors preset)", critic_step, (kernels.OPT_ADAM, params, grad, *moments))]
     out = []
     for name, function, args in pieces:
         function(10, *args)                                    # compile outside the clock

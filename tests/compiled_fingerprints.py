@@ -27,8 +27,9 @@ PPO-Linear's compiled batch passes under both presets (the authors' schedules an
 
 def fingerprint(problem: str, algo: str, preset: str, overrides: tuple = ()) -> str:
     """sha256 (first 16 hex digits) of a SAMPLES-sample compiled run: parameters, returns, one test episode."""
+    from algorithms.agents import ALGORITHMS
     from algorithms.problems import derive_seeds, get_problem, make_env
-    from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
+    from runs.experiment import RunSpec, evaluate, resolve_config
 
     spec = RunSpec(problem=problem, algo=algo, preset=preset, steps=SAMPLES,
                    overrides={**dict(overrides), "learner": "compiled"})

@@ -25,7 +25,8 @@ class CrashingEnv(gym.Env):
         return self.np_random.uniform(-1, 1, 2).astype(np.float32), 0.0, False, self.steps % 50 == 0, {}
 
 
-gym.register("CrashingEnv-v0", entry_point=CrashingEnv, max_episode_steps=1000)
+gym.register("CrashingEnv-v0", entry_point=CrashingEnv,  # type: ignore[arg-type]  # gymnasium wants a **kwargs ctor
+             max_episode_steps=1000)
 
 
 class DyingEnv(CrashingEnv):
@@ -43,4 +44,4 @@ class DyingEnv(CrashingEnv):
         return self.np_random.uniform(-1, 1, 2).astype(np.float32), 0.0, False, self.steps % 50 == 0, {}
 
 
-gym.register("DyingEnv-v0", entry_point=DyingEnv, max_episode_steps=1000)
+gym.register("DyingEnv-v0", entry_point=DyingEnv, max_episode_steps=1000)  # type: ignore[arg-type]  # as above

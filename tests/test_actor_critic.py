@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 from algorithms.actor_critic import LinearActorCriticAgent, LinearActorCriticConfig
+from algorithms.agents import ALGORITHMS
 from algorithms.names import ChoiceError
 from algorithms.optim import RunDiverged
 from algorithms.problems import derive_seeds, get_problem, make_env
-from runs.experiment import ALGORITHMS, RunSpec, resolve_config
+from runs.experiment import RunSpec, resolve_config
 
 PROBLEM = "inverted_pendulum"            # 5-d states, 1-d actions in [-1, 1], reward 1 per step alive
 POSITIVE_FIELDS = ("alpha", "beta", "sigma", "obs_clip", "policy_init_std", "critic_output_init_std", "adam_eps")
@@ -40,7 +41,9 @@ def build_agent(algo: str = "rac", learner: str = "reference", steps: int = 1000
     spec = RunSpec(problem=PROBLEM, algo=algo, steps=steps, seed=seed, overrides={"learner": learner, **overrides})
     seeds = derive_seeds(seed)
     env = make_env(get_problem(PROBLEM)) if env is None else env
-    return ALGORITHMS[algo][1](env, resolve_config(spec), np.random.default_rng(seeds.agent), seeds.train_env, steps)
+    agent = ALGORITHMS[algo][1](env, resolve_config(spec), np.random.default_rng(seeds.agent), seeds.train_env, steps)
+    assert isinstance(agent, LinearActorCriticAgent)
+    return agent
 
 
 # ----------------------------------------------------------------------------- the config

@@ -1,6 +1,7 @@
 """The claims campaign at the paper's budget, its arms, its time box and its ledger."""
 import json
 from types import SimpleNamespace
+from typing import cast
 
 import numpy as np
 import pytest
@@ -179,7 +180,8 @@ def test_algo_runs_only_those_arms_and_the_plan_counts_complete_runs(tmp_path, c
 
 def _paused_at(folder, samples: int, seconds: float) -> None:
     """A checkpoint in the format experiment.run writes, recording only what the ledger reads of it."""
-    checkpoints.save(folder / "checkpoint.npz", {}, {"agent": SimpleNamespace(samples=samples),
+    partial = cast(checkpoints.RunFields, {})          # no run's fields: the ledger reads none of them
+    checkpoints.save(folder / "checkpoint.npz", partial, {"agent": SimpleNamespace(samples=samples),
                                                      "book": SimpleNamespace(train_time=seconds - 600.0,
                                                                              eval_time=600.0)})
 

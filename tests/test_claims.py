@@ -12,7 +12,7 @@ from statsmodels.stats.multitest import multipletests
 import judge_claims
 from algorithms.names import PAPER_PROBLEMS
 from analysis import campaign_plan, claims, costs, judging
-from analysis.records import CellStatus, ClaimStatus, ComparisonStatus
+from analysis.records import Budget, CellStatus, ClaimStatus, ComparisonStatus
 from analysis.runs_table import RUNS_COLUMNS, RUNS_CSV, format_runs_table, read_paper_table2, read_runs_table
 
 PAPER = read_paper_table2()
@@ -54,7 +54,7 @@ def everywhere(pdrac: dict, others: dict) -> dict:
     return cells
 
 
-def budget(runs: pd.DataFrame, name: str = "claims/paper") -> dict:
+def budget(runs: pd.DataFrame, name: str = "claims/paper") -> Budget:
     verdicts = claims.evaluate(runs, PAPER)
     return next(b for b in verdicts["budgets"] if b["budget"] == name)
 

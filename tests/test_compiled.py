@@ -36,9 +36,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from algorithms.agents import ALGORITHMS
 from algorithms.problems import PROBLEMS, derive_seeds, get_problem, make_env
 from compiled_fingerprints import FINGERPRINTS, fingerprint
-from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
+from runs.experiment import RunSpec, evaluate, resolve_config
 
 STEPS = 5_000
 """Samples of a compiled-vs-reference comparison: several episode ends on every problem (the longest
@@ -237,15 +238,15 @@ def test_the_compiled_numerics_do_not_depend_on_the_cpu(tmp_path):
 
 
 def test_the_kernels_critic_offsets_are_critic_param_shapes_layout():
-    """The kernels' one copy of the critic's layout (compiled._critic_offsets) starts each block where
+    """The kernels' one copy of the critic's layout (kernels._critic_offsets) starts each block where
     critic.param_shapes puts it, for the paper's widths and for odd ones."""
-    from algorithms import compiled
+    from algorithms import kernels
     from algorithms.critic import param_count, param_shapes
 
     for obs_dim, hidden in ((4, (64, 64)), (24, (64, 64)), (3, (5, 7))):
         sizes = [int(np.prod(shape)) for shape in param_shapes(obs_dim, hidden)]
         starts = np.cumsum(sizes)[:-1]
-        assert compiled._critic_offsets.py_func(obs_dim, *hidden) == tuple(int(s) for s in starts)
+        assert kernels._critic_offsets.py_func(obs_dim, *hidden) == tuple(int(s) for s in starts)
         assert sum(sizes) == param_count(obs_dim, hidden)
 
 
@@ -304,3 +305,36 @@ def test_attach_replaces_exactly_the_declared_hooks_and_a_checkpoint_saves_no_fu
     agent.stray = lambda: None
     with pytest.raises(TypeError, match="a function is code"):
         checkpoints.capture(agent, "agent", {})
+
+
+def test_each_hook_record_is_typed_as_the_reference_methods_it_replaces() -> None:
+    """The compiled agents are Learners by the type checker, not by convention: compiled.py builds each hook record
+    (StepwiseHooks, PPOHooks, ARSHooks, StatsHooks) from its kernels, and here the same records are built from the
+    reference classes' own bound methods; mypy (tests/test_lint.py, which checks this annotated test) holds both to
+    the records' field types. At run time each record's fields are exactly the HOOKS its class declares."""
+    import dataclasses
+
+    from algorithms import compiled
+    from algorithms.ars import ARS
+    from algorithms.ppo_linear import PPOLinear
+    from algorithms.rac import StepwiseActorCritic
+    from runs import checkpoints
+
+    def reference(algo: str) -> object:
+        spec = RunSpec(problem="inverted_pendulum", algo=algo, preset="paper", steps=300,
+                       overrides={"learner": "reference"})
+        seeds = derive_seeds(0)
+        return ALGORITHMS[algo][1](make_env(get_problem("inverted_pendulum")), resolve_config(spec),
+                                   np.random.default_rng(seeds.agent), seeds.train_env, 300)
+
+    stepwise, ppo, ars = reference("pdrac"), reference("ppo_linear"), reference("ars")
+    assert isinstance(stepwise, StepwiseActorCritic) and isinstance(ppo, PPOLinear) and isinstance(ars, ARS)
+    Record = compiled.StepwiseHooks | compiled.PPOHooks | compiled.ARSHooks | compiled.StatsHooks
+    records: list[tuple[object, Record]] = [
+               (stepwise, compiled.StepwiseHooks(stepwise.train, stepwise.deterministic_action)),
+               (ppo, compiled.PPOHooks(ppo.deterministic_action, ppo.sample_action, ppo.batch_values,
+                                       ppo.batch_log_probs, ppo.update_epochs)),
+               (ars, compiled.ARSHooks(ars.policy_action)),
+               (ars.stats, compiled.StatsHooks(ars.stats.add_and_apply_one))]
+    for owner, record in records:
+        assert {f.name for f in dataclasses.fields(record)} == set(checkpoints._declared(owner, "HOOKS")), owner

@@ -17,6 +17,7 @@ the working tree and require the files they write to equal the committed ones to
 def main_stages() -> list[str]:
     """The main job's stages as run_all.sh lists them (its MAIN_STAGES line)."""
     line = re.search(r"^MAIN_STAGES=\(([^)]*)\)$", (REPO_ROOT / "run_all.sh").read_text(), re.MULTILINE)
+    assert line, "run_all.sh has no MAIN_STAGES line"
     return line.group(1).split()
 
 

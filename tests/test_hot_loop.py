@@ -9,12 +9,13 @@ same machine, the comparison holds whatever BLAS kernel the CPU selects.
 import numpy as np
 import pytest
 
+from algorithms.agents import ALGORITHMS
 from algorithms.ars import ARS
 from algorithms.critic import MLPCritic, td_error
 from algorithms.optim import PlainStep
 from algorithms.pdrac import PeriodicPrimalDualRule
 from algorithms.problems import PROBLEMS, derive_seeds, get_problem, make_env
-from runs.experiment import ALGORITHMS, RunSpec, resolve_config
+from runs.experiment import RunSpec, resolve_config
 
 STEPS = 1500
 
@@ -80,8 +81,12 @@ def plain_train(agent, n_samples: int) -> None:
 
 
 def plain_ars_train(agent: ARS, n_samples: int) -> None:
-    """ARS.train with its action written plainly with np.clip (ARS's only hot-loop change)."""
-    agent._action = lambda policy, obs: np.clip(policy @ agent.stats(obs), agent.action_low, agent.action_high)
+    """ARS.train with its action written plainly with np.clip (ARS's only hot-loop change: clip_to_bounds), put on
+    the instance where the compiled path puts its own (ARS.HOOKS)."""
+    def plain_action(policy: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        return np.clip(policy @ agent.stats(obs), agent.action_low, agent.action_high)
+
+    vars(agent)["policy_action"] = plain_action
     agent.train(n_samples)
 
 

@@ -66,18 +66,22 @@ def test_no_wing_module_imports_upward_and_no_script_imports_a_script():
         assert not others, f"src/{script}.py imports the script(s) {sorted(others)}: what they share belongs in a wing"
 
 
-def test_the_compiled_path_touches_no_private_attribute_and_dispatches_on_no_class_name():
-    """compiled.py reads the reference objects only through their public state: no ``x._name`` of another
-    object (its own ``self._name`` is its own), no ``type(x).__name__`` dispatch."""
-    tree = ast.parse((SRC / "algorithms" / "compiled.py").read_text())
+@pytest.mark.parametrize("module", ["compiled", "kernels"])
+def test_the_compiled_path_touches_no_private_attribute_and_dispatches_on_no_class_name(module):
+    """The compiled path (compiled.py and its kernels.py) reads the reference objects only through their public
+    state: no ``x._name`` of another object (its own ``self._name`` is its own), no ``type(x).__name__`` dispatch;
+    compiled.py imports no private kernel."""
+    tree = ast.parse((SRC / "algorithms" / f"{module}.py").read_text())
     private = sorted({f"{ast.unparse(node.value)}.{node.attr}" for node in ast.walk(tree)
                       if isinstance(node, ast.Attribute) and node.attr.startswith("_")
                       and not (node.attr.startswith("__") and node.attr.endswith("__"))
                       and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))})
-    assert not private, f"compiled.py reaches into private attributes: {private}"
+    assert not private, f"{module}.py reaches into private attributes: {private}"
     names = [ast.unparse(node) for node in ast.walk(tree)
              if isinstance(node, ast.Attribute) and node.attr == "__name__"]
-    assert not names, f"compiled.py dispatches on class names: {names}"
+    assert not names, f"{module}.py dispatches on class names: {names}"
+    imported = [alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) for alias in node.names]
+    assert not [name for name in imported if name.startswith("_")], f"{module}.py imports private names"
 
 
 REFERENCE_MODULES = ("policy", "critic", "optim", "actor_critic", "rac", "pdrac", "ars", "ppo_linear")
@@ -85,15 +89,16 @@ REFERENCE_MODULES = ("policy", "critic", "optim", "actor_critic", "rac", "pdrac"
 
 
 def test_the_reference_modules_import_no_compiled_code_and_the_path_is_chosen_in_one_place():
-    """The algorithm modules import neither compiled.py nor numba, and write no ``out=`` buffer; in the algorithms
-    and runs wings only algorithms/agents.py reads which path a config names."""
+    """The algorithm modules import neither compiled.py, kernels.py nor numba, and write no ``out=`` buffer; in the
+    algorithms and runs wings only algorithms/agents.py reads which path a config names."""
     for name in REFERENCE_MODULES:
         path = SRC / "algorithms" / f"{name}.py"
         tree = ast.parse(path.read_text())
         modules = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) and node.module}
         aliases = {alias.name for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
                    for alias in node.names}
-        assert not {"algorithms.compiled", "numba"} & (modules | aliases) and "compiled" not in aliases, name
+        assert not {"algorithms.compiled", "algorithms.kernels", "numba"} & (modules | aliases), name
+        assert not {"compiled", "kernels"} & aliases, name
         out_buffers = [ast.unparse(node) for node in ast.walk(tree) if isinstance(node, ast.keyword)
                        and node.arg == "out"]
         assert not out_buffers, f"{name}.py writes into out= buffers: {out_buffers}"

@@ -7,8 +7,9 @@ fails because an algorithm is broken, fix the algorithm, not the threshold.
 import numpy as np
 import pytest
 
+from algorithms.agents import ALGORITHMS
 from algorithms.problems import derive_seeds, get_problem, make_env
-from runs.experiment import ALGORITHMS, RunSpec, evaluate, resolve_config
+from runs.experiment import RunSpec, evaluate, resolve_config
 
 
 def best_test_return(algo: str, threshold: float, learner: str, seed: int = 0, budget: int = 100_000,
@@ -19,7 +20,8 @@ def best_test_return(algo: str, threshold: float, learner: str, seed: int = 0, b
     seeds = derive_seeds(seed)
     train_env, eval_env = make_env(problem), make_env(problem)
     agent = ALGORITHMS[algo][1](train_env, config, np.random.default_rng(seeds.agent), seeds.train_env, budget)
-    best, first_seed = -np.inf, seeds.eval_env
+    best = -np.inf
+    first_seed: int | None = seeds.eval_env            # the first test's env seed, then the env's own stream
     while agent.samples < budget and best < threshold:
         agent.train(eval_every)
         returns, _ = evaluate(agent, eval_env, 5, first_seed)

@@ -1,6 +1,7 @@
 """The house style is enforced: ruff with pyproject.toml's rule set (E, W, F, B, UP, RUF, McCabe) passes, and so
-does the type checker (mypy, pyproject.toml's [tool.mypy]: every source file at its default level, analysis/ and
-runs/ strict; the learner interface algorithms.agents.Learner checked against each agent class)."""
+does the type checker (mypy, pyproject.toml's [tool.mypy]: every source and test file at its default level,
+analysis/ and runs/ strict; the learner interface algorithms.agents.Learner checked against each agent class, and
+the compiled path's hook records against the methods they replace, tests/test_compiled.py)."""
 import subprocess
 import sys
 import tomllib
@@ -14,8 +15,8 @@ def test_ruff_passes_on_src_and_tests():
     assert done.returncode == 0, done.stdout + done.stderr
 
 
-def test_the_type_checker_passes_on_src(tmp_path):
-    """mypy from a cold cache (in tmp_path: nothing written to the checkout) over src/, as configured."""
+def test_the_type_checker_passes_on_src_and_tests(tmp_path):
+    """mypy from a cold cache (in tmp_path: nothing written to the checkout) over src/ and tests/, as configured."""
     done = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy"), "--no-error-summary"],
                           cwd=REPO_ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr

@@ -15,12 +15,15 @@ def test_every_mutant_still_finds_its_line():
         assert all((REPO_ROOT / t.split("::")[0]).exists() for t in mutant.tests), mutant.name
 
 
-def test_the_readme_counts_the_mutants_there_are():
+def test_the_readme_points_at_the_mutation_log_which_counts_the_mutants_there_are():
+    """The README states no count of its own: it links paper/tables/mutants.md, whose count is that of MUTANTS
+    (the page itself is held to a full run's outcome below)."""
     import mutants
     from conftest import REPO_ROOT
 
-    text = " ".join((REPO_ROOT / "README.md").read_text().split())
-    assert re.findall(r"applies (\d+) single-line bugs", text) == [str(len(mutants.MUTANTS))]
+    assert "[paper/tables/mutants.md](paper/tables/mutants.md)" in (REPO_ROOT / "README.md").read_text()
+    log = (REPO_ROOT / "paper" / "tables" / "mutants.md").read_text()
+    assert re.findall(r"\*\*(\d+) of (\d+) killed", log) == [(str(len(mutants.MUTANTS)),) * 2]
 
 
 @pytest.mark.slow

@@ -44,8 +44,9 @@ def test_value_step_of_learn_matches_autograd_of_the_value_loss():
     Driven through _learn itself (one epoch, one minibatch = the whole batch, so the shuffle does not matter):
     a dropped factor 2 or a target R = GAE (without + V) changes the direction and fails here. The numpy
     reference path (the compiled one is held to it by tests/test_compiled.py)."""
+    from algorithms.agents import ALGORITHMS
     from algorithms.problems import derive_seeds, get_problem, make_env
-    from runs.experiment import ALGORITHMS, RunSpec, resolve_config
+    from runs.experiment import RunSpec, resolve_config
 
     config = resolve_config(RunSpec(problem="inverted_pendulum", algo="ppo_linear",
                                     overrides={"horizon": 64, "minibatch_size": 64, "epochs": 1, "vf_coef": 0.7,
@@ -116,8 +117,9 @@ def test_truncation_as_termination_drops_the_bootstrap_at_a_time_limit(switch):
     r - V(s) instead of r + gamma V(s') - V(s). MountainCar under a near-zero policy always truncates at 999."""
     import dataclasses
 
+    from algorithms.agents import ALGORITHMS
     from algorithms.problems import derive_seeds, get_problem, make_env
-    from runs.experiment import ALGORITHMS, RunSpec, resolve_config
+    from runs.experiment import RunSpec, resolve_config
 
     config = dataclasses.replace(resolve_config(RunSpec(problem="mountain_car", algo="ppo_linear")),
                                  truncation_as_termination=switch)

@@ -3,9 +3,10 @@ import math
 
 import pytest
 
+from algorithms.agents import ALGORITHMS
 from algorithms.presets import PRESETS, preset_values
 from algorithms.problems import PROBLEMS
-from runs.experiment import ALGORITHMS, RunSpec, resolve_config
+from runs.experiment import RunSpec, resolve_config
 
 
 @pytest.mark.parametrize("family", ["gym", "bullet"])

@@ -141,9 +141,9 @@ def test_reward_processor_switches():
 
 def test_one_list_of_algorithm_names_for_both_wings():
     """algorithms/names.py holds the ids; the runs' registry and the presets use exactly those."""
+    from algorithms.agents import ALGORITHMS
     from algorithms.names import ALGORITHM_IDS
     from algorithms.presets import PRESETS
-    from runs.experiment import ALGORITHMS
 
     assert tuple(ALGORITHMS) == ALGORITHM_IDS
     assert all(set(family) == set(ALGORITHM_IDS) for preset in PRESETS.values() for family in preset.values())

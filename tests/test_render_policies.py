@@ -3,6 +3,7 @@ import json
 import shutil
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from PIL import Image
@@ -35,7 +36,9 @@ def unrendered_return(folder: Path) -> float:
     with np.load(folder / "policy.npz", allow_pickle=False) as saved:
         best = {k[len("best_"):]: saved[k] for k in saved.files if k.startswith("best_")}
     env = make_env(get_problem(meta["spec"]["problem"]))
-    policy = frozen_policy(best, env.action_space.low, env.action_space.high)
+    box = env.action_space
+    assert isinstance(box, gym.spaces.Box)
+    policy = frozen_policy(best, box.low, box.high)
     (episode_return,), _ = evaluate(policy, env, 1, meta["seeds"]["retest_env"])
     env.close()
     return episode_return

@@ -24,7 +24,7 @@ def param_shapes(obs_dim: int, hidden: tuple[int, int]) -> list[tuple[int, ...]]
     """The layout of the flat ``params``, in order: W1 (obs, h1), b1 (h1,), W2 (h1, h2), b2 (h2,), w3 (h2,), b3 (1,).
 
     Its one definition: MLPCritic's views and the compiled arena's sizes follow it; the compiled kernels take the
-    same offsets from the dimensions (compiled._critic_offsets, held to this by tests/test_compiled.py)."""
+    same offsets from the dimensions (kernels._critic_offsets, held to this by tests/test_compiled.py)."""
     h1, h2 = hidden
     return [(obs_dim, h1), (h1,), (h1, h2), (h2,), (h2,), (1,)]
 

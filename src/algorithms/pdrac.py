@@ -113,7 +113,7 @@ class PeriodicPrimalDualRule:
     """
 
     KIND = "periodic"
-    """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
+    """The rule's kind, by which the compiled path picks its kernel branch (kernels.RULE_CODES)."""
     RETIRED_FIELDS = ("_buf",)
     """Scratch that older checkpoints still hold; see checkpoints.py's RETIRED_FIELDS."""
 
@@ -168,7 +168,7 @@ class WindowedMeanRule:
     """
 
     KIND = "windowed"
-    """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
+    """The rule's kind, by which the compiled path picks its kernel branch (kernels.RULE_CODES)."""
 
     def __init__(self, rho: float, K: int, theta: np.ndarray, optimizer, off_by_one: bool) -> None:
         self.rho, self.K, self.optimizer, self.off_by_one = rho, K, optimizer, off_by_one

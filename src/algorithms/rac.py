@@ -57,7 +57,7 @@ class RegularGradientStep:
     """Eq. 5: one optimiser step theta <- theta + beta g_t after every step (plain, or Adam)."""
 
     KIND = "rac"
-    """The rule's kind, by which the compiled path picks its kernel branch (compiled.RULE_CODES)."""
+    """The rule's kind, by which the compiled path picks its kernel branch (kernels.RULE_CODES)."""
 
     def __init__(self, optimizer) -> None:
         self.optimizer = optimizer
