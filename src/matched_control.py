@@ -32,6 +32,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,9 +70,10 @@ from analysis.plots import (
     panel_title,
     seeds_range,
 )
+from analysis.records import ClaimStatus, ControlStatement, PairedComparison
 from analysis.render import number
 from analysis.render_causes import control_line
-from analysis.runs_table import publish, read_paper_table2
+from analysis.runs_table import Run, publish, read_paper_table2
 from analysis.stats import ALPHA, EQUIVALENCE_MARGIN
 from runs.experiment import RunSpec, resolve_config
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -148,14 +150,15 @@ def control_specs(seeds, profile: str = "control") -> dict[tuple[Setting, str], 
             for setting in profile_settings(profile) for arm in profile_arms(profile)}
 
 
-def comparisons(loaded: dict, settings: tuple[Setting, ...], paper_budget: bool = False) -> list[dict]:
+def comparisons(loaded: dict[tuple[Setting, str], list[Run]], settings: tuple[Setting, ...],
+                paper_budget: bool = False) -> list[PairedComparison]:
     """PD-RAC against each RAC arm in each setting, by claims.py's rules: Welch, Holm within each RAC arm's family
     of settings (its statement below is one claim), TOST within judging.equivalence_margin (at a short budget 10% of
     PD-RAC's own mean in the setting; at the paper's, as the claims are judged: the same data, the same margin);
     with the paired (by seed) mean difference."""
-    rows = []
+    rows: list[PairedComparison] = []
     for arm in list(ARMS)[1:]:
-        family = []
+        family: list[PairedComparison] = []
         for setting in settings:
             ours, theirs = loaded.get((setting, "pdrac"), []), loaded.get((setting, arm), [])
             if len(ours) < 2 or len(theirs) < 2:
@@ -178,26 +181,27 @@ STATEMENTS = {"rac_matched": "PD-RAC beats RAC when both get the same step sizes
 """RAC arm -> the statement its comparisons with PD-RAC test (a directional claim: PD-RAC ahead in every setting)."""
 
 
-def verdicts(rows: list[dict], arms) -> list[dict]:
+def verdicts(rows: list[PairedComparison], arms: Iterable[str]) -> list[ControlStatement]:
     """Per RAC arm among ``arms`` its statement's status (claims.claim_status, directional) and its settings by
     comparison status, with the MDD of each undecided one (and as a % of the paper's PD-RAC value at 5M)."""
     statement = Claim(id="matched", brief="", section="", quote="", kind="directional", comparisons=())
-    out = []
+    out: list[ControlStatement] = []
     for arm, text in STATEMENTS.items():
         if arm not in arms:
             continue
         mine = [r for r in rows if r["arm"] == arm]
-        by_status = [[status, [r["setting"] for r in mine if r["status"] == status]] for status in COMPARISON_STATUSES
+        by_status = [(status, [r["setting"] for r in mine if r["status"] == status]) for status in COMPARISON_STATUSES
                      if any(r["status"] == status for r in mine)]
-        out.append({"arm": arm, "statement": text, "status": claim_status(statement, mine) if mine else "not testable",
+        out.append({"arm": arm, "statement": text,
+                    "status": claim_status(statement, mine) if mine else ClaimStatus.NOT_TESTABLE,
                     "settings": by_status, "family_size": mine[0]["family"]["size"] if mine else 0,
-                    "mdd": [[r["setting"], r["mdd"]] for r in mine if r["status"] == UNDECIDED],
-                    "mdd_pct": [[r["setting"], r["mdd_pct"]] for r in mine
-                                if r["status"] == UNDECIDED and r.get("mdd_pct") is not None]})
+                    "mdd": [(r["setting"], r["mdd"]) for r in mine if r["status"] == UNDECIDED],
+                    "mdd_pct": [(r["setting"], pct) for r in mine
+                                if r["status"] == UNDECIDED and (pct := r.get("mdd_pct")) is not None]})
     return out
 
 
-def results_json(rows: list[dict], arms, profile: str) -> str:
+def results_json(rows: list[PairedComparison], arms: Iterable[str], profile: str) -> str:
     """The control's verdicts and comparisons as data (report.py reads them; the .md is their rendering)."""
     record = {"profile": profile, "verdicts": verdicts(rows, arms), "comparisons": rows}
     return json.dumps(json_safe(record), indent=1, sort_keys=True, allow_nan=False) + "\n"
@@ -208,7 +212,8 @@ def output_name(profile: str) -> str:
     return "matched_control" + ("" if profile == "control" else f"_{profile}")
 
 
-def build(loaded: dict, rows: list[dict], profile: str, seeds: list[int], command: str) -> str:
+def build(loaded: dict[tuple[Setting, str], list[Run]], rows: list[PairedComparison], profile: str, seeds: list[int],
+          command: str) -> str:
     budget = PROFILES[profile]
     runs = [r for group in loaded.values() for r in group]
     versions = runs[0].meta["versions"] if runs else {}

@@ -48,7 +48,8 @@ from analysis.plots import (
     seeds_range,
     training_axes,
 )
-from analysis.runs_table import FIGURE_MIN_RUNS, Run, publish, read_paper_table2
+from analysis.records import Comparison, MeasuredComparison, PairedComparison
+from analysis.runs_table import FIGURE_MIN_RUNS, PaperTable2, Run, publish, read_paper_table2
 from analysis.stats import EQUIVALENCE_MARGIN
 from runs.experiment import RunSpec
 from runs.folders import RunFolderError
@@ -116,15 +117,15 @@ def measured(runs: list[Run], measure: str) -> np.ndarray:
     return values[np.isfinite(values)]
 
 
-def comparisons(loaded: dict, paper: dict) -> list[dict]:
+def comparisons(loaded: dict[tuple[str, str], list[Run]], paper: PaperTable2) -> list[MeasuredComparison]:
     """Per measure and RAC arm, PD-RAC against it on each problem (judging.compare_arms; a Holm family per measure and
     arm over the two problems; TOST within judging.equivalence_margin off the paper's budget: 10% of our PD-RAC's
     mean, the paper having no MuJoCo values): ahead / behind / equivalent / undecided, or not testable below two
     runs a side."""
-    rows = []
+    rows: list[MeasuredComparison] = []
     for measure in MEASURES:
         for arm in COMPARED:
-            family = []
+            family: list[MeasuredComparison] = []
             for problem in PROBLEMS:
                 ours = measured(loaded.get((problem, REFERENCE), []), measure)
                 theirs = measured(loaded.get((problem, arm), []), measure)
@@ -136,7 +137,7 @@ def comparisons(loaded: dict, paper: dict) -> list[dict]:
     return rows
 
 
-def bullet_readings(path: Path) -> dict[tuple[str, str], dict]:
+def bullet_readings(path: Path) -> dict[tuple[str, str], PairedComparison]:
     """(MuJoCo problem, RAC arm) -> the 5M Bullet matched control's comparison on its Bullet twin ({} without the
     file)."""
     if not path.exists():
@@ -146,7 +147,7 @@ def bullet_readings(path: Path) -> dict[tuple[str, str], dict]:
             for arm in COMPARED if (PROBLEM_NAMES[twin], arm) in by_setting}
 
 
-def reading(row: dict) -> str:
+def reading(row: Comparison) -> str:
     """A comparison's status in words, an undecided one with its minimum detectable difference."""
     if row["status"] == UNDECIDED:
         return f"undecided (MDD {row['mdd']:.1f})"
@@ -161,13 +162,14 @@ def _mean_std(values: np.ndarray) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f}"
 
 
-def _bullet(row: dict | None) -> str:
+def _bullet(row: Comparison | None) -> str:
     if row is None:
         return "-"
     return f"{reading(row)}: {row['diff']:+.1f} (n {row['n'][0]} / {row['n'][1]})"
 
 
-def build(loaded: dict, rows: list[dict], bullet: dict, seeds: list[int], core_hours: float, command: str) -> str:
+def build(loaded: dict[tuple[str, str], list[Run]], rows: list[MeasuredComparison],
+          bullet: dict[tuple[str, str], PairedComparison], seeds: list[int], core_hours: float, command: str) -> str:
     """The page: the runs per problem and arm, then PD-RAC against each RAC arm per measure (module docstring);
     before any run, "not run yet" with the ``core_hours`` all the runs are projected to take."""
     runs = sum(len(v) for v in loaded.values())
@@ -275,7 +277,7 @@ def make_figure(loaded: dict, bullet: dict):
     return fig
 
 
-def results_json(loaded: dict, rows: list[dict], seeds: list[int]) -> str:
+def results_json(loaded: dict[tuple[str, str], list[Run]], rows: list[MeasuredComparison], seeds: list[int]) -> str:
     """The page's data: the setting, every cell's values by measure and every comparison."""
     cells = []
     for problem in PROBLEMS:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TypedDict
 
 import numpy as np
 
@@ -25,6 +26,8 @@ from analysis import stats
 from analysis.claims import COMPETITOR_FALLBACK_PRESET, COMPETITORS, OWN_COMPETITOR_RUNS, competitor_preset
 from analysis.render import number
 from analysis.runs_table import (
+    CellKey,
+    Run,
     add_data_arguments,
     describe_groups,
     group_runs,
@@ -37,7 +40,30 @@ from analysis.runs_table import (
 from runs.paths import REPO_ROOT
 
 
-def cell_stats(values: np.ndarray) -> dict:
+class CellStats(TypedDict):
+    """One cell's runs summarised (cell_stats)."""
+
+    n: int
+    mean: float
+    std: float
+    """ddof 1."""
+    ci95: tuple[float, float]
+    """The 95% t-interval of the mean."""
+    iqm: float
+    iqm_ci: tuple[float, float]
+    """The IQM's 95% bootstrap interval."""
+
+
+class CompetitorTest(stats.TwoTests):
+    """PD-RAC against one competitor on one problem (comparisons): the two tests, unadjusted."""
+
+    problem: str
+    other: str
+    other_preset: str
+    """The competitor's preset: this budget's, or COMPETITOR_FALLBACK_PRESET where it has too few runs."""
+
+
+def cell_stats(values: np.ndarray) -> CellStats:
     """n, mean, std (ddof 1), 95% t-interval, IQM and its 95% bootstrap interval of one cell's runs."""
     values = np.asarray(values, dtype=float)
     mean, std = stats.mean_std(values)
@@ -46,20 +72,20 @@ def cell_stats(values: np.ndarray) -> dict:
             "ci95": stats.t_interval(values), "iqm": iqm, "iqm_ci": iqm_ci}
 
 
-def comparisons(groups: dict, preset: str, profile: str, steps: int) -> list[dict]:
+def comparisons(groups: dict[CellKey, list[Run]], preset: str, profile: str, steps: int) -> list[CompetitorTest]:
     """PD-RAC against each competitor on each problem, on the final performance (unadjusted: Holm belongs to a
     claim's family). A competitor with too few runs under this preset is taken from the same budget's
     COMPETITOR_FALLBACK_PRESET, as the claims take it (claims.competitor_preset); ``other_preset`` says which. Every
     problem with runs, in the registry's order (one the registry lacks after)."""
-    rows = []
+    rows: list[CompetitorTest] = []
     for problem in in_order({k.problem for k in groups}, PROBLEM_NAMES):
-        ours = groups.get((problem, "pdrac", preset, profile, steps))
+        ours = groups.get(CellKey(problem, "pdrac", preset, profile, steps), [])
         for other in COMPETITORS:
-            other_preset = competitor_preset(len(groups.get((problem, other, preset, profile, steps), [])), preset,
-                                             len(groups.get((problem, other, COMPETITOR_FALLBACK_PRESET, profile,
-                                                             steps), [])))
-            theirs = groups.get((problem, other, other_preset, profile, steps))
-            if ours and theirs and len(ours) > 1 and len(theirs) > 1:
+            own, fallback = (len(groups.get(CellKey(problem, other, p, profile, steps), []))
+                             for p in (preset, COMPETITOR_FALLBACK_PRESET))
+            other_preset = competitor_preset(own, preset, fallback)
+            theirs = groups.get(CellKey(problem, other, other_preset, profile, steps), [])
+            if len(ours) > 1 and len(theirs) > 1:
                 result = stats.compare([r.final_performance for r in ours], [r.final_performance for r in theirs])
                 rows.append({"problem": problem, "other": other, "other_preset": other_preset, **result})
     return rows

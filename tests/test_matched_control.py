@@ -72,7 +72,7 @@ def test_each_comparison_is_read_by_the_claims_rules_holm_within_the_arms_settin
     (ahead,) = mc.verdicts(rows[:1], ("pdrac", "rac_matched"))
     assert ahead["status"] == "supported"
     (open_,) = mc.verdicts(rows[3:], ("pdrac", "rac_matched"))
-    assert open_["status"] == "inconclusive" and open_["mdd"] == [[d.label, rows[3]["mdd"]]]
+    assert open_["status"] == "inconclusive" and open_["mdd"] == [(d.label, rows[3]["mdd"])]
     assert mc.verdicts([], ("pdrac", "rac_matched"))[0]["status"] == "not testable"
     record = json.loads(mc.results_json(rows, ("pdrac", "rac_matched"), "control"))
     assert record["verdicts"][0]["status"] == "not supported" and len(record["comparisons"]) == 4

@@ -115,6 +115,38 @@ class ArmComparison(Comparison, total=False):
     setting: str
 
 
+class PairedComparison(ArmComparison, total=False):
+    """matched_control's comparison: an ArmComparison with the difference paired by seed (the seeds both arms ran)
+    and, at the paper's budget, the paper's PD-RAC value as its scale."""
+
+    pairs: int
+    paired_mean: float
+    paired_ci: list[float]
+
+
+class MeasuredComparison(Comparison, total=False):
+    """mujoco_control's comparison: a Comparison of PD-RAC with one RAC arm on one measure."""
+
+    measure: str
+    arm: str
+
+
+class ControlStatement(TypedDict):
+    """One statement of a control experiment (matched_control.verdicts): PD-RAC against one RAC arm over the
+    control's settings, judged as a directional claim."""
+
+    arm: str
+    statement: str
+    status: ClaimStatus
+    settings: list[tuple[ComparisonStatus, list[str]]]
+    """Each status with the settings that have it."""
+    family_size: int
+    mdd: list[tuple[str, float]]
+    """(setting, MDD) of each undecided comparison, in return units."""
+    mdd_pct: list[tuple[str, float]]
+    """The same as a % of the paper's PD-RAC value, where the comparisons have that scale (at 5M)."""
+
+
 class Cell(TypedDict, total=False):
     """One Table II cell: ours against the paper's entry (claims.cell_row, then judging.judge_cells)."""
 

@@ -4,7 +4,8 @@ from the controls' data (paper/tables/*.json), and the 5M matched control inline
 from __future__ import annotations
 
 import statistics
-from typing import TypedDict
+from collections.abc import Mapping
+from typing import Any, TypedDict
 
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
@@ -12,7 +13,7 @@ from analysis.records import ComparisonStatus, Controls, JsonObject
 from analysis.render import mdd_range, number, percent, preset_label, table, tally
 
 
-def control_line(verdict: JsonObject) -> str:
+def control_line(verdict: Mapping[str, Any]) -> str:
     """One statement of a control experiment (matched_control.verdicts) with its status and settings by status."""
     if verdict["status"] == "not testable":
         return f"{verdict['statement']}: **not testable** (no setting has 2 or more runs of both arms)"
