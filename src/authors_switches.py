@@ -44,7 +44,8 @@ from analysis.control_runs import (
     p_cell,
     retested,
 )
-from analysis.judging import UNDECIDED, adjust_family, compare_arms, equivalence_margin, judge_cells
+from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_cells
+from analysis.records import CellStatus, ComparisonStatus
 from analysis.runs_table import publish, read_paper_table2
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
@@ -157,11 +158,12 @@ def comparisons(loaded: dict, paper: dict, reverse: bool = False) -> list[dict]:
     return rows
 
 
-CLOSES = {"reproduced": "**closes it**", "higher": "**overshoots it**", "lower": "no", UNDECIDED: "undecided",
-          "not testable": "-", "not run": "-"}
+CLOSES = {CellStatus.REPRODUCED: "**closes it**", CellStatus.HIGHER: "**overshoots it**", CellStatus.LOWER: "no",
+          CellStatus.UNDECIDED: "undecided", CellStatus.NOT_TESTABLE: "-", CellStatus.NOT_RUN: "-"}
 """Whether a switch closes the gap to the paper's value, by its cell verdict against the paper."""
-AGAINST_REFERENCE = {"ahead": "higher", "behind": "lower", "equivalent": "equivalent", UNDECIDED: UNDECIDED,
-                     "not testable": "-"}
+AGAINST_REFERENCE = {ComparisonStatus.AHEAD: "higher", ComparisonStatus.BEHIND: "lower",
+                     ComparisonStatus.EQUIVALENT: "equivalent", ComparisonStatus.UNDECIDED: "undecided",
+                     ComparisonStatus.NOT_TESTABLE: "-"}
 """A comparison's status, read as the switch against the reference PD-RAC."""
 
 

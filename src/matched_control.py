@@ -166,8 +166,8 @@ def comparisons(loaded: dict[tuple[Setting, str], list[Run]], settings: tuple[Se
             a, b = finals(ours), finals(theirs)
             pairs, paired_mean, *paired_ci = paired_difference(ours, theirs)
             margin = equivalence_margin(PAPER, setting.problem, arm, a, paper_budget, directional=True)
-            scale = PAPER[("pdrac", setting.problem)][0] if paper_budget and ("pdrac", setting.problem) in PAPER \
-                else None                  # at 5M, MDD and difference also as a % of the paper's PD-RAC value
+            value = PAPER[("pdrac", setting.problem)][0] if ("pdrac", setting.problem) in PAPER else 0.0
+            scale = value if paper_budget and value > 0 else None   # at 5M: MDD and difference also as a % of it
             family.append({"setting": setting.label, "arm": arm, "scale": scale, **compare_arms(a, b, margin),
                            "pairs": pairs, "paired_mean": paired_mean, "paired_ci": paired_ci})
         adjust_family(family, f"matched-control/{arm}")

@@ -235,8 +235,8 @@ def make_figure(loaded: dict, bullet: dict):
     """Per task (a row: InvertedPendulum, InvertedDoublePendulum) the three arms' test return over training on Bullet
     (left: the campaign's runs, the 5M matched control's) and on MuJoCo (right): the mean over seeds with its 95%
     percentile-bootstrap band (plots.draw_runs: within the seeds' returns), the arms in the matched control's
-    styles; each panel has its own y-axis (MuJoCo's InvertedDoublePendulum scores about a thirtieth of Bullet's, a
-    flat line on a shared axis), which the caption says. A panel without runs says so. ``loaded`` and ``bullet`` map
+    styles; each panel has its own y-axis (MuJoCo's InvertedDoublePendulum scores far below Bullet's, a flat line
+    on a shared axis), which the caption says. A panel without runs says so. ``loaded`` and ``bullet`` map
     (MuJoCo problem, arm id) -> runs."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D

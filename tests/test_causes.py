@@ -132,9 +132,27 @@ def test_every_cause_has_its_few_words_and_why_gives_them_on_request():
     """The README's compact Table II reads Cause.brief: every entry has one, and why(brief=True) gives the brief
     of the same entry the full text comes from, without the ruled-out list."""
     assert all(cause.brief for cause in causes.CAUSES)
-    full = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
-               shifts=causes.rescored_shifts(RESCORED))
-    brief = why(cell(), problem_means=(201.3, 257.4, 214.5), paper_means=(155.77, -16.73, -77.04, 188.04),
-                shifts=causes.rescored_shifts(RESCORED), brief=True)
-    assert full.startswith("every algorithm is above the paper here")
-    assert brief == "every algorithm above the paper here (the note below)"
+    swingup = cell("inverted_pendulum_swingup", "pdrac", "higher", paper=(156.14, 7.54), ours=(187.6, 10.4), diff=31.5)
+    shifts = {"inverted_pendulum_swingup": (-20.5, 8.0)}
+    full, brief = why(swingup, shifts=shifts), why(swingup, shifts=shifts, brief=True)
+    assert full == ("unexplained: no erratum, control or test accounts for it; ruled out: the test protocol (the "
+                    "authors' test schemes move our 5M policies here by -20.5 to +8.0, "
+                    "tables/eval_protocol_rescored.md)")
+    assert brief == "unexplained"
+
+
+def test_the_test_protocol_is_ruled_out_only_where_the_schemes_move_the_scores_by_less_than_the_gap():
+    gap = cell("inverted_pendulum_swingup", "pdrac", "higher", diff=31.5)
+    assert causes.ruled_out(gap, (-20.5, 8.0)) == ["the test protocol (the authors' test schemes move our 5M policies "
+                                                   "here by -20.5 to +8.0, tables/eval_protocol_rescored.md)"]
+    assert causes.ruled_out(gap, (-31.5, 0.0)) == []                     # a shift as large as the gap: not ruled out
+    assert len(causes.ruled_out({**gap, "diff": -40.0}, (2.0, 39.0))) == 1       # a gap below: its size counts
+    assert causes.ruled_out(gap, None) == []                              # not re-scored: nothing ruled out
+
+
+def test_an_equivalent_step_size_comparison_names_tost_and_an_undecided_one_its_mdd_as_a_percent():
+    row = {"status": "equivalent", "margin": 927.1}
+    assert causes.step_size_reading(row) == "equivalent (TOST, margin ±927.1)"
+    undecided = {"status": "undecided", "mdd": 669.0, "mdd_pct": 66.9}
+    assert causes.step_size_reading(undecided) == "undecided, MDD 669.0 (67% of the paper's PD-RAC value)"
+    assert causes.step_size_reading({**undecided, "mdd_pct": None}) == "undecided, MDD 669.0"

@@ -249,7 +249,7 @@ def test_one_runs_cost_is_the_median_core_minutes_of_the_papers_budget_runs_per_
     cost = costs.one_run_cost(runs)
     assert cost["median_core_minutes"] == {"inverted_pendulum": {"pdrac": 2.0}, "mountain_car": {"ars": 1.0}}
     assert cost["machines"] == ["AMD EPYC", "test machine"] and cost["machine"] == "test machine"     # made 3 of 5
-    assert cost["elsewhere"] == [["mountain_car", "ars"]]              # none made there: its median on the others
+    assert cost["elsewhere"] == [["mountain_car", "ars", "AMD EPYC", "unrecorded"]]   # none made there: all its runs
     runs.loc[runs["algo"] == "pdrac", "cpu"] = "AMD EPYC; X86_V3"
     runs.loc[runs["algo"] == "pdrac", "compute_seconds"] = [30.0, 60.0, 90.0]
     on_epyc = costs.one_run_cost(runs)

@@ -355,18 +355,63 @@ def test_the_solved_line_counts_each_mujoco_cells_runs_at_gymnasiums_threshold()
 def test_the_conclusion_sentence_says_step_sizes_only_where_rac_at_pdracs_step_sizes_is_level_or_ahead():
     """render_summary._so: the one-sentence conclusion needs no supported lead claim, a problem where PD-RAC beats
     RAC as run and RAC given its step sizes is level with it or ahead, and no such problem where PD-RAC stays
-    ahead of that RAC."""
-    def arms(own, matched):
-        return {"rac": {"status": own}, "rac_matched": {"status": matched}}
+    ahead of that RAC; a problem whose test of that RAC is undecided is named as left open, with its MDD."""
+    def arms(own, matched, **extra):
+        return {"rac": {"status": own}, "rac_matched": {"status": matched, **extra}}
 
     idp = ("Inverted Double Pendulum", arms("ahead", "behind"))
-    ll = ("Lunar Lander Continuous", arms("ahead", "undecided"))
+    ll = ("Lunar Lander Continuous", arms("ahead", "undecided", mdd=20.4, mdd_pct=13.1))
     text = render_summary._so(False, [idp, ll])
     assert text == (" So where PD-RAC beats RAC as the authors ran them, RAC given PD-RAC's step sizes does better "
                     "than PD-RAC on Inverted Double Pendulum: there the step sizes alone reach PD-RAC's level, and "
-                    "PD-RAC's update as the authors coded it adds nothing detectable at 5M.")  # LL undecided: left out
+                    "PD-RAC's update as the authors coded it adds nothing detectable at 5M; left open: Lunar Lander "
+                    "Continuous (undecided, MDD 13%).")
+    assert render_summary._so(False, [idp, ("Swingup", {"rac": {"status": "ahead"}})]).endswith(
+        "left open: Swingup (not run).")
     level = render_summary._so(False, [("Swingup", arms("ahead", "equivalent")), idp])
     assert "matches PD-RAC within the margin on Swingup; does better than PD-RAC on Inverted Double" in level
     assert render_summary._so(True, [idp]) == ""                        # a supported lead: no such sentence
     assert render_summary._so(False, [ll]) == ""                        # nothing level or ahead of PD-RAC
     assert render_summary._so(False, [idp, ("Swingup", arms("ahead", "ahead"))]) == ""   # PD-RAC ahead somewhere
+
+
+def test_the_summary_lines_count_by_preset_and_name_the_preset_where_only_one_has_runs():
+    """_cell_counts: one preset's cells by verdict, the lower ones with their gaps, the undecided ones' MDD range
+    collapsed where its ends print alike; _claims_line says "under each preset" ("under either" after "none") with
+    two presets and names the one preset otherwise."""
+    cells = [cell("mountain_car", "pdrac", "reproduced", 93.0, 92.79),
+             cell("inverted_double_pendulum", "pdrac", "lower", 441.0, 9271.13),
+             cell("lunar_lander", "rac", "undecided", 10.0, 100.0, mdd=12.0, mdd_pct=12.0),
+             cell("lunar_lander", "ars", "undecided", 10.0, 100.0, mdd=12.04, mdd_pct=12.04),
+             {**cell("bipedal_walker", "ppo_linear", "not testable", 1.0, 146.32), "n": 1}]
+    budget = {"preset": "paper", "paper_budget": True, "cells": cells, "claims": []}
+    assert render_summary._cell_counts(budget) == ("1 of 4 reproduce, 0 higher, 1 lower (IDP PD-RAC -95%), "
+                                                   "2 undecided (MDD 12%), 1 with one run")
+    one = render_summary._claims_line([budget])
+    assert "none is supported with Table I's settings" in one and "either" not in one
+    two = render_summary._claims_line([budget, {**budget, "preset": "authors"}])
+    assert "none is supported under either preset" in two
+    assert "not run under each preset" in two                # a claim without results under both
+
+
+def test_one_runs_cost_is_priced_on_its_named_machine_and_a_cell_made_elsewhere_says_where():
+    cost = {"profile": "claims", "machine": "AMD EPYC", "machines": ["AMD EPYC", "Xeon"],
+            "median_core_minutes": {"bipedal_walker": {"pdrac": 56.2, "rac": 28.0}, "mountain_car": {"ars": 0.44}},
+            "elsewhere": [["bipedal_walker", "pdrac", "Xeon"]]}
+    lines = render_runs.rerun_table({"counts": {"one_run": cost}})
+    assert lines[0].startswith("Core-minutes of one claims run (5M samples, Table I's settings, one core) on AMD EPYC, "
+                               "the machine that made the most of them")
+    assert "*: no run of that cell was made there, the median of its runs (Bipedal Walker PD-RAC on Xeon)" in lines[0]
+    assert "| Bipedal Walker | 56* | 28 | - |" in lines and "| Mountain Car Continuous | - | - | 0.4 |" in lines
+    assert "*:" not in render_runs.rerun_table({"counts": {"one_run": {**cost, "elsewhere": []}}})[0]
+
+
+def test_a_5m_control_comparison_gives_its_mdd_as_a_percent_of_the_papers_value_where_it_has_that_scale():
+    undecided = {"status": "undecided", "mdd": 787.4, "mdd_pct": 78.7, "diff": 91.5}
+    assert render_causes.comparison_verdict(undecided) == "undecided, MDD 79%"
+    assert render_causes.comparison_verdict({**undecided, "mdd_pct": None}) == "undecided, MDD 787.4"
+    assert render_causes.comparison_verdict({**undecided, "status": "ahead"}) == "ahead (+91.5)"
+    statement = {"statement": "S", "status": "not supported", "family_size": 2, "settings": [["undecided", ["IP"]]],
+                 "mdd": [["IP", 787.4]], "mdd_pct": [["IP", 78.7]]}
+    assert render_causes.control_line(statement).endswith("undecided in 1 (IP); MDD IP 79%)")
+    assert render_causes.control_line({**statement, "mdd_pct": []}).endswith("MDD IP 787.4)")   # 170k: no scale

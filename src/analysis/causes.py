@@ -183,9 +183,9 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
         elif closing:
             findings[problem] = f"closed alone by {'; '.join(closing)} ({len(run)} of {len(rows)} switches run)"
         else:
+            raising = [r["switch"] for r in run if r["status"] == ComparisonStatus.AHEAD]
             findings[problem] = (f"none of the {len(run)} switches run (of {len(rows)}) closes it alone"
-                                 + (f"; {', '.join(r['switch'] for r in run if r['status'] == 'ahead')} raise it"
-                                    if any(r["status"] == ComparisonStatus.AHEAD for r in run) else ""))
+                                 + (f"; {', '.join(raising)} raise it" if raising else ""))
     return findings
 
 

@@ -76,11 +76,12 @@ class OneRunCost(TypedDict):
 
     profile: str
     machine: str
-    """The kind of machine the medians are taken on: the one that made most of the runs."""
+    """The kind of machine the medians are taken on: the one that made the most of the runs."""
     median_core_minutes: dict[str, dict[str, float]]
     """problem -> algorithm -> median core-minutes."""
     elsewhere: list[list[str]]
-    """[problem, algorithm] of the cells with no run made on ``machine``: their median is over every machine."""
+    """[problem, algorithm, the machines its runs were made on ("unrecorded" among them where run.json names none)]
+    of each cell with no run made on ``machine``: its median is over all its runs."""
     machines: list[str]
 
 
@@ -145,9 +146,10 @@ def cost_to_paper_runs(table: pd.DataFrame) -> PaperRunsCost:
 def one_run_cost(table: pd.DataFrame) -> OneRunCost:
     """What rerunning one run at the paper's budget costs on one named kind of machine: per problem and algorithm, the
     median core-minutes (training, tests and re-tests, every segment) of the committed CAMPAIGN_PROFILE runs of the
-    `paper` preset made on the kind that made most of them (run.json's cpu up to the ';': the machine of a run's
-    last segment; a tie goes to the first name); a cell with no run there takes the median over every machine and
-    is listed in ``elsewhere``; ``machines``: every kind those runs were made on."""
+    `paper` preset made on the kind that made the most of them (run.json's cpu up to the ';': the machine of a run's
+    last segment; a tie goes to the name first in alphabetical order); a cell with no run there takes the median
+    of all its runs and is listed in ``elsewhere`` with the machines they were made on; ``machines``: every kind
+    those runs were made on."""
     runs = table[(table["profile"] == CAMPAIGN_PROFILE) & (table["preset"] == "paper") & (table["overrides"] == "{}")]
     kinds = runs["cpu"].map(lambda cpu: cpu.split(";")[0].strip())
     recorded = kinds[kinds != "unrecorded"].value_counts()
@@ -157,7 +159,7 @@ def one_run_cost(table: pd.DataFrame) -> OneRunCost:
     for (problem, algo), group in runs.groupby(["problem", "algo"], sort=True):
         on_machine = group[kinds.loc[group.index] == machine]
         if on_machine.empty:
-            elsewhere.append([str(problem), str(algo)])
+            elsewhere.append([str(problem), str(algo), *sorted(set(kinds.loc[group.index]))])
             on_machine = group
         minutes.setdefault(str(problem), {})[str(algo)] = float(on_machine["compute_seconds"].median() / 60.0)
     return {"profile": CAMPAIGN_PROFILE, "machine": machine, "median_core_minutes": minutes, "elsewhere": elsewhere,

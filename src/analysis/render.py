@@ -67,6 +67,12 @@ def mdd_range(values: Sequence[float]) -> str:
     return f"MDD {number(low)}" + ("" if number(low) == number(high) else f"-{number(high)}")
 
 
+def percent_range(values: Sequence[float]) -> str:
+    """"12%" or "12%-357%" for several percentages (percent), one where the two ends print alike."""
+    low, high = percent(min(values)), percent(max(values))
+    return low if low == high else f"{low}-{high}"
+
+
 def p_value(p: float | None) -> str:
     """"= p" at 2 significant digits, "< 1e-4" below that (written after "p ")."""
     if p is None:

@@ -10,7 +10,7 @@ from typing import Any, TypedDict
 from algorithms.names import ALGORITHM_NAMES, PROBLEM_NAMES, SHORT_PROBLEM_NAMES
 from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
 from analysis.records import ComparisonStatus, Controls, JsonObject
-from analysis.render import mdd_range, number, percent, preset_label, table, tally
+from analysis.render import mdd_range, number, percent, percent_range, preset_label, table, tally
 
 
 def control_line(verdict: Mapping[str, Any]) -> str:
@@ -18,7 +18,7 @@ def control_line(verdict: Mapping[str, Any]) -> str:
     if verdict["status"] == "not testable":
         return f"{verdict['statement']}: **not testable** (no setting has 2 or more runs of both arms)"
     parts = [f"{status} in {len(names)} ({'; '.join(names)})" for status, names in verdict["settings"]]
-    if verdict.get("mdd_pct"):             # at 5M: as a % of the paper's PD-RAC value
+    if verdict.get("mdd_pct") and len(verdict["mdd_pct"]) == len(verdict["mdd"]):    # at 5M: % of the paper's PD-RAC
         parts.append("MDD " + "; ".join(f"{setting} {percent(m)}" for setting, m in verdict["mdd_pct"]))
     elif verdict["mdd"]:
         parts.append("MDD " + "; ".join(f"{setting} {number(m)}" for setting, m in verdict["mdd"]))
@@ -67,7 +67,7 @@ def cause_lines(controls: Controls, root: str = "paper/") -> list[str]:
         rows = [c for c in record["comparisons"] if c["arm"] == "rac_matched"]
         pcts = [p for c in rows if c["status"] == ComparisonStatus.UNDECIDED and (p := c.get("mdd_pct")) is not None]
         mdds = [m for _, m in verdict["mdd"]]
-        size = (f"; MDD {percent(min(pcts))}-{percent(max(pcts))} of the paper's PD-RAC value" if pcts
+        size = (f"; MDD {percent_range(pcts)} of the paper's PD-RAC value" if pcts and len(pcts) == len(mdds)
                 else f"; {mdd_range(mdds)}" if mdds else "")
         return f"**{verdict['status']}** ({tally([c['status'] for c in rows])}{size})"
 
@@ -189,12 +189,12 @@ def step_size_pattern(rac: JsonObject | None, matched: JsonObject | None) -> str
     *undecided*."""
     if all(c and c.get("test") == "no spread" for c in (rac, matched)):
         return "uninformative"
-    statuses = [c["status"] if c else "not testable" for c in (rac, matched)]
+    statuses = [c["status"] if c else ComparisonStatus.NOT_TESTABLE for c in (rac, matched)]
     if statuses[0] in (ComparisonStatus.BEHIND, ComparisonStatus.EQUIVALENT) or statuses[1] == ComparisonStatus.AHEAD:
         return "contradicted"
     if statuses[0] == ComparisonStatus.AHEAD and statuses[1] in (ComparisonStatus.BEHIND, ComparisonStatus.EQUIVALENT):
         return "holds"
-    if "not testable" in statuses:
+    if ComparisonStatus.NOT_TESTABLE in statuses:
         return "too few runs" if any(sum((c or {}).get("n", [0])) for c in (rac, matched)) else "not run"
     return "undecided"
 

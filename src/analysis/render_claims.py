@@ -21,27 +21,39 @@ from analysis.render import (
     tally,
 )
 
+DERIVATION_CLAIMS = (
+    ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", ("eq17-maximises-eq11",),
+     "with mu_t from the text after Eq. 16; Eq. 15 as printed is wrong, E3"),
+    ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's", ("rho1-is-eq8-average",),
+     "Eq. 9 as printed is wrong, E1"),
+    ("With rho = 1, Eqs. 18-19 are equivalent to Eq. 5 (PD-RAC generalises RAC)",
+     ("eq18-rho1-is-eq5", "pdrac-rho1-is-rac"), "real trajectories, 1e-8"),
+)
+"""The claims of Sec. III that derivation checks (src/derivations.py, derivations.json) test: (claim, the checks,
+a note)."""
+TESTED_CLAIMS = (
+    ("Fig. 1: Eq. 17 applied once for large t is biased; the periodic rule is not",
+     "tests/test_fig1.py::test_eq17_bias_grows_with_t_and_the_periodic_rule_removes_it; paper/figures/fig1_bias.png "
+     "(src/fig1_bias.py)"),
+)
+"""The claims of Sec. III that a test of the suite holds: (claim, the test)."""
+
+
+def derivation_status(derivations: JsonObject | None, checks: tuple[str, ...]) -> str:
+    """"verified" where every check passed (derivations.json), "fails" where one did not, "not yet checked" where
+    one has no result."""
+    records = [(derivations or {}).get(name) for name in checks]
+    if any(record is None for record in records):
+        return "not yet checked"
+    return "verified" if all(record["passed"] for record in records if record is not None) else "fails"
+
 
 def derivation_rows(derivations: JsonObject | None) -> list[tuple[str, str, str]]:
-    """(claim, status, evidence) for the claims of Sec. III, each derivation check's status "verified" or "fails"
-    (derivations.json; "not yet checked" without it); Table II's cells and the claims of Sec. VI have their own
-    sections (from paper/verdicts.json)."""
-    def check(name: str) -> str:
-        record = (derivations or {}).get(name)
-        return "not yet checked" if record is None else "verified" if record["passed"] else "fails"
-
-    return [
-        ("Eq. 17 is the closed-form maximiser of the dual problem Eq. 11", check("eq17-maximises-eq11"),
-         "derivations: eq17-maximises-eq11 (with mu_t from the text after Eq. 16; Eq. 15 as printed is wrong, E3)"),
-        ("With rho = 1 the dual is the arithmetic average of Eq. 8 and the update is RAC's",
-         check("rho1-is-eq8-average"),
-         "derivations: rho1-is-eq8-average (Eq. 9 as printed is wrong, E1)"),
-        ("With rho = 1, Eqs. 18-19 are equivalent to Eq. 5 (PD-RAC generalises RAC)", check("pdrac-rho1-is-rac"),
-         "derivations: eq18-rho1-is-eq5 and pdrac-rho1-is-rac (real trajectories, 1e-8)"),
-        ("Fig. 1: Eq. 17 applied once for large t is biased; the periodic rule is not", "verified",
-         "tests/test_fig1.py::test_eq17_bias_grows_with_t_and_the_periodic_rule_removes_it; paper/figures/"
-         "fig1_bias.png (src/fig1_bias.py)"),
-    ]
+    """(claim, status, evidence) for the claims of Sec. III: each derivation check's status (derivation_status),
+    then the claims a test holds ("tested"); Table II's cells and the claims of Sec. VI have their own sections."""
+    return ([(claim, derivation_status(derivations, checks), f"derivations: {' and '.join(checks)} ({note})")
+             for claim, checks, note in DERIVATION_CLAIMS]
+            + [(claim, "tested", test) for claim, test in TESTED_CLAIMS])
 
 
 def _claim_rows(budgets: list[Budget], label: Callable[[Claim], str],

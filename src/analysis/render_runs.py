@@ -46,20 +46,19 @@ def rerun_table(verdicts: Verdicts, root: str = "") -> list[str]:
     minutes = cost["median_core_minutes"] if cost else {}
     if not cost or not minutes:
         return ["_No committed runs at the paper's budget yet._"]
-    elsewhere = {tuple(cell) for cell in cost["elsewhere"]}
+    elsewhere = {(problem, algo): machines for problem, algo, *machines in cost["elsewhere"]}
     algos = [a for a in ALGORITHM_IDS if any(a in m for m in minutes.values())]
     rows = [[PROBLEM_NAMES.get(problem, problem)]
             + [f"{minutes[problem][a]:.{0 if minutes[problem][a] >= 10 else 1}f}"
                + ("*" if (problem, a) in elsewhere else "") if a in minutes[problem]
                else "-" for a in algos] for problem in in_order(minutes, PROBLEM_NAMES)]
-    others = [m for m in cost["machines"] if m != cost["machine"]]
+    starred = "; ".join(f"{PROBLEM_NAMES.get(p, p)} {ALGORITHM_NAMES[a]} on {', '.join(machines)}"
+                        for (p, a), machines in elsewhere.items())
     return [f"Core-minutes of one {cost['profile']} run (5M samples, Table I's settings, one core) on "
-            f"{cost['machine']}, the machine that made most of them: the median of the committed runs it made"
-            + (f"; *: no run of that cell was made there, the median of its runs on {'; '.join(others)}" if elsewhere
-               else "")
+            f"{cost['machine']}, the machine that made the most of them: the median of the committed runs it made"
+            + (f"; *: no run of that cell was made there, the median of its runs ({starred})" if elsewhere else "")
             + ". Machines differ several-fold in pace, so the table prices a rerun and does not rank the algorithms' "
-            "speed: "
-            f"[paper/tables/benchmark.md]({root}paper/tables/benchmark.md) does, on one machine.", "",
+            f"speed: [paper/tables/benchmark.md]({root}paper/tables/benchmark.md) does, on one machine.", "",
             *table(["problem", *(ALGORITHM_NAMES[a] for a in algos)], rows)]
 
 

@@ -34,26 +34,28 @@ from analysis.render import (
     claim_result,
     headline_cells,
     in_percent,
+    measure_label,
     p_value,
     paper_budgets,
     percent,
+    percent_range,
     preset_label,
     seeds_label,
     shown_number,
 )
 from analysis.render_causes import STEP_SIZE_PATTERN, cause_lines, second_simulator_readings
-from analysis.render_claims import claims_brief_table, derivation_rows
+from analysis.render_claims import DERIVATION_CLAIMS, claims_brief_table, derivation_status
 from analysis.render_runs import counts_line
 from analysis.render_table2 import compact_cell_table, lunar_lander_line
 
 
-def _cells_by_status(cells: list[Cell], status: str) -> list[Cell]:
+def _cells_by_status(cells: list[Cell], status: CellStatus) -> list[Cell]:
     return [c for c in cells if c["status"] == status]
 
 
-def _cell_names(cells: list[Cell], with_size: bool = True) -> str:
+def _cell_names(cells: list[Cell]) -> str:
     return ", ".join(f"{SHORT_PROBLEM_NAMES[c['problem']]} {ALGORITHM_NAMES[c['algo']]}"
-                     + (f" {cell_size(c)}" if with_size and cell_size(c) != "-" else "") for c in cells)
+                     + (f" {cell_size(c)}" if cell_size(c) != "-" else "") for c in cells)
 
 
 def _matched_idp(controls: Controls) -> ArmComparison | None:
@@ -73,46 +75,50 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
     if not budgets:
         return ["_No runs at the paper's 5M samples yet._"]
     labels = " / ".join(preset_label(b["preset"]) for b in budgets)
-    checks = [status for _, status, _ in derivation_rows(controls["derivations"])]
-    verified = f"{checks.count('verified')} of {len(checks)} checks verified"
-    lines = ["- **In short**: " + (f"the derivations of Sec. III hold ({verified}). " if len(set(checks)) == 1
-                                    and checks[0] == "verified" else f"the derivations of Sec. III: {verified}. ")
+    checks = [derivation_status(controls["derivations"], names) for _, names, _ in DERIVATION_CLAIMS]
+    verified = f"{checks.count('verified')} of {len(checks)} derivation checks verified"
+    lines = ["- **In short**: " + (f"the derivations of Sec. III hold ({verified}). " if set(checks) == {"verified"}
+                                    else f"the derivations of Sec. III: {verified}. ")
              + _conclusion(budgets, controls),
              f"- **Scope**: 5M samples per run (the paper's budget), {seeds_label(verdicts)} (the paper: "
-             f"{verdicts['rules']['paper_runs']}), with Table I's settings and with the authors' released code, "
-             "re-implemented; judged on the policy the paper tests (the best so far), re-tested on fresh episodes.",
+             f"{verdicts['rules']['paper_runs']}), with "
+             + " and with ".join(PRESET_PHRASES[b["preset"]] for b in budgets)
+             + ("" if all(b["preset"] != "authors" for b in budgets) else
+                " (our re-implementation of the code they released)")
+             + "; judged on the policy the paper tests (the best so far), re-tested on fresh episodes.",
              f"- **PD-RAC against the paper** ({labels}): " + "; ".join(
                  f"{SHORT_PROBLEM_NAMES[problem]} " + " / ".join(
                      _brief_verdict(next(c for c in headline_cells(b) if c["problem"] == problem
                                          and c["algo"] == "pdrac")) for b in budgets) for problem in PAPER_PROBLEMS)
              + ".",
              f"- **Table II** ({labels}): " + " / ".join(_cell_counts(b) for b in budgets) + "."
-             + _order_caveat([c for b in budgets for c in headline_cells(b) if c["status"] == CellStatus.REPRODUCED]),
+             + "".join(dict.fromkeys(_order_caveat(_cells_by_status(headline_cells(b), CellStatus.REPRODUCED))
+                                     for b in budgets)),
              f"- **The claims**: {_claims_line(budgets)}",
              f"- **The baselines**: {_baselines_line(budgets)}"]
     idp = _matched_idp(controls)
     if idp:
         lines.append("- **The strongest evidence on the cause of the paper's PD-RAC-RAC gap** (E19): on IDP at 5M "
                      f"(current policy) RAC given PD-RAC's alpha and beta reaches {shown_number(idp['mean'][1])} ± "
-                     f"{shown_number(idp['std'][1])} (n = {idp['n'][1]}, the environment's ceiling), the authors' "
+                     f"{shown_number(idp['std'][1])} (n = {idp['n'][1]}), the authors' "
                      f"PD-RAC {shown_number(idp['mean'][0])} ± {shown_number(idp['std'][0])} (n = {idp['n'][0]}): "
                      f"PD-RAC {idp['status']} (Holm p {p_value(idp['p_holm'])}); on the other problems that control is "
                      + _matched_elsewhere(controls) + _k3_idp(controls) + ".")
     lines.append(_code_history(controls))
     lines.append(_second_simulator(controls))
-    more = verdicts.get("stage_three")
-    if more is not None:
+    more, plan = verdicts.get("stage_three"), verdicts.get("stage_two")
+    if more is not None and plan is not None:
         lines.append(f"- **More seeds**: of the tests still open, {len(more['tests'])} could be decided at "
-                     f"{more['seeds']} seeds a side (seeds 10-14: {more['core_hours']:.1f} core-hours; "
-                     f"[claims_detail.md]({root}claims_detail.md))"
-                     + (f"; {_stage_two_open(verdicts)} stay open at ten seeds a side" if _stage_two_open(verdicts)
-                        else "") + ".")
+                     f"{more['seeds']} seeds a side (seeds {plan['seeds']}-{more['seeds'] - 1}: "
+                     f"{more['core_hours']:.1f} core-hours; [claims_detail.md]({root}claims_detail.md))"
+                     + (f"; {_stage_two_open(verdicts)} stay open at {plan['seeds']} seeds a side"
+                        if _stage_two_open(verdicts) else "") + ".")
     return lines
 
 
 def _cell_counts(budget: Budget) -> str:
-    """One preset's Table II cells by verdict: "4 of 24 reproduce, 14 higher, 2 lower (IDP PD-RAC -95%, ...), 4
-    undecided (MDD 14%-144%)", the lower ones named with their gaps, and the cells without a verdict."""
+    """One preset's Table II cells by verdict: how many of the judged cells reproduce, are higher, lower (each named
+    with its gap) and undecided (with the range of their MDDs), and how many have one run or none."""
     judged = [c for c in headline_cells(budget) if c["status"] not in UNJUDGED]
     repro, higher, lower, open_ = (_cells_by_status(judged, s) for s in (CellStatus.REPRODUCED, CellStatus.HIGHER,
                                                                           CellStatus.LOWER, CellStatus.UNDECIDED))
@@ -121,35 +127,45 @@ def _cell_counts(budget: Budget) -> str:
     mdds = [m for c in open_ if (m := c.get("mdd_pct")) is not None and in_percent(c)]
     return (f"{len(repro)} of {len(judged)} reproduce, {len(higher)} higher, {len(lower)} lower"
             + (f" ({_cell_names(lower)})" if lower else "") + f", {len(open_)} undecided"
-            + (f" (MDD {percent(min(mdds))}-{percent(max(mdds))})" if mdds else "")
+            + (f" (MDD {percent_range(mdds)})" if mdds else "")
             + (f", {untestable} with one run" if untestable else "") + (f", {not_run} not run" if not_run else ""))
 
 
 def _claims_line(budgets: list[Budget]) -> str:
-    """The claims in one line: of the paper's claims that PD-RAC leads, which are supported (and, where they are
-    inconclusive, on how many problems PD-RAC is ahead); every other claim with its verdict per preset, and the
-    other measure's verdict where it differs (measure_sensitivity)."""
+    """The claims in one line: of the paper's claims that PD-RAC leads, which are supported under which preset (and,
+    where they are inconclusive, on how many problems PD-RAC is ahead); every other claim with its verdict per preset
+    (in the presets' order, named), and the other measure's verdict where it differs (measure_sensitivity)."""
     leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
-    supported = sorted({c.brief for b in budgets for c in leads
-                        if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
+    supported = [f"{c.brief} ({preset_label(b['preset'])})" for c in leads for b in budgets
+                 if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED]
     text = (f"of the paper's {len(leads)} claims that PD-RAC leads, "
-            + (f"supported: {', '.join(supported)}" if supported else "none is supported under either preset")
+            + (f"supported: {', '.join(supported)}" if supported
+               else f"none is supported {_under(budgets, either=True)}")
             + "".join(_mostly_ahead(b, leads) for b in budgets))
+    labels = " / ".join(preset_label(b["preset"]) for b in budgets)
     for claim in (c for c in CLAIMS if c not in leads):
         words = [_claim_word(b, claim) for b in budgets]
-        text += f"; {claim.brief}: " + (f"{words[0]} under both presets" if len(set(words)) == 1 and len(words) == 2
-                                        else " / ".join(words))
+        text += f"; {claim.brief}: " + (f"{words[0]} {_under(budgets)}" if len(set(words)) == 1
+                                        else f"{' / '.join(words)} ({labels})")
     return text + "".join(_fallback_note(b) for b in budgets) + "."
 
 
+def _under(budgets: list[Budget], either: bool = False) -> str:
+    """"under each preset" ("under either preset" where a negation precedes it), or with one preset "with Table I's
+    settings" (its phrase)."""
+    if len(budgets) == 1:
+        return f"with {PRESET_PHRASES[budgets[0]['preset']]}"
+    return "under either preset" if either else "under each preset"
+
+
 def _claim_word(budget: Budget, claim: Claim) -> str:
-    """A claim's verdict under one preset on its headline measure, with the current policy's where that differs."""
+    """A claim's verdict under one preset on its headline measure, with the other measure's where that differs."""
     result = claim_result(budget, claim.id, claim.measures[0])
     if result is None:
         return "not run"
-    moved = next((m["other"] for m in budget.get("measure_sensitivity", [])
+    moved = next((m for m in budget.get("measure_sensitivity", [])
                   if m["kind"] == "claim" and m.get("claim") == claim.id), None)
-    return result["status"] + (f" (on the current policy: {moved})" if moved else "")
+    return result["status"] + (f" (on the {measure_label(moved['measure'])}: {moved['other']})" if moved else "")
 
 
 def _k3_idp(controls: Controls) -> str:
@@ -173,8 +189,8 @@ def _second_simulator(controls: Controls) -> str:
 
 
 def _code_history(controls: Controls) -> str:
-    """What the authors' code of 21 November 2018 gives the cells it was run on (causes.history_findings), each
-    beside the paper's value, or that it is not run yet."""
+    """What the authors' code of 21 November 2018 gives the cells it was run on (causes.history_findings), each with
+    its verdict against the paper's value, or that it is not run yet."""
     findings = history_findings(controls["code_history"])
     run = [(cell, finding) for cell, finding in findings.items() if finding != NOT_RUN_YET]
     head = ("- **An earlier state of the authors' code** (their code of 21 November 2018, E23; 5M, best so far "
@@ -235,7 +251,7 @@ def _matched_elsewhere(controls: Controls) -> str:
 
 
 def _stage_two_open(verdicts: Verdicts) -> int:
-    """How many tests stage two's plan lists as still open with ten seeds a side in every cell."""
+    """How many tests stage two's plan lists as still open with its seeds (stage_two's ``seeds``) in every cell."""
     plan = verdicts.get("stage_two")
     return sum(min(t["seeds_now"]) >= plan["seeds"] for t in plan["tests"]) if plan else 0
 
@@ -290,12 +306,13 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
         values.append(f"{len(_cells_by_status(pdrac, CellStatus.REPRODUCED))} of {len(pdrac)} problems with "
                       f"{PRESET_PHRASES[b['preset']]}")
     leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
-    supported_leads = sorted({c.brief for b in budgets for c in leads
-                              if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED})
+    supported_leads = [f"{c.brief}, {preset_label(b['preset'])}" for c in leads for b in budgets
+                       if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED]
     text = (f"PD-RAC's own Table II value reproduces on {' and on '.join(values)}; of the paper's {len(leads)} claims "
             "that PD-RAC leads, "
             + (f"{len(supported_leads)} {'is' if len(supported_leads) == 1 else 'are'} supported "
-               f"({', '.join(supported_leads)})" if supported_leads else "none is supported under either preset")
+               f"({', '.join(supported_leads)})" if supported_leads
+               else f"none is supported {_under(budgets, either=True)}")
             + ".")
     record = controls["matched_control_claims"] or {}
     by_setting: dict[str, dict[str, ArmComparison]] = {}
@@ -313,16 +330,26 @@ def _so(any_lead_supported: bool, leads_rac: list[tuple[str, dict[str, ArmCompar
     """The conclusion in one sentence, where the data bear it: no claim that PD-RAC leads is supported, and on a
     problem where PD-RAC beats RAC as the authors ran them, RAC given PD-RAC's step sizes is ahead of PD-RAC
     ("behind": it does better) or equivalent to it within the margin ("matches it"), and on no such problem is PD-RAC
-    ahead of that RAC. The problems where that RAC arm is undecided or not run are left out, not counted for it."""
-    words = {"behind": "does better than PD-RAC", "equivalent": "matches PD-RAC within the margin"}
-    matched = [(setting, arms.get("rac_matched", {}).get("status", "")) for setting, arms in leads_rac]
-    level = [(setting, words[status]) for setting, status in matched if status in words]
-    if any_lead_supported or not level or any(status == ComparisonStatus.AHEAD for _, status in matched):
+    ahead of that RAC. The problems where that RAC arm is undecided or not run are named as left open."""
+    words = {ComparisonStatus.BEHIND: "does better than PD-RAC",
+             ComparisonStatus.EQUIVALENT: "matches PD-RAC within the margin"}
+    matched = [(setting, arms.get("rac_matched")) for setting, arms in leads_rac]
+    level = [(setting, words[row["status"]]) for setting, row in matched if row and row["status"] in words]
+    if any_lead_supported or not level or any(row and row["status"] == ComparisonStatus.AHEAD for _, row in matched):
         return ""
+    open_ = [f"{setting} ({_open_reading(row)})" for setting, row in matched if not row or row["status"] not in words]
     return (" So where PD-RAC beats RAC as the authors ran them, RAC given PD-RAC's step sizes "
             + "; ".join(f"{word} on {setting}" for setting, word in level)
             + ": there the step sizes alone reach PD-RAC's level, and PD-RAC's update as the authors coded it adds "
-            "nothing detectable at 5M.")
+            "nothing detectable at 5M" + (f"; left open: {', '.join(open_)}" if open_ else "") + ".")
+
+
+def _open_reading(row: ArmComparison | None) -> str:
+    """A matched comparison that decides nothing, in words: "undecided, MDD 13%", or "not run"."""
+    if not row:
+        return "not run"
+    pct = row.get("mdd_pct")
+    return f"{row['status']}, MDD {percent(pct)}" if row.get("mdd") is not None and pct is not None else row["status"]
 
 
 def readme_block(verdicts: Verdicts, controls: Controls) -> list[str]:
