@@ -45,8 +45,8 @@ from analysis.control_runs import (
     retested,
 )
 from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_cells
-from analysis.records import CellStatus, ComparisonStatus
-from analysis.runs_table import publish, read_paper_table2
+from analysis.records import Cell, CellStatus, ComparisonStatus, SwitchRow
+from analysis.runs_table import PaperTable2, Run, publish, read_paper_table2
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
 from runs.profiles import CAMPAIGN_PROFILE, PROFILES
@@ -130,22 +130,23 @@ def reference_cells(seeds, reverse: bool = False) -> dict[tuple[str, str], list[
             for problem in PROBLEMS}
 
 
-def comparisons(loaded: dict, paper: dict, reverse: bool = False) -> list[dict]:
+def comparisons(loaded: dict[tuple[str, str], list[Run]], paper: PaperTable2, reverse: bool = False) -> list[SwitchRow]:
     """Per problem and switch: its runs against the reference PD-RAC (judging.compare_arms within 10% of the
     reference's mean, Holm over the problem's switches: ahead / behind / equivalent / undecided) and against the
     paper's Table II value, judged as a Table II cell is (claims.cell_row and judging.judge_cells: TOST within 10% of
     its mean first, then Welch against its 30 runs, or the zero-spread rank test for an entry printed ± 0.00; Holm
     over the problem's switches): reproduced / higher / lower / undecided, in ``paper_status``."""
-    rows = []
+    rows: list[SwitchRow] = []
     for problem in PROBLEMS:
         reference = retested(loaded.get((problem, "reference"), []))
-        family, cells = [], []
+        family: list[SwitchRow] = []
+        cells: list[Cell] = []
         for switch in SWITCHES:
             if (problem, switch.label) not in loaded:
                 continue
             values = retested(loaded[problem, switch.label])
             margin = equivalence_margin(paper, problem, ALGO, reference, True, False)
-            row = {"problem": problem, "switch": switch.label, "fields": list(switch.fields),
+            row: SwitchRow = {"problem": problem, "switch": switch.label, "fields": list(switch.fields),
                    "overrides": switch_overrides(problem, switch, reverse), "values": values.tolist(),
                    **compare_arms(values, reference, margin)}
             cells.append(cell_row(problem, ALGO, paper[(ALGO, problem)], values, HEADLINE_MEASURE))
@@ -167,7 +168,8 @@ AGAINST_REFERENCE = {ComparisonStatus.AHEAD: "higher", ComparisonStatus.BEHIND: 
 """A comparison's status, read as the switch against the reference PD-RAC."""
 
 
-def build(loaded: dict, rows: list[dict], paper: dict, seeds: list[int], reverse: bool, command: str) -> str:
+def build(loaded: dict[tuple[str, str], list[Run]], rows: list[SwitchRow], paper: PaperTable2, seeds: list[int],
+          reverse: bool, command: str) -> str:
     """The page: per problem the reference PD-RAC, then each switch's row (module docstring)."""
     base = base_preset(reverse)
     kind = "the paper preset plus one of the authors' switches" if reverse else "the authors preset, one switch back"
@@ -204,7 +206,7 @@ def build(loaded: dict, rows: list[dict], paper: dict, seeds: list[int], reverse
     return "\n".join(lines)
 
 
-def results_json(rows: list[dict], reverse: bool) -> str:
+def results_json(rows: list[SwitchRow], reverse: bool) -> str:
     """The page's data (report.py reads it): the base preset and every row."""
     return json.dumps(json_safe({"profile": PROFILE.name, "base_preset": base_preset(reverse), "rows": rows}),
                       indent=1, sort_keys=True) + "\n"

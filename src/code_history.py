@@ -56,7 +56,7 @@ from analysis.control_runs import (
 )
 from analysis.judging import adjust_family, compare_arms, equivalence_margin, judge_cells
 from analysis.plots import Style, algorithm_style, caption, draw_runs, legend_below, panel_title, training_axes
-from analysis.records import ArmComparison, Cell, Comparison, JsonObject
+from analysis.records import ArmComparison, Cell, Comparison, HistoryRow
 from analysis.runs_table import FIGURE_MIN_RUNS, PaperTable2, Run, publish, read_paper_table2
 from runs.experiment import RunSpec, resolve_config
 from runs.folders import RunFolderError
@@ -167,13 +167,13 @@ def step_size_comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: Paper
     return rows
 
 
-def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[JsonObject]:
+def comparisons(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) -> list[HistoryRow]:
     """Per cell: its runs against the paper's Table II value (claims.cell_row, judging.judge_cells)
     in ``against_paper`` and ``paper_status``, and against the last commit's runs of the cell (judging.compare_arms
     within judging.equivalence_margin of the last commit's runs; Holm over the cells)."""
     against_last: list[Comparison] = []
     against_paper: list[Cell] = []
-    rows: list[JsonObject] = []
+    rows: list[HistoryRow] = []
     for problem, algo in CELLS:
         values = retested(loaded.get((problem, algo), []))
         last = retested(loaded.get((problem, algo, "last commit"), []))
@@ -212,7 +212,7 @@ def _more_seeds(seeds: list[int]) -> str:
             "with have ten)") if added else ""
 
 
-def build(rows: list[JsonObject], step_sizes: list[ArmComparison], paper: PaperTable2, seeds: list[int],
+def build(rows: list[HistoryRow], step_sizes: list[ArmComparison], paper: PaperTable2, seeds: list[int],
           command: str) -> str:
     """The page: a row per cell (module docstring), then PD-RAC with that day's K against the matched control's RAC
     arms (step_size_comparisons)."""
@@ -332,7 +332,7 @@ def make_figure(loaded: dict[tuple[str, ...], list[Run]], paper: PaperTable2) ->
     return fig
 
 
-def results_json(rows: list[JsonObject], step_sizes: list[ArmComparison]) -> str:
+def results_json(rows: list[HistoryRow], step_sizes: list[ArmComparison]) -> str:
     """The page's data (report.py reads it): the cells' rows and the step-size comparisons."""
     return json.dumps(json_safe({"profile": PROFILE.name, "date": "2018-11-21", "rows": rows,
                                  "step_sizes": step_sizes}), indent=1, sort_keys=True) + "\n"

@@ -147,6 +147,34 @@ class ControlStatement(TypedDict):
     """The same as a % of the paper's PD-RAC value, where the comparisons have that scale (at 5M)."""
 
 
+class SwitchRow(Comparison, total=False):
+    """One of the authors' switches on one problem (authors_switches.comparisons): a Comparison of its runs with the
+    reference PD-RAC's, and its runs judged as a Table II cell against the paper's value."""
+
+    switch: str
+    fields: list[str]
+    overrides: dict[str, Any] | None
+    values: list[float]
+    against_paper: Cell
+    paper_status: CellStatus
+    paper_test: str | None
+
+
+class HistoryRow(TypedDict, total=False):
+    """One cell under the authors' code of 21 November 2018 (code_history.comparisons): its runs against the last
+    commit's runs of the cell and, as a Table II cell, against the paper's value."""
+
+    problem: str
+    algo: str
+    overrides: dict[str, float]
+    values: list[float]
+    last_commit_values: list[float]
+    against_last_commit: Comparison
+    status: ComparisonStatus
+    against_paper: Cell
+    paper_status: CellStatus
+
+
 class Cell(TypedDict, total=False):
     """One Table II cell: ours against the paper's entry (claims.cell_row, then judging.judge_cells)."""
 
