@@ -72,3 +72,13 @@ def test_every_relative_link_of_the_pages_resolves():
             if not (path.parent / target).exists():
                 dangling.append(f"{page} -> {target}")
     assert not dangling, dangling
+
+
+def test_no_page_uses_the_retired_word_consistent():
+    """"consistent" once meant "no difference detected" on these pages, whatever the test could detect: it is retired
+    (the verdict words carry their size; an erratum's coherent form is "corrected"), on every page a reader opens,
+    generated or written, and in the notebooks."""
+    pages = [*PAGES_WITH_LINKS, *(str(p.relative_to(REPO_ROOT)) for p in (REPO_ROOT / "paper" / "tables").glob("*.md")),
+             *(str(p.relative_to(REPO_ROOT)) for p in (REPO_ROOT / "notebooks").glob("*.ipynb"))]
+    using = [page for page in pages if re.search(r"consistent", (REPO_ROOT / page).read_text(), re.IGNORECASE)]
+    assert not using, using
