@@ -318,8 +318,10 @@ class MeasureMove(TypedDict, total=False):
     algo: str
     claim: str
     measure: str
-    headline: str
-    other: str
+    headline: CellStatus | ClaimStatus
+    """The verdict on the headline measure: a cell's, or a claim's."""
+    other: CellStatus | ClaimStatus
+    """The verdict on ``measure``."""
 
 
 class BestChanged(TypedDict):
