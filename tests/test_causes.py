@@ -93,18 +93,19 @@ def test_every_cause_formats_with_the_fields_why_fills():
 
 
 def test_the_switches_finding_names_what_closes_a_gap_or_that_nothing_did_yet():
-    rows = [{"problem": "inverted_pendulum", "switch": "a", "paper_status": "reproduced", "status": "ahead"},
+    rows = [{"problem": "inverted_pendulum", "switch": "a", "paper_status": "reproduced", "status": "ahead",
+             "values": [1000.0, 999.0]},
             {"problem": "inverted_pendulum", "switch": "b", "paper_status": "lower", "status": "equivalent"},
             {"problem": "inverted_double_pendulum", "switch": "a", "paper_status": "lower", "status": "ahead"},
             {"problem": "inverted_double_pendulum", "switch": "b", "paper_status": "not run", "status": "not testable"},
             {"problem": "mountain_car", "switch": "a", "paper_status": "not run", "status": "not testable"}]
     found = causes.switch_findings({"rows": rows})
-    assert found["inverted_pendulum"] == "closed alone by a (2 of 2 switches run)"
+    assert found["inverted_pendulum"] == "closed alone by a (n = 2) (2 of 2 switches run)"
     assert found["inverted_double_pendulum"] == "none of the 1 switches run (of 2) closes it alone; a raise it"
     assert found["mountain_car"].startswith("none of its 1 switches has the two runs a test needs yet")
     lower = cell("inverted_pendulum", status="lower", paper=(1000.0, 0.0), ours=(632.8, 383.8), successes=4)
-    assert ("tables/authors_switches.md): closed alone by a (2 of 2 switches run); the authors' code of 21 November "
-            "2018 not run on this cell") in why(lower, "authors", switches=found)
+    assert ("tables/authors_switches.md): closed alone by a (n = 2) (2 of 2 switches run); the authors' code of 21 "
+            "November 2018 not run on this cell") in why(lower, "authors", switches=found)
 
 
 def test_a_switch_with_one_run_is_counted_as_begun_not_as_run():

@@ -415,3 +415,18 @@ def test_a_5m_control_comparison_gives_its_mdd_as_a_percent_of_the_papers_value_
                  "mdd": [["IP", 787.4]], "mdd_pct": [["IP", 78.7]]}
     assert render_causes.control_line(statement).endswith("undecided in 1 (IP); MDD IP 79%)")
     assert render_causes.control_line({**statement, "mdd_pct": []}).endswith("MDD IP 787.4)")   # 170k: no scale
+
+
+def test_the_summary_says_which_of_the_authors_departures_alone_closes_a_gap():
+    """The switch table's findings (causes.switch_findings) reach the summary, problem by problem."""
+    import report
+    from conftest import REPO_ROOT
+
+    controls = report.control_records(REPO_ROOT / "paper" / "tables")
+    rows = [{"problem": "inverted_pendulum", "switch": "Adam -> plain steps", "paper_status": "reproduced",
+             "status": "ahead", "values": [1000.0, 1000.0]}]
+    lines = render_summary.summary(claims.read_verdicts(), {**controls, "authors_switches": {"rows": rows}})
+    line = next(line for line in lines if line.startswith("- **The authors' departures one at a time**"))
+    assert line.endswith("InvertedPendulum: closed alone by Adam -> plain steps (n = 2) (1 of 1 switches run).")
+    assert not any("departures one at a time" in line
+                   for line in render_summary.summary(claims.read_verdicts(), {**controls, "authors_switches": None}))

@@ -80,7 +80,8 @@ CAUSES = (
           "({other_mean} with Table I's settings)", statuses=(CellStatus.HIGHER,), algos=("rac", "ars", "ppo_linear"),
           presets=("authors",), unexplained=True, brief="unexplained: the paper's baseline is weaker than ours"),
     Cause("{history} ({closed_by}); bearing on why: RAC given PD-RAC's alpha and beta reaches {matched_mean} here "
-          "(5M matched control, E19)", statuses=(CellStatus.LOWER,),
+          "(5M matched control, E19); the authors' switches one at a time at 5M (tables/authors_switches.md): "
+          "{switches}", statuses=(CellStatus.LOWER,),
           algos=("pdrac",), presets=("authors",), when=lambda cell, fields: bool(fields["closed_by"]),
           brief="the authors' code of 21 November 2018 reproduces it ({closed_by})"),
     Cause("a candidate: Table I's plain steps (E15) learn little here; the same cell under the authors' code (Adam, "
@@ -175,7 +176,7 @@ def switch_findings(record: JsonObject | None) -> dict[str, str]:
     findings = {}
     for problem, rows in by_problem.items():
         run = [r for r in rows if r["paper_status"] not in UNJUDGED]
-        closing = [r["switch"] for r in run if r["paper_status"] == CellStatus.REPRODUCED]
+        closing = [f"{r['switch']} (n = {len(r['values'])})" for r in run if r["paper_status"] == CellStatus.REPRODUCED]
         begun = sum(bool(r.get("n") and r["n"][0]) for r in rows)
         if not run:
             findings[problem] = (f"none of its {len(rows)} switches has the two runs a test needs yet"

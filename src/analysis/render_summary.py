@@ -11,7 +11,7 @@ from algorithms.names import (
     PROBLEM_NAMES,
     SHORT_PROBLEM_NAMES,
 )
-from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings
+from analysis.causes import NOT_RUN_YET, history_findings, step_size_findings, switch_findings
 from analysis.claims import CLAIMS, OWN_COMPETITOR_RUNS, Claim
 from analysis.judging import COMPARISON_STATUSES
 from analysis.records import (
@@ -104,6 +104,11 @@ def summary(verdicts: Verdicts, controls: Controls, root: str = "") -> list[str]
                      f"PD-RAC {shown_number(idp['mean'][0])} ± {shown_number(idp['std'][0])} (n = {idp['n'][0]}): "
                      f"PD-RAC {idp['status']} (Holm p {p_value(idp['p_holm'])}); on the other problems that control is "
                      + _matched_elsewhere(controls) + _k3_idp(controls) + ".")
+    switches = switch_findings(controls["authors_switches"])
+    if switches:
+        lines.append("- **The authors' departures one at a time** (their PD-RAC, each switch set back to Table I's "
+                     "value, 5M, best so far re-tested; tables/authors_switches.md): "
+                     + " ".join(f"{SHORT_PROBLEM_NAMES[p]}: {finding}." for p, finding in switches.items()))
     lines.append(_code_history(controls))
     lines.append(_second_simulator(controls))
     more, plan = verdicts.get("stage_three"), verdicts.get("stage_two")
