@@ -48,6 +48,15 @@ from analysis.render_claims import DERIVATION_CLAIMS, claims_brief_table, deriva
 from analysis.render_runs import counts_line
 from analysis.render_table2 import compact_cell_table, lunar_lander_line
 
+LEAD_CLAIMS = tuple(c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead")
+"""The paper's claims that PD-RAC leads another algorithm."""
+
+
+def _supported_leads(budgets: list[Budget]) -> list[tuple[Claim, Budget]]:
+    """Each lead claim and preset where the claim is supported on its headline measure."""
+    return [(c, b) for c in LEAD_CLAIMS for b in budgets
+            if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED]
+
 
 def _cells_by_status(cells: list[Cell], status: CellStatus) -> list[Cell]:
     return [c for c in cells if c["status"] == status]
@@ -140,15 +149,13 @@ def _claims_line(budgets: list[Budget]) -> str:
     """The claims in one line: of the paper's claims that PD-RAC leads, which are supported under which preset (and,
     where they are inconclusive, on how many problems PD-RAC is ahead); every other claim with its verdict per preset
     (in the presets' order, named), and the other measure's verdict where it differs (measure_sensitivity)."""
-    leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
-    supported = [f"{c.brief} ({preset_label(b['preset'])})" for c in leads for b in budgets
-                 if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED]
-    text = (f"of the paper's {len(leads)} claims that PD-RAC leads, "
+    supported = [f"{c.brief} ({preset_label(b['preset'])})" for c, b in _supported_leads(budgets)]
+    text = (f"of the paper's {len(LEAD_CLAIMS)} claims that PD-RAC leads, "
             + (f"supported: {', '.join(supported)}" if supported
                else f"none is supported {_under(budgets, either=True)}")
-            + "".join(_mostly_ahead(b, leads) for b in budgets))
+            + "".join(_mostly_ahead(b) for b in budgets))
     labels = " / ".join(preset_label(b["preset"]) for b in budgets)
-    for claim in (c for c in CLAIMS if c not in leads):
+    for claim in (c for c in CLAIMS if c not in LEAD_CLAIMS):
         words = [_claim_word(b, claim) for b in budgets]
         text += f"; {claim.brief}: " + (f"{words[0]} {_under(budgets)}" if len(set(words)) == 1
                                         else f"{' / '.join(words)} ({labels})")
@@ -284,12 +291,12 @@ def _baselines_line(budgets: list[Budget]) -> str:
     return "; ".join(parts) + "." + verdict
 
 
-def _mostly_ahead(budget: Budget, leads: list[Claim]) -> str:
+def _mostly_ahead(budget: Budget) -> str:
     """Where a budget's claims that PD-RAC leads one algorithm are inconclusive: on how many problems it is ahead,
     e.g. "; with the authors' code PD-RAC is ahead of RAC on 4 of 6 problems and of ARS on 5 of 6 (inconclusive:
     the claims need all)"."""
     parts = []
-    for claim in leads:
+    for claim in LEAD_CLAIMS:
         result = claim_result(budget, claim.id, claim.measures[0])
         theirs = {c["theirs"] for c in result["comparisons"]} if result else set()
         if result and result["status"] == ClaimStatus.INCONCLUSIVE and len(theirs) == 1:
@@ -310,11 +317,9 @@ def _conclusion(budgets: list[Budget], controls: Controls) -> str:
         pdrac = [c for c in headline_cells(b) if c["algo"] == "pdrac" and c["status"] not in UNJUDGED]
         values.append(f"{len(_cells_by_status(pdrac, CellStatus.REPRODUCED))} of {len(pdrac)} problems with "
                       f"{PRESET_PHRASES[b['preset']]}")
-    leads = [c for c in CLAIMS if c.kind == "directional" and c.direction == "ahead"]
-    supported_leads = [f"{c.brief}, {preset_label(b['preset'])}" for c in leads for b in budgets
-                       if (r := claim_result(b, c.id, c.measures[0])) and r["status"] == ClaimStatus.SUPPORTED]
-    text = (f"PD-RAC's own Table II value reproduces on {' and on '.join(values)}; of the paper's {len(leads)} claims "
-            "that PD-RAC leads, "
+    supported_leads = [f"{c.brief}, {preset_label(b['preset'])}" for c, b in _supported_leads(budgets)]
+    text = (f"PD-RAC's own Table II value reproduces on {' and on '.join(values)}; of the paper's "
+            f"{len(LEAD_CLAIMS)} claims that PD-RAC leads, "
             + (f"{len(supported_leads)} {'is' if len(supported_leads) == 1 else 'are'} supported "
                f"({', '.join(supported_leads)})" if supported_leads
                else f"none is supported {_under(budgets, either=True)}")
